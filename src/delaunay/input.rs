@@ -1,0 +1,176 @@
+//! Input checks shared by every back end: finite coordinates, exact
+//! duplicates merged (with the mapping reported), at least four distinct
+//! points that are not all co-planar.
+
+use super::DelaunayError;
+use crate::geom::predicates::{lex_cmp, orient3d_raw, Sign};
+use glam::DVec3;
+
+/// Largest number of points a tetrahedralisation accepts: handles are `u32`
+/// and tetrahedron links pack a facet index into the low two bits.
+pub const MAX_POINTS: usize = (u32::MAX >> 4) as usize;
+
+/// Checked input: the points, and for every input index the index of the
+/// first point with exactly the same coordinates (itself when unique).
+#[derive(Clone, Debug)]
+pub struct CheckedInput {
+    /// Input points, as given.
+    pub points: Vec<[f64; 3]>,
+    /// `representative[i]` is the smallest index of a point equal to point `i`.
+    pub representative: Vec<u32>,
+    /// Indices of the distinct points (the representatives), ascending.
+    pub distinct: Vec<u32>,
+}
+
+/// Check that every coordinate is finite.
+pub fn check_finite(points: &[DVec3]) -> Result<(), DelaunayError> {
+    for (index, p) in points.iter().enumerate() {
+        for (axis, value) in ['x', 'y', 'z'].into_iter().zip(p.to_array()) {
+            if !value.is_finite() {
+                return Err(DelaunayError::NonFinite { index, axis, value });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Find four distinct, non-co-planar points among `candidates` (indices into
+/// `points`), in a positively oriented order.
+pub fn find_initial_tetrahedron(points: &[[f64; 3]], candidates: &[u32]) -> Option<[u32; 4]> {
+    let p = |i: u32| &points[i as usize];
+    let &a = candidates.first()?;
+    let &b = candidates.iter().find(|&&i| p(i) != p(a))?;
+    // Non-collinear: the cross product is exactly zero iff collinear only up
+    // to rounding, so decide with exact orientations against helper axes.
+    let c = candidates
+        .iter()
+        .copied()
+        .find(|&i| !collinear(p(a), p(b), p(i)))?;
+    let d = candidates
+        .iter()
+        .copied()
+        .find(|&i| orient3d_raw(p(a), p(b), p(c), p(i)) != Sign::Zero)?;
+    if orient3d_raw(p(a), p(b), p(c), p(d)) == Sign::Positive {
+        Some([a, b, c, d])
+    } else {
+        Some([b, a, c, d])
+    }
+}
+
+/// Exact collinearity: three points are collinear iff their projections on
+/// the three coordinate planes are all collinear (exact 2D orientations).
+pub fn collinear(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3]) -> bool {
+    let o2 = |i: usize, j: usize| {
+        robust::orient2d(
+            robust::Coord { x: a[i], y: a[j] },
+            robust::Coord { x: b[i], y: b[j] },
+            robust::Coord { x: c[i], y: c[j] },
+        ) == 0.0
+    };
+    o2(0, 1) && o2(1, 2) && o2(0, 2)
+}
+
+/// Validate the input and merge exact duplicates.
+///
+/// ```
+/// use terrane::delaunay::input::check_input;
+/// use glam::DVec3;
+/// let pts = [DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z, DVec3::X];
+/// let c = check_input(&pts).unwrap();
+/// assert_eq!(c.representative, vec![0, 1, 2, 3, 1]);
+/// assert_eq!(c.distinct, vec![0, 1, 2, 3]);
+/// ```
+pub fn check_input(points: &[DVec3]) -> Result<CheckedInput, DelaunayError> {
+    if points.len() > MAX_POINTS {
+        return Err(DelaunayError::TooManyPoints {
+            count: points.len(),
+            limit: MAX_POINTS,
+        });
+    }
+    check_finite(points)?;
+    let raw: Vec<[f64; 3]> = points.iter().map(|p| p.to_array()).collect();
+    let (representative, distinct) = merge_duplicates(&raw);
+    if distinct.len() < 4 {
+        return Err(DelaunayError::TooFewPoints {
+            given: points.len(),
+            distinct: distinct.len(),
+        });
+    }
+    if find_initial_tetrahedron(&raw, &distinct).is_none() {
+        return Err(DelaunayError::AllCoplanar {
+            count: distinct.len(),
+        });
+    }
+    Ok(CheckedInput {
+        points: raw,
+        representative,
+        distinct,
+    })
+}
+
+/// Map each point to the smallest index with identical coordinates
+/// (`-0.0 == 0.0`). Sorting costs O(n log n) and is deterministic, so every
+/// back end reports the same mapping.
+fn merge_duplicates(raw: &[[f64; 3]]) -> (Vec<u32>, Vec<u32>) {
+    let canon = |p: &[f64; 3]| p.map(|v| if v == 0.0 { 0.0 } else { v });
+    let mut order: Vec<u32> = (0..raw.len() as u32).collect();
+    order.sort_unstable_by(|&i, &j| {
+        lex_cmp(&canon(&raw[i as usize]), &canon(&raw[j as usize])).then(i.cmp(&j))
+    });
+    let mut representative: Vec<u32> = (0..raw.len() as u32).collect();
+    let mut k = 0;
+    while k < order.len() {
+        let head = order[k];
+        let mut m = k + 1;
+        while m < order.len() && canon(&raw[order[m] as usize]) == canon(&raw[head as usize]) {
+            representative[order[m] as usize] = head;
+            m += 1;
+        }
+        k = m;
+    }
+    let distinct = (0..raw.len() as u32)
+        .filter(|&i| representative[i as usize] == i)
+        .collect();
+    (representative, distinct)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nan_is_reported_with_index_and_axis() {
+        let pts = [DVec3::ZERO, DVec3::new(1.0, f64::NAN, 0.0)];
+        match check_input(&pts) {
+            Err(DelaunayError::NonFinite { index: 1, axis: 'y', .. }) => {}
+            other => panic!("unexpected {other:?}"),
+        }
+    }
+
+    #[test]
+    fn too_few_distinct_points() {
+        let pts = [DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::X, DVec3::ZERO];
+        assert_eq!(
+            check_input(&pts).unwrap_err(),
+            DelaunayError::TooFewPoints { given: 5, distinct: 3 }
+        );
+    }
+
+    #[test]
+    fn coplanar_points_are_rejected() {
+        let pts: Vec<DVec3> = (0..20).map(|i| DVec3::new(i as f64, (i * i % 7) as f64, 3.0)).collect();
+        assert_eq!(check_input(&pts).unwrap_err(), DelaunayError::AllCoplanar { count: 20 });
+    }
+
+    #[test]
+    fn collinear_points_are_rejected_as_coplanar() {
+        let pts: Vec<DVec3> = (0..6).map(|i| DVec3::splat(i as f64)).collect();
+        assert!(matches!(check_input(&pts), Err(DelaunayError::AllCoplanar { .. })));
+    }
+
+    #[test]
+    fn negative_zero_is_a_duplicate_of_zero() {
+        let pts = [DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z, DVec3::new(-0.0, 0.0, -0.0)];
+        assert_eq!(check_input(&pts).unwrap().representative[4], 0);
+    }
+}

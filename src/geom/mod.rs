@@ -1,0 +1,12 @@
+//! Geometry helpers shared by every module: exact predicates and local frames.
+//!
+//! Every geometric *decision* in terrane goes through [`predicates`] (exact,
+//! adaptive, on the user's own doubles); every *construction* (circumcentres,
+//! volumes) is computed relative to a nearby origin ([`frame`]) so that
+//! UTM-size coordinates (~10^6–10^7 m) lose no significant digits.
+
+pub mod frame;
+pub mod predicates;
+
+pub use frame::{circumcenter, tet_volume, Aabb, LocalFrame};
+pub use predicates::{insphere, orient3d, Sign};

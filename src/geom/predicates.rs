@@ -1,0 +1,248 @@
+//! Exact orientation and in-sphere predicates (Shewchuk's adaptive
+//! arithmetic from the `robust` crate), wrapped in CGAL's sign convention so
+//! that both Delaunay back ends read the same way.
+//!
+//! Convention: `orient3d(a, b, c, d)` is positive when `d` lies on the
+//! positive side of the plane `(a, b, c)`, i.e. `det(b-a, c-a, d-a) > 0`
+//! (a tetrahedron with positive orientation). `robust::orient3d` uses the
+//! opposite sign, hence the negation below.
+
+use glam::DVec3;
+use robust::Coord3D;
+
+/// The sign of an exact predicate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Sign {
+    /// Strictly negative.
+    Negative,
+    /// Exactly zero: a degenerate configuration.
+    Zero,
+    /// Strictly positive.
+    Positive,
+}
+
+impl Sign {
+    /// Sign of a float computed by an exact predicate.
+    #[inline]
+    pub fn of(v: f64) -> Sign {
+        if v > 0.0 {
+            Sign::Positive
+        } else if v < 0.0 {
+            Sign::Negative
+        } else {
+            Sign::Zero
+        }
+    }
+
+    /// The opposite sign.
+    #[inline]
+    pub fn flip(self) -> Sign {
+        match self {
+            Sign::Negative => Sign::Positive,
+            Sign::Zero => Sign::Zero,
+            Sign::Positive => Sign::Negative,
+        }
+    }
+}
+
+#[inline]
+fn c3(p: &[f64; 3]) -> Coord3D<f64> {
+    Coord3D {
+        x: p[0],
+        y: p[1],
+        z: p[2],
+    }
+}
+
+/// Exact orientation of four points as arrays (hot path of the triangulator).
+#[inline]
+pub fn orient3d_raw(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Sign {
+    // robust: positive when d is *below* (a, b, c) seen counter-clockwise,
+    // which is CGAL's NEGATIVE; negate to get det(b-a, c-a, d-a).
+    Sign::of(-robust::orient3d(c3(a), c3(b), c3(c), c3(d)))
+}
+
+/// Exact in-sphere test as arrays: positive when `e` is strictly inside the
+/// sphere through `a, b, c, d`, assuming `orient3d(a, b, c, d)` is positive.
+/// If the tetrahedron is negatively oriented the sign is reversed.
+#[inline]
+pub fn insphere_raw(
+    a: &[f64; 3],
+    b: &[f64; 3],
+    c: &[f64; 3],
+    d: &[f64; 3],
+    e: &[f64; 3],
+) -> Sign {
+    // robust's insphere is positive inside for *its* positive orientation,
+    // which is our negative one: negate.
+    Sign::of(-robust::insphere(c3(a), c3(b), c3(c), c3(d), c3(e)))
+}
+
+/// Exact orientation: positive when `d` is on the positive side of the
+/// oriented plane `(a, b, c)` (`det(b-a, c-a, d-a) > 0`).
+///
+/// ```
+/// use terrane::geom::{orient3d, Sign};
+/// use glam::DVec3;
+/// let (o, x, y, z) = (DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z);
+/// assert_eq!(orient3d(o, x, y, z), Sign::Positive);
+/// assert_eq!(orient3d(o, y, x, z), Sign::Negative);
+/// assert_eq!(orient3d(o, x, y, x + y), Sign::Zero);
+/// ```
+#[inline]
+pub fn orient3d(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> Sign {
+    orient3d_raw(&a.to_array(), &b.to_array(), &c.to_array(), &d.to_array())
+}
+
+/// Exact in-sphere test: positive when `e` is strictly inside the sphere
+/// through the positively oriented tetrahedron `(a, b, c, d)`.
+///
+/// ```
+/// use terrane::geom::{insphere, Sign};
+/// use glam::DVec3;
+/// let (o, x, y, z) = (DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z);
+/// assert_eq!(insphere(o, x, y, z, DVec3::splat(0.25)), Sign::Positive);
+/// assert_eq!(insphere(o, x, y, z, DVec3::splat(2.0)), Sign::Negative);
+/// assert_eq!(insphere(o, x, y, z, DVec3::ONE), Sign::Zero);
+/// ```
+#[inline]
+pub fn insphere(a: DVec3, b: DVec3, c: DVec3, d: DVec3, e: DVec3) -> Sign {
+    insphere_raw(
+        &a.to_array(),
+        &b.to_array(),
+        &c.to_array(),
+        &d.to_array(),
+        &e.to_array(),
+    )
+}
+
+/// Lexicographic (x, then y, then z) comparison: the order that ranks the
+/// symbolic perturbations of co-spherical points (the lexicographically
+/// largest point is perturbed most).
+#[inline]
+pub fn lex_cmp(a: &[f64; 3], b: &[f64; 3]) -> std::cmp::Ordering {
+    a[0].total_cmp(&b[0])
+        .then(a[1].total_cmp(&b[1]))
+        .then(a[2].total_cmp(&b[2]))
+}
+
+/// In-sphere test with symbolic perturbation: never returns [`Sign::Zero`]
+/// for a positively oriented tetrahedron `t` and a query `q` distinct from
+/// its vertices.
+///
+/// Why this rule: lift every point `p` to `|p|² + ε^rank(p)` where the
+/// lexicographically largest point gets the largest perturbation. When the
+/// exact test is zero, the sign is decided by the most perturbed point: if it
+/// is `q` itself, lifting `q` moves it outside (no conflict); if it is vertex
+/// `i` of `t`, lifting it moves the sphere's lifted hyperplane up by `ε·λᵢ(q)`
+/// at `q`, where `λᵢ(q)` is the barycentric coordinate of `q`, so the sign is
+/// the orientation of `t` with vertex `i` replaced by `q`; if that is zero the
+/// next point decides. This yields one well-defined Delaunay triangulation of
+/// any point set (lattices, co-spherical points) and is the perturbation of
+/// CGAL's `Delaunay_triangulation_3`, so both back ends agree.
+pub fn insphere_sos(t: [&[f64; 3]; 4], q: &[f64; 3]) -> Sign {
+    let s = insphere_raw(t[0], t[1], t[2], t[3], q);
+    if s != Sign::Zero {
+        return s;
+    }
+    // Rank the five points, most perturbed (lexicographically largest) first.
+    let mut order: [usize; 5] = [0, 1, 2, 3, 4];
+    let pts = [t[0], t[1], t[2], t[3], q];
+    order.sort_unstable_by(|&i, &j| lex_cmp(pts[j], pts[i]));
+    for &i in &order {
+        if i == 4 {
+            return Sign::Negative;
+        }
+        let mut r = t;
+        r[i] = q;
+        let o = orient3d_raw(r[0], r[1], r[2], r[3]);
+        if o != Sign::Zero {
+            return o;
+        }
+    }
+    // Unreachable: `q` is one of the five and returns above.
+    Sign::Negative
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn arb_point() -> impl Strategy<Value = [f64; 3]> {
+        prop::array::uniform3(-1.0e3..1.0e3f64)
+    }
+
+    proptest! {
+        #[test]
+        fn orient_is_antisymmetric(a in arb_point(), b in arb_point(), c in arb_point(), d in arb_point()) {
+            let s = orient3d_raw(&a, &b, &c, &d);
+            prop_assert_eq!(orient3d_raw(&b, &a, &c, &d), s.flip());
+            prop_assert_eq!(orient3d_raw(&a, &b, &d, &c), s.flip());
+            // An even permutation keeps the sign.
+            prop_assert_eq!(orient3d_raw(&b, &c, &a, &d), s);
+        }
+
+        #[test]
+        fn orient_of_coplanar_lattice_points_is_zero(x in -100i32..100, y in -100i32..100, k in 1i32..50) {
+            // Integer points on the plane z = 7 are exactly co-planar.
+            let a = [x as f64, y as f64, 7.0];
+            let b = [(x + k) as f64, y as f64, 7.0];
+            let c = [x as f64, (y + k) as f64, 7.0];
+            let d = [(x - 3 * k) as f64, (y + 2 * k) as f64, 7.0];
+            prop_assert_eq!(orient3d_raw(&a, &b, &c, &d), Sign::Zero);
+        }
+
+        #[test]
+        fn insphere_sign_flips_with_orientation(a in arb_point(), b in arb_point(), c in arb_point(), d in arb_point(), e in arb_point()) {
+            let s = insphere_raw(&a, &b, &c, &d, &e);
+            prop_assert_eq!(insphere_raw(&b, &a, &c, &d, &e), s.flip());
+        }
+
+        #[test]
+        fn perturbed_insphere_never_zero(ix in 0usize..8) {
+            // The eight corners of a cube are co-spherical: every exact test
+            // is zero and the perturbation must decide, consistently with
+            // the sign of a tiny lift of the dominant point.
+            let corners: Vec<[f64; 3]> = (0..8)
+                .map(|i| [(i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64])
+                .collect();
+            let (a, b, c, d) = (&corners[0], &corners[1], &corners[2], &corners[4]);
+            prop_assume!(orient3d_raw(a, b, c, d) == Sign::Positive);
+            let q = &corners[ix];
+            prop_assume!(![0usize, 1, 2, 4].contains(&ix));
+            prop_assert_eq!(insphere_raw(a, b, c, d, q), Sign::Zero);
+            prop_assert_ne!(insphere_sos([a, b, c, d], q), Sign::Zero);
+        }
+    }
+
+    #[test]
+    fn perturbation_matches_a_real_lift() {
+        // Cube corners (0,0,0),(1,0,0),(0,1,0),(0,0,1) and query (1,1,1):
+        // exactly co-spherical. The lexicographically largest point is the
+        // query (1,1,1), so the perturbation puts it outside.
+        let t = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let q = [1.0, 1.0, 1.0];
+        assert_eq!(orient3d_raw(&t[0], &t[1], &t[2], &t[3]), Sign::Positive);
+        assert_eq!(insphere_sos([&t[0], &t[1], &t[2], &t[3]], &q), Sign::Negative);
+        // Query (0,1,1): the dominant point is vertex (1,0,0); replacing it
+        // by the query gives a flat tetrahedron (all x = 0), so the next
+        // point, the query itself, decides: outside.
+        let q2 = [0.0, 1.0, 1.0];
+        assert_eq!(insphere_raw(&t[0], &t[1], &t[2], &t[3], &q2), Sign::Zero);
+        assert_eq!(insphere_sos([&t[0], &t[1], &t[2], &t[3]], &q2), Sign::Negative);
+        // Tetrahedron (0,0,0),(0,1,0),(0,0,1),(1,1,1) (positively ordered)
+        // and query (1,0,0): (1,1,1) dominates, and replacing it by the query
+        // gives a non-flat tetrahedron whose sign decides.
+        let mut u = [[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 1.0, 1.0]];
+        if orient3d_raw(&u[0], &u[1], &u[2], &u[3]) == Sign::Negative {
+            u.swap(0, 1);
+        }
+        assert_eq!(orient3d_raw(&u[0], &u[1], &u[2], &u[3]), Sign::Positive);
+        let q3 = [1.0, 0.0, 0.0];
+        assert_eq!(insphere_raw(&u[0], &u[1], &u[2], &u[3], &q3), Sign::Zero);
+        let expected = orient3d_raw(&u[0], &u[1], &u[2], &q3);
+        assert_ne!(expected, Sign::Zero);
+        assert_eq!(insphere_sos([&u[0], &u[1], &u[2], &u[3]], &q3), expected);
+    }
+}

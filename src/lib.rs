@@ -1,0 +1,37 @@
+//! terrane — 3D geological modelling from sparse field data.
+//!
+//! The crate follows the data flow of `ARCHITECTURE.md`: observations are
+//! discretised into coloured *sites*, the Delaunay tetrahedralisation of the
+//! sites and its Voronoi dual partition space into formations, and the model
+//! is then smoothed, meshed, sectioned and forward-modelled.
+//!
+//! This release provides the foundation: exact geometric predicates in a
+//! local frame ([`geom`]) and the 3D Delaunay tetrahedralisation with its
+//! Voronoi dual ([`delaunay`]), with a pure-Rust back end that is always
+//! compiled and a CGAL back end in the default `native` build.
+//!
+//! ```
+//! use terrane::delaunay::{Backend, DVec3};
+//! let pts = vec![
+//!     DVec3::new(0.0, 0.0, 0.0), DVec3::new(1.0, 0.0, 0.0),
+//!     DVec3::new(0.0, 1.0, 0.0), DVec3::new(0.0, 0.0, 1.0),
+//!     DVec3::new(1.0, 1.0, 1.0),
+//! ];
+//! let tri = Backend::Pure.build(&pts).unwrap();
+//! let mesh = tri.snapshot();
+//! assert_eq!(mesh.num_vertices(), 5);
+//! assert!(!mesh.tetrahedra.is_empty());
+//! ```
+
+pub mod delaunay;
+pub mod geom;
+/// Safe wrappers around TetGen and OpenMesh (default `native` build only).
+#[cfg(all(feature = "native", not(feature = "pure-rust")))]
+pub mod native;
+
+/// True when this build carries the native (CGAL/TetGen/OpenMesh) back ends.
+///
+/// ```
+/// println!("native back ends: {}", terrane::NATIVE);
+/// ```
+pub const NATIVE: bool = cfg!(all(feature = "native", not(feature = "pure-rust")));

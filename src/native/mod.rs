@@ -1,0 +1,54 @@
+//! Safe wrappers around the native meshing libraries of the default build:
+//! [`tetgen`] (TetGen's Delaunay tetrahedralisation) and [`openmesh`]
+//! (OpenMesh's surface decimation). CGAL's triangulation lives with the
+//! other Delaunay back end, in `delaunay::native`.
+//!
+//! Each wrapper validates its input in Rust first, because the Debian
+//! builds of these libraries keep their assertions and abort the process on
+//! input they consider impossible; whatever C++ still reports comes back as
+//! [`NativeError::Cxx`].
+
+pub mod openmesh;
+pub mod tetgen;
+
+use crate::delaunay::DelaunayError;
+use thiserror::Error;
+
+/// Why a native meshing call failed.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum NativeError {
+    /// The C++ library reported a failure; the message is its own.
+    #[error("native library failed: {0}")]
+    Cxx(String),
+    /// The point set failed the checks shared with the Delaunay back ends.
+    #[error(transparent)]
+    Points(#[from] DelaunayError),
+    /// The input is well formed but degenerate for this operation; the
+    /// message names the offending items and what to change.
+    #[error("degenerate input: {0}")]
+    Degenerate(String),
+    /// The arrays are malformed (lengths, indices, non-finite values).
+    #[error("invalid input: {0}")]
+    InvalidInput(String),
+}
+
+impl From<cxx::Exception> for NativeError {
+    fn from(e: cxx::Exception) -> NativeError {
+        NativeError::Cxx(e.what().to_string())
+    }
+}
+
+/// Split a flat `xyz` array into points, rejecting a length that is not a
+/// multiple of three.
+pub(crate) fn points_from_xyz(xyz: &[f64]) -> Result<Vec<glam::DVec3>, NativeError> {
+    if xyz.len() % 3 != 0 {
+        return Err(NativeError::InvalidInput(format!(
+            "the coordinate array has {} values, not a multiple of 3 (x, y, z per point)",
+            xyz.len()
+        )));
+    }
+    Ok(xyz
+        .chunks_exact(3)
+        .map(|c| glam::DVec3::new(c[0], c[1], c[2]))
+        .collect())
+}
