@@ -23,8 +23,11 @@
 //! assert!(!mesh.tetrahedra.is_empty());
 //! ```
 
+pub mod data;
+pub mod decimate;
 pub mod delaunay;
 pub mod geom;
+pub mod io;
 /// Safe wrappers around TetGen and OpenMesh (default `native` build only).
 #[cfg(all(feature = "native", not(feature = "pure-rust")))]
 pub mod native;

@@ -19,7 +19,6 @@ mod observation;
 mod orientation;
 
 pub use error::ValueError;
-pub(crate) use error::finite;
 pub use extent::{LengthUnit, ModelExtent};
 pub use formation::{Formation, FormationId, FormationKind, FormationTable, Rgb};
 pub use observation::{
@@ -161,22 +160,29 @@ impl GeoData {
         out
     }
 
-    /// Orientation and point counts per formation, indexed by id.
+    /// `(points, orientations)` per formation, indexed by id; a contact
+    /// point counts for both of its formations.
     pub fn counts_per_formation(&self) -> Vec<(usize, usize)> {
         let mut v = vec![(0usize, 0usize); self.formations.len()];
         for p in &self.points {
-            match &p.kind {
-                PointKind::Inside(f) => v[f.index()].0 += 1,
-                PointKind::Contact(c) => {
-                    v[c.above.index()].0 += 1;
-                    v[c.below.index()].0 += 1;
+            let ids: &[FormationId] = match &p.kind {
+                PointKind::Inside(f) => std::slice::from_ref(f),
+                PointKind::Contact(c) => &[c.above, c.below],
+                PointKind::Fault(_) => &[],
+            };
+            for f in ids {
+                // Ids from another table would be a caller's bug; count
+                // nothing rather than panic in a report.
+                if let Some(e) = v.get_mut(f.index()) {
+                    e.0 += 1;
                 }
-                PointKind::Fault(_) => {}
             }
         }
         for o in &self.orientations {
             if let OrientationTarget::Formation(f) = o.target {
-                v[f.index()].1 += 1;
+                if let Some(e) = v.get_mut(f.index()) {
+                    e.1 += 1;
+                }
             }
         }
         v

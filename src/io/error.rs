@@ -126,7 +126,9 @@ pub enum CsvError {
         line: u64,
     },
     /// A drill-hole id that the collar file does not list.
-    #[error("{file}:{line}: column `{field}`: hole `{hole}` has no collar; add it to the collar file")]
+    #[error(
+        "{file}:{line}: column `{field}`: hole `{hole}` has no collar; add it to the collar file"
+    )]
     UnknownHole {
         /// File name.
         file: String,
@@ -175,7 +177,9 @@ pub enum GocadError {
         file: String,
     },
     /// Data before any `GOCAD` header line.
-    #[error("{file}:{line}: `{keyword}` outside a GOCAD object; objects start with `GOCAD <type> 1`")]
+    #[error(
+        "{file}:{line}: `{keyword}` outside a GOCAD object; objects start with `GOCAD <type> 1`"
+    )]
     OutsideObject {
         /// File name.
         file: String,
@@ -185,7 +189,9 @@ pub enum GocadError {
         keyword: String,
     },
     /// An object type this reader does not handle.
-    #[error("{file}:{line}: unsupported GOCAD object type `{kind}`; supported: TSurf, PLine, VSet")]
+    #[error(
+        "{file}:{line}: unsupported GOCAD object type `{kind}`; supported: TSurf, PLine, VSet"
+    )]
     Unsupported {
         /// File name.
         file: String,
@@ -195,7 +201,9 @@ pub enum GocadError {
         kind: String,
     },
     /// A record with too few fields.
-    #[error("{file}:{line} (object `{object}`): `{keyword}` needs {expected} fields, found {found}")]
+    #[error(
+        "{file}:{line} (object `{object}`): `{keyword}` needs {expected} fields, found {found}"
+    )]
     TooFewFields {
         /// File name.
         file: String,
@@ -211,7 +219,9 @@ pub enum GocadError {
         found: usize,
     },
     /// A field that is not a number.
-    #[error("{file}:{line} (object `{object}`): field `{field}`: cannot parse `{text}` as a number")]
+    #[error(
+        "{file}:{line} (object `{object}`): field `{field}`: cannot parse `{text}` as a number"
+    )]
     BadNumber {
         /// File name.
         file: String,

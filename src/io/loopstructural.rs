@@ -134,7 +134,12 @@ fn classify(value: f64, hs: &[Horizon], formations: &FormationTable) -> Option<P
         // nothing younger could hold the value.
         let f = first.contact.above;
         return match formations.younger_neighbour(f) {
-            Some(y) if formations.get(y).map(|x| x.kind) == Some(crate::data::FormationKind::Formation) => None,
+            Some(y)
+                if formations.get(y).map(|x| x.kind)
+                    == Some(crate::data::FormationKind::Formation) =>
+            {
+                None
+            }
             _ => Some(PointKind::Inside(f)),
         };
     }
@@ -233,11 +238,13 @@ pub fn read_loopstructural_str(
     config: &LoopConfig,
 ) -> Result<GeoData, CsvError> {
     let table = Table::parse(file, text, "X,Y,Z,feature_name,val,nx,ny,nz")?;
-    let horizons = config.sorted_horizons(formations).map_err(|m| CsvError::Malformed {
-        file: file.to_string(),
-        line: table.header_line,
-        message: format!("LoopStructural horizons: {m}"),
-    })?;
+    let horizons = config
+        .sorted_horizons(formations)
+        .map_err(|m| CsvError::Malformed {
+            file: file.to_string(),
+            line: table.header_line,
+            message: format!("LoopStructural horizons: {m}"),
+        })?;
     let (x, y, z) = (
         table.required("X", &["X", "x"])?,
         table.required("Y", &["Y", "y"])?,
@@ -278,10 +285,17 @@ pub fn read_loopstructural_str(
         let parts: Vec<String> = horizons
             .iter()
             .map(|h| {
-                let v = if config.increasing_up { h.value } else { -h.value };
+                let v = if config.increasing_up {
+                    h.value
+                } else {
+                    -h.value
+                };
                 format!(
                     "base of {} = {v}",
-                    formations.get(h.contact.above).map(|f| f.name.as_str()).unwrap_or("?")
+                    formations
+                        .get(h.contact.above)
+                        .map(|f| f.name.as_str())
+                        .unwrap_or("?")
                 )
             })
             .collect();
@@ -353,14 +367,18 @@ pub fn read_loopstructural_str(
                         value: i,
                         declared: "no `interfaces` entry for this id".to_string(),
                     })?;
-                let below = formations.older_neighbour(f).ok_or_else(|| {
-                    CsvError::NoFormationBelow {
-                        file: file.to_string(),
-                        line: row.line,
-                        field: icol.name.to_string(),
-                        formation: formations.get(f).map(|x| x.name.clone()).unwrap_or_default(),
-                    }
-                })?;
+                let below =
+                    formations
+                        .older_neighbour(f)
+                        .ok_or_else(|| CsvError::NoFormationBelow {
+                            file: file.to_string(),
+                            line: row.line,
+                            field: icol.name.to_string(),
+                            formation: formations
+                                .get(f)
+                                .map(|x| x.name.clone())
+                                .unwrap_or_default(),
+                        })?;
                 PointKind::Contact(Contact { above: f, below })
             };
             data.points.push(PointObservation {
@@ -385,14 +403,21 @@ pub fn read_loopstructural_str(
             }
         }
         if let (Some(sc), Some(dc)) = (strike, dip) {
-            match (table.opt_num(row, Some(sc), true)?, table.opt_num(row, Some(dc), true)?) {
+            match (
+                table.opt_num(row, Some(sc), true)?,
+                table.opt_num(row, Some(dc), true)?,
+            ) {
                 (None, None) => {}
-                (Some(s), Some(d)) => attitudes.push(
-                    Attitude::from_strike_rhr(d, s, pol).map_err(|e| {
-                        let col = if matches!(e, ValueError::AzimuthOutOfRange(_)) { sc } else { dc };
+                (Some(s), Some(d)) => {
+                    attitudes.push(Attitude::from_strike_rhr(d, s, pol).map_err(|e| {
+                        let col = if matches!(e, ValueError::AzimuthOutOfRange(_)) {
+                            sc
+                        } else {
+                            dc
+                        };
                         table.value_err(row, col, e)
-                    })?,
-                ),
+                    })?)
+                }
                 (None, Some(_)) => {
                     return Err(CsvError::MissingValue {
                         file: file.to_string(),

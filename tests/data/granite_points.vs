@@ -1,0 +1,7 @@
+GOCAD VSet 1
+HEADER {
+name:granite_outcrops
+}
+VRTX 1 548950 7820950 -400
+VRTX 2 548050 7820050 -420
+END
