@@ -68,8 +68,16 @@ struct Scratch {
 /// The pure-Rust Delaunay tetrahedralisation.
 #[derive(Clone, Debug)]
 pub struct PureTriangulation {
+    /// Input points in input order (duplicates included).
     points: Vec<[f64; 3]>,
+    /// Input index → input index of its representative vertex.
     representative: Vec<u32>,
+    /// Vertex coordinates in *insertion* order: cells refer to these
+    /// internal ids, so consecutive insertions touch neighbouring memory
+    /// (input order is arbitrary and made every point fetch a cache miss).
+    coords: Vec<[f64; 3]>,
+    /// Internal vertex id → input index.
+    input_of: Vec<u32>,
     store: CellStore,
     /// A live cell near the last insertion: where the next walk starts.
     hint: StdCell<u32>,
@@ -93,22 +101,25 @@ impl PureTriangulation {
     pub fn new(points: &[DVec3]) -> Result<PureTriangulation, DelaunayError> {
         let input = check_input(points)?;
         let order = brio_order(&input.points, &input.distinct, SEED);
-        let first = find_initial_tetrahedron(&input.points, &order)
-            .ok_or(DelaunayError::AllCoplanar {
-                count: input.distinct.len(),
-            })?;
+        let coords: Vec<[f64; 3]> = order.iter().map(|&i| input.points[i as usize]).collect();
+        let internal: Vec<u32> = (0..coords.len() as u32).collect();
+        let first = find_initial_tetrahedron(&coords, &internal).ok_or(DelaunayError::AllCoplanar {
+            count: input.distinct.len(),
+        })?;
         let mut tri = PureTriangulation {
             points: input.points,
             representative: input.representative,
+            coords,
+            input_of: order,
             // ~6.7 cells per point in random position, plus ghosts.
-            store: CellStore::with_capacity(order.len() * 7 + 16),
+            store: CellStore::with_capacity(internal.len() * 7 + 16),
             hint: StdCell::new(0),
             stamp: 0,
             rng: StdCell::new(SEED),
             scratch: Scratch::default(),
         };
         tri.init_tetrahedron(first);
-        for &p in &order {
+        for p in internal {
             if !first.contains(&p) {
                 tri.insert_vertex(p);
             }
@@ -131,7 +142,7 @@ impl PureTriangulation {
 
     #[inline]
     fn pt(&self, v: u32) -> &[f64; 3] {
-        &self.points[v as usize]
+        &self.coords[v as usize]
     }
 
     #[inline]
@@ -425,7 +436,9 @@ impl PureTriangulation {
                         m += 1;
                     }
                 }
-                Location::OutsideHull { visible_facet: f }
+                Location::OutsideHull {
+                    visible_facet: f.map(|v| self.input_of[v as usize]),
+                }
             }
             Walk::Finite(c) => {
                 let cell = self.cell(c);
@@ -433,10 +446,13 @@ impl PureTriangulation {
                     .filter(|&i| self.orient_replaced(cell, i, q) == Sign::Zero)
                     .collect();
                 let others = |skip: &[usize]| -> Vec<u32> {
-                    (0..4).filter(|i| !skip.contains(i)).map(|i| cell.v[i]).collect()
+                    (0..4)
+                        .filter(|i| !skip.contains(i))
+                        .map(|i| self.input_of[cell.v[i] as usize])
+                        .collect()
                 };
                 match zero.len() {
-                    0 => Location::InCell(cell.v),
+                    0 => Location::InCell(cell.v.map(|v| self.input_of[v as usize])),
                     1 => {
                         let f = others(&zero);
                         Location::OnFacet([f[0], f[1], f[2]])
@@ -479,9 +495,17 @@ impl Triangulation for PureTriangulation {
         })?;
         let index = index as u32;
         self.points.push(p.to_array());
-        self.representative.push(index);
-        let vertex = self.insert_vertex(index);
-        self.representative[index as usize] = vertex;
+        let internal = self.coords.len() as u32;
+        self.coords.push(p.to_array());
+        self.input_of.push(index);
+        let v = self.insert_vertex(internal);
+        if v != internal {
+            // A duplicate: the new internal id is in no cell, drop it.
+            self.coords.pop();
+            self.input_of.pop();
+        }
+        let vertex = self.input_of[v as usize];
+        self.representative.push(vertex);
         Ok(Inserted { index, vertex })
     }
 
@@ -496,7 +520,7 @@ impl Triangulation for PureTriangulation {
         for c in 0..n as u32 {
             if self.store.is_live(c) && !self.cell(c).is_ghost() {
                 index[c as usize] = tetrahedra.len() as u32;
-                tetrahedra.push(self.cell(c).v);
+                tetrahedra.push(self.cell(c).v.map(|v| self.input_of[v as usize]));
             }
         }
         let mut neighbors = Vec::with_capacity(tetrahedra.len());
