@@ -31,7 +31,11 @@ fn dip_direction_gives_hand_computed_normals() {
         assert!((a.normal.length() - 1.0).abs() < 1e-15);
         assert!((a.dip() - dip).abs() < 1e-9);
         if dip > 0.0 {
-            assert!((a.dip_direction() - az).abs() < 1e-9, "{}", a.dip_direction());
+            assert!(
+                (a.dip_direction() - az).abs() < 1e-9,
+                "{}",
+                a.dip_direction()
+            );
         }
     }
 }
@@ -63,7 +67,10 @@ fn gradient_gives_unit_normal_and_polarity() {
     assert!(close(b.younging(), DVec3::new(0.0, -0.6, -0.8)));
     // The GemPy identity G = polarity · n for angles.
     let c = Attitude::from_dip_direction(30.0, 90.0, Polarity::Overturned).unwrap();
-    assert!(close(c.younging(), DVec3::new(-0.5, 0.0, -(0.75f64.sqrt()))));
+    assert!(close(
+        c.younging(),
+        DVec3::new(-0.5, 0.0, -(0.75f64.sqrt()))
+    ));
     let d = Attitude::from_gradient(c.younging()).unwrap();
     assert!(close(d.normal, c.normal));
     assert_eq!(d.polarity, c.polarity);
@@ -91,8 +98,14 @@ fn orientation_values_are_checked() {
         Attitude::from_dip_direction(f64::NAN, 0.0, Polarity::Normal),
         Err(ValueError::NotFinite)
     );
-    assert_eq!(Attitude::from_gradient(DVec3::ZERO), Err(ValueError::ZeroVector));
-    assert_eq!(Polarity::from_f64(0.0), Err(ValueError::PolarityNotUnit(0.0)));
+    assert_eq!(
+        Attitude::from_gradient(DVec3::ZERO),
+        Err(ValueError::ZeroVector)
+    );
+    assert_eq!(
+        Polarity::from_f64(0.0),
+        Err(ValueError::PolarityNotUnit(0.0))
+    );
     assert_eq!(Polarity::from_f64(1.0), Ok(Polarity::Normal));
 }
 
@@ -203,7 +216,10 @@ fn minimum_curvature_matches_hand_computation() {
         },
     ]);
     let end = h.position_at(l);
-    assert!((end - DVec3::new(1000.0, 2100.0, 200.0)).length() < 1e-9, "{end}");
+    assert!(
+        (end - DVec3::new(1000.0, 2100.0, 200.0)).length() < 1e-9,
+        "{end}"
+    );
     // Half-way along the arc: 45° round the circle.
     let mid = h.position_at(l / 2.0);
     let r = 100.0;

@@ -121,48 +121,79 @@ fn gempy_bad_input() {
         e => panic!("{e}"),
     }
     match gempy_err("X,Y,Z,formation\n1,2,3,Shale\n1,2,abc,Shale\n") {
-        CsvError::BadNumber { line, field, text, .. } => {
+        CsvError::BadNumber {
+            line, field, text, ..
+        } => {
             assert_eq!((line, field.as_str(), text.as_str()), (3, "Z", "abc"))
         }
         e => panic!("{e}"),
     }
     match gempy_err("X,Y,Z,formation\nNaN,2,3,Shale\n") {
-        CsvError::Value { line: 2, field, source: ValueError::NotFinite, .. } => {
+        CsvError::Value {
+            line: 2,
+            field,
+            source: ValueError::NotFinite,
+            ..
+        } => {
             assert_eq!(field, "X")
         }
         e => panic!("{e}"),
     }
     match gempy_err("X,Y,Z,formation\n1,2,3,Shael\n") {
-        CsvError::Value { line: 2, field, source: ValueError::UnknownFormation { name, .. }, .. } => {
+        CsvError::Value {
+            line: 2,
+            field,
+            source: ValueError::UnknownFormation { name, .. },
+            ..
+        } => {
             assert_eq!((field.as_str(), name.as_str()), ("formation", "Shael"))
         }
         e => panic!("{e}"),
     }
     match gempy_err("X,Y,Z,formation\n1,2,3,Granite\n") {
-        CsvError::NoFormationBelow { line: 2, formation, .. } => assert_eq!(formation, "Granite"),
+        CsvError::NoFormationBelow {
+            line: 2, formation, ..
+        } => assert_eq!(formation, "Granite"),
         e => panic!("{e}"),
     }
     let o = "X,Y,Z,azimuth,dip,polarity,formation\n";
     match gempy_err(&format!("{o}1,2,3,10,95,1,Shale\n")) {
-        CsvError::Value { line: 2, field, source: ValueError::DipOutOfRange(d), .. } => {
+        CsvError::Value {
+            line: 2,
+            field,
+            source: ValueError::DipOutOfRange(d),
+            ..
+        } => {
             assert_eq!((field.as_str(), d), ("dip", 95.0))
         }
         e => panic!("{e}"),
     }
     match gempy_err(&format!("{o}1,2,3,360,45,1,Shale\n")) {
-        CsvError::Value { field, source: ValueError::AzimuthOutOfRange(a), .. } => {
+        CsvError::Value {
+            field,
+            source: ValueError::AzimuthOutOfRange(a),
+            ..
+        } => {
             assert_eq!((field.as_str(), a), ("azimuth", 360.0))
         }
         e => panic!("{e}"),
     }
     match gempy_err(&format!("{o}1,2,3,10,45,0.5,Shale\n")) {
-        CsvError::Value { field, source: ValueError::PolarityNotUnit(p), .. } => {
+        CsvError::Value {
+            field,
+            source: ValueError::PolarityNotUnit(p),
+            ..
+        } => {
             assert_eq!((field.as_str(), p), ("polarity", 0.5))
         }
         e => panic!("{e}"),
     }
     match gempy_err("X,Y,Z,G_x,G_y,G_z,formation\n1,2,3,0,0,0,Shale\n") {
-        CsvError::Value { field, source: ValueError::ZeroVector, .. } => assert_eq!(field, "G_x"),
+        CsvError::Value {
+            field,
+            source: ValueError::ZeroVector,
+            ..
+        } => assert_eq!(field, "G_x"),
         e => panic!("{e}"),
     }
     match gempy_err("X,Y,Z,formation\n1,2,3\n") {
@@ -175,7 +206,10 @@ fn gempy_bad_input() {
     }
     // Messages name file, line and field.
     let msg = gempy_err("X,Y,Z,formation\n1,2,x,Shale\n").to_string();
-    assert!(msg.starts_with("bad.csv:2:") && msg.contains("`Z`"), "{msg}");
+    assert!(
+        msg.starts_with("bad.csv:2:") && msg.contains("`Z`"),
+        "{msg}"
+    );
 }
 
 fn loop_cfg(t: &FormationTable) -> LoopConfig {
@@ -205,12 +239,18 @@ fn loopstructural_fixture() {
     // nx row, strike/dip row, fault gradient row.
     assert_eq!(d.orientations.len(), 3);
     assert_eq!(d.orientations[0].attitude.normal, DVec3::Z);
-    assert_eq!(d.orientations[0].target, OrientationTarget::Series("strati".into()));
+    assert_eq!(
+        d.orientations[0].target,
+        OrientationTarget::Series("strati".into())
+    );
     // strike 0 dip 20 (RHR) dips east.
     let n = d.orientations[1].attitude.normal;
     let (s, c) = (20f64.to_radians().sin(), 20f64.to_radians().cos());
     assert!((n - DVec3::new(s, 0.0, c)).length() < 1e-12);
-    assert_eq!(d.orientations[2].target, OrientationTarget::Fault("F1".into()));
+    assert_eq!(
+        d.orientations[2].target,
+        OrientationTarget::Fault("F1".into())
+    );
     assert_eq!(d.tangents.len(), 1);
     assert_eq!(d.tangents[0].direction, DVec3::X);
     // The leading index column is ignored, and lines are counted.
@@ -222,12 +262,17 @@ fn loopstructural_value_mapping() {
     let (t, [_, sand, shale, granite]) = table();
     let cfg = loop_cfg(&t);
     let row = |v: f64| format!("X,Y,Z,feature_name,val\n0,0,0,strati,{v}\n");
-    let kind = |v: f64| read_loopstructural_str("l.csv", &row(v), &t, &cfg).map(|d| d.points[0].kind.clone());
+    let kind = |v: f64| {
+        read_loopstructural_str("l.csv", &row(v), &t, &cfg).map(|d| d.points[0].kind.clone())
+    };
     assert_eq!(kind(50.0).unwrap(), PointKind::Inside(shale));
     assert_eq!(kind(-10.0).unwrap(), PointKind::Inside(granite));
     // Above the base of Sandstone lies Sandstone only up to its (unknown)
     // top: Cover is younger, so the value cannot be mapped.
-    assert!(matches!(kind(150.0), Err(CsvError::UnmappedValue { line: 2, .. })));
+    assert!(matches!(
+        kind(150.0),
+        Err(CsvError::UnmappedValue { line: 2, .. })
+    ));
     // A value written with rounding noise still hits its horizon.
     assert!(matches!(kind(100.00000000000001).unwrap(), PointKind::Contact(c) if c.above == sand));
     // Decreasing field.
@@ -267,11 +312,17 @@ fn loopstructural_bad_input() {
         e => panic!("{e}"),
     }
     match loop_err("X,Y,Z,feature_name,val\n0,0,0,other,1\n") {
-        CsvError::UnknownFeature { line: 2, feature, .. } => assert_eq!(feature, "other"),
+        CsvError::UnknownFeature {
+            line: 2, feature, ..
+        } => assert_eq!(feature, "other"),
         e => panic!("{e}"),
     }
     match loop_err("X,Y,Z,feature_name,val\n0,0,inf,strati,1\n") {
-        CsvError::Value { field, source: ValueError::NotFinite, .. } => assert_eq!(field, "Z"),
+        CsvError::Value {
+            field,
+            source: ValueError::NotFinite,
+            ..
+        } => assert_eq!(field, "Z"),
         e => panic!("{e}"),
     }
     match loop_err("X,Y,Z,feature_name,val\n0,0,0,strati,1..2\n") {
@@ -279,17 +330,29 @@ fn loopstructural_bad_input() {
         e => panic!("{e}"),
     }
     match loop_err("X,Y,Z,feature_name,strike,dip\n0,0,0,strati,10,100\n") {
-        CsvError::Value { field, source: ValueError::DipOutOfRange(_), .. } => assert_eq!(field, "dip"),
+        CsvError::Value {
+            field,
+            source: ValueError::DipOutOfRange(_),
+            ..
+        } => assert_eq!(field, "dip"),
         e => panic!("{e}"),
     }
     match loop_err("X,Y,Z,feature_name,strike,dip\n0,0,0,strati,400,10\n") {
-        CsvError::Value { field, source: ValueError::AzimuthOutOfRange(_), .. } => {
+        CsvError::Value {
+            field,
+            source: ValueError::AzimuthOutOfRange(_),
+            ..
+        } => {
             assert_eq!(field, "strike")
         }
         e => panic!("{e}"),
     }
     match loop_err("X,Y,Z,feature_name,gx,gy,gz,polarity\n0,0,0,strati,0,0,1,2\n") {
-        CsvError::Value { field, source: ValueError::PolarityNotUnit(_), .. } => {
+        CsvError::Value {
+            field,
+            source: ValueError::PolarityNotUnit(_),
+            ..
+        } => {
             assert_eq!(field, "polarity")
         }
         e => panic!("{e}"),

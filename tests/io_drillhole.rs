@@ -7,7 +7,10 @@ use terrane::io::CsvError;
 
 fn table() -> FormationTable {
     let mut t = FormationTable::new();
-    for (i, n) in ["Cover", "Sandstone", "Shale", "Granite"].iter().enumerate() {
+    for (i, n) in ["Cover", "Sandstone", "Shale", "Granite"]
+        .iter()
+        .enumerate()
+    {
         t.insert(Formation::new(*n).with_age(i as i64)).unwrap();
     }
     t
@@ -56,7 +59,10 @@ fn aliases_and_no_survey_file() {
     let d = read_drillholes_str(
         ("c.csv", "HOLEID;East;North;RL\nA;10;20;30\n"),
         None,
-        ("i.csv", "bhid,depth_from,depth_to,lith\nA,0,5,Cover\nA,5,9,Granite\n"),
+        (
+            "i.csv",
+            "bhid,depth_from,depth_to,lith\nA,0,5,Cover\nA,5,9,Granite\n",
+        ),
         &t,
     )
     .unwrap();
@@ -79,30 +85,58 @@ const I: &str = "hole_id,from,to,formation\nA,0,5,Cover\n";
 
 #[test]
 fn bad_input_names_file_line_and_field() {
-    match err(C, None, "hole_id,from,to,formation\nA,0,5,Cover\nA,9,6,Shale\n") {
-        CsvError::Value { file, line, field, source: ValueError::IntervalFromAfterTo { from, to } } => {
-            assert_eq!((file.as_str(), line, field.as_str(), from, to), ("i.csv", 3, "from", 9.0, 6.0))
+    match err(
+        C,
+        None,
+        "hole_id,from,to,formation\nA,0,5,Cover\nA,9,6,Shale\n",
+    ) {
+        CsvError::Value {
+            file,
+            line,
+            field,
+            source: ValueError::IntervalFromAfterTo { from, to },
+        } => {
+            assert_eq!(
+                (file.as_str(), line, field.as_str(), from, to),
+                ("i.csv", 3, "from", 9.0, 6.0)
+            )
         }
         e => panic!("{e}"),
     }
     match err(C, None, "hole_id,from,to,formation\nB,0,5,Cover\n") {
-        CsvError::UnknownHole { file, line: 2, hole, .. } => {
+        CsvError::UnknownHole {
+            file,
+            line: 2,
+            hole,
+            ..
+        } => {
             assert_eq!((file.as_str(), hole.as_str()), ("i.csv", "B"))
         }
         e => panic!("{e}"),
     }
-    match err(C, None, "hole_id,from,to,formation\nA,0,5,Cover\nA,4,8,Shale\n") {
+    match err(
+        C,
+        None,
+        "hole_id,from,to,formation\nA,0,5,Cover\nA,4,8,Shale\n",
+    ) {
         CsvError::Overlap { line: 3, hole, .. } => assert_eq!(hole, "A"),
         e => panic!("{e}"),
     }
     match err(C, None, "hole_id,from,to,formation\nA,0,5,Basalt\n") {
-        CsvError::Value { field, source: ValueError::UnknownFormation { .. }, .. } => {
+        CsvError::Value {
+            field,
+            source: ValueError::UnknownFormation { .. },
+            ..
+        } => {
             assert_eq!(field, "formation")
         }
         e => panic!("{e}"),
     }
     match err(C, None, "hole_id,from,to,formation\nA,-1,5,Cover\n") {
-        CsvError::Value { source: ValueError::NegativeDepth(_), .. } => {}
+        CsvError::Value {
+            source: ValueError::NegativeDepth(_),
+            ..
+        } => {}
         e => panic!("{e}"),
     }
     match err("hole_id,x,y,z\nA,0,0,0\nA,1,1,1\n", None, I) {
@@ -110,22 +144,37 @@ fn bad_input_names_file_line_and_field() {
         e => panic!("{e}"),
     }
     match err("hole_id,x,y\nA,0,0\n", None, I) {
-        CsvError::MissingColumn { file, field, .. } => assert_eq!((file.as_str(), field.as_str()), ("c.csv", "z")),
+        CsvError::MissingColumn { file, field, .. } => {
+            assert_eq!((file.as_str(), field.as_str()), ("c.csv", "z"))
+        }
         e => panic!("{e}"),
     }
     match err("hole_id,x,y,z\nA,0,NaN,0\n", None, I) {
-        CsvError::Value { field, source: ValueError::NotFinite, .. } => assert_eq!(field, "y"),
+        CsvError::Value {
+            field,
+            source: ValueError::NotFinite,
+            ..
+        } => assert_eq!(field, "y"),
         e => panic!("{e}"),
     }
     let s = "hole_id,depth,azimuth,dip\n";
     match err(C, Some(&format!("{s}A,0,360,-90\n")), I) {
-        CsvError::Value { file, field, source: ValueError::AzimuthOutOfRange(_), .. } => {
+        CsvError::Value {
+            file,
+            field,
+            source: ValueError::AzimuthOutOfRange(_),
+            ..
+        } => {
             assert_eq!((file.as_str(), field.as_str()), ("s.csv", "azimuth"))
         }
         e => panic!("{e}"),
     }
     match err(C, Some(&format!("{s}A,0,10,-95\n")), I) {
-        CsvError::Value { field, source: ValueError::SurveyDipOutOfRange(_), .. } => assert_eq!(field, "dip"),
+        CsvError::Value {
+            field,
+            source: ValueError::SurveyDipOutOfRange(_),
+            ..
+        } => assert_eq!(field, "dip"),
         e => panic!("{e}"),
     }
     match err(C, Some(&format!("{s}A,10,10,-80\nA,10,12,-80\n")), I) {

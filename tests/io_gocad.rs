@@ -18,7 +18,10 @@ fn tsurf_fixture_with_several_objects_atoms_and_depth() {
     let objs = read_gocad(&data("horizons.ts")).unwrap();
     assert_eq!(objs.len(), 2);
     let a = &objs[0];
-    assert_eq!((a.kind, a.name.as_str(), a.line), (GocadKind::TSurf, "top_shale", 1));
+    assert_eq!(
+        (a.kind, a.name.as_str(), a.line),
+        (GocadKind::TSurf, "top_shale", 1)
+    );
     assert_eq!(a.vertices.len(), 4);
     assert_eq!(a.triangles, vec![[0, 1, 2], [0, 2, 3]]);
     assert_eq!(a.vertices[1], DVec3::new(549000.0, 7820000.0, -255.0));
@@ -55,7 +58,10 @@ fn pline_segments_out_of_order_are_chained() {
     // The open line runs from an end point through all four vertices.
     let open = &o.polylines[0];
     assert_eq!(open.len(), 4);
-    assert!(open == &vec![3, 2, 1, 0] || open == &vec![0, 1, 2, 3], "{open:?}");
+    assert!(
+        open == &vec![3, 2, 1, 0] || open == &vec![0, 1, 2, 3],
+        "{open:?}"
+    );
     // The closed ring comes back to its start.
     let ring = &o.polylines[1];
     assert_eq!(ring.len(), 4);
@@ -98,23 +104,49 @@ fn gerr(text: &str) -> GocadError {
 
 #[test]
 fn gocad_bad_input() {
-    assert_eq!(gerr(""), GocadError::Empty { file: "bad.ts".into() });
-    assert_eq!(gerr("# only a comment\n"), GocadError::Empty { file: "bad.ts".into() });
-    let head = "GOCAD TSurf 1\nHEADER {\nname:s\n}\nTFACE\nVRTX 1 0 0 0\nVRTX 2 1 0 0\nVRTX 3 0 1 0\n";
+    assert_eq!(
+        gerr(""),
+        GocadError::Empty {
+            file: "bad.ts".into()
+        }
+    );
+    assert_eq!(
+        gerr("# only a comment\n"),
+        GocadError::Empty {
+            file: "bad.ts".into()
+        }
+    );
+    let head =
+        "GOCAD TSurf 1\nHEADER {\nname:s\n}\nTFACE\nVRTX 1 0 0 0\nVRTX 2 1 0 0\nVRTX 3 0 1 0\n";
     match gerr(&format!("{head}TRGL 1 2 4\nEND\n")) {
-        GocadError::MissingVertex { object, line, field, id, .. } => {
-            assert_eq!((object.as_str(), line, field.as_str(), id), ("s", 9, "TRGL vertex 3", 4))
+        GocadError::MissingVertex {
+            object,
+            line,
+            field,
+            id,
+            ..
+        } => {
+            assert_eq!(
+                (object.as_str(), line, field.as_str(), id),
+                ("s", 9, "TRGL vertex 3", 4)
+            )
         }
         e => panic!("{e}"),
     }
     match gerr(&format!("{head}VRTX 4 0 x 0\n")) {
-        GocadError::BadNumber { line, field, text, .. } => {
+        GocadError::BadNumber {
+            line, field, text, ..
+        } => {
             assert_eq!((line, field.as_str(), text.as_str()), (9, "y", "x"))
         }
         e => panic!("{e}"),
     }
     match gerr(&format!("{head}VRTX 4 0 0 nan\n")) {
-        GocadError::Value { field, source: ValueError::NotFinite, .. } => assert_eq!(field, "z"),
+        GocadError::Value {
+            field,
+            source: ValueError::NotFinite,
+            ..
+        } => assert_eq!(field, "z"),
         e => panic!("{e}"),
     }
     match gerr(&format!("{head}VRTX 3 0 0 0\n")) {
@@ -122,11 +154,18 @@ fn gocad_bad_input() {
         e => panic!("{e}"),
     }
     match gerr(&format!("{head}TRGL 1 2\n")) {
-        GocadError::TooFewFields { keyword, expected: 3, found: 2, .. } => assert_eq!(keyword, "TRGL"),
+        GocadError::TooFewFields {
+            keyword,
+            expected: 3,
+            found: 2,
+            ..
+        } => assert_eq!(keyword, "TRGL"),
         e => panic!("{e}"),
     }
     match gerr(&format!("{head}END\n")) {
-        GocadError::NoGeometry { object, line: 1, .. } => assert_eq!(object, "s"),
+        GocadError::NoGeometry {
+            object, line: 1, ..
+        } => assert_eq!(object, "s"),
         e => panic!("{e}"),
     }
     match gerr("GOCAD Well 1\nEND\n") {
@@ -146,7 +185,10 @@ fn gocad_bad_input() {
         e => panic!("{e}"),
     }
     let msg = gerr(&format!("{head}TRGL 1 2 9\n")).to_string();
-    assert!(msg.contains("bad.ts:9") && msg.contains("`s`") && msg.contains("TRGL vertex 3"), "{msg}");
+    assert!(
+        msg.contains("bad.ts:9") && msg.contains("`s`") && msg.contains("TRGL vertex 3"),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -164,13 +206,22 @@ fn obj_fixture_and_groups() {
     .unwrap();
     assert_eq!(two.len(), 2);
     assert_eq!((two[0].name.as_str(), two[1].name.as_str()), ("a", "b"));
-    assert_eq!(two[1].mesh.vertices[0], DVec3::new(548000.125, 7820000.5, 1.0));
+    assert_eq!(
+        two[1].mesh.vertices[0],
+        DVec3::new(548000.125, 7820000.5, 1.0)
+    );
 }
 
 #[test]
 fn obj_bad_input() {
-    assert!(matches!(read_obj_str("e.obj", ""), Err(ObjError::Empty { .. })));
-    assert!(matches!(read_obj_str("e.obj", "v 0 0 0\n"), Err(ObjError::Empty { .. })));
+    assert!(matches!(
+        read_obj_str("e.obj", ""),
+        Err(ObjError::Empty { .. })
+    ));
+    assert!(matches!(
+        read_obj_str("e.obj", "v 0 0 0\n"),
+        Err(ObjError::Empty { .. })
+    ));
     match read_obj_str("e.obj", "o s\nv 0 0 0\nv 1 0 0\nf 1 2 3\n") {
         Err(ObjError::Parse { .. } | ObjError::MissingVertex { .. }) => {}
         other => panic!("{other:?}"),
@@ -180,7 +231,12 @@ fn obj_bad_input() {
         other => panic!("{other:?}"),
     }
     match read_obj_str("e.obj", "o s\nv 0 0 nan\nv 1 0 0\nv 0 1 0\nf 1 2 3\n") {
-        Err(ObjError::Value { object, index: 0, source: ValueError::NotFinite, .. }) => {
+        Err(ObjError::Value {
+            object,
+            index: 0,
+            source: ValueError::NotFinite,
+            ..
+        }) => {
             assert_eq!(object, "s")
         }
         other => panic!("{other:?}"),

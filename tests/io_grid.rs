@@ -48,7 +48,12 @@ fn gerr(text: &str) -> GridError {
 
 #[test]
 fn bad_grids() {
-    assert_eq!(gerr(""), GridError::Empty { file: "bad.asc".into() });
+    assert_eq!(
+        gerr(""),
+        GridError::Empty {
+            file: "bad.asc".into()
+        }
+    );
     match gerr("ncols 2\nnrows 2\nxllcorner 0\ncellsize 1\n1 2\n3 4\n") {
         GridError::MissingHeader { field, line: 5, .. } => assert_eq!(field, "yllcorner"),
         e => panic!("{e}"),
@@ -58,15 +63,27 @@ fn bad_grids() {
         e => panic!("{e}"),
     }
     match gerr("ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\n1 2\n3\n") {
-        GridError::WrongCount { expected: 4, found: 3, .. } => {}
+        GridError::WrongCount {
+            expected: 4,
+            found: 3,
+            ..
+        } => {}
         e => panic!("{e}"),
     }
     match gerr("ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize -1\n1 2\n3 4\n") {
-        GridError::Value { field, source: ValueError::NotPositive(_), .. } => assert_eq!(field, "cellsize"),
+        GridError::Value {
+            field,
+            source: ValueError::NotPositive(_),
+            ..
+        } => assert_eq!(field, "cellsize"),
         e => panic!("{e}"),
     }
     match gerr("ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\n1 2\n3 nan\n") {
-        GridError::Value { field, source: ValueError::NotFinite, .. } => assert_eq!(field, "row 2 col 2"),
+        GridError::Value {
+            field,
+            source: ValueError::NotFinite,
+            ..
+        } => assert_eq!(field, "row 2 col 2"),
         e => panic!("{e}"),
     }
     match gerr("ncols 2.5\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\n1 2\n3 4\n") {
@@ -112,7 +129,9 @@ fn pure_decimation_keeps_every_node_within_tolerance() {
     let g = dem(40);
     let s = g.triangulate().unwrap();
     for tol in [0.1, 0.5, 2.0] {
-        let out = Backend::Pure.decimate(&s, &DecimateConfig::vertical(tol)).unwrap();
+        let out = Backend::Pure
+            .decimate(&s, &DecimateConfig::vertical(tol))
+            .unwrap();
         assert!(out.triangles.len() < s.triangles.len());
         let dev = max_deviation(&out, &s.vertices, true);
         assert!(dev <= tol, "tolerance {tol}: deviation {dev}");
@@ -127,8 +146,14 @@ fn pure_decimation_keeps_every_node_within_tolerance() {
         }
     }
     // The flat plateau goes: a generous tolerance leaves few triangles.
-    let coarse = Backend::Pure.decimate(&s, &DecimateConfig::vertical(2.0)).unwrap();
-    assert!(coarse.triangles.len() * 4 < s.triangles.len(), "{}", coarse.triangles.len());
+    let coarse = Backend::Pure
+        .decimate(&s, &DecimateConfig::vertical(2.0))
+        .unwrap();
+    assert!(
+        coarse.triangles.len() * 4 < s.triangles.len(),
+        "{}",
+        coarse.triangles.len()
+    );
 }
 
 #[test]
@@ -140,7 +165,8 @@ fn decimation_in_3d() {
     for j in 0..nv {
         for i in 0..nu {
             let a = std::f64::consts::PI * i as f64 / (nu - 1) as f64;
-            s.vertices.push(DVec3::new(10.0 * a.cos(), j as f64 * 2.0, 10.0 * a.sin()));
+            s.vertices
+                .push(DVec3::new(10.0 * a.cos(), j as f64 * 2.0, 10.0 * a.sin()));
         }
     }
     for j in 0..nv - 1 {
@@ -174,7 +200,10 @@ fn decimation_rejects_bad_input() {
             triangles: vec![[0, 1, 3]],
             ..s.clone()
         };
-        assert!(matches!(b.decimate(&bad, &DecimateConfig::vertical(1.0)), Err(DecimateError::InvalidSurface(_))));
+        assert!(matches!(
+            b.decimate(&bad, &DecimateConfig::vertical(1.0)),
+            Err(DecimateError::InvalidSurface(_))
+        ));
         let folded = TriSurface {
             vertices: s.vertices.clone(),
             triangles: vec![[0, 1, 2], [0, 2, 1]],
@@ -198,7 +227,10 @@ fn native_and_pure_agree() {
             assert!(dev <= tol, "{name} n={n} tol={tol}: deviation {dev}");
         }
         let (a, b) = (pure.triangles.len() as f64, native.triangles.len() as f64);
-        eprintln!("n={n} tol={tol}: {} input, pure {a}, openmesh {b} triangles", s.triangles.len());
+        eprintln!(
+            "n={n} tol={tol}: {} input, pure {a}, openmesh {b} triangles",
+            s.triangles.len()
+        );
         assert!(
             (a - b).abs() <= 0.25 * a.max(b),
             "n={n} tol={tol}: pure {a} vs openmesh {b} triangles"
