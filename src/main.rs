@@ -20,11 +20,47 @@ enum Command {
         /// The project file (TOML; see docs/project-file.md).
         project: PathBuf,
     },
+    /// Triangulate the built-in demo sites with every back end (or one),
+    /// check the results exactly and print their statistics.
+    Demo {
+        /// Number of demo sites.
+        #[arg(long, default_value_t = 200_000)]
+        sites: usize,
+        /// Back end: `all`, `pure` or `cgal` (native builds).
+        #[arg(long, default_value = "all")]
+        backend: String,
+    },
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Demo { sites, backend } => {
+            let backends = if backend == "all" {
+                terrane::delaunay::Backend::all()
+            } else if let Some(b) = terrane::delaunay::Backend::from_name(&backend) {
+                vec![b]
+            } else {
+                let names: Vec<&str> = terrane::delaunay::Backend::all().iter().map(|b| b.name()).collect();
+                eprintln!("error: unknown back end `{backend}`; this build has: all, {}", names.join(", "));
+                return ExitCode::FAILURE;
+            };
+            match terrane::demo::run(&terrane::demo::demo_sites(sites), &backends) {
+                Ok(report) if report.agree => {
+                    print!("{report}");
+                    ExitCode::SUCCESS
+                }
+                Ok(report) => {
+                    print!("{report}");
+                    eprintln!("error: the back ends disagree");
+                    ExitCode::FAILURE
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
         Command::Info { project } => match terrane::io::read_project(&project) {
             Ok(p) => {
                 print!("{}", info_report(&p));

@@ -65,6 +65,12 @@ pub fn orient3d_raw(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> S
 /// Exact in-sphere test as arrays: positive when `e` is strictly inside the
 /// sphere through `a, b, c, d`, assuming `orient3d(a, b, c, d)` is positive.
 /// If the tetrahedron is negatively oriented the sign is reversed.
+///
+/// Why a filter of our own: this test dominates Delaunay construction. A
+/// semi-static bound (from the largest coordinate differences) replaces the
+/// per-call permanent of Shewchuk's stage-A filter, saving about 40 % of the
+/// floating-point work; whenever the bound cannot certify the sign, the
+/// exact adaptive predicate of `robust` decides.
 #[inline]
 pub fn insphere_raw(
     a: &[f64; 3],
@@ -73,8 +79,55 @@ pub fn insphere_raw(
     d: &[f64; 3],
     e: &[f64; 3],
 ) -> Sign {
-    // robust's insphere is positive inside for *its* positive orientation,
-    // which is our negative one: negate.
+    let (aex, aey, aez) = (a[0] - e[0], a[1] - e[1], a[2] - e[2]);
+    let (bex, bey, bez) = (b[0] - e[0], b[1] - e[1], b[2] - e[2]);
+    let (cex, cey, cez) = (c[0] - e[0], c[1] - e[1], c[2] - e[2]);
+    let (dex, dey, dez) = (d[0] - e[0], d[1] - e[1], d[2] - e[2]);
+    // Cofactor expansion of the 4×4 lifted determinant along the lift
+    // column, with the 2×2 minors of the (x, y) columns shared.
+    let ab = aex * bey - bex * aey;
+    let bc = bex * cey - cex * bey;
+    let cd = cex * dey - dex * cey;
+    let da = dex * aey - aex * dey;
+    let ac = aex * cey - cex * aey;
+    let bd = bex * dey - dex * bey;
+    let abc = aez * bc - bez * ac + cez * ab;
+    let bcd = bez * cd - cez * bd + dez * bc;
+    let cda = cez * da + dez * ac + aez * cd;
+    let dab = dez * ab + aez * bd + bez * da;
+    let alift = aex * aex + aey * aey + aez * aez;
+    let blift = bex * bex + bey * bey + bez * bez;
+    let clift = cex * cex + cey * cey + cez * cez;
+    let dlift = dex * dex + dey * dey + dez * dez;
+    let det = (dlift * abc - clift * dab) + (blift * cda - alift * bcd);
+    // Every product in Shewchuk's permanent is bounded by the largest
+    // differences per axis: permanent ≤ 24·mx·my·mz·(mx² + my² + mz²).
+    // His stage-A theorem (|det| > (16 + 224ε)ε · permanent ⇒ the sign is
+    // right) then holds with this larger bound; the factor 1 + 1e-12 covers
+    // the rounding of the bound itself.
+    // Plain comparisons compile to `maxsd`; `f64::max` adds NaN handling we
+    // do not need (inputs are finite, differences at worst infinite).
+    #[inline(always)]
+    fn max4(a: f64, b: f64, c: f64, d: f64) -> f64 {
+        let m1 = if a > b { a } else { b };
+        let m2 = if c > d { c } else { d };
+        if m1 > m2 {
+            m1
+        } else {
+            m2
+        }
+    }
+    let mx = max4(aex.abs(), bex.abs(), cex.abs(), dex.abs());
+    let my = max4(aey.abs(), bey.abs(), cey.abs(), dey.abs());
+    let mz = max4(aez.abs(), bez.abs(), cez.abs(), dez.abs());
+    const EPS: f64 = f64::EPSILON / 2.0;
+    const BOUND: f64 = (16.0 + 224.0 * EPS) * EPS * 24.0 * (1.0 + 1e-12);
+    let bound = BOUND * (mx * my * mz) * (mx * mx + my * my + mz * mz);
+    // `is_normal` rejects underflow (a zero bound) and overflow (infinity).
+    if bound.is_normal() && det.abs() > bound {
+        // robust's positive orientation is our negative one.
+        return if det > 0.0 { Sign::Negative } else { Sign::Positive };
+    }
     Sign::of(-robust::insphere(c3(a), c3(b), c3(c), c3(d), c3(e)))
 }
 
@@ -191,6 +244,16 @@ mod tests {
             let c = [x as f64, (y + k) as f64, 7.0];
             let d = [(x - 3 * k) as f64, (y + 2 * k) as f64, 7.0];
             prop_assert_eq!(orient3d_raw(&a, &b, &c, &d), Sign::Zero);
+        }
+
+        #[test]
+        fn filtered_insphere_agrees_with_robust(a in arb_point(), b in arb_point(), c in arb_point(), d in arb_point(), e in arb_point(), grid in any::<bool>()) {
+            // On a coarse grid the test is often exactly zero or nearly so:
+            // the filter must defer to the exact predicate there.
+            let g = |p: [f64; 3]| if grid { p.map(|x| (x / 250.0).round()) } else { p };
+            let (a, b, c, d, e) = (g(a), g(b), g(c), g(d), g(e));
+            let exact = Sign::of(-robust::insphere(c3(&a), c3(&b), c3(&c), c3(&d), c3(&e)));
+            prop_assert_eq!(insphere_raw(&a, &b, &c, &d, &e), exact);
         }
 
         #[test]

@@ -39,6 +39,32 @@ use store::{link, link_cell, link_facet, Cell, CellStore, INFINITE};
 /// reproducible bit for bit.
 const SEED: u64 = 0x7E77_A1E5_EED5_0001;
 
+/// `EDGE_OF_FACET[i][f]`: the two vertex positions of a cell other than `i`
+/// and `f` (for `i ≠ f`): in a new cell whose new point sits at `i`, the
+/// facet opposite `f` holds the new point and the cavity boundary edge
+/// between these two.
+const EDGE_OF_FACET: [[[usize; 2]; 4]; 4] = {
+    let mut t = [[[0usize; 2]; 4]; 4];
+    let mut i = 0;
+    while i < 4 {
+        let mut f = 0;
+        while f < 4 {
+            let mut k = 0;
+            let mut x = 0;
+            while x < 4 {
+                if x != i && x != f && k < 2 {
+                    t[i][f][k] = x;
+                    k += 1;
+                }
+                x += 1;
+            }
+            f += 1;
+        }
+        i += 1;
+    }
+    t
+};
+
 /// A boundary facet of a conflict region, recorded before the region's
 /// slots are reused.
 #[derive(Clone, Copy, Debug)]
@@ -384,16 +410,8 @@ impl PureTriangulation {
                     continue;
                 }
                 // The two vertices of the facet other than the new point.
-                let (mut a, mut e) = (u32::MAX, u32::MAX);
-                for x in 0..4 {
-                    if x != i && x != f {
-                        if a == u32::MAX {
-                            a = b.v[x];
-                        } else {
-                            e = b.v[x];
-                        }
-                    }
-                }
+                let [x, y] = EDGE_OF_FACET[i][f];
+                let (a, e) = (b.v[x], b.v[y]);
                 let key = (u64::from(a.min(e)) << 32) | u64::from(a.max(e));
                 let mut h = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 40) as usize & mask;
                 loop {
