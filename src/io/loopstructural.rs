@@ -308,7 +308,7 @@ pub fn read_loopstructural_str(
     for row in &table.rows {
         let position = point(&table, row, x, y, z)?;
         let name = table.text(row, feature)?.to_string();
-        let is_fault = config.faults.iter().any(|f| *f == name);
+        let is_fault = config.faults.contains(&name);
         if !is_fault && config.feature.as_ref().is_some_and(|f| *f != name) {
             return Err(CsvError::UnknownFeature {
                 file: file.to_string(),

@@ -14,6 +14,11 @@
 //! tests and callers holding data in memory need no file. Errors name the
 //! file, the line (or object) and the field; see [`error`].
 
+// Errors carry the file, line, object and field as owned strings so that a
+// message is complete on its own; they are built once per failed read, so
+// their size costs nothing that matters.
+#![allow(clippy::result_large_err)]
+
 pub mod asc;
 pub mod drillhole;
 pub mod error;

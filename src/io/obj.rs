@@ -61,7 +61,7 @@ pub fn read_obj_str(file: &str, text: &str) -> Result<Vec<ObjSurface>, ObjError>
         let mut vertices = Vec::with_capacity(mesh.positions.len() / 3);
         for (index, c) in mesh.positions.chunks_exact(3).enumerate() {
             // tobj is built with `use_f64`: UTM coordinates need all 53 bits.
-            let v = DVec3::new(f64::from(c[0]), f64::from(c[1]), f64::from(c[2]));
+            let v = DVec3::new(c[0], c[1], c[2]);
             if !v.is_finite() {
                 return Err(ObjError::Value {
                     file: file.to_string(),

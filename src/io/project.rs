@@ -302,10 +302,7 @@ pub fn read_project_str(file: &str, text: &str, base: &Path) -> Result<Project, 
     for (k, src) in pf.sources.iter().enumerate() {
         let line = cx.at(src);
         let s = src.get_ref();
-        let uncertainty = match cx.positive(&s.uncertainty, "uncertainty")? {
-            Some(u) => u,
-            None => 0.0,
-        };
+        let uncertainty = cx.positive(&s.uncertainty, "uncertainty")?.unwrap_or(0.0);
         let step = cx.positive(&s.step, "step")?;
         let fmt = *s.format.get_ref();
         let mut drape = false;
@@ -517,7 +514,7 @@ fn load_shapes(
     let wanted = |name: &str| {
         s.objects
             .as_ref()
-            .is_none_or(|o| o.iter().any(|x| x == name))
+            .map_or(true, |o| o.iter().any(|x| x == name))
     };
     let mut out = Vec::new();
     match fmt {
