@@ -63,8 +63,21 @@ mod native_build {
         dirs
     }
 
+    /// Where the compiler looks anyway: the include dirs plus Debian's
+    /// multiarch directory (`/usr/include/x86_64-linux-gnu`, home of
+    /// `gmp.h`). Only used to check for headers, never passed as `-I`.
+    fn header_search_dirs() -> Vec<String> {
+        let mut dirs = include_dirs();
+        let target = std::env::var("TARGET").unwrap_or_default();
+        let parts: Vec<&str> = target.split('-').collect();
+        if let [arch, _vendor, "linux", env] = parts.as_slice() {
+            dirs.push(format!("/usr/include/{arch}-linux-{env}"));
+        }
+        dirs
+    }
+
     fn check_requirements() {
-        let dirs = include_dirs();
+        let dirs = header_search_dirs();
         for req in REQUIREMENTS {
             let found = dirs.iter().any(|d| Path::new(d).join(req.header).exists());
             if !found {
@@ -83,7 +96,11 @@ mod native_build {
 
     pub fn run() {
         check_requirements();
-        let shims = ["cpp/cgal_delaunay.cc", "cpp/tetgen_mesh.cc", "cpp/openmesh_decimate.cc"];
+        let shims = [
+            "cpp/cgal_delaunay.cc",
+            "cpp/tetgen_mesh.cc",
+            "cpp/openmesh_decimate.cc",
+        ];
         let bridges = [
             "src/delaunay/native.rs",
             "src/native/tetgen.rs",

@@ -41,9 +41,10 @@ using CellHandle = Triangulation::Cell_handle;
 
 constexpr std::uint32_t kNoNeighbor = 0xFFFFFFFFu;
 
-// Facet i of a cell, as the three other vertex slots in CGAL's order
-// (Triangulation_utils_3::vertex_triple_index): counter-clockwise seen from
-// vertex i. The same table as FACET_VERTICES in src/delaunay/mesh.rs.
+// Facet i of a cell as the three other vertex slots, counter-clockwise
+// seen from vertex i (CGAL's vertex_triple_index order): for a positively
+// oriented cell the facet's normal points towards vertex i, the reverse of
+// FACET_VERTICES in src/delaunay/mesh.rs.
 constexpr int kFacet[4][3] = {{1, 3, 2}, {0, 2, 3}, {0, 3, 1}, {0, 1, 2}};
 
 // Run `body`, turning any exception into std::runtime_error, the only kind

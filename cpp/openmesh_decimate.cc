@@ -22,6 +22,7 @@
 #include <OpenMesh/Tools/Decimater/ModBaseT.hh>
 #include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <exception>
@@ -126,29 +127,22 @@ class ModToleranceT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   }
 
   float collapse_priority(const CollapseInfo& ci) override {
-    std::vector<typename Mesh::FaceHandle> changed;
-    std::vector<std::array<Vec3, 3>> after;
-    std::vector<Vec3> samples;
+    // The decimater asks this for every outgoing halfedge of every vertex
+    // it re-evaluates: reuse the buffers instead of allocating each time.
+    after_.clear();
     for (auto vf = mesh_.cvf_iter(ci.v0); vf.is_valid(); ++vf) {
       const auto fh = *vf;
-      const auto& stored = mesh_.property(samples_, fh);
-      samples.insert(samples.end(), stored.begin(), stored.end());
       if (fh == ci.fl || fh == ci.fr) continue;  // these two disappear
       const auto before = corners(fh, ci, false);
       const auto moved = corners(fh, ci, true);
       if (!shape_ok(before, moved)) return Base::ILLEGAL_COLLAPSE;
-      after.push_back(moved);
+      after_.push_back(moved);
     }
-    samples.push_back(ci.p0);
-    for (const Vec3& s : samples) {
-      bool covered = false;
-      for (const auto& tri : after) {
-        if (error(s, tri) <= tolerance_) {
-          covered = true;
-          break;
-        }
+    if (!covered(ci.p0)) return Base::ILLEGAL_COLLAPSE;
+    for (auto vf = mesh_.cvf_iter(ci.v0); vf.is_valid(); ++vf) {
+      for (const Vec3& s : mesh_.property(samples_, *vf)) {
+        if (!covered(s)) return Base::ILLEGAL_COLLAPSE;
       }
-      if (!covered) return Base::ILLEGAL_COLLAPSE;
     }
     return Base::LEGAL_COLLAPSE;
   }
@@ -194,6 +188,15 @@ class ModToleranceT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   }
 
  private:
+  // Some face in after_ (the faces as the collapse under test would leave
+  // them) is within the tolerance of the original vertex `s`.
+  bool covered(const Vec3& s) const {
+    for (const auto& tri : after_) {
+      if (error(s, tri) <= tolerance_) return true;
+    }
+    return false;
+  }
+
   std::array<Vec3, 3> corners_now(typename Mesh::FaceHandle fh) const {
     std::array<Vec3, 3> out;
     int k = 0;
@@ -234,6 +237,14 @@ class ModToleranceT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     if (!vertical_) {
       return std::sqrt(squared_distance_to_triangle(s, t[0], t[1], t[2]));
     }
+    // Exact plan-view bounding-box rejection before the predicates.
+    for (int axis = 0; axis < 2; ++axis) {
+      const double lo = std::min({t[0][axis], t[1][axis], t[2][axis]});
+      const double hi = std::max({t[0][axis], t[1][axis], t[2][axis]});
+      if (s[axis] < lo || s[axis] > hi) {
+        return std::numeric_limits<double>::infinity();
+      }
+    }
     const int o = orientation_;
     if (plan_orientation(t[0], t[1], s) * o < 0 ||
         plan_orientation(t[1], t[2], s) * o < 0 ||
@@ -257,6 +268,7 @@ class ModToleranceT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   bool vertical_ = false;
   int orientation_ = 1;
   std::size_t violations_ = 0;
+  std::vector<std::array<Vec3, 3>> after_;
   std::vector<Vec3> pending_;
   std::vector<typename Mesh::FaceHandle> survivors_;
 };
@@ -321,26 +333,26 @@ Decimated run(rust::Slice<const double> xyz,
   }
   mesh.garbage_collection();
 
-  // Compact numbering of the vertices still used by a face, in the order
-  // OpenMesh keeps them (input order: collapses only delete).
+  // Number the vertices still used by a face in ascending input order.
+  // Numbering by the stored input index, not by OpenMesh's handles, keeps
+  // the result independent of how garbage collection reorders vertices.
   constexpr std::uint32_t kUnused = 0xFFFFFFFFu;
-  std::vector<bool> used(mesh.n_vertices(), false);
+  std::vector<std::uint32_t> compact(n, kUnused);
   for (const auto fh : mesh.faces()) {
-    for (const auto vh : mesh.fv_range(fh)) used[vh.idx()] = true;
+    for (const auto vh : mesh.fv_range(fh)) compact[mesh.property(origin, vh)] = 0;
   }
   Decimated out;
-  std::vector<std::uint32_t> compact(mesh.n_vertices(), kUnused);
   std::uint32_t next = 0;
-  for (const auto vh : mesh.vertices()) {
-    if (used[vh.idx()]) {
-      compact[vh.idx()] = next++;
-      out.kept.push_back(mesh.property(origin, vh));
+  for (std::size_t k = 0; k < n; ++k) {
+    if (compact[k] != kUnused) {
+      compact[k] = next++;
+      out.kept.push_back(static_cast<std::uint32_t>(k));
     }
   }
   out.triangles.reserve(3 * mesh.n_faces());
   for (const auto fh : mesh.faces()) {
     for (const auto vh : mesh.fv_range(fh)) {
-      out.triangles.push_back(compact[vh.idx()]);
+      out.triangles.push_back(compact[mesh.property(origin, vh)]);
     }
   }
   return out;

@@ -144,16 +144,17 @@ impl Triangulation for CgalTriangulation {
         }
         // Report the error with the index the point would have had.
         check_finite(&[p]).map_err(|e| match e {
-            DelaunayError::NonFinite { axis, value, .. } => DelaunayError::NonFinite {
-                index,
-                axis,
-                value,
-            },
+            DelaunayError::NonFinite { axis, value, .. } => {
+                DelaunayError::NonFinite { index, axis, value }
+            }
             other => other,
         })?;
         let index = index as u32;
-        let vertex = ffi::insert(self.inner.pin_mut(), p.x, p.y, p.z, index)
-            .map_err(native_error)?;
+        // CGAL only fails here by running out of memory, possibly half-way
+        // through re-triangulating the cavity: the error is returned, and
+        // the triangulation should not be used further.
+        let vertex =
+            ffi::insert(self.inner.pin_mut(), p.x, p.y, p.z, index).map_err(native_error)?;
         self.points.push(p);
         self.representative.push(vertex);
         Ok(Inserted { index, vertex })
@@ -191,5 +192,23 @@ impl Triangulation for CgalTriangulation {
             tetrahedra: quads(&arrays.tetrahedra),
             neighbors,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ffi;
+
+    #[test]
+    fn a_cpp_exception_is_an_err() {
+        // Two ids for five coordinates: the shim throws, cxx returns Err.
+        let err = ffi::build(&[0.0; 5], &[0, 1])
+            .err()
+            .expect("mismatched lengths");
+        assert!(
+            err.what().starts_with("CGAL bulk insertion:"),
+            "{}",
+            err.what()
+        );
     }
 }

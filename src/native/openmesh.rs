@@ -210,3 +210,17 @@ fn plan_orientation(points: &[DVec3], faces: &[[u32; 3]]) -> Result<i32, NativeE
     }
     Ok(first)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::ffi;
+
+    #[test]
+    fn a_cpp_exception_is_an_err() {
+        let xyz = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
+        let err = ffi::decimate(&xyz, &[0, 1, 9], 0.1, false, 1)
+            .err()
+            .expect("index 9 of 3");
+        assert!(err.what().contains("names vertex 9"), "{}", err.what());
+    }
+}

@@ -59,9 +59,9 @@ pub fn delaunay_tetrahedra(xyz: &[f64]) -> Result<Vec<[u32; 4]>, NativeError> {
     for c in flat.chunks_exact(4) {
         let t = [c[0], c[1], c[2], c[3]];
         let p = t.map(|v| points[v as usize]);
-        // TetGen's own convention is the mirror of ours (it orders cells
-        // for Shewchuk's sign); decide per cell with the exact predicate
-        // rather than trusting either convention.
+        // Debian's TetGen 1.5 already lists cells positively oriented in
+        // our convention; one exact predicate per cell keeps a library
+        // with the mirrored convention from slipping through unnoticed.
         match orient3d(p[0], p[1], p[2], p[3]) {
             Sign::Positive => tets.push(t),
             Sign::Negative => tets.push([t[1], t[0], t[2], t[3]]),
@@ -73,4 +73,15 @@ pub fn delaunay_tetrahedra(xyz: &[f64]) -> Result<Vec<[u32; 4]>, NativeError> {
         }
     }
     Ok(tets)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ffi;
+
+    #[test]
+    fn a_cpp_exception_is_an_err() {
+        let err = ffi::delaunay_tetrahedra(&[0.0; 4]).expect_err("4 is not a multiple of 3");
+        assert!(err.what().contains("not a multiple of 3"), "{}", err.what());
+    }
 }
