@@ -41,8 +41,14 @@ fn main() -> ExitCode {
             } else if let Some(b) = terrane::delaunay::Backend::from_name(&backend) {
                 vec![b]
             } else {
-                let names: Vec<&str> = terrane::delaunay::Backend::all().iter().map(|b| b.name()).collect();
-                eprintln!("error: unknown back end `{backend}`; this build has: all, {}", names.join(", "));
+                let names: Vec<&str> = terrane::delaunay::Backend::all()
+                    .iter()
+                    .map(|b| b.name())
+                    .collect();
+                eprintln!(
+                    "error: unknown back end `{backend}`; this build has: all, {}",
+                    names.join(", ")
+                );
                 return ExitCode::FAILURE;
             };
             match terrane::demo::run(&terrane::demo::demo_sites(sites), &backends) {

@@ -85,6 +85,14 @@ fn gocad_round_trips() {
             assert_eq!(a.vertex_properties, b.vertex_properties);
         }
     }
+    // Several ILINEs in one PLine, and a closed ring.
+    let two = "GOCAD PLine 1\nILINE\nVRTX 1 0 0 0\nVRTX 2 1 0 0\nVRTX 3 2 0 0\nSEG 1 2\nSEG 2 3\nILINE\nVRTX 5 0 5 0\nVRTX 6 1 5 0\nVRTX 7 1 6 0\nSEG 5 6\nSEG 6 7\nSEG 7 5\nEND\n";
+    let objs = read_gocad_str("l.pl", two).unwrap();
+    let back = read_gocad_str("back", &write_gocad(&objs)).unwrap();
+    assert_eq!(back[0].polylines, objs[0].polylines);
+    assert_eq!(back[0].polylines.len(), 2);
+    assert_eq!(back[0].vertices, objs[0].vertices);
+
     // Awkward doubles survive exactly.
     let s = TriSurface {
         vertices: vec![

@@ -181,6 +181,12 @@ fn project_errors_name_line_and_key() {
         ProjectError::Missing { field, .. } => assert_eq!(field, "max"),
         e => panic!("{e}"),
     }
+    match perr(&format!(
+        "{F}{src}above = \"A\"\nbelow = \"B\"\nobjects = [\"nope\"]\n"
+    )) {
+        ProjectError::Invalid { line: 5, field, .. } => assert_eq!(field, "objects"),
+        e => panic!("{e}"),
+    }
     // A PLine given a surface role.
     match perr(&format!("{F}[[sources]]\nformat = \"gocad\"\npath = \"traces.pl\"\nrole = \"interface\"\nabove = \"A\"\nbelow = \"B\"\n")) {
         ProjectError::Invalid { line: 8, field, .. } => assert_eq!(field, "role"),

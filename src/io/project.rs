@@ -338,7 +338,7 @@ pub fn read_project_str(file: &str, text: &str, base: &Path) -> Result<Project, 
                     cx.missing(line, "role", format!("for a `{}` source", fmt_name(fmt)))
                 })?;
                 let role = *role_s.get_ref();
-                let shapes = load_shapes(fmt, &p, s, &cx)?;
+                let shapes = load_shapes(fmt, &p, s, &cx, line)?;
                 let mut d = GeoData {
                     formations: formations.clone(),
                     ..GeoData::default()
@@ -509,6 +509,7 @@ fn load_shapes(
     path: &Path,
     s: &SourceTable,
     cx: &Ctx,
+    line: u64,
 ) -> Result<Vec<Shape>, ReadError> {
     let file = path.display().to_string();
     let wanted = |name: &str| {
@@ -591,7 +592,7 @@ fn load_shapes(
     if out.is_empty() {
         if let Some(o) = &s.objects {
             return Err(cx
-                .invalid(cx.line(0), "objects", format!("none of {o:?} is in {file}"))
+                .invalid(line, "objects", format!("none of {o:?} is in {file}"))
                 .into());
         }
     }
