@@ -36,7 +36,8 @@ pub fn demo_sites(n: usize) -> Vec<DVec3> {
     for (h, depth) in [300.0, 600.0, 900.0].into_iter().enumerate() {
         for i in 0..side {
             for j in 0..side {
-                let (x, y) = (i as f64 * step, j as f64 * step);
+                // Survey grids are in whole metres.
+                let (x, y) = ((i as f64 * step).round(), (j as f64 * step).round());
                 let fold = 80.0 * (x / 700.0 + h as f64).sin() * (y / 900.0).cos();
                 let z = 1_000.0 - depth + fold;
                 for dz in [-2.0, 2.0] {

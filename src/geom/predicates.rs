@@ -59,7 +59,8 @@ fn c3(p: &[f64; 3]) -> Coord3D<f64> {
 pub fn orient3d_raw(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Sign {
     // robust: positive when d is *below* (a, b, c) seen counter-clockwise,
     // which is CGAL's NEGATIVE; negate to get det(b-a, c-a, d-a).
-    Sign::of(-robust::orient3d(c3(a), c3(b), c3(c), c3(d)))
+    let v = robust::orient3d(c3(a), c3(b), c3(c), c3(d));
+    Sign::of(-v)
 }
 
 /// Exact in-sphere test as arrays: positive when `e` is strictly inside the
@@ -128,7 +129,59 @@ pub fn insphere_raw(
         // robust's positive orientation is our negative one.
         return if det > 0.0 { Sign::Negative } else { Sign::Positive };
     }
+    if let Some(s) = insphere_integer(a, b, c, d, e) {
+        return s;
+    }
     Sign::of(-robust::insphere(c3(a), c3(b), c3(c), c3(d), c3(e)))
+}
+
+/// Largest coordinate difference for which the integer in-sphere path is
+/// exact in `i128`: the determinant's terms are below 2^(5·20 + 6).
+const INTEGER_SPAN: f64 = (1u64 << 20) as f64;
+
+/// The difference `a - b` as an exact small integer, when both inputs are
+/// integers: a difference of integers below 2^53 is computed exactly by
+/// IEEE subtraction whenever it is below 2^53, hence when below 2^20.
+#[inline]
+fn small_integer_difference(a: f64, b: f64) -> Option<i64> {
+    let d = a - b;
+    let integral = a == a.trunc() && b == b.trunc() && a.abs() < 9.0e15 && b.abs() < 9.0e15;
+    (integral && d.abs() <= INTEGER_SPAN).then_some(d as i64)
+}
+
+/// Exact in-sphere in integer arithmetic for points with integer
+/// coordinates close together (survey grids, lattices, rounded metres).
+///
+/// Why: such inputs are where the floating filter fails, because the test
+/// is *exactly* zero (rectangles of a grid are co-circular); the expansion
+/// arithmetic of the adaptive predicate then costs hundreds of operations,
+/// while `i128` gives the exact sign in a few dozen.
+fn insphere_integer(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3], e: &[f64; 3]) -> Option<Sign> {
+    let mut m = [[0i128; 3]; 4];
+    for (row, p) in m.iter_mut().zip([a, b, c, d]) {
+        for k in 0..3 {
+            row[k] = i128::from(small_integer_difference(p[k], e[k])?);
+        }
+    }
+    let [[aex, aey, aez], [bex, bey, bez], [cex, cey, cez], [dex, dey, dez]] = m;
+    let ab = aex * bey - bex * aey;
+    let bc = bex * cey - cex * bey;
+    let cd = cex * dey - dex * cey;
+    let da = dex * aey - aex * dey;
+    let ac = aex * cey - cex * aey;
+    let bd = bex * dey - dex * bey;
+    let abc = aez * bc - bez * ac + cez * ab;
+    let bcd = bez * cd - cez * bd + dez * bc;
+    let cda = cez * da + dez * ac + aez * cd;
+    let dab = dez * ab + aez * bd + bez * da;
+    let lift = |x: i128, y: i128, z: i128| x * x + y * y + z * z;
+    let det = (lift(dex, dey, dez) * abc - lift(cex, cey, cez) * dab)
+        + (lift(bex, bey, bez) * cda - lift(aex, aey, aez) * bcd);
+    Some(match det.signum() {
+        1 => Sign::Negative,
+        -1 => Sign::Positive,
+        _ => Sign::Zero,
+    })
 }
 
 /// Exact orientation: positive when `d` is on the positive side of the
@@ -254,6 +307,16 @@ mod tests {
             let (a, b, c, d, e) = (g(a), g(b), g(c), g(d), g(e));
             let exact = Sign::of(-robust::insphere(c3(&a), c3(&b), c3(&c), c3(&d), c3(&e)));
             prop_assert_eq!(insphere_raw(&a, &b, &c, &d, &e), exact);
+        }
+
+        #[test]
+        fn integer_insphere_agrees_with_robust(p in prop::array::uniform5(prop::array::uniform3(-40i32..40)), offset in prop::array::uniform3(-1_000_000i32..1_000_000)) {
+            // Small integer configurations at UTM-like offsets: often exactly
+            // co-spherical or co-planar.
+            let q: Vec<[f64; 3]> = p.iter().map(|x| [0, 1, 2].map(|k| (x[k] + offset[k]) as f64)).collect();
+            let exact = Sign::of(-robust::insphere(c3(&q[0]), c3(&q[1]), c3(&q[2]), c3(&q[3]), c3(&q[4])));
+            prop_assert_eq!(insphere_integer(&q[0], &q[1], &q[2], &q[3], &q[4]), Some(exact));
+            prop_assert_eq!(insphere_raw(&q[0], &q[1], &q[2], &q[3], &q[4]), exact);
         }
 
         #[test]
