@@ -115,6 +115,13 @@ mod native_build {
             .flag_if_supported("-Wno-unused-parameter")
             .define("TETLIBRARY", None)
             .opt_level(2);
+        // CGAL's own release configuration: its assertions are compiled out
+        // (input is validated in Rust before it reaches C++), as they would be
+        // in any CGAL program built for speed; benchmarks compare against
+        // that, not against a checked build. Debug builds keep them.
+        if std::env::var("PROFILE").as_deref() == Ok("release") {
+            build.define("CGAL_NDEBUG", None).opt_level(3);
+        }
         for dir in include_dirs() {
             build.include(dir);
         }

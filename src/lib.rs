@@ -23,6 +23,11 @@
 //! assert!(!mesh.tetrahedra.is_empty());
 //! ```
 
+/// The README's example, compiled and run as a doctest.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
+
 pub mod data;
 pub mod decimate;
 pub mod delaunay;
