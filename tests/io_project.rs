@@ -85,6 +85,12 @@ const F: &str = "[[formations]]\nname = \"A\"\n[[formations]]\nname = \"B\"\n";
 
 #[test]
 fn project_errors_name_line_and_key() {
+    assert_eq!(
+        perr("# nothing\n\n"),
+        ProjectError::Empty {
+            file: "p.toml".into()
+        }
+    );
     match perr("[project]\nname = \"x\"\nbogus = 1\n") {
         ProjectError::Toml {
             line: 3, message, ..

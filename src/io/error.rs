@@ -399,6 +399,12 @@ pub enum GridError {
 /// Errors of the TOML project reader.
 #[derive(Debug, Error, PartialEq)]
 pub enum ProjectError {
+    /// Nothing but whitespace and comments.
+    #[error("{file}: the project file is empty; declare at least one [[formations]] entry (see docs/project-file.md)")]
+    Empty {
+        /// File name.
+        file: String,
+    },
     /// TOML syntax or schema error (unknown key, wrong type).
     #[error("{file}:{line}: {message}")]
     Toml {

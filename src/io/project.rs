@@ -235,6 +235,15 @@ impl Ctx<'_> {
 /// Reads project text; `base` is the folder source paths are relative to.
 pub fn read_project_str(file: &str, text: &str, base: &Path) -> Result<Project, ReadError> {
     let cx = Ctx { file, text };
+    if text
+        .lines()
+        .all(|l| l.trim().is_empty() || l.trim_start().starts_with('#'))
+    {
+        return Err(ProjectError::Empty {
+            file: file.to_string(),
+        }
+        .into());
+    }
     let pf: ProjectFile = toml::from_str(text).map_err(|e| ProjectError::Toml {
         file: file.to_string(),
         line: e.span().map(|s| cx.line(s.start)).unwrap_or(1),
