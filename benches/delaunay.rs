@@ -37,7 +37,12 @@ fn bench_build(c: &mut Criterion) {
             let t0 = Instant::now();
             let mesh = backend.build(&points).unwrap().snapshot();
             let secs = t0.elapsed().as_secs_f64();
-            assert_eq!(mesh.canonical_cells(), reference.canonical_cells(), "{} disagrees", backend.name());
+            assert_eq!(
+                mesh.canonical_cells(),
+                reference.canonical_cells(),
+                "{} disagrees",
+                backend.name()
+            );
             eprintln!(
                 "{:>5} n={n}: {} tetrahedra ({:.2} per point), {:.0} points/s (single run incl. snapshot)",
                 backend.name(),
@@ -47,7 +52,10 @@ fn bench_build(c: &mut Criterion) {
             );
         }
         let pure = PureTriangulation::new(&points).unwrap();
-        eprintln!(" pure n={n}: {:.1} bytes per tetrahedron (cell store)", pure.bytes_per_cell());
+        eprintln!(
+            " pure n={n}: {:.1} bytes per tetrahedron (cell store)",
+            pure.bytes_per_cell()
+        );
         drop(pure);
         group.throughput(Throughput::Elements(n as u64));
         for backend in Backend::all() {

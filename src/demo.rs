@@ -93,8 +93,9 @@ pub fn run(sites: &[DVec3], backends: &[Backend]) -> Result<DemoReport, Delaunay
         let tri = b.build(sites)?;
         let build = t0.elapsed();
         let mesh = tri.snapshot();
-        mesh.check_delaunay()
-            .map_err(|e| DelaunayError::Native(format!("{} result failed its check: {e}", b.name())))?;
+        mesh.check_delaunay().map_err(|e| {
+            DelaunayError::Native(format!("{} result failed its check: {e}", b.name()))
+        })?;
         runs.push(BackendRun {
             backend: b.name(),
             build,
@@ -108,7 +109,10 @@ pub fn run(sites: &[DVec3], backends: &[Backend]) -> Result<DemoReport, Delaunay
         .first()
         .map(|r| {
             let vd = VoronoiDiagram::from_tetrahedralization(&r.mesh);
-            (vd.cells.iter().filter(|c| c.bounded).count(), vd.faces.len())
+            (
+                vd.cells.iter().filter(|c| c.bounded).count(),
+                vd.faces.len(),
+            )
         })
         .unwrap_or((0, 0));
     Ok(DemoReport {
@@ -122,7 +126,11 @@ pub fn run(sites: &[DVec3], backends: &[Backend]) -> Result<DemoReport, Delaunay
 
 impl fmt::Display for DemoReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        writeln!(f, "terrane demo: Delaunay tetrahedralisation of {} built-in sites (UTM frame)", self.sites)?;
+        writeln!(
+            f,
+            "terrane demo: Delaunay tetrahedralisation of {} built-in sites (UTM frame)",
+            self.sites
+        )?;
         writeln!(
             f,
             "{:<8} {:>10} {:>10} {:>8} {:>10} {:>16} {:>14}",
@@ -141,7 +149,11 @@ impl fmt::Display for DemoReport {
                 "exact ok"
             )?;
         }
-        writeln!(f, "voronoi: {} faces, {} bounded cells", self.voronoi_faces, self.bounded_cells)?;
+        writeln!(
+            f,
+            "voronoi: {} faces, {} bounded cells",
+            self.voronoi_faces, self.bounded_cells
+        )?;
         if self.runs.len() > 1 {
             writeln!(
                 f,

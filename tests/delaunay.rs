@@ -6,7 +6,9 @@ mod common;
 
 use common::*;
 use proptest::prelude::*;
-use terrane::delaunay::{Backend, DVec3, DelaunayError, Location, Tetrahedralization, VoronoiDiagram};
+use terrane::delaunay::{
+    Backend, DVec3, DelaunayError, Location, Tetrahedralization, VoronoiDiagram,
+};
 use terrane::geom::predicates::{orient3d_raw, Sign};
 
 /// Every invariant of a Delaunay tetrahedralisation of `points`.

@@ -22,13 +22,18 @@ fn both(points: &[DVec3]) -> (Tetrahedralization, Tetrahedralization) {
 
 fn assert_exact_invariants(m: &Tetrahedralization, points: &[DVec3], who: &str) {
     m.check_delaunay().unwrap_or_else(|e| panic!("{who}: {e}"));
-    m.check_hull_contains_all().unwrap_or_else(|e| panic!("{who}: {e}"));
+    m.check_hull_contains_all()
+        .unwrap_or_else(|e| panic!("{who}: {e}"));
     if m.num_vertices() * m.num_cells() <= 15_000_000 {
-        m.check_empty_sphere_brute_force().unwrap_or_else(|e| panic!("{who}: {e}"));
+        m.check_empty_sphere_brute_force()
+            .unwrap_or_else(|e| panic!("{who}: {e}"));
     }
     assert_eq!(m.num_vertices(), distinct(points), "{who}: vertex count");
     let (v, h) = (m.volume(), m.hull_volume());
-    assert!((v - h).abs() <= 1e-9 * h.abs(), "{who}: volume {v} vs hull {h}");
+    assert!(
+        (v - h).abs() <= 1e-9 * h.abs(),
+        "{who}: volume {v} vs hull {h}"
+    );
 }
 
 #[test]
@@ -39,7 +44,11 @@ fn general_position_identical_for_many_seeds_and_sizes() {
         let n = sizes[seed as usize % sizes.len()];
         let pts = uniform(n, 1_000 + seed);
         let (p, c) = both(&pts);
-        assert_eq!(p.canonical_cells(), c.canonical_cells(), "seed {seed}, n {n}");
+        assert_eq!(
+            p.canonical_cells(),
+            c.canonical_cells(),
+            "seed {seed}, n {n}"
+        );
         assert_eq!(p.canonical_hull(), c.canonical_hull(), "seed {seed}, n {n}");
         runs += 1;
     }
@@ -49,7 +58,10 @@ fn general_position_identical_for_many_seeds_and_sizes() {
 #[test]
 fn general_position_at_utm_offsets_identical() {
     let shift = DVec3::new(548_000.0, 7_820_000.0, -9_000.0);
-    let pts: Vec<DVec3> = uniform(3_000, 77).into_iter().map(|p| p * 1_000.0 + shift).collect();
+    let pts: Vec<DVec3> = uniform(3_000, 77)
+        .into_iter()
+        .map(|p| p * 1_000.0 + shift)
+        .collect();
     let (p, c) = both(&pts);
     assert_eq!(p.canonical_cells(), c.canonical_cells());
 }
@@ -112,7 +124,10 @@ fn incremental_insertion_agrees() {
         let q = q * 1.4 - DVec3::splat(0.2);
         let (lp, lc) = (p.locate(q).canonical(), c.locate(q).canonical());
         match (lp, lc) {
-            (terrane::delaunay::Location::OutsideHull { .. }, terrane::delaunay::Location::OutsideHull { .. }) => {}
+            (
+                terrane::delaunay::Location::OutsideHull { .. },
+                terrane::delaunay::Location::OutsideHull { .. },
+            ) => {}
             _ => assert_eq!(lp, lc, "query {q}"),
         }
     }

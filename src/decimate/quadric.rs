@@ -398,7 +398,7 @@ impl Mesh {
         let mut best: Option<Plan> = None;
         for &(v1, _) in &n0 {
             if let Some(cost) = self.check(v0, v1, &n0, b0) {
-                if best.as_ref().map_or(true, |b| cost < b.cost) {
+                if best.as_ref().is_none_or(|b| cost < b.cost) {
                     best = Some(Plan { cost, v1 });
                 }
             }

@@ -6,7 +6,9 @@ use thiserror::Error;
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum DelaunayError {
     /// A coordinate is NaN or infinite.
-    #[error("point {index} has a non-finite {axis} coordinate ({value}); remove or fix that point")]
+    #[error(
+        "point {index} has a non-finite {axis} coordinate ({value}); remove or fix that point"
+    )]
     NonFinite {
         /// Index of the offending input point.
         index: usize,

@@ -142,7 +142,11 @@ mod tests {
     fn nan_is_reported_with_index_and_axis() {
         let pts = [DVec3::ZERO, DVec3::new(1.0, f64::NAN, 0.0)];
         match check_input(&pts) {
-            Err(DelaunayError::NonFinite { index: 1, axis: 'y', .. }) => {}
+            Err(DelaunayError::NonFinite {
+                index: 1,
+                axis: 'y',
+                ..
+            }) => {}
             other => panic!("unexpected {other:?}"),
         }
     }
@@ -152,25 +156,42 @@ mod tests {
         let pts = [DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::X, DVec3::ZERO];
         assert_eq!(
             check_input(&pts).unwrap_err(),
-            DelaunayError::TooFewPoints { given: 5, distinct: 3 }
+            DelaunayError::TooFewPoints {
+                given: 5,
+                distinct: 3
+            }
         );
     }
 
     #[test]
     fn coplanar_points_are_rejected() {
-        let pts: Vec<DVec3> = (0..20).map(|i| DVec3::new(i as f64, (i * i % 7) as f64, 3.0)).collect();
-        assert_eq!(check_input(&pts).unwrap_err(), DelaunayError::AllCoplanar { count: 20 });
+        let pts: Vec<DVec3> = (0..20)
+            .map(|i| DVec3::new(i as f64, (i * i % 7) as f64, 3.0))
+            .collect();
+        assert_eq!(
+            check_input(&pts).unwrap_err(),
+            DelaunayError::AllCoplanar { count: 20 }
+        );
     }
 
     #[test]
     fn collinear_points_are_rejected_as_coplanar() {
         let pts: Vec<DVec3> = (0..6).map(|i| DVec3::splat(i as f64)).collect();
-        assert!(matches!(check_input(&pts), Err(DelaunayError::AllCoplanar { .. })));
+        assert!(matches!(
+            check_input(&pts),
+            Err(DelaunayError::AllCoplanar { .. })
+        ));
     }
 
     #[test]
     fn negative_zero_is_a_duplicate_of_zero() {
-        let pts = [DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z, DVec3::new(-0.0, 0.0, -0.0)];
+        let pts = [
+            DVec3::ZERO,
+            DVec3::X,
+            DVec3::Y,
+            DVec3::Z,
+            DVec3::new(-0.0, 0.0, -0.0),
+        ];
         assert_eq!(check_input(&pts).unwrap().representative[4], 0);
     }
 }

@@ -216,7 +216,9 @@ impl Tetrahedralization {
                     other: n,
                 };
                 let u = self.tetrahedra.get(n as usize).ok_or(bad.clone())?;
-                let back = self.neighbors[n as usize].iter().position(|&m| m as usize == c);
+                let back = self.neighbors[n as usize]
+                    .iter()
+                    .position(|&m| m as usize == c);
                 let Some(j) = back else { return Err(bad) };
                 let mut f1: Vec<u32> = (0..4).filter(|&k| k != i).map(|k| t[k]).collect();
                 let mut f2: Vec<u32> = (0..4).filter(|&k| k != j).map(|k| u[k]).collect();
@@ -234,7 +236,13 @@ impl Tetrahedralization {
         }
         let v = self.num_vertices() as i64;
         let e = self.edges().len() as i64;
-        let interior = self.neighbors.iter().flatten().filter(|&&n| n != NO_NEIGHBOR).count() / 2;
+        let interior = self
+            .neighbors
+            .iter()
+            .flatten()
+            .filter(|&&n| n != NO_NEIGHBOR)
+            .count()
+            / 2;
         let f = (interior + self.hull_facets().len()) as i64;
         let t = self.tetrahedra.len() as i64;
         let value = v - e + f - t;
@@ -258,7 +266,10 @@ impl Tetrahedralization {
                     continue;
                 }
                 let u = self.tetrahedra[n as usize];
-                let opposite = *u.iter().find(|v| !t.contains(v)).expect("checked adjacency");
+                let opposite = *u
+                    .iter()
+                    .find(|v| !t.contains(v))
+                    .expect("checked adjacency");
                 if insphere_raw(&a, &b, &cc, &d, &self.raw(opposite)) == Sign::Positive {
                     return Err(MeshDefect::EmptySphere {
                         cell: c,
@@ -285,13 +296,19 @@ impl Tetrahedralization {
             for e in 0..3 {
                 let (u, v) = (f[e], f[(e + 1) % 3]);
                 let Some(&k) = by_edge.get(&(v, u)) else {
-                    return Err(MeshDefect::HullNotConvex { facet: *f, other: *f });
+                    return Err(MeshDefect::HullNotConvex {
+                        facet: *f,
+                        other: *f,
+                    });
                 };
                 let g = hull[k];
                 let w = *g.iter().find(|&&x| x != u && x != v).expect("triangle");
                 let [a, b, c] = f.map(|x| self.raw(x));
                 if orient3d_raw(&a, &b, &c, &self.raw(w)) == Sign::Positive {
-                    return Err(MeshDefect::HullNotConvex { facet: *f, other: g });
+                    return Err(MeshDefect::HullNotConvex {
+                        facet: *f,
+                        other: g,
+                    });
                 }
             }
         }
@@ -307,7 +324,8 @@ impl Tetrahedralization {
         for (c, t) in self.tetrahedra.iter().enumerate() {
             let [a, b, cc, d] = t.map(|v| self.raw(v));
             for &v in &verts {
-                if !t.contains(&v) && insphere_raw(&a, &b, &cc, &d, &self.raw(v)) == Sign::Positive {
+                if !t.contains(&v) && insphere_raw(&a, &b, &cc, &d, &self.raw(v)) == Sign::Positive
+                {
                     return Err(MeshDefect::EmptySphere {
                         cell: c,
                         vertices: *t,

@@ -160,7 +160,14 @@ fn hull_normal(mesh: &Tetrahedralization, c: u32, v: u32) -> DVec3 {
 /// keeps the ring vertex `keep`; returns the cells met (start excluded) and
 /// the last cell with the ring vertex it would cross next if the walk ended
 /// on the hull.
-fn rotate(mesh: &Tetrahedralization, a: u32, b: u32, start: u32, mut keep: u32, mut drop: u32) -> (Vec<u32>, Option<(u32, u32)>) {
+fn rotate(
+    mesh: &Tetrahedralization,
+    a: u32,
+    b: u32,
+    start: u32,
+    mut keep: u32,
+    mut drop: u32,
+) -> (Vec<u32>, Option<(u32, u32)>) {
     let mut out = Vec::new();
     let mut c = start;
     loop {

@@ -138,7 +138,12 @@ mod tests {
     #[test]
     fn circumcenter_is_equidistant_at_utm_offsets() {
         let o = DVec3::new(548_000.0, 7_820_000.0, -9_000.0);
-        let (a, b, c, d) = (o, o + DVec3::new(3.0, 0.5, 0.0), o + DVec3::new(0.2, 2.0, 0.1), o + DVec3::new(0.3, 0.4, 1.7));
+        let (a, b, c, d) = (
+            o,
+            o + DVec3::new(3.0, 0.5, 0.0),
+            o + DVec3::new(0.2, 2.0, 0.1),
+            o + DVec3::new(0.3, 0.4, 1.7),
+        );
         let cc = circumcenter(a, b, c, d).unwrap();
         let r = (cc - a).length();
         for p in [b, c, d] {

@@ -73,13 +73,7 @@ pub fn orient3d_raw(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> S
 /// floating-point work; whenever the bound cannot certify the sign, the
 /// exact adaptive predicate of `robust` decides.
 #[inline]
-pub fn insphere_raw(
-    a: &[f64; 3],
-    b: &[f64; 3],
-    c: &[f64; 3],
-    d: &[f64; 3],
-    e: &[f64; 3],
-) -> Sign {
+pub fn insphere_raw(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3], e: &[f64; 3]) -> Sign {
     let (aex, aey, aez) = (a[0] - e[0], a[1] - e[1], a[2] - e[2]);
     let (bex, bey, bez) = (b[0] - e[0], b[1] - e[1], b[2] - e[2]);
     let (cex, cey, cez) = (c[0] - e[0], c[1] - e[1], c[2] - e[2]);
@@ -127,7 +121,11 @@ pub fn insphere_raw(
     // `is_normal` rejects underflow (a zero bound) and overflow (infinity).
     if bound.is_normal() && det.abs() > bound {
         // robust's positive orientation is our negative one.
-        return if det > 0.0 { Sign::Negative } else { Sign::Positive };
+        return if det > 0.0 {
+            Sign::Negative
+        } else {
+            Sign::Positive
+        };
     }
     if let Some(s) = insphere_integer(a, b, c, d, e) {
         return s;
@@ -156,7 +154,13 @@ fn small_integer_difference(a: f64, b: f64) -> Option<i64> {
 /// is *exactly* zero (rectangles of a grid are co-circular); the expansion
 /// arithmetic of the adaptive predicate then costs hundreds of operations,
 /// while `i128` gives the exact sign in a few dozen.
-fn insphere_integer(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3], e: &[f64; 3]) -> Option<Sign> {
+fn insphere_integer(
+    a: &[f64; 3],
+    b: &[f64; 3],
+    c: &[f64; 3],
+    d: &[f64; 3],
+    e: &[f64; 3],
+) -> Option<Sign> {
     let mut m = [[0i128; 3]; 4];
     for (row, p) in m.iter_mut().zip([a, b, c, d]) {
         for k in 0..3 {
@@ -347,20 +351,36 @@ mod tests {
         // Cube corners (0,0,0),(1,0,0),(0,1,0),(0,0,1) and query (1,1,1):
         // exactly co-spherical. The lexicographically largest point is the
         // query (1,1,1), so the perturbation puts it outside.
-        let t = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let t = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ];
         let q = [1.0, 1.0, 1.0];
         assert_eq!(orient3d_raw(&t[0], &t[1], &t[2], &t[3]), Sign::Positive);
-        assert_eq!(insphere_sos([&t[0], &t[1], &t[2], &t[3]], &q), Sign::Negative);
+        assert_eq!(
+            insphere_sos([&t[0], &t[1], &t[2], &t[3]], &q),
+            Sign::Negative
+        );
         // Query (0,1,1): the dominant point is vertex (1,0,0); replacing it
         // by the query gives a flat tetrahedron (all x = 0), so the next
         // point, the query itself, decides: outside.
         let q2 = [0.0, 1.0, 1.0];
         assert_eq!(insphere_raw(&t[0], &t[1], &t[2], &t[3], &q2), Sign::Zero);
-        assert_eq!(insphere_sos([&t[0], &t[1], &t[2], &t[3]], &q2), Sign::Negative);
+        assert_eq!(
+            insphere_sos([&t[0], &t[1], &t[2], &t[3]], &q2),
+            Sign::Negative
+        );
         // Tetrahedron (0,0,0),(0,1,0),(0,0,1),(1,1,1) (positively ordered)
         // and query (1,0,0): (1,1,1) dominates, and replacing it by the query
         // gives a non-flat tetrahedron whose sign decides.
-        let mut u = [[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 1.0, 1.0]];
+        let mut u = [
+            [0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [1.0, 1.0, 1.0],
+        ];
         if orient3d_raw(&u[0], &u[1], &u[2], &u[3]) == Sign::Negative {
             u.swap(0, 1);
         }

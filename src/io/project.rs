@@ -524,7 +524,7 @@ fn load_shapes(
     let wanted = |name: &str| {
         s.objects
             .as_ref()
-            .map_or(true, |o| o.iter().any(|x| x == name))
+            .is_none_or(|o| o.iter().any(|x| x == name))
     };
     let mut out = Vec::new();
     match fmt {

@@ -87,7 +87,10 @@ pub fn coplanar_slabs(per_plane: usize, off_plane: usize, seed: u64) -> Vec<DVec
 pub fn distinct(points: &[DVec3]) -> usize {
     let mut v: Vec<[u64; 3]> = points
         .iter()
-        .map(|p| p.to_array().map(|x| (if x == 0.0 { 0.0 } else { x }).to_bits()))
+        .map(|p| {
+            p.to_array()
+                .map(|x| (if x == 0.0 { 0.0 } else { x }).to_bits())
+        })
         .collect();
     v.sort_unstable();
     v.dedup();

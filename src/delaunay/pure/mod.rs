@@ -129,9 +129,10 @@ impl PureTriangulation {
         let order = brio_order(&input.points, &input.distinct, SEED);
         let coords: Vec<[f64; 3]> = order.iter().map(|&i| input.points[i as usize]).collect();
         let internal: Vec<u32> = (0..coords.len() as u32).collect();
-        let first = find_initial_tetrahedron(&coords, &internal).ok_or(DelaunayError::AllCoplanar {
-            count: input.distinct.len(),
-        })?;
+        let first =
+            find_initial_tetrahedron(&coords, &internal).ok_or(DelaunayError::AllCoplanar {
+                count: input.distinct.len(),
+            })?;
         let mut tri = PureTriangulation {
             points: input.points,
             representative: input.representative,
@@ -220,7 +221,8 @@ impl PureTriangulation {
                     let mut sa: Vec<u32> = (0..4).filter(|&k| k != fa).map(|k| ca.v[k]).collect();
                     sa.sort_unstable();
                     for fb in 0..4 {
-                        let mut sb: Vec<u32> = (0..4).filter(|&k| k != fb).map(|k| cb.v[k]).collect();
+                        let mut sb: Vec<u32> =
+                            (0..4).filter(|&k| k != fb).map(|k| cb.v[k]).collect();
                         sb.sort_unstable();
                         if sa == sb {
                             self.store.glue(a, fa, b, fb);
@@ -381,10 +383,7 @@ impl PureTriangulation {
                 self.store.alloc()
             };
             let i = b.facet as usize;
-            self.store.cells[c as usize] = Cell {
-                v: b.v,
-                n: [0; 4],
-            };
+            self.store.cells[c as usize] = Cell { v: b.v, n: [0; 4] };
             let (d, j) = (link_cell(b.outside), link_facet(b.outside));
             self.store.glue(c, i, d, j);
             sc.new_cells.push(c);
@@ -405,12 +404,11 @@ impl PureTriangulation {
         for (k, b) in sc.boundary.iter().enumerate() {
             let c = sc.new_cells[k];
             let i = b.facet as usize;
-            for f in 0..4 {
+            for (f, &[x, y]) in EDGE_OF_FACET[i].iter().enumerate() {
                 if f == i {
                     continue;
                 }
                 // The two vertices of the facet other than the new point.
-                let [x, y] = EDGE_OF_FACET[i][f];
                 let (a, e) = (b.v[x], b.v[y]);
                 let key = (u64::from(a.min(e)) << 32) | u64::from(a.max(e));
                 let mut h = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 40) as usize & mask;
@@ -504,11 +502,9 @@ impl Triangulation for PureTriangulation {
             });
         }
         check_finite(&[p]).map_err(|e| match e {
-            DelaunayError::NonFinite { axis, value, .. } => DelaunayError::NonFinite {
-                index,
-                axis,
-                value,
-            },
+            DelaunayError::NonFinite { axis, value, .. } => {
+                DelaunayError::NonFinite { index, axis, value }
+            }
             other => other,
         })?;
         let index = index as u32;

@@ -30,7 +30,7 @@ impl SplitMix64 {
     /// Uniform index in `0..n` (n > 0).
     #[inline]
     pub fn below(&mut self, n: usize) -> usize {
-        ((self.next_u64() >> 32) * n as u64 >> 32) as usize
+        (((self.next_u64() >> 32) * n as u64) >> 32) as usize
     }
 }
 
@@ -172,7 +172,9 @@ mod tests {
 
     #[test]
     fn brio_is_a_permutation_and_reproducible() {
-        let points: Vec<[f64; 3]> = (0..1000).map(|i| [(i * 7 % 13) as f64, (i % 17) as f64, i as f64]).collect();
+        let points: Vec<[f64; 3]> = (0..1000)
+            .map(|i| [(i * 7 % 13) as f64, (i % 17) as f64, i as f64])
+            .collect();
         let ids: Vec<u32> = (0..1000).collect();
         let a = brio_order(&points, &ids, 42);
         let b = brio_order(&points, &ids, 42);
