@@ -3,7 +3,7 @@
 //! points that are not all co-planar.
 
 use super::DelaunayError;
-use crate::geom::predicates::{lex_cmp, orient3d_raw, Sign};
+use crate::geom::predicates::{orient3d_raw, Sign};
 use glam::DVec3;
 
 /// Largest number of points a tetrahedralisation accepts: handles are `u32`
@@ -109,24 +109,24 @@ pub fn check_input(points: &[DVec3]) -> Result<CheckedInput, DelaunayError> {
 }
 
 /// Map each point to the smallest index with identical coordinates
-/// (`-0.0 == 0.0`). Sorting costs O(n log n) and is deterministic, so every
-/// back end reports the same mapping.
+/// (`-0.0 == 0.0`). Any total order brings equal points together, so the
+/// sort is on the coordinates' bit patterns (cheap, parallel); ties by index
+/// make the mapping deterministic, so every back end reports the same one.
 fn merge_duplicates(raw: &[[f64; 3]]) -> (Vec<u32>, Vec<u32>) {
-    let canon = |p: &[f64; 3]| p.map(|v| if v == 0.0 { 0.0 } else { v });
-    let mut order: Vec<u32> = (0..raw.len() as u32).collect();
-    order.sort_unstable_by(|&i, &j| {
-        lex_cmp(&canon(&raw[i as usize]), &canon(&raw[j as usize])).then(i.cmp(&j))
-    });
+    use rayon::prelude::*;
+    let key = |p: &[f64; 3]| p.map(|v| if v == 0.0 { 0u64 } else { v.to_bits() });
+    let mut order: Vec<([u64; 3], u32)> = raw
+        .par_iter()
+        .enumerate()
+        .map(|(i, p)| (key(p), i as u32))
+        .collect();
+    order.par_sort_unstable();
     let mut representative: Vec<u32> = (0..raw.len() as u32).collect();
-    let mut k = 0;
-    while k < order.len() {
-        let head = order[k];
-        let mut m = k + 1;
-        while m < order.len() && canon(&raw[order[m] as usize]) == canon(&raw[head as usize]) {
-            representative[order[m] as usize] = head;
-            m += 1;
+    for run in order.chunk_by(|a, b| a.0 == b.0) {
+        let head = run[0].1;
+        for &(_, i) in &run[1..] {
+            representative[i as usize] = head;
         }
-        k = m;
     }
     let distinct = (0..raw.len() as u32)
         .filter(|&i| representative[i as usize] == i)

@@ -551,3 +551,51 @@ impl Triangulation for PureTriangulation {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn uniform(n: usize) -> Vec<DVec3> {
+        let mut rng = SplitMix64(5);
+        let mut u = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+        (0..n).map(|_| DVec3::new(u(), u(), u())).collect()
+    }
+
+    #[test]
+    fn store_stays_within_48_bytes_per_tetrahedron() {
+        let tri = PureTriangulation::new(&uniform(20_000)).unwrap();
+        let bytes = tri.bytes_per_cell();
+        assert!(bytes <= 48.0, "{bytes} bytes per cell");
+        // Random points give about 6.7 tetrahedra per point.
+        let per_point = tri.num_finite_cells() as f64 / 20_000.0;
+        assert!((6.0..7.5).contains(&per_point), "{per_point}");
+    }
+
+    #[test]
+    fn ghost_cells_close_the_hull() {
+        let tri = PureTriangulation::new(&uniform(500)).unwrap();
+        let mesh = tri.snapshot();
+        let ghosts = tri.store.live() - tri.num_finite_cells();
+        assert_eq!(ghosts, mesh.hull_facets().len());
+        // Every link is mutual.
+        for c in 0..tri.store.cells.len() as u32 {
+            if !tri.store.is_live(c) {
+                continue;
+            }
+            for (i, &l) in tri.cell(c).n.iter().enumerate() {
+                let back = tri.cell(link_cell(l)).n[link_facet(l)];
+                assert_eq!(back, link(c, i));
+            }
+        }
+    }
+
+    #[test]
+    fn build_is_reproducible() {
+        let pts = uniform(2_000);
+        let a = PureTriangulation::new(&pts).unwrap().snapshot();
+        let b = PureTriangulation::new(&pts).unwrap().snapshot();
+        assert_eq!(a.tetrahedra, b.tetrahedra);
+        assert_eq!(a.neighbors, b.neighbors);
+    }
+}
