@@ -285,5 +285,6 @@ macro_rules! backend_suite {
 }
 
 backend_suite!(pure, Backend::Pure);
+backend_suite!(pure_parallel, Backend::PureParallel);
 #[cfg(all(feature = "native", not(feature = "pure-rust")))]
 backend_suite!(cgal, Backend::Cgal);

@@ -119,6 +119,9 @@ pub trait Triangulation: Send {
 pub enum Backend {
     /// The pure-Rust triangulator (always available).
     Pure,
+    /// The pure-Rust triangulator with rayon-parallel bulk insertion
+    /// (same result as [`Backend::Pure`]).
+    PureParallel,
     /// CGAL's `Delaunay_triangulation_3` (default `native` build only).
     #[cfg(all(feature = "native", not(feature = "pure-rust")))]
     Cgal,
@@ -129,6 +132,7 @@ impl Backend {
     pub fn all() -> Vec<Backend> {
         vec![
             Backend::Pure,
+            Backend::PureParallel,
             #[cfg(all(feature = "native", not(feature = "pure-rust")))]
             Backend::Cgal,
         ]
@@ -138,6 +142,7 @@ impl Backend {
     pub fn name(self) -> &'static str {
         match self {
             Backend::Pure => "pure",
+            Backend::PureParallel => "pure-par",
             #[cfg(all(feature = "native", not(feature = "pure-rust")))]
             Backend::Cgal => "cgal",
         }
@@ -152,6 +157,7 @@ impl Backend {
     pub fn build(self, points: &[DVec3]) -> Result<Box<dyn Triangulation>, DelaunayError> {
         match self {
             Backend::Pure => Ok(Box::new(pure::PureTriangulation::new(points)?)),
+            Backend::PureParallel => Ok(Box::new(pure::PureTriangulation::new_parallel(points)?)),
             #[cfg(all(feature = "native", not(feature = "pure-rust")))]
             Backend::Cgal => Ok(Box::new(native::CgalTriangulation::new(points)?)),
         }

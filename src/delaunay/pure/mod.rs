@@ -24,6 +24,7 @@
 //! ```
 
 pub mod order;
+mod parallel;
 pub mod store;
 
 use super::input::{check_finite, check_input, find_initial_tetrahedron, MAX_POINTS};
@@ -31,7 +32,7 @@ use super::mesh::NO_NEIGHBOR;
 use super::{DelaunayError, Inserted, Location, Tetrahedralization, Triangulation};
 use crate::geom::predicates::{insphere_sos, orient3d_raw, Sign};
 use glam::DVec3;
-use order::{brio_order, SplitMix64};
+use order::{brio_rounds, SplitMix64};
 use std::cell::Cell as StdCell;
 use store::{link, link_cell, link_facet, Cell, CellStore, INFINITE};
 
@@ -115,7 +116,7 @@ pub struct PureTriangulation {
 }
 
 /// Where a walk ended.
-enum Walk {
+pub(crate) enum Walk {
     /// In (or on the boundary of) this finite cell.
     Finite(u32),
     /// In this ghost cell: strictly outside its hull facet.
@@ -125,8 +126,20 @@ enum Walk {
 impl PureTriangulation {
     /// Build the Delaunay tetrahedralisation of `points`.
     pub fn new(points: &[DVec3]) -> Result<PureTriangulation, DelaunayError> {
+        let (mut tri, _) = PureTriangulation::prepare(points)?;
+        for p in 0..tri.coords.len() as u32 {
+            tri.insert_vertex(p);
+        }
+        Ok(tri)
+    }
+
+    /// Checked input in BRIO order with the first tetrahedron built (its
+    /// four vertices are then found again as duplicates of themselves by
+    /// the insertion, which returns at once). Also returns the end of each
+    /// BRIO round in internal ids.
+    fn prepare(points: &[DVec3]) -> Result<(PureTriangulation, Vec<usize>), DelaunayError> {
         let input = check_input(points)?;
-        let order = brio_order(&input.points, &input.distinct, SEED);
+        let (order, rounds) = brio_rounds(&input.points, &input.distinct, SEED);
         let coords: Vec<[f64; 3]> = order.iter().map(|&i| input.points[i as usize]).collect();
         let internal: Vec<u32> = (0..coords.len() as u32).collect();
         let first =
@@ -146,12 +159,7 @@ impl PureTriangulation {
             scratch: Scratch::default(),
         };
         tri.init_tetrahedron(first);
-        for p in internal {
-            if !first.contains(&p) {
-                tri.insert_vertex(p);
-            }
-        }
-        Ok(tri)
+        Ok((tri, rounds))
     }
 
     /// Bytes of cell storage per live cell (the issue's memory target is
@@ -167,6 +175,17 @@ impl PureTriangulation {
             .count()
     }
 
+    /// A read-only view of the cells and coordinates, shareable between
+    /// threads.
+    #[inline]
+    pub(crate) fn view(&self) -> View<'_> {
+        View {
+            cells: &self.store.cells,
+            marks: &self.store.marks,
+            coords: &self.coords,
+        }
+    }
+
     #[inline]
     fn pt(&self, v: u32) -> &[f64; 3] {
         &self.coords[v as usize]
@@ -175,22 +194,6 @@ impl PureTriangulation {
     #[inline]
     fn cell(&self, c: u32) -> &Cell {
         &self.store.cells[c as usize]
-    }
-
-    /// Orientation of cell `c` with vertex `i` replaced by `q`: positive when
-    /// `q` is on the same side of facet `i` as the cell (for a ghost and `i`
-    /// its infinite vertex: when `q` is outside the hull facet).
-    #[inline]
-    fn orient_replaced(&self, c: &Cell, i: usize, q: &[f64; 3]) -> Sign {
-        let p = |k: usize| if k == i { q } else { self.pt(c.v[k]) };
-        orient3d_raw(p(0), p(1), p(2), p(3))
-    }
-
-    fn next_random(&self) -> u64 {
-        let mut r = SplitMix64(self.rng.get());
-        let x = r.next_u64();
-        self.rng.set(r.0);
-        x
     }
 
     /// The first cell: a positive tetrahedron and its four ghosts, glued by
@@ -234,76 +237,12 @@ impl PureTriangulation {
         self.hint.set(ids[0]);
     }
 
-    /// Remembering stochastic visibility walk towards `q`.
+    /// Walk from the hint towards `q`.
     fn walk(&self, q: &[f64; 3]) -> Walk {
-        let mut c = self.hint.get();
-        if !self.store.is_live(c) {
-            c = (0..self.store.cells.len() as u32)
-                .find(|&x| self.store.is_live(x))
-                .expect("a triangulation has cells");
-        }
-        if let Some(k) = self.cell(c).infinite_index() {
-            c = link_cell(self.cell(c).n[k]);
-        }
-        let mut previous = u32::MAX;
-        let mut r = self.next_random();
-        loop {
-            let cell = *self.cell(c);
-            if cell.is_ghost() {
-                return Walk::Ghost(c);
-            }
-            let start = (r & 3) as usize;
-            r = r.rotate_right(2);
-            if r == 0 {
-                r = self.next_random();
-            }
-            let mut moved = false;
-            for k in 0..4 {
-                let i = (start + k) & 3;
-                let next = link_cell(cell.n[i]);
-                if next == previous {
-                    continue;
-                }
-                if self.orient_replaced(&cell, i, q) == Sign::Negative {
-                    previous = c;
-                    c = next;
-                    moved = true;
-                    break;
-                }
-            }
-            if !moved {
-                return Walk::Finite(c);
-            }
-        }
-    }
-
-    /// Is finite cell `c` in conflict with `q` (perturbed in-sphere)?
-    #[inline]
-    fn finite_conflict(&self, cell: &Cell, q: &[f64; 3]) -> bool {
-        let v = cell.v.map(|x| self.pt(x));
-        insphere_sos(v, q) == Sign::Positive
-    }
-
-    /// Is cell `c` (finite or ghost) in conflict with `q`?
-    fn in_conflict(&self, c: u32, q: &[f64; 3]) -> bool {
-        let cell = self.cell(c);
-        match cell.infinite_index() {
-            None => self.finite_conflict(cell, q),
-            Some(k) => match self.orient_replaced(cell, k, q) {
-                Sign::Positive => true,
-                Sign::Negative => false,
-                // In the hull facet's plane: the sphere of the ghost is the
-                // limit of spheres through the facet, whose trace on the
-                // plane is the facet's circumcircle, i.e. the trace of the
-                // finite neighbour's sphere. The neighbour's perturbed test
-                // restricted to the plane is the 2D perturbed test, so the
-                // ghost and its neighbour are classified consistently.
-                Sign::Zero => {
-                    let inner = link_cell(cell.n[k]);
-                    self.finite_conflict(self.cell(inner), q)
-                }
-            },
-        }
+        let mut rng = SplitMix64(self.rng.get());
+        let w = self.view().walk(self.hint.get(), q, &mut rng);
+        self.rng.set(rng.0);
+        w
     }
 
     /// Insert distinct point `p` (an index into `points`) and return the
@@ -348,7 +287,7 @@ impl PureTriangulation {
                     continue;
                 }
                 if m != outside {
-                    if self.in_conflict(d, &q) {
+                    if self.view().in_conflict(d, &q) {
                         self.store.marks[d as usize] = in_region;
                         sc.stack.push(d);
                         continue;
@@ -459,7 +398,7 @@ impl PureTriangulation {
             Walk::Finite(c) => {
                 let cell = self.cell(c);
                 let zero: Vec<usize> = (0..4)
-                    .filter(|&i| self.orient_replaced(cell, i, q) == Sign::Zero)
+                    .filter(|&i| self.view().orient_replaced(cell, i, q) == Sign::Zero)
                     .collect();
                 let others = |skip: &[usize]| -> Vec<u32> {
                     (0..4)
@@ -480,6 +419,108 @@ impl PureTriangulation {
                     _ => Location::OnVertex(others(&zero)[0]),
                 }
             }
+        }
+    }
+}
+
+/// Read-only access to a triangulation's cells and vertex coordinates: the
+/// geometric queries (walk, conflict tests), shareable between threads.
+#[derive(Clone, Copy)]
+pub(crate) struct View<'a> {
+    cells: &'a [Cell],
+    marks: &'a [u32],
+    coords: &'a [[f64; 3]],
+}
+
+impl View<'_> {
+    #[inline]
+    pub(crate) fn pt(&self, v: u32) -> &[f64; 3] {
+        &self.coords[v as usize]
+    }
+
+    #[inline]
+    pub(crate) fn cell(&self, c: u32) -> &Cell {
+        &self.cells[c as usize]
+    }
+
+    /// Orientation of cell `c` with vertex `i` replaced by `q`: positive when
+    /// `q` is on the same side of facet `i` as the cell (for a ghost and `i`
+    /// its infinite vertex: when `q` is outside the hull facet).
+    #[inline]
+    pub(crate) fn orient_replaced(&self, c: &Cell, i: usize, q: &[f64; 3]) -> Sign {
+        let p = |k: usize| if k == i { q } else { self.pt(c.v[k]) };
+        orient3d_raw(p(0), p(1), p(2), p(3))
+    }
+
+    /// Remembering stochastic visibility walk towards `q`.
+    pub(crate) fn walk(&self, hint: u32, q: &[f64; 3], rng: &mut SplitMix64) -> Walk {
+        let mut c = hint;
+        if self.marks.get(c as usize).is_none_or(|&m| m == store::FREE) {
+            c = (0..self.cells.len() as u32)
+                .find(|&x| self.marks[x as usize] != store::FREE)
+                .expect("a triangulation has cells");
+        }
+        if let Some(k) = self.cell(c).infinite_index() {
+            c = link_cell(self.cell(c).n[k]);
+        }
+        let mut previous = u32::MAX;
+        let mut r = rng.next_u64();
+        loop {
+            let cell = *self.cell(c);
+            if cell.is_ghost() {
+                return Walk::Ghost(c);
+            }
+            let start = (r & 3) as usize;
+            r = r.rotate_right(2);
+            if r == 0 {
+                r = rng.next_u64();
+            }
+            let mut moved = false;
+            for k in 0..4 {
+                let i = (start + k) & 3;
+                let next = link_cell(cell.n[i]);
+                if next == previous {
+                    continue;
+                }
+                if self.orient_replaced(&cell, i, q) == Sign::Negative {
+                    previous = c;
+                    c = next;
+                    moved = true;
+                    break;
+                }
+            }
+            if !moved {
+                return Walk::Finite(c);
+            }
+        }
+    }
+
+    /// Is finite cell `c` in conflict with `q` (perturbed in-sphere)?
+    #[inline]
+    pub(crate) fn finite_conflict(&self, cell: &Cell, q: &[f64; 3]) -> bool {
+        let v = cell.v.map(|x| self.pt(x));
+        insphere_sos(v, q) == Sign::Positive
+    }
+
+    /// Is cell `c` (finite or ghost) in conflict with `q`?
+    pub(crate) fn in_conflict(&self, c: u32, q: &[f64; 3]) -> bool {
+        let cell = self.cell(c);
+        match cell.infinite_index() {
+            None => self.finite_conflict(cell, q),
+            Some(k) => match self.orient_replaced(cell, k, q) {
+                Sign::Positive => true,
+                Sign::Negative => false,
+                // In the hull facet's plane: the sphere of the ghost is the
+                // limit of spheres through the facet, whose trace on the
+                // plane is the facet's circumcircle, i.e. the trace of the
+                // finite neighbour's sphere. The neighbour's perturbed test
+                // restricted to the plane is the 2D perturbed test, so the
+                // ghost and its neighbour are classified consistently.
+                Sign::Zero => {
+                    let inner = link_cell(cell.n[k]);
+                    self.finite_conflict(self.cell(inner), q)
+                }
+            },
         }
     }
 }

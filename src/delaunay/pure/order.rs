@@ -118,6 +118,11 @@ pub fn hilbert_sort(points: &[[f64; 3]], ids: &mut [u32]) {
 /// The BRIO order of `ids`: a seeded shuffle split into rounds of doubling
 /// size (the last round holds half the points), each round Hilbert-sorted.
 pub fn brio_order(points: &[[f64; 3]], ids: &[u32], seed: u64) -> Vec<u32> {
+    brio_rounds(points, ids, seed).0
+}
+
+/// The BRIO order and the end index of each round in it.
+pub fn brio_rounds(points: &[[f64; 3]], ids: &[u32], seed: u64) -> (Vec<u32>, Vec<usize>) {
     let mut order = ids.to_vec();
     let mut rng = SplitMix64(seed);
     for i in (1..order.len()).rev() {
@@ -140,7 +145,7 @@ pub fn brio_order(points: &[[f64; 3]], ids: &[u32], seed: u64) -> Vec<u32> {
         hilbert_sort(points, &mut order[start..end]);
         start = end;
     }
-    order
+    (order, ends)
 }
 
 #[cfg(test)]
