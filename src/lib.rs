@@ -32,6 +32,7 @@ pub mod data;
 pub mod decimate;
 pub mod delaunay;
 pub mod demo;
+pub mod discretize;
 pub mod geom;
 pub mod io;
 /// Safe wrappers around TetGen and OpenMesh (default `native` build only).

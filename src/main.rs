@@ -20,6 +20,16 @@ enum Command {
         /// The project file (TOML; see docs/project-file.md).
         project: PathBuf,
     },
+    /// Discretise every observation of a project into coloured Voronoi
+    /// sites, write them as CSV (x,y,z,formation,rule,observation) and
+    /// print the quality report (adjacency, conflicts, thin units).
+    Sites {
+        /// The project file (TOML; see docs/project-file.md).
+        project: PathBuf,
+        /// The CSV file to write.
+        #[arg(short, long, default_value = "sites.csv")]
+        output: PathBuf,
+    },
     /// Triangulate the built-in demo sites with every back end (or one),
     /// check the results exactly and print their statistics.
     Demo {
@@ -60,6 +70,18 @@ fn main() -> ExitCode {
                     print!("{report}");
                     eprintln!("error: the back ends disagree");
                     ExitCode::FAILURE
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
+        Command::Sites { project, output } => {
+            match terrane::discretize::run_sites(&project, &output) {
+                Ok(report) => {
+                    print!("{report}");
+                    ExitCode::SUCCESS
                 }
                 Err(e) => {
                     eprintln!("error: {e}");

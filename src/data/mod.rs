@@ -43,6 +43,17 @@ pub struct SourceInfo {
     pub step: Option<f64>,
     /// Position uncertainty of the source's observations, in user units.
     pub uncertainty: f64,
+    /// δ of the source's precisely known contacts (discretisation), in
+    /// user units; none means the discretiser's default.
+    #[serde(default)]
+    pub delta: Option<f64>,
+    /// Adaptive refinement of the source's sites; none means the
+    /// project's setting.
+    #[serde(default)]
+    pub adaptive: Option<bool>,
+    /// Neighbours of a PCA normal for the source's contact points.
+    #[serde(default)]
+    pub k: Option<usize>,
 }
 
 /// Everything a model is built from.

@@ -42,6 +42,20 @@ struct ProjectFile {
     formations: Vec<Spanned<FormationTableEntry>>,
     #[serde(default)]
     sources: Vec<Spanned<SourceTable>>,
+    discretize: Option<Spanned<DiscretizeTable>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DiscretizeTable {
+    step: Option<Spanned<f64>>,
+    delta: Option<Spanned<f64>>,
+    adaptive: Option<bool>,
+    max_refinements: Option<u32>,
+    k: Option<Spanned<i64>>,
+    conflict_tolerance: Option<Spanned<f64>>,
+    exterior_step: Option<Spanned<f64>>,
+    exterior: Option<bool>,
 }
 
 #[derive(Deserialize)]
@@ -122,6 +136,9 @@ struct SourceTable {
     path: Option<Spanned<String>>,
     step: Option<Spanned<f64>>,
     uncertainty: Option<Spanned<f64>>,
+    delta: Option<Spanned<f64>>,
+    adaptive: Option<bool>,
+    k: Option<Spanned<i64>>,
     // GOCAD / OBJ / ASC
     role: Option<Spanned<Role>>,
     above: Option<Spanned<String>>,
@@ -157,6 +174,8 @@ pub struct Project {
     pub units: LengthUnit,
     /// Formations and every observation of every source.
     pub data: GeoData,
+    /// The `[discretize]` table.
+    pub discretize: crate::discretize::ProjectOptions,
 }
 
 /// Reads a project file and every source it names (paths are relative to
@@ -228,6 +247,22 @@ impl Ctx<'_> {
             None => Ok(None),
             Some(v) if *v.get_ref() > 0.0 && v.get_ref().is_finite() => Ok(Some(*v.get_ref())),
             Some(v) => Err(self.value(self.at(v), field, ValueError::NotPositive(*v.get_ref()))),
+        }
+    }
+
+    /// A PCA neighbour count: an integer of at least 3.
+    fn neighbours(&self, s: &Option<Spanned<i64>>) -> Result<Option<usize>, ProjectError> {
+        match s {
+            None => Ok(None),
+            Some(v) if *v.get_ref() >= 3 => Ok(Some(*v.get_ref() as usize)),
+            Some(v) => Err(self.invalid(
+                self.at(v),
+                "k",
+                format!(
+                    "{} neighbours are too few for a PCA plane fit; use 3 or more (default 12)",
+                    v.get_ref()
+                ),
+            )),
         }
     }
 }
@@ -313,6 +348,8 @@ pub fn read_project_str(file: &str, text: &str, base: &Path) -> Result<Project, 
         let s = src.get_ref();
         let uncertainty = cx.positive(&s.uncertainty, "uncertainty")?.unwrap_or(0.0);
         let step = cx.positive(&s.step, "step")?;
+        let delta = cx.positive(&s.delta, "delta")?;
+        let k_nb = cx.neighbours(&s.k)?;
         let fmt = *s.format.get_ref();
         let mut drape = false;
         let path_of =
@@ -381,6 +418,9 @@ pub fn read_project_str(file: &str, text: &str, base: &Path) -> Result<Project, 
             format: fmt_name(fmt).to_string(),
             step,
             uncertainty,
+            delta,
+            adaptive: s.adaptive,
+            k: k_nb,
         });
         let before = data.traces.len();
         data.append(got);
@@ -409,11 +449,28 @@ pub fn read_project_str(file: &str, text: &str, base: &Path) -> Result<Project, 
     }
 
     data.extent = extent(&cx, pf.extent.as_ref(), &data, crs.clone())?;
+    let discretize = match &pf.discretize {
+        None => crate::discretize::ProjectOptions::default(),
+        Some(d) => {
+            let d = d.get_ref();
+            crate::discretize::ProjectOptions {
+                step: cx.positive(&d.step, "step")?,
+                delta: cx.positive(&d.delta, "delta")?,
+                adaptive: d.adaptive,
+                max_refinements: d.max_refinements,
+                k: cx.neighbours(&d.k)?,
+                conflict_tolerance: cx.positive(&d.conflict_tolerance, "conflict_tolerance")?,
+                exterior_step: cx.positive(&d.exterior_step, "exterior_step")?,
+                exterior: d.exterior,
+            }
+        }
+    };
     Ok(Project {
         name,
         crs,
         units,
         data,
+        discretize,
     })
 }
 
