@@ -78,23 +78,12 @@ pub fn insphere_raw(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3], e: &
     let (bex, bey, bez) = (b[0] - e[0], b[1] - e[1], b[2] - e[2]);
     let (cex, cey, cez) = (c[0] - e[0], c[1] - e[1], c[2] - e[2]);
     let (dex, dey, dez) = (d[0] - e[0], d[1] - e[1], d[2] - e[2]);
-    // Cofactor expansion of the 4×4 lifted determinant along the lift
-    // column, with the 2×2 minors of the (x, y) columns shared.
-    let ab = aex * bey - bex * aey;
-    let bc = bex * cey - cex * bey;
-    let cd = cex * dey - dex * cey;
-    let da = dex * aey - aex * dey;
-    let ac = aex * cey - cex * aey;
-    let bd = bex * dey - dex * bey;
-    let abc = aez * bc - bez * ac + cez * ab;
-    let bcd = bez * cd - cez * bd + dez * bc;
-    let cda = cez * da + dez * ac + aez * cd;
-    let dab = dez * ab + aez * bd + bez * da;
-    let alift = aex * aex + aey * aey + aez * aez;
-    let blift = bex * bex + bey * bey + bez * bez;
-    let clift = cex * cex + cey * cey + cez * cez;
-    let dlift = dex * dex + dey * dey + dez * dez;
-    let det = (dlift * abc - clift * dab) + (blift * cda - alift * bcd);
+    let det = lifted_determinant([
+        [aex, aey, aez],
+        [bex, bey, bez],
+        [cex, cey, cez],
+        [dex, dey, dez],
+    ]);
     // Every product in Shewchuk's permanent is bounded by the largest
     // differences per axis: permanent ≤ 24·mx·my·mz·(mx² + my² + mz²).
     // His stage-A theorem (|det| > (16 + 224ε)ε · permanent ⇒ the sign is
@@ -133,6 +122,31 @@ pub fn insphere_raw(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3], e: &
     Sign::of(-robust::insphere(c3(a), c3(b), c3(c), c3(d), c3(e)))
 }
 
+/// The in-sphere determinant of four points relative to the query (rows
+/// `p − e`), in Shewchuk's sign convention, for any exact or floating
+/// arithmetic: cofactor expansion of the 4×4 lifted determinant along the
+/// lift column, with the 2×2 minors of the (x, y) columns shared.
+#[inline(always)]
+fn lifted_determinant<T>(m: [[T; 3]; 4]) -> T
+where
+    T: Copy + std::ops::Add<Output = T> + std::ops::Sub<Output = T> + std::ops::Mul<Output = T>,
+{
+    let [[aex, aey, aez], [bex, bey, bez], [cex, cey, cez], [dex, dey, dez]] = m;
+    let ab = aex * bey - bex * aey;
+    let bc = bex * cey - cex * bey;
+    let cd = cex * dey - dex * cey;
+    let da = dex * aey - aex * dey;
+    let ac = aex * cey - cex * aey;
+    let bd = bex * dey - dex * bey;
+    let abc = aez * bc - bez * ac + cez * ab;
+    let bcd = bez * cd - cez * bd + dez * bc;
+    let cda = cez * da + dez * ac + aez * cd;
+    let dab = dez * ab + aez * bd + bez * da;
+    let lift = |x: T, y: T, z: T| x * x + y * y + z * z;
+    (lift(dex, dey, dez) * abc - lift(cex, cey, cez) * dab)
+        + (lift(bex, bey, bez) * cda - lift(aex, aey, aez) * bcd)
+}
+
 /// Largest coordinate difference for which the integer in-sphere path is
 /// exact in `i128`: the determinant's terms are below 2^(5·20 + 6).
 const INTEGER_SPAN: f64 = (1u64 << 20) as f64;
@@ -167,20 +181,7 @@ fn insphere_integer(
             row[k] = i128::from(small_integer_difference(p[k], e[k])?);
         }
     }
-    let [[aex, aey, aez], [bex, bey, bez], [cex, cey, cez], [dex, dey, dez]] = m;
-    let ab = aex * bey - bex * aey;
-    let bc = bex * cey - cex * bey;
-    let cd = cex * dey - dex * cey;
-    let da = dex * aey - aex * dey;
-    let ac = aex * cey - cex * aey;
-    let bd = bex * dey - dex * bey;
-    let abc = aez * bc - bez * ac + cez * ab;
-    let bcd = bez * cd - cez * bd + dez * bc;
-    let cda = cez * da + dez * ac + aez * cd;
-    let dab = dez * ab + aez * bd + bez * da;
-    let lift = |x: i128, y: i128, z: i128| x * x + y * y + z * z;
-    let det = (lift(dex, dey, dez) * abc - lift(cex, cey, cez) * dab)
-        + (lift(bex, bey, bez) * cda - lift(aex, aey, aez) * bcd);
+    let det = lifted_determinant(m);
     Some(match det.signum() {
         1 => Sign::Negative,
         -1 => Sign::Positive,
