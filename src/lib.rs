@@ -38,6 +38,8 @@ pub mod io;
 /// Safe wrappers around TetGen and OpenMesh (default `native` build only).
 #[cfg(all(feature = "native", not(feature = "pure-rust")))]
 pub mod native;
+/// Radial Edge topology of the model: handles, Euler operators, validator.
+pub mod topology;
 
 /// True when this build carries the native (CGAL/TetGen/OpenMesh) back ends.
 ///

@@ -1,0 +1,1057 @@
+//! Euler-style operators: the only code that writes links.
+//!
+//! Each operator takes the store from one consistent state to another and
+//! changes only what it touches (O(change)), as Weiler's (1988) Euler
+//! operators and the MMT low-level operators do (Mello & Cavalcanti:
+//! "high-level operators … implemented on top of the low-level topological
+//! (Euler) operators described by Weiler"). Every operator checks its
+//! arguments first and returns an [`EditError`] without editing anything
+//! when it cannot apply.
+//!
+//! | operator | Weiler / Mäntylä name | change in (V, E, F) |
+//! |---|---|---|
+//! | [`Topology::make_vertex`] / [`Topology::kill_vertex`] | MV / KV (isolated vertex) | (+1, 0, 0) |
+//! | [`Topology::split_edge`] / [`Topology::join_edges`] | ESPLIT = MEV / KEV | (+1, +1, 0) |
+//! | [`Topology::split_face`] / [`Topology::merge_faces`] | MEF / KEF | (0, +1, +1) |
+//! | [`Topology::add_face`] / [`Topology::kill_face`] | MF + MEs sharing existing edges / KF | (0, +new, +1) |
+//! | [`Topology::make_region`] / [`Topology::kill_region`] | MR / KR | regions ±1 |
+//! | [`Topology::kill_shell`], [`Topology::merge_regions`] | KS, region merge | |
+//!
+//! Shells are not made by hand: they are the connected components of a
+//! region's face uses under radial adjacency (Weiler's definition of a
+//! shell), and the face operators make, merge, split and kill them.
+
+use super::error::{EditError, Entity};
+use super::handles::*;
+use super::store::*;
+use std::collections::{BTreeMap, HashMap, HashSet, VecDeque};
+
+const NIL_EU: EdgeUseId = EdgeUseId(u32::MAX);
+const NIL_LU: LoopUseId = LoopUseId(u32::MAX);
+const NIL_FU: FaceUseId = FaceUseId(u32::MAX);
+
+impl Topology {
+    fn check_vertex(&self, v: VertexId) -> Result<(), EditError> {
+        if self.vertices.alive(v) {
+            Ok(())
+        } else {
+            Err(EditError::Dead(Entity::Vertex(v)))
+        }
+    }
+    fn check_region(&self, r: RegionId) -> Result<(), EditError> {
+        if self.regions.alive(r) {
+            Ok(())
+        } else {
+            Err(EditError::Dead(Entity::Region(r)))
+        }
+    }
+    fn check_face(&self, f: FaceId) -> Result<(), EditError> {
+        if self.faces.alive(f) {
+            Ok(())
+        } else {
+            Err(EditError::Dead(Entity::Face(f)))
+        }
+    }
+    fn check_edge(&self, e: EdgeId) -> Result<(), EditError> {
+        if self.edges.alive(e) {
+            Ok(())
+        } else {
+            Err(EditError::Dead(Entity::Edge(e)))
+        }
+    }
+
+    // ---- vertices and regions -------------------------------------------
+
+    /// Makes an isolated vertex (its position goes in the geometry table).
+    /// It must be used by a face before [`Topology::validate`] is called.
+    ///
+    /// ```
+    /// let mut t = terrane::topology::Topology::new();
+    /// let v = t.make_vertex();
+    /// assert!(t.has_vertex(v));
+    /// ```
+    pub fn make_vertex(&mut self) -> VertexId {
+        self.vertices.push(VertexRec::default())
+    }
+
+    /// Kills an isolated vertex.
+    ///
+    /// ```
+    /// let mut t = terrane::topology::Topology::new();
+    /// let v = t.make_vertex();
+    /// t.kill_vertex(v).unwrap();
+    /// assert_eq!(t.num_vertices(), 0);
+    /// ```
+    pub fn kill_vertex(&mut self, v: VertexId) -> Result<(), EditError> {
+        self.check_vertex(v)?;
+        if self.vertices[v].first_eu.is_some() {
+            return Err(EditError::VertexInUse(v));
+        }
+        self.vertices.kill(v);
+        Ok(())
+    }
+
+    /// Makes a new region without shells (MR).
+    ///
+    /// ```
+    /// let mut t = terrane::topology::Topology::new();
+    /// let r = t.make_region();
+    /// assert_eq!(format!("{r:?}"), "R1");
+    /// ```
+    pub fn make_region(&mut self) -> RegionId {
+        self.regions.push(RegionRec::default())
+    }
+
+    /// Kills a region that no face bounds any more (KR).
+    ///
+    /// ```
+    /// let mut t = terrane::topology::Topology::new();
+    /// let r = t.make_region();
+    /// t.kill_region(r).unwrap();
+    /// assert!(t.kill_region(terrane::topology::RegionId::EXTERIOR).is_err());
+    /// ```
+    pub fn kill_region(&mut self, r: RegionId) -> Result<(), EditError> {
+        self.check_region(r)?;
+        if r == RegionId::EXTERIOR {
+            return Err(EditError::Exterior);
+        }
+        let n: u32 = self.regions[r]
+            .shells
+            .iter()
+            .map(|&s| self.shells[s].len)
+            .sum();
+        if n > 0 {
+            return Err(EditError::RegionNotEmpty {
+                region: r,
+                face_uses: n as usize,
+            });
+        }
+        for s in self.regions[r].shells.clone() {
+            self.kill_empty_shell(s);
+        }
+        self.regions.kill(r);
+        Ok(())
+    }
+
+    /// Merges region `gone` into `keep`: every shell of `gone` moves to
+    /// `keep`, shells that now touch radially are merged, and `gone` dies.
+    /// The faces that separated the two become dangling faces of `keep`
+    /// (the MMT *merge region* operator then removes them with
+    /// [`Topology::kill_faces`]).
+    ///
+    /// ```
+    /// # use terrane::topology::*;
+    /// let mut t = Topology::new();
+    /// let (a, b) = (t.make_region(), t.make_region());
+    /// t.merge_regions(a, b).unwrap();
+    /// assert!(!t.has_region(b));
+    /// ```
+    pub fn merge_regions(&mut self, keep: RegionId, gone: RegionId) -> Result<(), EditError> {
+        self.check_region(keep)?;
+        self.check_region(gone)?;
+        if gone == RegionId::EXTERIOR {
+            return Err(EditError::Exterior);
+        }
+        if keep == gone {
+            return Ok(());
+        }
+        let moved = std::mem::take(&mut self.regions[gone].shells);
+        let mut touched = Vec::new();
+        for &s in &moved {
+            self.shells[s].region = keep;
+            self.regions[keep].shells.push(s);
+            for fu in self.shell_face_uses(s) {
+                for &lu in &self.fus[fu].loop_uses {
+                    touched.extend(self.loop_use_edge_uses(lu));
+                }
+            }
+        }
+        self.regions.kill(gone);
+        self.fix_shells(Vec::new(), &touched);
+        Ok(())
+    }
+
+    // ---- faces --------------------------------------------------------
+
+    /// Adds a polygonal face bounded by the vertex cycle `vertices`, with
+    /// region `front` on the side its right-hand normal points to and
+    /// `back` behind. Existing edges between consecutive vertices are
+    /// shared; missing ones are made. Use `front == back` for a dangling
+    /// face (a fault ending inside a formation).
+    ///
+    /// The new sheet is hooked into each edge's radial cycle by the rule of
+    /// the [module docs](super#radial-order): into the gap where it matches
+    /// the regions of its neighbours best; when that leaves a mismatch and
+    /// a consistent cyclic order of the sheets exists, the edge is
+    /// reordered to it.
+    ///
+    /// ```
+    /// use terrane::topology::{RegionId, Topology};
+    /// let mut t = Topology::new();
+    /// let r = t.make_region();
+    /// let v: Vec<_> = (0..4).map(|_| t.make_vertex()).collect();
+    /// let f = t.add_face(&[v[0], v[2], v[1]], RegionId::EXTERIOR, r).unwrap();
+    /// assert_eq!(t.face_regions(f), (RegionId::EXTERIOR, r));
+    /// assert!(t.add_face(&[v[0], v[0], v[1]], r, r).is_err());
+    /// ```
+    pub fn add_face(
+        &mut self,
+        vertices: &[VertexId],
+        front: RegionId,
+        back: RegionId,
+    ) -> Result<FaceId, EditError> {
+        self.add_face_with_holes(vertices, &[], front, back)
+    }
+
+    /// [`Topology::add_face`] with inner loops (holes). Holes are vertex
+    /// cycles running the other way round (clockwise seen from `front`),
+    /// so that the face stays on the left of every loop.
+    pub fn add_face_with_holes(
+        &mut self,
+        outer: &[VertexId],
+        holes: &[&[VertexId]],
+        front: RegionId,
+        back: RegionId,
+    ) -> Result<FaceId, EditError> {
+        self.check_region(front)?;
+        self.check_region(back)?;
+        for lp in std::iter::once(outer).chain(holes.iter().copied()) {
+            if lp.len() < 3 {
+                return Err(EditError::LoopTooShort(lp.len()));
+            }
+            for (i, &v) in lp.iter().enumerate() {
+                self.check_vertex(v)?;
+                if lp[(i + 1) % lp.len()] == v {
+                    return Err(EditError::RepeatedVertex(v));
+                }
+            }
+        }
+
+        let f = self.faces.push(FaceRec {
+            fu: [NIL_FU; 2],
+            loops: Vec::new(),
+        });
+        let s_back = self.new_shell(back);
+        let s_front = self.new_shell(front);
+        let fu_rec = |o, s| FaceUseRec {
+            face: f,
+            orientation: o,
+            mate: NIL_FU,
+            shell: s,
+            loop_uses: Vec::new(),
+            snext: NIL_FU,
+            sprev: NIL_FU,
+        };
+        let fu_s = self.fus.push(fu_rec(Orientation::Same, s_back));
+        let fu_o = self.fus.push(fu_rec(Orientation::Opposite, s_front));
+        self.fus[fu_s].mate = fu_o;
+        self.fus[fu_o].mate = fu_s;
+        self.faces[f].fu = [fu_s, fu_o];
+        self.slist_insert(s_back, fu_s);
+        self.slist_insert(s_front, fu_o);
+
+        let mut touched = Vec::new();
+        let mut resplit = Vec::new();
+        let mut edges = Vec::new();
+        for lp in std::iter::once(outer).chain(holes.iter().copied()) {
+            let (lu_s, lu_o) = self.new_loop(f, fu_s, fu_o);
+            let n = lp.len();
+            let mut es = Vec::with_capacity(n);
+            let mut eo = Vec::with_capacity(n);
+            for i in 0..n {
+                let (a, b) = (lp[i], lp[(i + 1) % n]);
+                let (e, fresh) = match self.find_edge(a, b) {
+                    Some(e) => (e, false),
+                    None => (
+                        self.edges.push(EdgeRec {
+                            v: [a, b],
+                            first_eu: NIL_EU,
+                        }),
+                        true,
+                    ),
+                };
+                let u = self.new_eu(e, a, lu_s);
+                let w = self.new_eu(e, b, lu_o);
+                self.eus[u].mate = w;
+                self.eus[w].mate = u;
+                let plus = if self.eu_is_forward(u) { u } else { w };
+                if fresh {
+                    self.edges[e].first_eu = plus;
+                    self.eus[u].radial = w;
+                    self.eus[w].radial = u;
+                } else {
+                    resplit.extend(self.insert_sheet(e, plus));
+                }
+                es.push(u);
+                eo.push(w);
+                touched.extend([u, w]);
+                edges.push(e);
+            }
+            for i in 0..n {
+                let (nx, pv) = ((i + 1) % n, (i + n - 1) % n);
+                self.eus[es[i]].next = es[nx];
+                self.eus[es[i]].prev = es[pv];
+                // The mate loop use runs the same edges backwards.
+                self.eus[eo[i]].next = eo[pv];
+                self.eus[eo[i]].prev = eo[nx];
+            }
+            self.lus[lu_s].first_eu = es[0];
+            self.lus[lu_o].first_eu = eo[0];
+        }
+        edges.sort_unstable();
+        edges.dedup();
+        for e in edges {
+            if let Some(order) = self.consistent_order(e) {
+                self.relink(e, &order, &mut resplit, &mut touched);
+            }
+        }
+        self.fix_shells(resplit, &touched);
+        Ok(f)
+    }
+
+    /// Kills a face with its uses, loops and edge uses (KF). Edges and
+    /// vertices it leaves unused die with it; shells it disconnects are
+    /// split, shells it empties die.
+    ///
+    /// ```
+    /// use terrane::topology::{RegionId, Topology};
+    /// let mut t = Topology::new();
+    /// let r = t.make_region();
+    /// let v: Vec<_> = (0..3).map(|_| t.make_vertex()).collect();
+    /// let f = t.add_face(&v, r, r).unwrap();
+    /// t.kill_face(f).unwrap();
+    /// assert_eq!((t.num_faces(), t.num_edges(), t.num_vertices()), (0, 0, 0));
+    /// ```
+    pub fn kill_face(&mut self, f: FaceId) -> Result<(), EditError> {
+        self.kill_faces(&[f])
+    }
+
+    /// Kills several faces, splitting the shells they disconnect once at
+    /// the end (cheaper than one [`Topology::kill_face`] each, as
+    /// re-checking a shell's connectivity walks the whole shell).
+    pub fn kill_faces(&mut self, faces: &[FaceId]) -> Result<(), EditError> {
+        for &f in faces {
+            self.check_face(f)?;
+        }
+        let mut resplit = Vec::new();
+        let mut touched = Vec::new();
+        let mut seen = HashSet::new();
+        for &f in faces {
+            if seen.insert(f) {
+                self.kill_one_face(f, &mut resplit, &mut touched);
+            }
+        }
+        self.fix_shells(resplit, &touched);
+        Ok(())
+    }
+
+    /// Kills every face with a use in shell `s`, and so the shell (KS).
+    /// Returns the faces killed.
+    pub fn kill_shell(&mut self, s: ShellId) -> Result<Vec<FaceId>, EditError> {
+        if !self.shells.alive(s) {
+            return Err(EditError::Dead(Entity::Shell(s)));
+        }
+        let mut faces: Vec<FaceId> = self
+            .shell_face_uses(s)
+            .into_iter()
+            .map(|fu| self.fus[fu].face)
+            .collect();
+        faces.sort_unstable();
+        faces.dedup();
+        self.kill_faces(&faces)?;
+        Ok(faces)
+    }
+
+    fn kill_one_face(
+        &mut self,
+        f: FaceId,
+        resplit: &mut Vec<ShellId>,
+        touched: &mut Vec<EdgeUseId>,
+    ) {
+        let face = self.faces.kill(f);
+        for &fu in &face.fu {
+            resplit.push(self.fus[fu].shell);
+        }
+        let mut dead_edges = Vec::new();
+        for &l in &face.loops {
+            let lu_s = self.loops[l].lu[0];
+            for u in self.loop_use_edge_uses(lu_s) {
+                let w = self.eus[u].mate;
+                let plus = if self.eu_is_forward(u) { u } else { w };
+                let e = self.eus[u].edge;
+                match self.unhook_sheet(e, plus) {
+                    Some((x, y)) => touched.extend([x, y]),
+                    None => dead_edges.push(e),
+                }
+                for eu in [u, w] {
+                    let o = self.eus[eu].origin;
+                    self.vlist_remove(o, eu);
+                    self.eus.kill(eu);
+                    if self.vertices[o].first_eu.is_none() {
+                        self.vertices.kill(o);
+                    }
+                }
+            }
+            for lu in self.loops[l].lu {
+                self.lus.kill(lu);
+            }
+            self.loops.kill(l);
+        }
+        for e in dead_edges {
+            self.edges.kill(e);
+        }
+        for fu in face.fu {
+            self.slist_remove(fu);
+            self.fus.kill(fu);
+        }
+    }
+
+    // ---- edge split / join ----------------------------------------------
+
+    /// Splits edge `e = (a, b)` at a new vertex `v` into `(a, v)` (keeping
+    /// the id `e`) and a new edge `(v, b)` (ESPLIT, a make-vertex-edge).
+    /// Every face around `e` gains the vertex; radial order and shells are
+    /// unchanged. Returns `(v, new edge)`.
+    ///
+    /// ```
+    /// use terrane::topology::{RegionId, Topology};
+    /// let mut t = Topology::new();
+    /// let r = t.make_region();
+    /// let v: Vec<_> = (0..3).map(|_| t.make_vertex()).collect();
+    /// let f = t.add_face(&v, r, r).unwrap();
+    /// let e = t.find_edge(v[0], v[1]).unwrap();
+    /// let (m, _) = t.split_edge(e).unwrap();
+    /// assert_eq!(t.face_vertices(f), vec![v[0], m, v[1], v[2]]);
+    /// t.validate().unwrap();
+    /// ```
+    pub fn split_edge(&mut self, e: EdgeId) -> Result<(VertexId, EdgeId), EditError> {
+        self.check_edge(e)?;
+        let [a, b] = self.edges[e].v;
+        let mut all = Vec::new();
+        for s in self.radial_sheets(e) {
+            all.extend([s, self.eus[s].mate]);
+        }
+        let v = self.make_vertex();
+        let e2 = self.edges.push(EdgeRec {
+            v: [v, b],
+            first_eu: NIL_EU,
+        });
+        self.edges[e].v = [a, v];
+        // u keeps its origin; its second half u2 starts at v.
+        let mut half = HashMap::with_capacity(all.len());
+        for &u in &all {
+            let lu = self.eus[u].lu;
+            let from_a = self.eus[u].origin == a;
+            let u2 = self.new_eu(if from_a { e2 } else { e }, v, lu);
+            if !from_a {
+                self.eus[u].edge = e2;
+            }
+            let nx = self.eus[u].next;
+            self.eus[u2].next = nx;
+            self.eus[u2].prev = u;
+            self.eus[nx].prev = u2;
+            self.eus[u].next = u2;
+            half.insert(u, u2);
+        }
+        // A link u ↔ w (w runs from b to a when u runs from a to b) becomes
+        // u ↔ w2 and u2 ↔ w: the halves on the same new edge.
+        let old: Vec<(EdgeUseId, EdgeUseId, EdgeUseId)> = all
+            .iter()
+            .map(|&u| (u, self.eus[u].mate, self.eus[u].radial))
+            .collect();
+        for (u, m, r) in old {
+            let u2 = half[&u];
+            self.eus[u].mate = half[&m];
+            self.eus[u2].mate = m;
+            self.eus[u].radial = half[&r];
+            self.eus[u2].radial = r;
+        }
+        let fwd_e = all
+            .iter()
+            .copied()
+            .find(|&u| self.eus[u].origin == a)
+            .expect("an edge has a use in each direction");
+        self.edges[e].first_eu = fwd_e;
+        self.edges[e2].first_eu = half[&fwd_e];
+        Ok((v, e2))
+    }
+
+    /// Joins the two edges at a vertex `v` of degree two into one and kills
+    /// `v` (KEV, the inverse of [`Topology::split_edge`]). The edge with the
+    /// smaller id survives and is returned. Every face passing through `v`
+    /// must go straight from one edge to the other, and the two radial
+    /// cycles must match.
+    pub fn join_edges(&mut self, v: VertexId) -> Result<EdgeId, EditError> {
+        self.check_vertex(v)?;
+        let no = |reason| EditError::NotJoinable { vertex: v, reason };
+        let es = self.vertex_edges(v);
+        if es.len() != 2 {
+            return Err(no("it is not on exactly two edges"));
+        }
+        let (keep, gone) = (es[0], es[1]);
+        let other = |t: &Topology, e: EdgeId| {
+            let ev = t.edges[e].v;
+            if ev[0] == v {
+                ev[1]
+            } else {
+                ev[0]
+            }
+        };
+        let far = other(self, gone);
+        if other(self, keep) == far {
+            return Err(no("both edges join the same two vertices"));
+        }
+        // Each use d leaving v is deleted; k = prev(d), arriving at v on the
+        // other edge, is extended over d and takes d's links.
+        let ds = self.vertex_edge_uses(v);
+        let mut ks = HashMap::with_capacity(ds.len());
+        for &d in &ds {
+            let k = self.eus[d].prev;
+            if self.eus[k].edge == self.eus[d].edge {
+                return Err(no("a face turns back at it"));
+            }
+            ks.insert(k, d);
+        }
+        let link = |t: &Topology, k: EdgeUseId, radial: bool| {
+            let d = ks[&k];
+            if radial {
+                t.eus[d].radial
+            } else {
+                t.eus[d].mate
+            }
+        };
+        for &k in ks.keys() {
+            for radial in [false, true] {
+                let w = link(self, k, radial);
+                if !ks.contains_key(&w) || link(self, w, radial) != k {
+                    return Err(no("the radial cycles of its two edges differ"));
+                }
+            }
+        }
+        let new: Vec<(EdgeUseId, EdgeUseId, EdgeUseId, EdgeUseId)> = ks
+            .iter()
+            .map(|(&k, &d)| (k, d, self.eus[d].mate, self.eus[d].radial))
+            .collect();
+        for &(k, d, m, r) in &new {
+            let nx = self.eus[d].next;
+            self.eus[k].next = nx;
+            self.eus[nx].prev = k;
+            self.eus[k].edge = keep;
+            self.eus[k].mate = m;
+            self.eus[k].radial = r;
+            let lu = self.eus[d].lu;
+            if self.lus[lu].first_eu == d {
+                self.lus[lu].first_eu = k;
+            }
+        }
+        for &(_, d, _, _) in &new {
+            self.vlist_remove(v, d);
+            self.eus.kill(d);
+        }
+        let ev = &mut self.edges[keep].v;
+        if ev[0] == v {
+            ev[0] = far;
+        } else {
+            ev[1] = far;
+        }
+        self.edges[keep].first_eu = new[0].0;
+        self.edges.kill(gone);
+        self.vertices.kill(v);
+        Ok(keep)
+    }
+
+    // ---- face split / merge ---------------------------------------------
+
+    /// Splits face `f` by a new edge between vertices `a` and `b` of one of
+    /// its loops (MEF). `f` keeps the part of the loop from `a` to `b` and
+    /// its holes; the new face, returned with the new edge, gets the part
+    /// from `b` to `a`. Both sides of the face are split, so both new face
+    /// uses join the shells of the old ones.
+    ///
+    /// ```
+    /// use terrane::topology::{RegionId, Topology};
+    /// let mut t = Topology::new();
+    /// let r = t.make_region();
+    /// let v: Vec<_> = (0..4).map(|_| t.make_vertex()).collect();
+    /// let f = t.add_face(&v, RegionId::EXTERIOR, r).unwrap();
+    /// let (_, g) = t.split_face(f, v[0], v[2]).unwrap();
+    /// assert_eq!(t.face_vertices(f), vec![v[0], v[1], v[2]]);
+    /// assert_eq!(t.face_vertices(g), vec![v[2], v[3], v[0]]);
+    /// assert_eq!(t.face_regions(g), (RegionId::EXTERIOR, r));
+    /// ```
+    pub fn split_face(
+        &mut self,
+        f: FaceId,
+        a: VertexId,
+        b: VertexId,
+    ) -> Result<(EdgeId, FaceId), EditError> {
+        self.check_face(f)?;
+        self.check_vertex(a)?;
+        self.check_vertex(b)?;
+        if a == b {
+            return Err(EditError::NotOnLoop { face: f, vertex: b });
+        }
+        let [fu_s, fu_o] = self.faces[f].fu;
+        let mut found = None;
+        for &lu in &self.fus[fu_s].loop_uses {
+            let eus = self.loop_use_edge_uses(lu);
+            let at = |v| {
+                let hits: Vec<EdgeUseId> = eus
+                    .iter()
+                    .copied()
+                    .filter(|&u| self.eus[u].origin == v)
+                    .collect();
+                hits
+            };
+            let (ha, hb) = (at(a), at(b));
+            if ha.len() == 1 && hb.len() == 1 {
+                found = Some((ha[0], hb[0]));
+                break;
+            }
+        }
+        let (ea, eb) = found.ok_or(EditError::NotOnLoop { face: f, vertex: a })?;
+        if self.eu_end(ea) == b || self.eu_end(eb) == a {
+            return Err(EditError::AdjacentVertices { face: f, a, b });
+        }
+        let lu_s = self.eus[ea].lu;
+        let lu_o = self.lus[lu_s].mate;
+        let (pa, pb) = (self.eus[ea].prev, self.eus[eb].prev);
+        let (ma, mpa, meb, mpb) = (
+            self.eus[ea].mate,
+            self.eus[pa].mate,
+            self.eus[eb].mate,
+            self.eus[pb].mate,
+        );
+
+        let g = self.faces.push(FaceRec {
+            fu: [NIL_FU; 2],
+            loops: Vec::new(),
+        });
+        let gu = |t: &mut Topology, o, mate_of: FaceUseId| {
+            let fu = t.fus.push(FaceUseRec {
+                face: g,
+                orientation: o,
+                mate: NIL_FU,
+                shell: t.fus[mate_of].shell,
+                loop_uses: Vec::new(),
+                snext: NIL_FU,
+                sprev: NIL_FU,
+            });
+            let s = t.fus[mate_of].shell;
+            t.slist_insert(s, fu);
+            fu
+        };
+        let gs = gu(self, Orientation::Same, fu_s);
+        let go = gu(self, Orientation::Opposite, fu_o);
+        self.fus[gs].mate = go;
+        self.fus[go].mate = gs;
+        self.faces[g].fu = [gs, go];
+        let (gl_s, gl_o) = self.new_loop(g, gs, go);
+
+        let ne = self.edges.push(EdgeRec {
+            v: [a, b],
+            first_eu: NIL_EU,
+        });
+        let n1 = self.new_eu(ne, b, lu_s); // f, Same:  b → a
+        let n2 = self.new_eu(ne, a, gl_s); // g, Same:  a → b
+        let n3 = self.new_eu(ne, a, lu_o); // f, Opp.:  a → b
+        let n4 = self.new_eu(ne, b, gl_o); // g, Opp.:  b → a
+        self.eus[n1].mate = n3;
+        self.eus[n3].mate = n1;
+        self.eus[n2].mate = n4;
+        self.eus[n4].mate = n2;
+        // Coplanar halves of one face: the Same uses face each other across
+        // the new edge, and so do the Opposite uses.
+        self.eus[n1].radial = n2;
+        self.eus[n2].radial = n1;
+        self.eus[n3].radial = n4;
+        self.eus[n4].radial = n3;
+        self.edges[ne].first_eu = n3;
+
+        // Move b → … → a (Same side) and its mates to g.
+        let mut u = eb;
+        while u != ea {
+            self.eus[u].lu = gl_s;
+            let m = self.eus[u].mate;
+            self.eus[m].lu = gl_o;
+            u = self.eus[u].next;
+        }
+        let link = |t: &mut Topology, x: EdgeUseId, y: EdgeUseId| {
+            t.eus[x].next = y;
+            t.eus[y].prev = x;
+        };
+        link(self, pb, n1);
+        link(self, n1, ea);
+        link(self, pa, n2);
+        link(self, n2, eb);
+        link(self, ma, n3);
+        link(self, n3, mpb);
+        link(self, meb, n4);
+        link(self, n4, mpa);
+        self.lus[lu_s].first_eu = ea;
+        self.lus[gl_s].first_eu = eb;
+        self.lus[lu_o].first_eu = n3;
+        self.lus[gl_o].first_eu = n4;
+        Ok((ne, g))
+    }
+
+    /// Removes edge `e` and merges the two faces on either side of it into
+    /// the one with the smaller id (KEF, the inverse of
+    /// [`Topology::split_face`]). `e` must have exactly two sheets, from two
+    /// different faces bounding the same regions. Returns the surviving face.
+    pub fn merge_faces(&mut self, e: EdgeId) -> Result<FaceId, EditError> {
+        self.check_edge(e)?;
+        let no = |reason| EditError::NotMergeable { edge: e, reason };
+        let sheets = self.radial_sheets(e);
+        if sheets.len() != 2 {
+            return Err(no("it does not have exactly two faces"));
+        }
+        let (f0, f1) = (self.eu_face(sheets[0]), self.eu_face(sheets[1]));
+        if f0 == f1 {
+            return Err(no("the same face lies on both sides"));
+        }
+        let (f, g) = if f0 < f1 { (f0, f1) } else { (f1, f0) };
+        let [fs, fo] = self.faces[f].fu;
+        let s = if self.eu_face(sheets[0]) == f {
+            sheets[0]
+        } else {
+            sheets[1]
+        };
+        let u = if self.eu_face_use(s) == fs {
+            s
+        } else {
+            self.eus[s].mate
+        };
+        let x = self.eus[u].radial;
+        let gx = self.eu_face_use(x);
+        if self.fu_region(gx) != self.fu_region(fs)
+            || self.fu_region(self.fus[gx].mate) != self.fu_region(fo)
+        {
+            return Err(no("the two faces bound different regions"));
+        }
+        let gy = self.fus[gx].mate;
+        // Splice the loops of g into f, side by side.
+        for (ff, eu_f, gg, eu_g) in [(fs, u, gx, x), (fo, self.eus[u].mate, gy, self.eus[x].mate)] {
+            let (lu_a, lu_b) = (self.eus[eu_f].lu, self.eus[eu_g].lu);
+            let (p1, n1) = (self.eus[eu_f].prev, self.eus[eu_f].next);
+            let (p2, n2) = (self.eus[eu_g].prev, self.eus[eu_g].next);
+            for w in self.loop_use_edge_uses(lu_b) {
+                self.eus[w].lu = lu_a;
+            }
+            self.eus[p1].next = n2;
+            self.eus[n2].prev = p1;
+            self.eus[p2].next = n1;
+            self.eus[n1].prev = p2;
+            self.lus[lu_a].first_eu = n1;
+            // g's other loops (holes) move over to f's matching side.
+            for lu in self.fus[gg].loop_uses.clone() {
+                if lu != lu_b {
+                    self.lus[lu].fu = ff;
+                    self.fus[ff].loop_uses.push(lu);
+                }
+            }
+            for w in [eu_f, eu_g] {
+                let o = self.eus[w].origin;
+                self.vlist_remove(o, w);
+                self.eus.kill(w);
+            }
+        }
+        // Loops of g: the spliced one dies, the others now belong to f.
+        let g_loops = std::mem::take(&mut self.faces[g].loops);
+        for l in g_loops {
+            let [l0, l1] = self.loops[l].lu;
+            let spliced = self.lus[l0].fu == gx
+                || self.lus[l0].fu == gy
+                || self.lus[l1].fu == gx
+                || self.lus[l1].fu == gy;
+            if spliced {
+                self.lus.kill(l0);
+                self.lus.kill(l1);
+                self.loops.kill(l);
+            } else {
+                self.loops[l].face = f;
+                self.loops[l].lu = if self.lus[l0].fu == fs {
+                    [l0, l1]
+                } else {
+                    [l1, l0]
+                };
+                self.faces[f].loops.push(l);
+            }
+        }
+        self.faces.kill(g);
+        for fu in [gx, gy] {
+            self.slist_remove(fu);
+            self.fus.kill(fu);
+        }
+        self.edges.kill(e);
+        Ok(f)
+    }
+
+    // ---- radial order -----------------------------------------------------
+
+    /// Imposes the radial order of `e`'s sheets: `sheets` is a permutation
+    /// of [`Topology::radial_sheets`], counter-clockwise about the edge's
+    /// reference direction. Callers that know the geometry use it where a
+    /// region owns several wedges around one edge and the combinatorial
+    /// rule cannot tell which is which. Shells are re-derived.
+    pub fn set_radial_order(&mut self, e: EdgeId, sheets: &[EdgeUseId]) -> Result<(), EditError> {
+        self.check_edge(e)?;
+        let mut have = self.radial_sheets(e);
+        let mut want = sheets.to_vec();
+        have.sort_unstable();
+        want.sort_unstable();
+        if have != want {
+            return Err(EditError::NotASheetPermutation(e));
+        }
+        let (mut resplit, mut touched) = (Vec::new(), Vec::new());
+        self.relink(e, sheets, &mut resplit, &mut touched);
+        self.fix_shells(resplit, &touched);
+        Ok(())
+    }
+
+    // ---- internals ------------------------------------------------------
+
+    fn new_loop(&mut self, f: FaceId, fu_s: FaceUseId, fu_o: FaceUseId) -> (LoopUseId, LoopUseId) {
+        let l = self.loops.push(LoopRec {
+            face: f,
+            lu: [NIL_LU; 2],
+        });
+        let lu_rec = |fu| LoopUseRec {
+            lp: l,
+            fu,
+            mate: NIL_LU,
+            first_eu: NIL_EU,
+        };
+        let lu_s = self.lus.push(lu_rec(fu_s));
+        let lu_o = self.lus.push(lu_rec(fu_o));
+        self.lus[lu_s].mate = lu_o;
+        self.lus[lu_o].mate = lu_s;
+        self.loops[l].lu = [lu_s, lu_o];
+        self.fus[fu_s].loop_uses.push(lu_s);
+        self.fus[fu_o].loop_uses.push(lu_o);
+        self.faces[f].loops.push(l);
+        (lu_s, lu_o)
+    }
+
+    fn new_eu(&mut self, e: EdgeId, origin: VertexId, lu: LoopUseId) -> EdgeUseId {
+        let eu = self.eus.push(EdgeUseRec {
+            edge: e,
+            origin,
+            lu,
+            next: NIL_EU,
+            prev: NIL_EU,
+            mate: NIL_EU,
+            radial: NIL_EU,
+            vnext: NIL_EU,
+            vprev: NIL_EU,
+        });
+        self.vlist_insert(origin, eu);
+        eu
+    }
+
+    /// Hooks the sheet whose forward use is `plus` into the radial cycle of
+    /// `e`, in the gap that best matches regions (see the module docs).
+    /// Returns the shells that lost a radial link inside one region.
+    fn insert_sheet(&mut self, e: EdgeId, plus: EdgeUseId) -> Vec<ShellId> {
+        let minus = self.eus[plus].mate;
+        let (lo, hi) = (self.eu_region(plus), self.eu_region(minus));
+        let mut best: Option<((i32, bool), EdgeUseId)> = None;
+        for s in self.radial_sheets(e) {
+            let x = self.eus[s].mate;
+            let y = self.eus[x].radial;
+            let (rx, ry) = (self.eu_region(x), self.eu_region(y));
+            let before = rx == ry;
+            let gain = (rx == lo) as i32 + (hi == ry) as i32 - before as i32;
+            let key = (gain, !before);
+            if best.is_none_or(|(k, _)| key > k) {
+                best = Some((key, x));
+            }
+        }
+        let x = best.expect("a live edge has a sheet").1;
+        let y = self.eus[x].radial;
+        let broken = if self.eu_region(x) == self.eu_region(y) {
+            vec![
+                self.fus[self.eu_face_use(x)].shell,
+                self.fus[self.eu_face_use(y)].shell,
+            ]
+        } else {
+            Vec::new()
+        };
+        self.eus[x].radial = plus;
+        self.eus[plus].radial = x;
+        self.eus[minus].radial = y;
+        self.eus[y].radial = minus;
+        broken
+    }
+
+    /// Unhooks the sheet whose forward use is `plus` from the radial cycle
+    /// of `e`; returns the two uses now facing each other, or `None` when it
+    /// was the last sheet.
+    fn unhook_sheet(&mut self, e: EdgeId, plus: EdgeUseId) -> Option<(EdgeUseId, EdgeUseId)> {
+        let minus = self.eus[plus].mate;
+        let x = self.eus[plus].radial;
+        if x == minus {
+            return None;
+        }
+        let y = self.eus[minus].radial;
+        self.eus[x].radial = y;
+        self.eus[y].radial = x;
+        if self.edges[e].first_eu == plus || self.edges[e].first_eu == minus {
+            self.edges[e].first_eu = y;
+        }
+        Some((x, y))
+    }
+
+    /// When some wedge around `e` has different regions on its two sides
+    /// and the sheets admit an order where none does, that order: an
+    /// Eulerian circuit of the sheets seen as arcs `lower region → upper
+    /// region`, taken in the current order where there is a choice.
+    pub(crate) fn consistent_order(&self, e: EdgeId) -> Option<Vec<EdgeUseId>> {
+        let sheets = self.radial_sheets(e);
+        let lo: Vec<RegionId> = sheets.iter().map(|&s| self.eu_region(s)).collect();
+        let hi: Vec<RegionId> = sheets
+            .iter()
+            .map(|&s| self.eu_region(self.eus[s].mate))
+            .collect();
+        let k = sheets.len();
+        if (0..k).all(|i| hi[i] == lo[(i + 1) % k]) {
+            return None;
+        }
+        let mut out: BTreeMap<RegionId, VecDeque<usize>> = BTreeMap::new();
+        let mut balance: BTreeMap<RegionId, i64> = BTreeMap::new();
+        for i in 0..k {
+            out.entry(lo[i]).or_default().push_back(i);
+            *balance.entry(lo[i]).or_default() += 1;
+            *balance.entry(hi[i]).or_default() -= 1;
+        }
+        if balance.values().any(|&b| b != 0) {
+            return None;
+        }
+        // Hierholzer on arcs.
+        let mut stack: Vec<(RegionId, Option<usize>)> = vec![(lo[0], None)];
+        let mut circuit = Vec::with_capacity(k);
+        while let Some(&(r, arc)) = stack.last() {
+            match out.get_mut(&r).and_then(VecDeque::pop_front) {
+                Some(i) => stack.push((hi[i], Some(i))),
+                None => {
+                    stack.pop();
+                    circuit.extend(arc);
+                }
+            }
+        }
+        if circuit.len() != k {
+            return None;
+        }
+        circuit.reverse();
+        Some(circuit.into_iter().map(|i| sheets[i]).collect())
+    }
+
+    /// Relinks the radial cycle of `e` to the sheet order `order`.
+    fn relink(
+        &mut self,
+        e: EdgeId,
+        order: &[EdgeUseId],
+        resplit: &mut Vec<ShellId>,
+        touched: &mut Vec<EdgeUseId>,
+    ) {
+        let k = order.len();
+        for &s in order {
+            let m = self.eus[s].mate;
+            resplit.push(self.fus[self.eu_face_use(s)].shell);
+            resplit.push(self.fus[self.eu_face_use(m)].shell);
+            touched.extend([s, m]);
+        }
+        for i in 0..k {
+            let minus = self.eus[order[i]].mate;
+            let next = order[(i + 1) % k];
+            self.eus[minus].radial = next;
+            self.eus[next].radial = minus;
+        }
+        self.edges[e].first_eu = order[0];
+    }
+
+    /// Restores the shell invariant after links changed: first splits the
+    /// shells in `resplit` into their connected components (and kills the
+    /// empty ones), then merges the shells of radially adjacent uses of one
+    /// region among `touched`.
+    pub(crate) fn fix_shells(&mut self, mut resplit: Vec<ShellId>, touched: &[EdgeUseId]) {
+        resplit.sort_unstable();
+        resplit.dedup();
+        for s in resplit {
+            if self.shells.alive(s) {
+                self.resplit_shell(s);
+            }
+        }
+        for &eu in touched {
+            if !self.eus.alive(eu) {
+                continue;
+            }
+            let r = self.eus[eu].radial;
+            let (a, b) = (
+                self.fus[self.eu_face_use(eu)].shell,
+                self.fus[self.eu_face_use(r)].shell,
+            );
+            if a != b && self.shells[a].region == self.shells[b].region {
+                self.merge_shells(a, b);
+            }
+        }
+    }
+
+    /// The face uses of shell `s` reachable from `start` through radial
+    /// neighbours inside `s`.
+    pub(crate) fn shell_component(&self, s: ShellId, start: FaceUseId) -> Vec<FaceUseId> {
+        let mut seen = HashSet::from([start]);
+        let mut queue = vec![start];
+        let mut i = 0;
+        while i < queue.len() {
+            let fu = queue[i];
+            i += 1;
+            for &lu in &self.fus[fu].loop_uses {
+                for eu in self.loop_use_edge_uses(lu) {
+                    let n = self.eu_face_use(self.eus[eu].radial);
+                    if self.fus[n].shell == s && seen.insert(n) {
+                        queue.push(n);
+                    }
+                }
+            }
+        }
+        queue
+    }
+
+    fn resplit_shell(&mut self, s: ShellId) {
+        if self.shells[s].len == 0 {
+            self.kill_empty_shell(s);
+            return;
+        }
+        loop {
+            let all = self.shell_face_uses(s);
+            let comp = self.shell_component(s, all[0]);
+            if comp.len() == all.len() {
+                return;
+            }
+            // Move every other component out, one new shell each.
+            let inside: HashSet<FaceUseId> = comp.into_iter().collect();
+            let rest: Vec<FaceUseId> = all.into_iter().filter(|fu| !inside.contains(fu)).collect();
+            let region = self.shells[s].region;
+            let part = self.shell_component(s, rest[0]);
+            let ns = self.new_shell(region);
+            for fu in part {
+                self.slist_remove(fu);
+                self.slist_insert(ns, fu);
+            }
+        }
+    }
+
+    fn merge_shells(&mut self, a: ShellId, b: ShellId) {
+        let (big, small) = if self.shells[a].len >= self.shells[b].len {
+            (a, b)
+        } else {
+            (b, a)
+        };
+        for fu in self.shell_face_uses(small) {
+            self.slist_remove(fu);
+            self.slist_insert(big, fu);
+        }
+        self.kill_empty_shell(small);
+    }
+}

@@ -1,0 +1,346 @@
+//! Geometry and attribute tables keyed by handle, and [`Model`], which
+//! keeps them in step with the topology.
+//!
+//! The MMT framework keeps topology and geometry apart so that geometry
+//! can change "as long as the topology is kept constant", and geologic
+//! attributes in tables that "each topological entity points to"
+//! (Mello & Cavalcanti). Here a table is a [`Column`] indexed by handle
+//! (OpenMesh properties); [`Model`]'s operators apply one rule per column
+//! when entities split or merge, and compaction applies the id remap to
+//! every column.
+
+use super::compact::{IdMap, Remap};
+use super::error::{EditError, TopologyError};
+use super::handles::*;
+use super::store::Topology;
+use crate::data::FormationId;
+use glam::DVec3;
+use std::marker::PhantomData;
+
+/// A table of values keyed by a handle: slot `i` holds the value of the
+/// entity of index `i`; slots never written read as the default.
+///
+/// ```
+/// use terrane::topology::{Column, FaceId};
+/// let mut c = Column::<FaceId, u8>::new(0);
+/// c.set(FaceId(3), 7);
+/// assert_eq!((*c.get(FaceId(3)), *c.get(FaceId(9))), (7, 0));
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct Column<K, T> {
+    values: Vec<T>,
+    default: T,
+    _k: PhantomData<K>,
+}
+
+impl<K: Handle, T: Clone> Column<K, T> {
+    /// An empty column whose unset slots read as `default`.
+    pub fn new(default: T) -> Self {
+        Column {
+            values: Vec::new(),
+            default,
+            _k: PhantomData,
+        }
+    }
+
+    /// The value of `k`.
+    pub fn get(&self, k: K) -> &T {
+        self.values.get(k.index()).unwrap_or(&self.default)
+    }
+
+    /// Sets the value of `k`, growing the column with defaults.
+    pub fn set(&mut self, k: K, v: T) {
+        if k.index() >= self.values.len() {
+            self.values.resize(k.index() + 1, self.default.clone());
+        }
+        self.values[k.index()] = v;
+    }
+
+    /// Slots written so far.
+    pub fn len(&self) -> usize {
+        self.values.len()
+    }
+
+    /// No slot written yet?
+    pub fn is_empty(&self) -> bool {
+        self.values.is_empty()
+    }
+
+    /// Applies a compaction remap: the value of old id `i` moves to its new
+    /// id; values of dead ids are dropped.
+    pub fn apply(&mut self, map: &IdMap<K>) {
+        let mut out = vec![self.default.clone(); map.new_len()];
+        for (i, v) in std::mem::take(&mut self.values).into_iter().enumerate() {
+            if let Some(n) = map.get(K::from_index(i)) {
+                out[n.index()] = v;
+            }
+        }
+        self.values = out;
+    }
+}
+
+/// The plane `normal · x = offset` of a planar face.
+///
+/// ```
+/// use terrane::topology::Plane;
+/// use glam::DVec3;
+/// let p = Plane::newell(&[DVec3::ZERO, DVec3::X, DVec3::Y]).unwrap();
+/// assert_eq!(p.normal, DVec3::Z);
+/// assert_eq!(p.offset, 0.0);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Plane {
+    /// Unit normal, the right-hand normal of the face's loop.
+    pub normal: DVec3,
+    /// `normal · x` for a point `x` of the plane.
+    pub offset: f64,
+}
+
+impl Plane {
+    /// The best-fit plane of a polygon by Newell's method (robust for
+    /// slightly non-planar and non-convex polygons), through its
+    /// centroid; `None` for a degenerate polygon. Coordinates should be
+    /// in a local frame (see `geom::frame`) for UTM-sized values.
+    pub fn newell(points: &[DVec3]) -> Option<Plane> {
+        if points.len() < 3 {
+            return None;
+        }
+        let c = points.iter().copied().sum::<DVec3>() / points.len() as f64;
+        let mut n = DVec3::ZERO;
+        for (i, &p) in points.iter().enumerate() {
+            let q = points[(i + 1) % points.len()];
+            let (p, q) = (p - c, q - c);
+            n += DVec3::new(
+                (p.y - q.y) * (p.z + q.z),
+                (p.z - q.z) * (p.x + q.x),
+                (p.x - q.x) * (p.y + q.y),
+            );
+        }
+        let n = n.try_normalize()?;
+        Some(Plane {
+            normal: n,
+            offset: n.dot(c),
+        })
+    }
+}
+
+/// Geometry tables: vertex positions and face planes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Geometry {
+    /// Position of each vertex.
+    pub positions: Column<VertexId, Option<DVec3>>,
+    /// Plane of each face (`None` when degenerate or unknown).
+    pub planes: Column<FaceId, Option<Plane>>,
+}
+
+impl Default for Geometry {
+    fn default() -> Self {
+        Geometry {
+            positions: Column::new(None),
+            planes: Column::new(None),
+        }
+    }
+}
+
+/// What a face stands for geologically.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum FaceKind {
+    /// A contact between formations, or a boundary face of the model box.
+    #[default]
+    Contact,
+    /// A fault surface (an interface where it separates formations, a
+    /// dangling face where it ends inside one).
+    Fault,
+}
+
+/// Geologic attribute tables keyed by handle.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Attributes {
+    /// The formation of each region (`None` for the exterior and for
+    /// regions not yet classified), an index into the
+    /// [`FormationTable`](crate::data::FormationTable).
+    pub region_formation: Column<RegionId, Option<FormationId>>,
+    /// The kind of each face.
+    pub face_kind: Column<FaceId, FaceKind>,
+}
+
+impl Default for Attributes {
+    fn default() -> Self {
+        Attributes {
+            region_formation: Column::new(None),
+            face_kind: Column::new(FaceKind::Contact),
+        }
+    }
+}
+
+/// A geological model: the Radial Edge topology, its geometry and its
+/// attributes, edited together so the tables follow the topology.
+///
+/// Split rule: a face made by [`Model::split_face`] copies the plane and
+/// kind of the face it comes from; a vertex made by [`Model::split_edge`]
+/// gets the position given. Merge rule: the surviving entity keeps its own
+/// values.
+///
+/// ```
+/// use glam::DVec3;
+/// use terrane::data::FormationId;
+/// use terrane::topology::{Model, RegionId};
+/// let mut m = Model::new();
+/// let r = m.add_region(Some(FormationId(0)));
+/// let p = [DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z];
+/// let v: Vec<_> = p.iter().map(|&x| m.add_vertex(x)).collect();
+/// for f in [[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]] {
+///     m.add_face(&[v[f[0]], v[f[1]], v[f[2]]], RegionId::EXTERIOR, r).unwrap();
+/// }
+/// m.validate().unwrap();
+/// assert_eq!(m.regions_of_formation(FormationId(0)), vec![r]);
+/// ```
+#[derive(Clone, Debug, Default)]
+pub struct Model {
+    /// Links only.
+    pub topology: Topology,
+    /// Positions and planes.
+    pub geometry: Geometry,
+    /// Formations and face kinds.
+    pub attributes: Attributes,
+}
+
+impl Model {
+    /// An empty model (the exterior region only).
+    pub fn new() -> Model {
+        Model::default()
+    }
+
+    /// A new vertex at `p`.
+    pub fn add_vertex(&mut self, p: DVec3) -> VertexId {
+        let v = self.topology.make_vertex();
+        self.geometry.positions.set(v, Some(p));
+        v
+    }
+
+    /// The position of `v`, if set.
+    pub fn position(&self, v: VertexId) -> Option<DVec3> {
+        *self.geometry.positions.get(v)
+    }
+
+    /// A new region of formation `formation`.
+    pub fn add_region(&mut self, formation: Option<FormationId>) -> RegionId {
+        let r = self.topology.make_region();
+        self.attributes.region_formation.set(r, formation);
+        r
+    }
+
+    /// The formation of region `r`.
+    pub fn formation(&self, r: RegionId) -> Option<FormationId> {
+        *self.attributes.region_formation.get(r)
+    }
+
+    /// Live regions of formation `f`, in id order.
+    pub fn regions_of_formation(&self, f: FormationId) -> Vec<RegionId> {
+        self.topology
+            .regions()
+            .filter(|&r| self.formation(r) == Some(f))
+            .collect()
+    }
+
+    /// [`Topology::add_face`], with the face plane fitted to its vertices.
+    pub fn add_face(
+        &mut self,
+        vertices: &[VertexId],
+        front: RegionId,
+        back: RegionId,
+    ) -> Result<FaceId, EditError> {
+        let f = self.topology.add_face(vertices, front, back)?;
+        self.refit_plane(f);
+        Ok(f)
+    }
+
+    /// [`Model::add_face`] with a kind (e.g. [`FaceKind::Fault`]).
+    pub fn add_face_of_kind(
+        &mut self,
+        vertices: &[VertexId],
+        front: RegionId,
+        back: RegionId,
+        kind: FaceKind,
+    ) -> Result<FaceId, EditError> {
+        let f = self.add_face(vertices, front, back)?;
+        self.attributes.face_kind.set(f, kind);
+        Ok(f)
+    }
+
+    /// Refits the plane of `f` to the positions of its outer loop.
+    pub fn refit_plane(&mut self, f: FaceId) {
+        let pts: Option<Vec<DVec3>> = self
+            .topology
+            .face_vertices(f)
+            .into_iter()
+            .map(|v| self.position(v))
+            .collect();
+        self.geometry
+            .planes
+            .set(f, pts.and_then(|p| Plane::newell(&p)));
+    }
+
+    /// [`Topology::split_edge`] with the new vertex at `p`.
+    pub fn split_edge(&mut self, e: EdgeId, p: DVec3) -> Result<(VertexId, EdgeId), EditError> {
+        let (v, e2) = self.topology.split_edge(e)?;
+        self.geometry.positions.set(v, Some(p));
+        Ok((v, e2))
+    }
+
+    /// [`Topology::split_face`]; the new face copies plane and kind.
+    pub fn split_face(
+        &mut self,
+        f: FaceId,
+        a: VertexId,
+        b: VertexId,
+    ) -> Result<(EdgeId, FaceId), EditError> {
+        let (e, g) = self.topology.split_face(f, a, b)?;
+        self.geometry.planes.set(g, *self.geometry.planes.get(f));
+        self.attributes
+            .face_kind
+            .set(g, *self.attributes.face_kind.get(f));
+        Ok((e, g))
+    }
+
+    /// [`Topology::merge_faces`]; the surviving face keeps its values.
+    pub fn merge_faces(&mut self, e: EdgeId) -> Result<FaceId, EditError> {
+        self.topology.merge_faces(e)
+    }
+
+    /// [`Topology::join_edges`].
+    pub fn join_edges(&mut self, v: VertexId) -> Result<EdgeId, EditError> {
+        self.topology.join_edges(v)
+    }
+
+    /// [`Topology::kill_faces`].
+    pub fn kill_faces(&mut self, faces: &[FaceId]) -> Result<(), EditError> {
+        self.topology.kill_faces(faces)
+    }
+
+    /// [`Topology::merge_regions`]; `keep` keeps its formation.
+    pub fn merge_regions(&mut self, keep: RegionId, gone: RegionId) -> Result<(), EditError> {
+        self.topology.merge_regions(keep, gone)
+    }
+
+    /// Compacts the topology and applies the remap to every table.
+    pub fn compact(&mut self) -> Remap {
+        let m = self.topology.compact();
+        self.geometry.positions.apply(&m.vertices);
+        self.geometry.planes.apply(&m.faces);
+        self.attributes.region_formation.apply(&m.regions);
+        self.attributes.face_kind.apply(&m.faces);
+        m
+    }
+
+    /// [`Topology::validate`], then every live vertex has a position.
+    pub fn validate(&self) -> Result<(), TopologyError> {
+        self.topology.validate()?;
+        for v in self.topology.vertices() {
+            if self.position(v).is_none() {
+                return Err(TopologyError::MissingPosition(v));
+            }
+        }
+        Ok(())
+    }
+}
