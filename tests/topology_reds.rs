@@ -1,0 +1,607 @@
+//! Integration tests of the Radial Edge topology (`terrane::topology`):
+//! boxes cut into layers, dangling fault faces, the Euler operators, the
+//! validator on corrupted structures, compaction, and a property test of
+//! random operator sequences.
+
+use glam::DVec3;
+use proptest::prelude::*;
+use terrane::data::FormationId;
+use terrane::topology::*;
+
+const EXT: RegionId = RegionId::EXTERIOR;
+
+/// A unit square box cut into `n` horizontal layers of height 1; layer k
+/// (from the bottom) is formation k. Faces are added in `order` (indices
+/// into the face list, modulo its length).
+fn layered_box(n: usize, order: Option<&[usize]>) -> (Model, Vec<RegionId>) {
+    let mut m = Model::new();
+    let layers: Vec<_> = (0..n)
+        .map(|k| m.add_region(Some(FormationId(k as u32))))
+        .collect();
+    let corners = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)];
+    let mut rings = Vec::new();
+    for z in 0..=n {
+        let r: Vec<VertexId> = corners
+            .iter()
+            .map(|&(x, y)| m.add_vertex(DVec3::new(x, y, z as f64)))
+            .collect();
+        rings.push(r);
+    }
+    let mut faces: Vec<(Vec<VertexId>, RegionId, RegionId)> = Vec::new();
+    let b = &rings[0];
+    faces.push((vec![b[0], b[3], b[2], b[1]], EXT, layers[0]));
+    faces.push((rings[n].clone(), EXT, layers[n - 1]));
+    for z in 1..n {
+        faces.push((rings[z].clone(), layers[z], layers[z - 1]));
+    }
+    for z in 0..n {
+        for i in 0..4 {
+            let j = (i + 1) % 4;
+            let (lo, hi) = (&rings[z], &rings[z + 1]);
+            faces.push((vec![lo[i], lo[j], hi[j], hi[i]], EXT, layers[z]));
+        }
+    }
+    let all: Vec<usize> = (0..faces.len()).collect();
+    for &i in order.unwrap_or(&all) {
+        let (lp, f, b) = &faces[i % faces.len()];
+        m.add_face(lp, *f, *b).unwrap();
+    }
+    (m, layers)
+}
+
+fn edges_with_faces(t: &Topology, k: usize) -> usize {
+    t.edges().filter(|&e| t.edge_faces(e).len() == k).count()
+}
+
+#[test]
+fn single_cube() {
+    let (m, layers) = layered_box(1, None);
+    m.validate().unwrap();
+    let t = &m.topology;
+    let s = t.euler_summary();
+    assert_eq!((s.vertices, s.edges, s.faces, s.regions), (8, 12, 6, 1));
+    assert_eq!(s.box_characteristic(), 1);
+    assert_eq!((s.shells, s.dangling_faces, s.lamina_edges), (2, 0, 0));
+    assert_eq!(t.region_shells(layers[0]).len(), 1);
+    assert_eq!(t.region_shells(EXT).len(), 1);
+    assert_eq!(t.interface(EXT, layers[0]).len(), 6);
+    assert_eq!(edges_with_faces(t, 2), 12);
+    let g = t.adjacency();
+    assert_eq!(g.len(), 1);
+    assert_eq!((g[0].a, g[0].b, g[0].faces.len()), (EXT, layers[0], 6));
+    // Every face use of the cube's shell has an outward plane.
+    for f in t.faces() {
+        let p = m.geometry.planes.get(f).unwrap();
+        let c: DVec3 = t
+            .face_vertices(f)
+            .iter()
+            .map(|&v| m.position(v).unwrap())
+            .sum::<DVec3>()
+            / 4.0;
+        assert!(p.normal.dot(c - DVec3::splat(0.5)) > 0.0);
+    }
+}
+
+#[test]
+fn two_and_three_layers() {
+    for n in [2usize, 3] {
+        let (m, layers) = layered_box(n, None);
+        m.validate().unwrap();
+        let t = &m.topology;
+        let s = t.euler_summary();
+        assert_eq!(s.vertices, 4 * (n + 1));
+        assert_eq!(s.edges, 4 * (n + 1) + 4 * n);
+        assert_eq!(s.faces, 2 + (n - 1) + 4 * n);
+        assert_eq!(s.regions, n);
+        assert_eq!(
+            s.box_characteristic(),
+            1,
+            "V − E + F − C = 1 for {n} layers"
+        );
+        // Triple junctions: where an interface meets the box sides.
+        assert_eq!(edges_with_faces(t, 3), 4 * (n - 1));
+        for k in 1..n {
+            let i = t.interface(layers[k - 1], layers[k]);
+            assert_eq!(i.len(), 1);
+            assert_eq!(t.face_regions(i[0]), (layers[k], layers[k - 1]));
+            for e in t.edges() {
+                let fs = t.edge_faces(e);
+                if fs.len() == 3 {
+                    // Around a triple junction, exterior, lower and upper
+                    // layer each own one wedge.
+                    let mut rs: Vec<RegionId> = fs
+                        .iter()
+                        .flat_map(|&f| {
+                            let (a, b) = t.face_regions(f);
+                            [a, b]
+                        })
+                        .collect();
+                    rs.sort();
+                    rs.dedup();
+                    assert_eq!(rs.len(), 3);
+                }
+            }
+        }
+        let g = t.adjacency();
+        assert_eq!(g.len(), n + (n - 1)); // exterior–layer and layer–layer
+        if n == 3 {
+            assert!(t.interface(layers[0], layers[2]).is_empty());
+            assert_eq!(
+                t.region_neighbours(layers[1]),
+                vec![EXT, layers[0], layers[2]]
+            );
+        }
+        for (k, &r) in layers.iter().enumerate() {
+            assert_eq!(m.regions_of_formation(FormationId(k as u32)), vec![r]);
+            assert_eq!(t.region_shells(r).len(), 1);
+        }
+    }
+}
+
+#[test]
+fn insertion_order_does_not_matter() {
+    let nf = 2 + 2 + 12;
+    let mut order: Vec<usize> = (0..nf).rev().collect();
+    let (m, _) = layered_box(3, Some(&order));
+    m.validate().unwrap();
+    order.rotate_left(5);
+    let (m2, _) = layered_box(3, Some(&order));
+    m2.validate().unwrap();
+    assert_eq!(m.topology.euler_summary(), m2.topology.euler_summary());
+}
+
+/// Two layers (z ∈ [0, 1] and [1, 2]) and a fault plane x = 0.5 hanging
+/// from the interface down to z = 0.5 inside the lower layer: it spans the
+/// box in y and dies out at a lamina edge. The interface is cut in two at
+/// the fault; the lower layer's y = 0 and y = 1 sides are cut along
+/// x = 0.5 so the fault's side edges are edges of the model.
+fn hanging_fault() -> (Model, [RegionId; 2], FaceId) {
+    let mut m = Model::new();
+    let lo = m.add_region(Some(FormationId(0)));
+    let hi = m.add_region(Some(FormationId(1)));
+    let mut p = |x: f64, y: f64, z: f64| m.add_vertex(DVec3::new(x, y, z));
+    let c: Vec<Vec<VertexId>> = (0..3)
+        .map(|z| {
+            [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]
+                .iter()
+                .map(|&(x, y)| p(x, y, z as f64))
+                .collect()
+        })
+        .collect();
+    let (m0, m1) = (p(0.5, 0.0, 1.0), p(0.5, 1.0, 1.0));
+    let (t0, t1) = (p(0.5, 0.0, 0.5), p(0.5, 1.0, 0.5));
+    let (b0, b1) = (p(0.5, 0.0, 0.0), p(0.5, 1.0, 0.0));
+    let (z0, z1, z2) = (&c[0], &c[1], &c[2]);
+    let faces: Vec<(Vec<VertexId>, RegionId, RegionId)> = vec![
+        // Base (normal −z), a hexagon through b0 and b1.
+        (vec![z0[0], z0[3], b1, z0[2], z0[1], b0], EXT, lo),
+        (z2.clone(), EXT, hi),
+        // Interface, cut at the fault.
+        (vec![z1[0], m0, m1, z1[3]], hi, lo),
+        (vec![m0, z1[1], z1[2], m1], hi, lo),
+        // Upper layer sides.
+        (vec![z1[0], m0, z1[1], z2[1], z2[0]], EXT, hi),
+        (vec![z1[1], z1[2], z2[2], z2[1]], EXT, hi),
+        (vec![z1[2], m1, z1[3], z2[3], z2[2]], EXT, hi),
+        (vec![z1[3], z1[0], z2[0], z2[3]], EXT, hi),
+        // Lower layer sides, y = 0 and y = 1 cut along x = 0.5.
+        (vec![z0[0], b0, t0, m0, z1[0]], EXT, lo),
+        (vec![b0, z0[1], z1[1], m0, t0], EXT, lo),
+        (vec![z0[1], z0[2], z1[2], z1[1]], EXT, lo),
+        (vec![z0[2], b1, t1, m1, z1[2]], EXT, lo),
+        (vec![b1, z0[3], z1[3], m1, t1], EXT, lo),
+        (vec![z0[3], z0[0], z1[0], z1[3]], EXT, lo),
+    ];
+    for (lp, f, b) in &faces {
+        m.add_face(lp, *f, *b).unwrap();
+    }
+    let fault = m
+        .add_face_of_kind(&[m0, t0, t1, m1], lo, lo, FaceKind::Fault)
+        .unwrap();
+    (m, [lo, hi], fault)
+}
+
+#[test]
+fn dangling_fault_ending_inside_a_layer() {
+    let (m, [lo, hi], fault) = hanging_fault();
+    m.validate().unwrap();
+    let t = &m.topology;
+    assert_eq!(t.dangling_faces(), vec![fault]);
+    assert!(t.is_dangling(fault));
+    assert_eq!(*m.attributes.face_kind.get(fault), FaceKind::Fault);
+    // The fault tip is the only lamina edge.
+    let lamina = t.lamina_edges();
+    assert_eq!(lamina.len(), 1);
+    assert_eq!(t.edge_faces(lamina[0]), vec![fault]);
+    // The fault meets the model along three edges (its top on the
+    // interface, its sides on the box walls), each with three faces; the
+    // lower layer owns two of the three wedges there.
+    let junctions: Vec<EdgeId> = t
+        .edges()
+        .filter(|&e| t.edge_faces(e).contains(&fault) && t.edge_faces(e).len() == 3)
+        .collect();
+    assert_eq!(junctions.len(), 3);
+    for e in junctions {
+        let wedges: Vec<RegionId> = t
+            .radial_sheets(e)
+            .into_iter()
+            .map(|s| t.eu_region(t.eu_mate(s)))
+            .collect();
+        assert_eq!(wedges.iter().filter(|&&r| r == lo).count(), 2);
+    }
+    assert_eq!(t.interface(lo, hi).len(), 2);
+    // The lower layer is slit from its boundary, still one ball, one shell.
+    assert_eq!(t.region_shells(lo).len(), 1);
+    let s = t.euler_summary();
+    assert_eq!((s.vertices, s.edges, s.faces, s.regions), (18, 30, 15, 2));
+    assert_eq!((s.dangling_faces, s.lamina_edges), (1, 1));
+    assert_eq!(s.box_characteristic(), 1);
+    assert_eq!(s.extra_shells(), 0);
+    // The adjacency graph ignores dangling faces.
+    assert!(t.adjacency().iter().all(|a| !a.faces.contains(&fault)));
+}
+
+#[test]
+fn floating_fault_sheet_is_a_second_shell() {
+    let (mut m, layers) = layered_box(1, None);
+    let q: Vec<VertexId> = [(0.3, 0.3), (0.7, 0.3), (0.7, 0.7), (0.3, 0.7)]
+        .iter()
+        .map(|&(y, z)| m.add_vertex(DVec3::new(0.5, y, z)))
+        .collect();
+    let f = m
+        .add_face_of_kind(&q, layers[0], layers[0], FaceKind::Fault)
+        .unwrap();
+    m.validate().unwrap();
+    let t = &m.topology;
+    assert_eq!(t.region_shells(layers[0]).len(), 2);
+    let s = t.euler_summary();
+    assert_eq!((s.dangling_faces, s.lamina_edges), (1, 4));
+    // V − E + F − C = 1 + one extra shell.
+    assert_eq!((s.box_characteristic(), s.extra_shells()), (2, 1));
+    assert_eq!(t.interface(layers[0], layers[0]), vec![f]);
+}
+
+#[test]
+fn formation_in_two_lenses_gives_two_regions() {
+    // Two disjoint tetrahedra of one formation in the exterior.
+    let mut m = Model::new();
+    let fm = FormationId(7);
+    let mut regions = Vec::new();
+    for dx in [0.0, 5.0] {
+        let r = m.add_region(Some(fm));
+        let p = [DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z];
+        let v: Vec<_> = p.iter().map(|&x| m.add_vertex(x + DVec3::X * dx)).collect();
+        for f in [[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]] {
+            m.add_face(&[v[f[0]], v[f[1]], v[f[2]]], EXT, r).unwrap();
+        }
+        regions.push(r);
+    }
+    m.validate().unwrap();
+    assert_eq!(m.regions_of_formation(fm), regions);
+    assert_eq!(m.topology.region_shells(EXT).len(), 2);
+}
+
+#[test]
+fn split_edge_and_split_face_keep_the_counts() {
+    let (mut m, layers) = layered_box(3, None);
+    // Split every triple-junction edge at its midpoint.
+    let triple: Vec<EdgeId> = m
+        .topology
+        .edges()
+        .filter(|&e| m.topology.edge_faces(e).len() == 3)
+        .collect();
+    for e in triple {
+        let [a, b] = m.topology.edge_vertices(e);
+        let mid = (m.position(a).unwrap() + m.position(b).unwrap()) / 2.0;
+        let (v, e2) = m.split_edge(e, mid).unwrap();
+        m.validate().unwrap();
+        assert_eq!(m.topology.edge_faces(e2).len(), 3);
+        assert_eq!(m.topology.vertex_edges(v).len(), 2);
+    }
+    // Split each interface diagonally.
+    for k in 1..3 {
+        let f = m.topology.interface(layers[k - 1], layers[k])[0];
+        let vs = m.topology.face_vertices(f);
+        let (e, g) = m.split_face(f, vs[0], vs[vs.len() / 2]).unwrap();
+        m.validate().unwrap();
+        let mut around = m.topology.edge_faces(e);
+        around.sort();
+        assert_eq!(around, if f < g { vec![f, g] } else { vec![g, f] });
+        assert_eq!(m.topology.interface(layers[k - 1], layers[k]).len(), 2);
+    }
+    let s = m.topology.euler_summary();
+    assert_eq!(s.vertices, 16 + 8);
+    assert_eq!(s.edges, 28 + 8 + 2);
+    assert_eq!(s.faces, 16 + 2);
+    assert_eq!(s.box_characteristic(), 1);
+}
+
+/// A valid cube and the sheets of one of its edges.
+fn cube() -> (Topology, EdgeId, Vec<EdgeUseId>) {
+    let (m, _) = layered_box(1, None);
+    m.validate().unwrap();
+    let t = m.topology;
+    let e = t.edges().next().unwrap();
+    let sheets = t.radial_sheets(e);
+    assert_eq!(sheets.len(), 2);
+    (t, e, sheets)
+}
+
+#[test]
+fn corrupted_mate_is_named() {
+    let (mut t, _, s) = cube();
+    let other = t.eu_next(s[0]);
+    t.raw_links().set_eu_mate(s[0], other);
+    assert_eq!(
+        t.validate(),
+        Err(TopologyError::MateInvolution(Entity::EdgeUse(s[0])))
+    );
+}
+
+#[test]
+fn corrupted_loop_use_mate_is_named() {
+    let (mut t, _, s) = cube();
+    let lu = t.fu_loop_uses(t.eu_face_use(s[0]))[0];
+    t.raw_links().set_lu_mate(lu, lu);
+    assert_eq!(
+        t.validate(),
+        Err(TopologyError::MateInvolution(Entity::LoopUse(lu)))
+    );
+}
+
+#[test]
+fn corrupted_radial_is_named() {
+    let (mut t, _, s) = cube();
+    // Half of a radial pair redirected: the involution breaks.
+    let m0 = t.eu_mate(s[0]);
+    t.raw_links().set_eu_radial(s[0], m0);
+    assert!(matches!(
+        t.validate(),
+        Err(TopologyError::RadialInvolution(_))
+    ));
+}
+
+#[test]
+fn radial_pairs_running_the_same_way_break_orientation_parity() {
+    let (mut t, _, s) = cube();
+    // Pair forward with forward and backward with backward: involutive,
+    // on the right edge, but adjacent face uses no longer run opposite.
+    let (m0, m1) = (t.eu_mate(s[0]), t.eu_mate(s[1]));
+    let mut raw = t.raw_links();
+    raw.set_eu_radial(s[0], s[1]);
+    raw.set_eu_radial(s[1], s[0]);
+    raw.set_eu_radial(m0, m1);
+    raw.set_eu_radial(m1, m0);
+    assert!(matches!(
+        t.validate(),
+        Err(TopologyError::OrientationParity { .. })
+    ));
+}
+
+#[test]
+fn radial_to_another_edge_is_named() {
+    let (mut t, e, s) = cube();
+    let far = t.edges().find(|&x| x != e).unwrap();
+    let f = t.radial_sheets(far)[0];
+    let (a, b) = (s[0], t.eu_mate(f));
+    let (ra, rb) = (t.eu_radial(a), t.eu_radial(b));
+    let mut raw = t.raw_links();
+    raw.set_eu_radial(a, b);
+    raw.set_eu_radial(b, a);
+    raw.set_eu_radial(ra, rb);
+    raw.set_eu_radial(rb, ra);
+    assert!(matches!(
+        t.validate(),
+        Err(TopologyError::RadialVertices { .. })
+    ));
+}
+
+#[test]
+fn broken_loop_list_is_named() {
+    let (mut t, _, s) = cube();
+    let skip = t.eu_next(t.eu_next(s[0]));
+    t.raw_links().set_eu_next(s[0], skip);
+    assert!(matches!(t.validate(), Err(TopologyError::NextPrev { .. })));
+}
+
+#[test]
+fn dead_link_is_named() {
+    let (mut t, _, s) = cube();
+    t.raw_links().kill_eu(s[0]);
+    assert!(matches!(
+        t.validate(),
+        Err(TopologyError::DeadLink {
+            to: Entity::EdgeUse(x),
+            ..
+        }) if x == s[0]
+    ));
+}
+
+#[test]
+fn wrong_parent_is_named() {
+    let (mut t, _, s) = cube();
+    let fu = t.eu_face_use(s[0]);
+    let other = t.shells().find(|&x| x != t.fu_shell(fu)).unwrap();
+    let mine = t.fu_shell(fu);
+    t.raw_links().set_fu_shell(fu, other);
+    // The shell whose list holds it is the first to disagree.
+    assert_eq!(
+        t.validate(),
+        Err(TopologyError::ParentChild {
+            child: Entity::FaceUse(fu),
+            parent: Entity::Shell(mine),
+        })
+    );
+}
+
+#[test]
+fn flipped_face_use_is_named() {
+    let (mut t, _, s) = cube();
+    let fu = t.eu_face_use(s[0]);
+    let o = t.fu_orientation(fu).flip();
+    t.raw_links().set_fu_orientation(fu, o);
+    assert!(matches!(
+        t.validate(),
+        Err(TopologyError::ParentChild { child: Entity::FaceUse(x), .. }) if x == fu
+    ));
+}
+
+#[test]
+fn face_use_in_a_foreign_shell_opens_it() {
+    let (mut t, _, s) = cube();
+    let fu = t.eu_face_use(s[0]);
+    let r = t.fu_region(fu);
+    let mut raw = t.raw_links();
+    let lone = raw.new_shell(r);
+    raw.move_face_use(fu, lone);
+    assert!(matches!(
+        t.validate(),
+        Err(TopologyError::ShellNotClosed { .. })
+    ));
+}
+
+#[test]
+fn missing_face_opens_the_shell() {
+    let (mut t, _, _) = cube();
+    let f = t.faces().next().unwrap();
+    t.kill_face(f).unwrap();
+    t.validate_links().unwrap();
+    assert!(matches!(
+        t.validate(),
+        Err(TopologyError::ShellNotClosed { .. })
+    ));
+}
+
+#[test]
+fn isolated_vertex_is_named() {
+    let (mut t, _, _) = cube();
+    let v = t.make_vertex();
+    assert_eq!(t.validate(), Err(TopologyError::IsolatedVertex(v)));
+    t.kill_vertex(v).unwrap();
+    t.validate().unwrap();
+}
+
+#[test]
+fn missing_position_is_named() {
+    let (mut m, _) = layered_box(1, None);
+    let e = m.topology.edges().next().unwrap();
+    let (v, _) = m.topology.split_edge(e).unwrap();
+    assert_eq!(m.validate(), Err(TopologyError::MissingPosition(v)));
+}
+
+#[test]
+fn compaction_remap_keeps_the_model_valid() {
+    let (mut m, layers) = layered_box(3, None);
+    // Make tombstones: split and rejoin edges, split faces, kill a face.
+    let es: Vec<EdgeId> = m.topology.edges().step_by(3).collect();
+    for e in es {
+        let (v, _) = m.split_edge(e, DVec3::splat(0.25)).unwrap();
+        m.join_edges(v).unwrap();
+    }
+    let f = m.topology.interface(layers[1], layers[2])[0];
+    let vs = m.topology.face_vertices(f);
+    let (e, g) = m.split_face(f, vs[1], vs[3]).unwrap();
+    m.attributes.face_kind.set(g, FaceKind::Fault);
+    m.merge_regions(layers[1], layers[2]).unwrap();
+    m.kill_faces(&[f]).unwrap();
+    let before = m.topology.euler_summary();
+    let positions: Vec<DVec3> = m
+        .topology
+        .vertices()
+        .map(|v| m.position(v).unwrap())
+        .collect();
+    let (g_loop, g_regions) = (m.topology.face_vertices(g), m.topology.face_regions(g));
+    let remap = m.compact();
+    m.validate().unwrap();
+    let t = &m.topology;
+    assert_eq!(t.euler_summary(), before);
+    // The edge that split f now ends g alone: a lamina edge.
+    assert!(t.is_lamina(remap.edges.get(e).unwrap()));
+    let g2 = remap.faces.get(g).unwrap();
+    assert_eq!(*m.attributes.face_kind.get(g2), FaceKind::Fault);
+    let mapped: Vec<VertexId> = g_loop
+        .iter()
+        .map(|&v| remap.vertices.get(v).unwrap())
+        .collect();
+    assert_eq!(t.face_vertices(g2), mapped);
+    let r = |x: RegionId| remap.regions.get(x).unwrap();
+    assert_eq!(t.face_regions(g2), (r(g_regions.0), r(g_regions.1)));
+    assert!(remap.regions.get(layers[2]).is_none());
+    assert_eq!(m.formation(r(layers[1])), Some(FormationId(1)));
+    let after: Vec<DVec3> = t.vertices().map(|v| m.position(v).unwrap()).collect();
+    assert_eq!(after, positions);
+    assert_eq!(t.vertex_slots(), t.num_vertices());
+}
+
+/// One step of a random edit of a layered box.
+#[derive(Clone, Debug)]
+enum Op {
+    SplitEdge(usize),
+    SplitFace(usize, usize, usize),
+    JoinEdges(usize),
+    MergeFaces(usize),
+}
+
+fn op() -> impl Strategy<Value = Op> {
+    prop_oneof![
+        3 => any::<usize>().prop_map(Op::SplitEdge),
+        3 => (any::<usize>(), any::<usize>(), any::<usize>()).prop_map(|(f, i, k)| Op::SplitFace(f, i, k)),
+        1 => any::<usize>().prop_map(Op::JoinEdges),
+        1 => any::<usize>().prop_map(Op::MergeFaces),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn random_splits_keep_the_box_valid(n in 1usize..4, ops in prop::collection::vec(op(), 1..40)) {
+        let (mut m, _) = layered_box(n, None);
+        for op in ops {
+            let t = &m.topology;
+            match op {
+                Op::SplitEdge(i) => {
+                    let es: Vec<EdgeId> = t.edges().collect();
+                    let e = es[i % es.len()];
+                    let [a, b] = t.edge_vertices(e);
+                    let mid = (m.position(a).unwrap() + m.position(b).unwrap()) / 2.0;
+                    let faces = t.edge_faces(e);
+                    let (_, e2) = m.split_edge(e, mid).unwrap();
+                    prop_assert_eq!(m.topology.edge_faces(e2), faces);
+                }
+                Op::SplitFace(f, i, k) => {
+                    let fs: Vec<FaceId> = t.faces().collect();
+                    let f = fs[f % fs.len()];
+                    let vs = t.face_vertices(f);
+                    if vs.len() >= 4 {
+                        let a = vs[i % vs.len()];
+                        let b = vs[(i + 2 + k % (vs.len() - 3)) % vs.len()];
+                        let regions = t.face_regions(f);
+                        let twice = |v| vs.iter().filter(|&&x| x == v).count() > 1;
+                        let (ta, tb) = (twice(a), twice(b));
+                        match m.split_face(f, a, b) {
+                            Ok((_, g)) => prop_assert_eq!(m.topology.face_regions(g), regions),
+                            // A merge can leave a loop through a vertex twice
+                            // (a spike); such a vertex does not name a split.
+                            Err(EditError::NotOnLoop { .. }) => prop_assert!(ta || tb),
+                            Err(e) => prop_assert!(false, "split_face failed: {e}"),
+                        }
+                    }
+                }
+                Op::JoinEdges(i) => {
+                    let vs: Vec<VertexId> = t.vertices().collect();
+                    // Refusals are fine; they must leave the model intact.
+                    let _ = m.join_edges(vs[i % vs.len()]);
+                }
+                Op::MergeFaces(i) => {
+                    let es: Vec<EdgeId> = t.edges().collect();
+                    let _ = m.merge_faces(es[i % es.len()]);
+                }
+            }
+            prop_assert_eq!(m.validate(), Ok(()));
+            let s = m.topology.euler_summary();
+            prop_assert_eq!(s.box_characteristic(), 1);
+            prop_assert_eq!(s.regions, n);
+        }
+    }
+}
