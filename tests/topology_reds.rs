@@ -605,3 +605,122 @@ proptest! {
         }
     }
 }
+
+/// A 2×2×1 block of unit cubes with formation A on cells (0,0), (1,1) and
+/// B on (1,0), (0,1): one region each, touching along the central edge,
+/// where the wedges go A B A B — the case the combinatorial radial rule
+/// cannot settle alone.
+fn checkerboard(order_seed: u64) -> (Model, [RegionId; 2], EdgeId) {
+    let mut m = Model::new();
+    let a = m.add_region(Some(FormationId(0)));
+    let b = m.add_region(Some(FormationId(1)));
+    let mut v = Vec::new();
+    for z in 0..2 {
+        for y in 0..3 {
+            for x in 0..3 {
+                v.push(m.add_vertex(DVec3::new(x as f64, y as f64, z as f64)));
+            }
+        }
+    }
+    let id = |x: usize, y: usize, z: usize| v[z * 9 + y * 3 + x];
+    let region = |x: isize, y: isize| {
+        if (0..2).contains(&x) && (0..2).contains(&y) {
+            if (x + y) % 2 == 0 {
+                a
+            } else {
+                b
+            }
+        } else {
+            EXT
+        }
+    };
+    let mut faces = Vec::new();
+    for x in 0..2 {
+        for y in 0..2 {
+            let q = |z| {
+                [
+                    id(x, y, z),
+                    id(x + 1, y, z),
+                    id(x + 1, y + 1, z),
+                    id(x, y + 1, z),
+                ]
+            };
+            let r = region(x as isize, y as isize);
+            faces.push((q(1).to_vec(), EXT, r));
+            let l = q(0);
+            faces.push((vec![l[0], l[3], l[2], l[1]], EXT, r));
+        }
+    }
+    for x in 0..3 {
+        for y in 0..2 {
+            let lp = vec![id(x, y, 0), id(x, y + 1, 0), id(x, y + 1, 1), id(x, y, 1)];
+            let (f, bk) = (
+                region(x as isize, y as isize),
+                region(x as isize - 1, y as isize),
+            );
+            if f != bk {
+                faces.push((lp, f, bk));
+            }
+        }
+    }
+    for y in 0..3 {
+        for x in 0..2 {
+            let lp = vec![id(x, y, 0), id(x + 1, y, 0), id(x + 1, y, 1), id(x, y, 1)];
+            let (f, bk) = (
+                region(x as isize, y as isize - 1),
+                region(x as isize, y as isize),
+            );
+            if f != bk {
+                faces.push((lp, f, bk));
+            }
+        }
+    }
+    let mut seed = order_seed;
+    for i in (1..faces.len()).rev() {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        faces.swap(i, (seed >> 33) as usize % (i + 1));
+    }
+    for (lp, f, bk) in &faces {
+        m.add_face(lp, *f, *bk).unwrap();
+    }
+    let centre = m.topology.find_edge(id(1, 1, 0), id(1, 1, 1)).unwrap();
+    (m, [a, b], centre)
+}
+
+#[test]
+fn geometric_radial_sort_settles_checkerboard_edges() {
+    for seed in 0..12 {
+        let (mut m, [a, b], centre) = checkerboard(seed);
+        m.topology.validate_links().unwrap();
+        // Depending on insertion order the combinatorial rule may pair A's
+        // faces across the two cubes: consistent wedges, but not an
+        // embeddable partition, which the Euler count of the whole model
+        // catches.
+        assert!(matches!(
+            m.validate(),
+            Ok(()) | Err(TopologyError::EulerModel { .. })
+        ));
+        assert_eq!(m.topology.radial_sheets(centre).len(), 4);
+        let edges: Vec<EdgeId> = m.topology.edges().collect();
+        for e in edges {
+            m.sort_radial(e).unwrap();
+        }
+        m.validate().unwrap();
+        // Each region is two cubes touching along an edge: two shells.
+        assert_eq!(m.topology.region_shells(a).len(), 2);
+        assert_eq!(m.topology.region_shells(b).len(), 2);
+        let s = m.topology.euler_summary();
+        assert_eq!((s.vertices, s.edges, s.faces), (18, 33, 20));
+        assert_eq!((s.box_characteristic(), s.extra_shells()), (3, 2));
+        // Around the central edge the wedges alternate.
+        let wedges: Vec<RegionId> = m
+            .topology
+            .radial_sheets(centre)
+            .into_iter()
+            .map(|s| m.topology.eu_region(s))
+            .collect();
+        assert!(wedges[0] != wedges[1] && wedges[0] == wedges[2] && wedges[1] == wedges[3]);
+    }
+}

@@ -308,6 +308,9 @@ pub enum EditError {
     /// A vertex still used by edges.
     #[error("{0} is still used by edges; kill its faces first")]
     VertexInUse(VertexId),
+    /// Sorting sheets by angle needs positions of the edge and its faces.
+    #[error("cannot sort the faces around {0} by angle: a position is missing or the edge or a face is degenerate")]
+    NoGeometry(EdgeId),
     /// A radial order that is not a permutation of the edge's sheets.
     #[error(
         "the order given for {0} is not a permutation of its sheets (Topology::radial_sheets)"

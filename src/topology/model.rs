@@ -323,6 +323,73 @@ impl Model {
         self.topology.merge_regions(keep, gone)
     }
 
+    /// Sorts the faces around `e` by angle and imposes that radial order
+    /// ([`Topology::set_radial_order`]). Needed only where a region owns
+    /// several wedges around the edge (see the module docs, *Radial
+    /// order*); elsewhere the combinatorial order already is the angular
+    /// one.
+    ///
+    /// Each sheet's direction into its face is `n × t`, with `t` the edge
+    /// direction and `n` the normal of the sheet's forward face use (the
+    /// face plane, or the turn to the next vertex when the plane is
+    /// unknown); sheets are sorted counter-clockwise about `t`. Angles are
+    /// floating point: faces meeting at angles below ~1e-12 rad are not
+    /// told apart.
+    ///
+    /// ```
+    /// # use glam::DVec3;
+    /// # use terrane::topology::{Model, RegionId};
+    /// let mut m = Model::new();
+    /// let r = m.add_region(None);
+    /// let p = [DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z];
+    /// let v: Vec<_> = p.iter().map(|&x| m.add_vertex(x)).collect();
+    /// for f in [[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]] {
+    ///     m.add_face(&[v[f[0]], v[f[1]], v[f[2]]], RegionId::EXTERIOR, r).unwrap();
+    /// }
+    /// let e = m.topology.find_edge(v[0], v[1]).unwrap();
+    /// m.sort_radial(e).unwrap();
+    /// m.validate().unwrap();
+    /// ```
+    pub fn sort_radial(&mut self, e: EdgeId) -> Result<(), EditError> {
+        let t = &self.topology;
+        if !t.has_edge(e) {
+            return Err(EditError::Dead(e.into()));
+        }
+        let no = EditError::NoGeometry(e);
+        let [a, b] = t.edge_vertices(e);
+        let (pa, pb) = (
+            self.position(a).ok_or(no.clone())?,
+            self.position(b).ok_or(no.clone())?,
+        );
+        let dir = (pb - pa).try_normalize().ok_or(no.clone())?;
+        let b1 = dir.any_orthonormal_vector();
+        let b2 = dir.cross(b1);
+        let mut keyed = Vec::new();
+        for s in t.radial_sheets(e) {
+            let fu = t.eu_face_use(s);
+            let sign = match t.fu_orientation(fu) {
+                Orientation::Same => 1.0,
+                Orientation::Opposite => -1.0,
+            };
+            let into = match self.geometry.planes.get(t.fu_face(fu)) {
+                Some(p) => (p.normal * sign).cross(dir),
+                None => {
+                    // The next vertex after the edge, seen from the edge.
+                    let c = self.position(t.eu_end(t.eu_next(s))).ok_or(no.clone())?;
+                    let w = c - pb;
+                    w - dir * w.dot(dir)
+                }
+            };
+            if into.length_squared() == 0.0 || !into.is_finite() {
+                return Err(no);
+            }
+            keyed.push((into.dot(b2).atan2(into.dot(b1)), s));
+        }
+        keyed.sort_by(|x, y| x.0.total_cmp(&y.0));
+        let order: Vec<EdgeUseId> = keyed.into_iter().map(|(_, s)| s).collect();
+        self.topology.set_radial_order(e, &order)
+    }
+
     /// Compacts the topology and applies the remap to every table.
     pub fn compact(&mut self) -> Remap {
         let m = self.topology.compact();

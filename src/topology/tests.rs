@@ -25,11 +25,11 @@ fn layered_faces(v: &[VertexId], layers: &[RegionId]) -> Vec<(Vec<VertexId>, Reg
     for z in 1..n {
         out.push((ring(z).to_vec(), layers[z], layers[z - 1]));
     }
-    for z in 0..n {
+    for (z, &layer) in layers.iter().enumerate() {
         let (lo, hi) = (ring(z), ring(z + 1));
         for i in 0..4 {
             let j = (i + 1) % 4;
-            out.push((vec![lo[i], lo[j], hi[j], hi[i]], EXT, layers[z]));
+            out.push((vec![lo[i], lo[j], hi[j], hi[i]], EXT, layer));
         }
     }
     out
