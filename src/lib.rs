@@ -34,6 +34,7 @@ pub mod delaunay;
 pub mod demo;
 pub mod discretize;
 pub mod geom;
+pub mod gravity;
 pub mod io;
 /// Safe wrappers around TetGen and OpenMesh (default `native` build only).
 #[cfg(all(feature = "native", not(feature = "pure-rust")))]
