@@ -194,7 +194,7 @@ pub(crate) fn elements(
                 run_of.push(k);
             }
         }
-        let min_dt = sampling.step / f64::from(1u32 << ctx.cfg.max_refinements.min(30));
+        let min_dt = sampling.min_spacing(ctx.cfg.max_refinements);
         let chain = Chain {
             t,
             splittable,

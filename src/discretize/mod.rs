@@ -387,6 +387,26 @@ pub struct Sampling {
     pub k: usize,
 }
 
+impl Sampling {
+    /// The smallest spacing adaptive refinement may reach: the step halved
+    /// `max_refinements` times, but never below the pair separation 2δ.
+    /// Closer than that, consecutive sites are nearer to each other than to
+    /// their partner across the contact and halving again cannot make them
+    /// neighbours; where two discretised surfaces cross (a fault through a
+    /// horizon) no step would, and refining there only multiplies sites.
+    ///
+    /// ```
+    /// use terrane::discretize::Sampling;
+    /// let s = Sampling { step: 10.0, delta: 0.5, adaptive: true, k: 12 };
+    /// assert_eq!(s.min_spacing(6), 1.0);
+    /// assert_eq!(s.min_spacing(2), 2.5);
+    /// ```
+    pub fn min_spacing(&self, max_refinements: u32) -> f64 {
+        let halved = self.step / f64::from(1u32 << max_refinements.min(30));
+        halved.max(2.0 * self.delta)
+    }
+}
+
 /// The context every rule reads: data, configuration, resolved defaults.
 pub(crate) struct Ctx<'a> {
     pub data: &'a GeoData,
@@ -711,6 +731,6 @@ pub fn run_sites(project: &Path, output: &Path) -> Result<String, DiscretizeErro
         "{} sites written to {}\n{}",
         d.sites.len(),
         output.display(),
-        d.report.display(&d.formations)
+        d.report.display_with(&d.formations, &d.sites)
     ))
 }

@@ -18,7 +18,7 @@
 //!   Yffiniac Formation): warned with both provenances.
 //!
 //! ```
-//! use terrane::data::{Contact, Formation, GeoData, Provenance, Support, Trace, TraceKind};
+//! use terrane::data::{Contact, Formation, GeoData, ModelExtent, Provenance, Support, Trace, TraceKind};
 //! use terrane::discretize::{discretize, Config};
 //! use glam::{DVec2, DVec3};
 //! let mut data = GeoData::default();
@@ -29,6 +29,7 @@
 //!     support: Support::Map, polylines: vec![vec![DVec3::ZERO, DVec3::new(100.0, 0.0, 0.0)]],
 //!     dips: vec![], uncertainty: 0.0, provenance: Provenance::object("t.pl", "c", 1),
 //! });
+//! data.extent = ModelExtent::around(&[DVec3::splat(-100.0), DVec3::splat(200.0)], 0.0, None);
 //! let d = discretize(&data, &Config { step: Some(10.0), ..Config::default() }).unwrap();
 //! let adj = d.report.adjacency.as_ref().unwrap();
 //! assert_eq!(adj.percent(), 100.0);
@@ -278,11 +279,22 @@ fn delaunay_edges(points: &[DVec3]) -> Result<(HashSet<(u32, u32)>, Vec<u32>), D
                     n = c;
                 }
             }
-            let n = n.normalize_or(DVec3::Z);
             let far = b.diagonal().max(1.0) * 1e3;
             let mut pts = points.to_vec();
-            pts.push(b.center() + n * far);
-            pts.push(b.center() - n * far);
+            if n.length() > 0.0 {
+                let n = n.normalize();
+                pts.push(b.center() + n * far);
+                pts.push(b.center() - n * far);
+            } else {
+                // Collinear (one vertical drill hole): apexes on two axes
+                // normal to the line.
+                let line = (p1 - p0).normalize_or(DVec3::Z);
+                let u = line.any_orthonormal_vector();
+                let v = line.cross(u);
+                for a in [u, -u, v, -v] {
+                    pts.push(b.center() + a * far);
+                }
+            }
             Backend::Pure.build(&pts)?
         }
         Err(e) => return Err(e),
@@ -305,6 +317,7 @@ pub(crate) fn run(
     let mut report = QualityReport::default();
     let mut rounds = 0;
     let mut first: Option<(usize, usize)> = None;
+    let mut previous: Option<(f64, Vec<Site>, QualityReport)> = None;
     loop {
         let mut sites = Vec::new();
         let mut links = Vec::new();
@@ -349,14 +362,35 @@ pub(crate) fn run(
             let (x, y) = (rep[a], rep[b]);
             x != y && edges.contains(&(x.min(y), x.max(y)))
         };
+        // Neighbour lists, for links along a contact that another site of
+        // the same formation interrupts (a drill hole crossing a trace):
+        // their two cells then still belong to one connected region of
+        // that formation, which is what the boundary needs.
+        let mut nbrs: Vec<Vec<u32>> = vec![Vec::new(); local.len() + 4];
+        for &(x, y) in &edges {
+            nbrs[x as usize].push(y);
+            nbrs[y as usize].push(x);
+        }
+        let via_same = |a: usize, b: usize| {
+            let f = sites[a].formation;
+            if sites[b].formation != f {
+                return false;
+            }
+            let (x, y) = (rep[a] as usize, rep[b] as usize);
+            nbrs[x].iter().any(|&w| {
+                (w as usize) < sites.len()
+                    && sites[w as usize].formation == f
+                    && edges.contains(&(w.min(y as u32), w.max(y as u32)))
+            })
+        };
         let mut failing: Vec<Vec<Token>> = vec![Vec::new(); elements.len()];
         let mut adjacent = 0;
         let mut per = Vec::new();
         for (e, el) in elements.iter().enumerate() {
             let (s, t) = spans[e];
             let mut good = 0;
-            for &(_, a, b, tok, _, alt) in &links[s..t] {
-                if ok(a, b) || alt.is_some_and(|(c, d)| ok(c, d)) {
+            for &(_, a, b, tok, across, alt) in &links[s..t] {
+                if ok(a, b) || alt.is_some_and(|(c, d)| ok(c, d)) || (!across && via_same(a, b)) {
                     good += 1;
                 } else {
                     failing[e].push(tok);
@@ -374,6 +408,29 @@ pub(crate) fn run(
             }
         }
         let first = *first.get_or_insert((links.len(), adjacent));
+        let fraction = pct(adjacent, links.len());
+        // A round that made the fraction of adjacent pairs no better is
+        // undone: the remaining failures are where refinement cannot help
+        // (two discretised surfaces crossing, a fault through a horizon).
+        if let Some((best_fraction, _, _)) = &previous {
+            if fraction <= *best_fraction {
+                let (_, s, mut r) = previous.take().expect("checked");
+                if let Some(a) = &mut r.adjacency {
+                    a.initial_links = first.0;
+                    a.initial_adjacent = first.1;
+                }
+                return Ok((s, r));
+            }
+        }
+        let mut this = report.clone();
+        this.adjacency = Some(Adjacency {
+            initial_links: first.0,
+            initial_adjacent: first.1,
+            links: links.len(),
+            adjacent,
+            rounds,
+            per_element: per,
+        });
         let done = adjacent == links.len() || rounds >= ctx.cfg.max_refinements;
         let mut changed = false;
         if !done {
@@ -384,16 +441,9 @@ pub(crate) fn run(
             }
         }
         if done || !changed {
-            report.adjacency = Some(Adjacency {
-                initial_links: first.0,
-                initial_adjacent: first.1,
-                links: links.len(),
-                adjacent,
-                rounds,
-                per_element: per,
-            });
-            return Ok((sites, report));
+            return Ok((sites, this));
         }
+        previous = Some((fraction, sites, this));
         rounds += 1;
     }
 }

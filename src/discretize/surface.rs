@@ -101,7 +101,7 @@ impl SurfaceElement {
             rule,
             mesh,
             sampling,
-            min_len: sampling.step / f64::from(1u32 << ctx.cfg.max_refinements.min(30)),
+            min_len: sampling.min_spacing(ctx.cfg.max_refinements),
         })
     }
 }

@@ -196,7 +196,7 @@ impl TraceElement {
             }
             ts.extend(p);
         }
-        let min_dt = sampling.step / f64::from(1u32 << ctx.cfg.max_refinements.min(30));
+        let min_dt = sampling.min_spacing(ctx.cfg.max_refinements);
         let (contact, fault) = match t.kind {
             TraceKind::Contact(c) => (Some(c), false),
             TraceKind::Fault => (None, true),
