@@ -1,13 +1,119 @@
 //! Face·station throughput of the polyhedral gravity forward model.
+//!
+//! A closed icosphere of 20·4^k triangles evaluated on a station grid; the
+//! result is first checked against GM/r² (the sphere's mass, within the
+//! polyhedral discretisation error) so the timing is of a correct answer.
+//! Prints face·station evaluations per second; criterion times the runs.
+
 use criterion::{criterion_group, criterion_main, Criterion};
 use glam::DVec3;
-use terrane::gravity::{Body, PolyhedralModel};
+use std::collections::HashMap;
+use std::time::Instant;
+use terrane::gravity::stations::StationGrid;
+use terrane::gravity::{Body, PolyhedralModel, G, MGAL};
+
+fn icosphere(a: f64, level: u32, centre: DVec3, rho: f64) -> Body {
+    let t = (1.0 + 5f64.sqrt()) / 2.0;
+    let mut v: Vec<DVec3> = [
+        (-1.0, t, 0.0),
+        (1.0, t, 0.0),
+        (-1.0, -t, 0.0),
+        (1.0, -t, 0.0),
+        (0.0, -1.0, t),
+        (0.0, 1.0, t),
+        (0.0, -1.0, -t),
+        (0.0, 1.0, -t),
+        (t, 0.0, -1.0),
+        (t, 0.0, 1.0),
+        (-t, 0.0, -1.0),
+        (-t, 0.0, 1.0),
+    ]
+    .iter()
+    .map(|&(x, y, z)| DVec3::new(x, y, z).normalize())
+    .collect();
+    let mut f: Vec<[u32; 3]> = vec![
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
+    ];
+    for _ in 0..level {
+        let mut mid = HashMap::new();
+        let mut next = Vec::with_capacity(f.len() * 4);
+        let mut m = |a: u32, b: u32, v: &mut Vec<DVec3>| -> u32 {
+            *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
+                v.push(((v[a as usize] + v[b as usize]) * 0.5).normalize());
+                v.len() as u32 - 1
+            })
+        };
+        for [a, b, c] in f {
+            let (ab, bc, ca) = (m(a, b, &mut v), m(b, c, &mut v), m(c, a, &mut v));
+            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
+        }
+        f = next;
+    }
+    Body::new(v.iter().map(|&p| centre + p * a).collect(), f, rho)
+}
 
 fn bench(c: &mut Criterion) {
-    let b = Body::cuboid(DVec3::ZERO, DVec3::ONE, 1.0);
-    let m = PolyhedralModel::new(&[b]).unwrap();
-    let st = vec![DVec3::new(0.5, 0.5, 2.0); 1000];
-    c.bench_function("cube", |bch| bch.iter(|| m.gz(&st)));
+    let centre = DVec3::new(500_000.0, 6_000_000.0, -2_000.0);
+    let (a, rho) = (1_000.0, 300.0);
+    let mut group = c.benchmark_group("gravity");
+    group.sample_size(10);
+    // (subdivision level, stations per side): 20 480 faces × 1 024 stations
+    // and 81 920 faces × 4 096 stations.
+    for (level, side) in [(5u32, 32usize), (6, 64)] {
+        let body = icosphere(a, level, centre, rho);
+        let model = PolyhedralModel::new(&[body]).unwrap();
+        let grid = StationGrid::spanning(
+            [centre.x - 5e3, centre.y - 5e3],
+            [centre.x + 5e3, centre.y + 5e3],
+            [side, side],
+        )
+        .unwrap();
+        let stations = grid.at_height(0.0);
+        // Agreement before timing: GM/r² of the sphere above its centre.
+        let top = DVec3::new(centre.x, centre.y, 0.0);
+        let gz = model.gz(&[top])[0];
+        let point = G * rho * 4.0 / 3.0 * std::f64::consts::PI * a.powi(3) / 4e6 / MGAL;
+        assert!((gz - point).abs() < 1e-3 * point, "{gz} vs {point}");
+
+        let evals = (model.num_faces() * stations.len()) as f64;
+        let t = Instant::now();
+        let out = model.gz(&stations);
+        let secs = t.elapsed().as_secs_f64();
+        assert_eq!(out.len(), stations.len());
+        println!(
+            "gravity: {} faces x {} stations in {:.3} s: {:.1} M face·station/s on {} threads",
+            model.num_faces(),
+            stations.len(),
+            secs,
+            evals / secs / 1e6,
+            rayon::current_num_threads()
+        );
+        group.bench_function(
+            format!("{}faces_x_{}stations", model.num_faces(), stations.len()),
+            |b| b.iter(|| model.gz(&stations)),
+        );
+    }
+    group.finish();
 }
+
 criterion_group!(benches, bench);
 criterion_main!(benches);

@@ -42,6 +42,7 @@ pub mod map;
 pub mod observed;
 pub mod polyhedron;
 pub mod stations;
+mod table;
 
 pub use error::GravityError;
 pub use polyhedron::PolyhedralModel;
