@@ -50,6 +50,8 @@ impl Chain {
     /// Halves the intervals named by the failing tokens (`Segment(i)`, or
     /// both sides of `Sample(i)`); an interval that may not be split passes
     /// the request to its neighbours. Returns whether anything changed.
+    // Marks move to neighbouring intervals: index loops say that plainly.
+    #[allow(clippy::needless_range_loop)]
     pub fn refine(&mut self, failing: &[Token]) -> bool {
         let n = self.splittable.len();
         let mut mark = vec![false; n];

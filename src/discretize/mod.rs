@@ -328,9 +328,11 @@ pub(crate) fn check_positive(
 impl Config {
     /// The configuration a project's `[discretize]` table asks for.
     pub fn from_options(o: &ProjectOptions) -> Config {
-        let mut c = Config::default();
-        c.step = o.step;
-        c.delta = o.delta;
+        let mut c = Config {
+            step: o.step,
+            delta: o.delta,
+            ..Config::default()
+        };
         if let Some(a) = o.adaptive {
             c.adaptive = a;
         }

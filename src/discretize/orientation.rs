@@ -93,12 +93,12 @@ pub(crate) fn rank(t: &FormationTable, f: crate::data::FormationId) -> i64 {
 
 /// Nearest measured orientation within `radius` of `p` accepted by
 /// `accept`; ties go to the earlier measurement.
-pub fn nearest<'a>(
-    orientations: &'a [Orientation],
+pub fn nearest(
+    orientations: &[Orientation],
     p: DVec3,
     radius: f64,
     accept: impl Fn(&OrientationTarget) -> bool,
-) -> Option<&'a Orientation> {
+) -> Option<&Orientation> {
     let mut best: Option<(f64, &Orientation)> = None;
     for o in orientations {
         if !accept(&o.target) {

@@ -45,7 +45,11 @@ impl SampleMesh {
             }
             let p = t.map(|i| s.vertices[i as usize]);
             let n = (p[1] - p[0]).cross(p[2] - p[0]);
-            if !(n.length() > 0.0) || t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
+            if n.length().partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)
+                || t[0] == t[1]
+                || t[1] == t[2]
+                || t[0] == t[2]
+            {
                 continue;
             }
             mean += n;

@@ -59,6 +59,8 @@ impl Default for Config {
 
 /// Eigen-decomposition of a symmetric 3×3 matrix by cyclic Jacobi
 /// rotations: eigenvalues ascending, with their unit eigenvectors.
+// Index loops mirror the textbook rotation formulas (Numerical Recipes §11.1).
+#[allow(clippy::needless_range_loop)]
 pub fn symmetric_eigen(m: DMat3) -> ([f64; 3], [DVec3; 3]) {
     let mut a = m.to_cols_array_2d();
     let mut v = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];

@@ -204,7 +204,7 @@ impl QualityReport {
         }
         let _ = writeln!(
             o,
-            "conflicts: {} (sites of different formations closer than {})",
+            "conflicts: {} (sites of different formations closer than {:.6})",
             self.conflicts.len(),
             self.conflict_tolerance
         );
@@ -266,7 +266,10 @@ impl QualityReport {
 /// (a single cross-section) is lifted by two far apexes on either side of
 /// its plane: the edges among the planar points are then those of their
 /// 2D Delaunay triangulation.
-fn delaunay_edges(points: &[DVec3]) -> Result<(HashSet<(u32, u32)>, Vec<u32>), DelaunayError> {
+/// Delaunay edges (sorted vertex pairs) and each point's representative.
+type Edges = (HashSet<(u32, u32)>, Vec<u32>);
+
+fn delaunay_edges(points: &[DVec3]) -> Result<Edges, DelaunayError> {
     let tri = match Backend::Pure.build(points) {
         Ok(t) => t,
         Err(DelaunayError::AllCoplanar { .. }) => {
@@ -493,7 +496,7 @@ pub(crate) fn conflicts(ctx: &Ctx, sites: &[Site], report: &QualityReport) -> Ve
             }
         }
     }
-    out.sort_by(|a, b| (a.first, a.second).cmp(&(b.first, b.second)));
+    out.sort_by_key(|c| (c.first, c.second));
     out
 }
 

@@ -157,8 +157,9 @@ impl Element for SurfaceElement {
         }
         for (a, b) in self.mesh.edges() {
             let opposite = self.mesh.opposite(a, b);
-            for s in 0..2 {
-                if let (Some(x), Some(y)) = (index[a as usize][s], index[b as usize][s]) {
+            for s in 0..2usize {
+                let (ia, ib) = (index[a as usize], index[b as usize]);
+                if let (Some(x), Some(y)) = (ia[s], ib[s]) {
                     let alt = opposite
                         .and_then(|(c, d)| Some((index[c as usize][s]?, index[d as usize][s]?)));
                     links.push(Link {
