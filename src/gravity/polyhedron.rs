@@ -190,9 +190,9 @@ impl PolyhedralModel {
                     self.el.len() - 1
                 });
                 let (nn, vv) = (n.to_array(), nu.to_array());
-                for i in 0..3 {
-                    for j in 0..3 {
-                        self.ed[3 * i + j][e] += rho * nn[i] * vv[j];
+                for (i, ni) in nn.iter().enumerate() {
+                    for (j, vj) in vv.iter().enumerate() {
+                        self.ed[3 * i + j][e] += rho * ni * vj;
                     }
                 }
             }
@@ -284,8 +284,8 @@ impl PolyhedralModel {
             }
             let le = (2.0 * l / den).ln_1p();
             let d = |k: usize| self.ed[k][e];
-            for i in 0..3 {
-                g[i] += le * (d(3 * i) * a[0] + d(3 * i + 1) * a[1] + d(3 * i + 2) * a[2]);
+            for (i, gi) in g.iter_mut().enumerate() {
+                *gi += le * (d(3 * i) * a[0] + d(3 * i + 1) * a[1] + d(3 * i + 2) * a[2]);
             }
             if TENSOR {
                 for (k, tk) in t.iter_mut().enumerate() {
