@@ -77,8 +77,9 @@ fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("gravity");
     group.sample_size(10);
     // (subdivision level, stations per side): 20 480 faces × 1 024 stations
-    // and 81 920 faces × 4 096 stations.
-    for (level, side) in [(5u32, 32usize), (6, 64)] {
+    // and 81 920 faces × 1 024 stations (2·10^7 and 8·10^7 evaluations: a
+    // few seconds per run on 2 cores).
+    for (level, side) in [(5u32, 32usize), (6, 32)] {
         let body = icosphere(a, level, centre, rho);
         let model = PolyhedralModel::new(&[body]).unwrap();
         let grid = StationGrid::spanning(
