@@ -700,7 +700,7 @@ fn geometric_radial_sort_settles_checkerboard_edges() {
         // catches.
         assert!(matches!(
             m.validate(),
-            Ok(()) | Err(TopologyError::EulerModel { .. })
+            Ok(()) | Err(TopologyError::EulerModel { .. }) | Err(TopologyError::VertexLink { .. })
         ));
         assert_eq!(m.topology.radial_sheets(centre).len(), 4);
         let edges: Vec<EdgeId> = m.topology.edges().collect();
@@ -723,4 +723,186 @@ fn geometric_radial_sort_settles_checkerboard_edges() {
             .collect();
         assert!(wedges[0] != wedges[1] && wedges[0] == wedges[2] && wedges[1] == wedges[3]);
     }
+}
+
+/// The partition of an `n.0 × n.1 × n.2` block of unit voxels coloured by
+/// `labels` (x fastest): regions are the face-connected components of one
+/// colour, faces the unit squares between different regions and on the
+/// block's boundary — a stand-in for merged Voronoi cells, with the
+/// degenerate edges (four cells, wedges A B A B) and pinched vertices that
+/// lattice sites give. Returns the model and the number of regions.
+fn voxel_partition(n: (usize, usize, usize), labels: &[u8], sort: bool) -> (Model, usize) {
+    let (nx, ny, nz) = n;
+    let cell = |x: usize, y: usize, z: usize| x + nx * (y + ny * z);
+    // Face-connected components of equal labels.
+    let mut comp = vec![usize::MAX; labels.len()];
+    let mut count = 0;
+    for start in 0..labels.len() {
+        if comp[start] != usize::MAX {
+            continue;
+        }
+        comp[start] = count;
+        let mut stack = vec![start];
+        while let Some(c) = stack.pop() {
+            let (x, y, z) = (c % nx, (c / nx) % ny, c / (nx * ny));
+            let mut nb = Vec::new();
+            if x > 0 {
+                nb.push(cell(x - 1, y, z));
+            }
+            if x + 1 < nx {
+                nb.push(cell(x + 1, y, z));
+            }
+            if y > 0 {
+                nb.push(cell(x, y - 1, z));
+            }
+            if y + 1 < ny {
+                nb.push(cell(x, y + 1, z));
+            }
+            if z > 0 {
+                nb.push(cell(x, y, z - 1));
+            }
+            if z + 1 < nz {
+                nb.push(cell(x, y, z + 1));
+            }
+            for d in nb {
+                if comp[d] == usize::MAX && labels[d] == labels[c] {
+                    comp[d] = count;
+                    stack.push(d);
+                }
+            }
+        }
+        count += 1;
+    }
+    let mut m = Model::new();
+    let mut first_cell = vec![usize::MAX; count];
+    for (c, &k) in comp.iter().enumerate() {
+        if first_cell[k] == usize::MAX {
+            first_cell[k] = c;
+        }
+    }
+    let regions: Vec<RegionId> = first_cell
+        .iter()
+        .map(|&c| m.add_region(Some(FormationId(labels[c] as u32))))
+        .collect();
+    let region_at = |x: isize, y: isize, z: isize| {
+        if x < 0 || y < 0 || z < 0 || x >= nx as isize || y >= ny as isize || z >= nz as isize {
+            EXT
+        } else {
+            regions[comp[cell(x as usize, y as usize, z as usize)]]
+        }
+    };
+    let mut vid = std::collections::HashMap::new();
+    let mut vertex = |m: &mut Model, p: [usize; 3]| {
+        *vid.entry(p)
+            .or_insert_with(|| m.add_vertex(DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64)))
+    };
+    for axis in 0..3 {
+        let (u, w) = ((axis + 1) % 3, (axis + 2) % 3);
+        let dims = [nx, ny, nz];
+        for a in 0..=dims[axis] {
+            for i in 0..dims[u] {
+                for j in 0..dims[w] {
+                    let mut lo = [0isize; 3];
+                    lo[axis] = a as isize - 1;
+                    lo[u] = i as isize;
+                    lo[w] = j as isize;
+                    let mut hi = lo;
+                    hi[axis] += 1;
+                    let back = region_at(lo[0], lo[1], lo[2]);
+                    let front = region_at(hi[0], hi[1], hi[2]);
+                    if back == front {
+                        continue;
+                    }
+                    // Corners counter-clockwise about +axis: (u, w) square.
+                    let corner = |du: usize, dw: usize| {
+                        let mut p = [0usize; 3];
+                        p[axis] = a;
+                        p[u] = i + du;
+                        p[w] = j + dw;
+                        p
+                    };
+                    let lp: Vec<VertexId> = [(0, 0), (1, 0), (1, 1), (0, 1)]
+                        .iter()
+                        .map(|&(du, dw)| vertex(&mut m, corner(du, dw)))
+                        .collect();
+                    m.add_face(&lp, front, back).unwrap();
+                }
+            }
+        }
+    }
+    if sort {
+        let edges: Vec<EdgeId> = m
+            .topology
+            .edges()
+            .filter(|&e| m.topology.radial_sheets(e).len() > 3)
+            .collect();
+        for e in edges {
+            m.sort_radial(e).unwrap();
+        }
+    }
+    (m, count)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Random coloured voxels: after sorting the degenerate edges by angle,
+    /// every invariant holds, including both Euler–Poincaré counts.
+    #[test]
+    fn random_voxel_partitions_are_valid(
+        dims in (1usize..4, 1usize..4, 1usize..4),
+        seed in any::<u64>(),
+        colours in 1u8..4,
+    ) {
+        let len = dims.0 * dims.1 * dims.2;
+        let mut s = seed;
+        let labels: Vec<u8> = (0..len)
+            .map(|_| {
+                s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                ((s >> 33) % colours as u64) as u8
+            })
+            .collect();
+        let (m, count) = voxel_partition(dims, &labels, true);
+        prop_assert_eq!(m.validate(), Ok(()));
+        let t = &m.topology;
+        prop_assert_eq!(t.num_regions(), count + 1);
+        prop_assert!(t.dangling_faces().is_empty());
+        prop_assert!(t.lamina_edges().is_empty());
+        let s = t.euler_summary();
+        prop_assert_eq!(s.box_characteristic(), 1 + s.extra_shells() - s.vertex_pinches);
+        // Two regions are adjacent exactly when a face separates them.
+        for a in t.adjacency() {
+            prop_assert_eq!(t.interface(a.a, a.b), a.faces);
+        }
+    }
+}
+
+#[test]
+fn larger_voxel_partition_builds_and_validates() {
+    let n = (14, 12, 10);
+    let mut s = 7u64;
+    let labels: Vec<u8> = (0..n.0 * n.1 * n.2)
+        .map(|_| {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((s >> 33) % 3) as u8
+        })
+        .collect();
+    let (mut m, count) = voxel_partition(n, &labels, true);
+    m.validate().unwrap();
+    assert_eq!(m.topology.num_regions(), count + 1);
+    // Kill the interfaces of one region with its neighbours and merge:
+    // the MMT merge operator built from the Euler operators.
+    let r = RegionId(1);
+    if let Some(&nb) = m.topology.region_neighbours(r).iter().find(|&&x| x != EXT) {
+        let between = m.topology.interface(r, nb);
+        m.merge_regions(r, nb).unwrap();
+        m.validate().unwrap();
+        m.kill_faces(&between).unwrap();
+        m.validate().unwrap();
+        assert!(m.topology.interface(r, nb).is_empty());
+    }
+    m.compact();
+    m.validate().unwrap();
 }

@@ -223,9 +223,21 @@ pub enum TopologyError {
         /// The characteristic found.
         chi: i64,
     },
+    /// The link of a vertex has fewer shell-surface cones than domains:
+    /// some region's corners at the vertex close up across two different
+    /// wedges, which no embedding does.
+    #[error("vertex link of {vertex}: {cones} corner cycles for {domains} domains; the radial order around an edge at {vertex} is not the angular one (Model::sort_radial)")]
+    VertexLink {
+        /// The vertex.
+        vertex: VertexId,
+        /// Cones found.
+        cones: usize,
+        /// Domains of the link sphere.
+        domains: i64,
+    },
     /// Euler–Poincaré of the whole partition:
-    /// `V − E + F − H = Σ over shells (1 − G)`.
-    #[error("Euler–Poincaré of the partition: V − E + F − H = {v} − {e} + {f} − {h} = {found}, but the shells give {expected} (one per genus-0 shell; a box cut into C ball regions has V − E + F − C = 1)")]
+    /// `V − E + F − H = Σ over shells (1 − G) − pinches`.
+    #[error("Euler–Poincaré of the partition: V − E + F − H = {v} − {e} + {f} − {h} = {found}, but the shells give {expected} (one per genus-0 shell, less {pinches} vertex pinches; a box cut into C ball regions has V − E + F − C = 1); the radial order around some edge is not the angular one (Model::sort_radial)")]
     EulerModel {
         /// Vertices.
         v: usize,
@@ -237,8 +249,10 @@ pub enum TopologyError {
         h: usize,
         /// `V − E + F − H`.
         found: i64,
-        /// `Σ (1 − G)` over shells.
+        /// `Σ (1 − G)` over shells, less the vertex pinches.
         expected: i64,
+        /// Vertex pinches (see `Topology::vertex_link`).
+        pinches: i64,
     },
     /// A vertex of a [`Model`](super::Model) has no position.
     #[error("{0} has no position in the geometry table (Model::add_vertex sets it)")]

@@ -77,12 +77,15 @@
 //! `E` the radial pairs, `F` the face uses, `H` the holes and `G ≥ 0` the
 //! genus ([`Topology::shell_euler`]).
 //!
-//! *For the partition*, counting entities once: `V − E + F − H = Σ (1 − G)`
-//! over all shells, the exterior's included (each region, cut open along
-//! its dangling faces, is a 3-manifold whose Euler characteristic is half
-//! that of its boundary). For a box cut into `C` regions — `C` does *not*
-//! count the exterior — each a ball with one shell and no holes, this is
-//! `V − E + F − C = 1`. Dangling faces are counted apart
+//! *For the partition*, counting entities once:
+//! `V − E + F − H = Σ (1 − G) − P` over all shells, the exterior's
+//! included. Each region, cut open along its faces, is a 3-manifold whose
+//! Euler characteristic is half that of its boundary surface; `P` corrects
+//! for vertices where a region is *pinched* (its neighbourhood of the
+//! vertex is bounded by several cones of the surface:
+//! [`Topology::vertex_link`]). For a box cut into `C` regions — `C` does
+//! *not* count the exterior — each a ball with one shell, no holes and no
+//! pinch, this is `V − E + F − C = 1`. Dangling faces are counted apart
 //! ([`EulerSummary::dangling_faces`]): a fault that slits a region from its
 //! boundary leaves the count at 1, a fault sheet floating inside a region
 //! adds a shell and 1 ([`EulerSummary::extra_shells`]).
@@ -134,7 +137,7 @@ pub use query::{Adjacency, EulerSummary};
 #[doc(hidden)]
 pub use raw::RawLinks;
 pub use store::Topology;
-pub use validate::ShellEuler;
+pub use validate::{ShellEuler, VertexLink};
 
 #[cfg(test)]
 mod tests;

@@ -45,15 +45,19 @@ pub struct EulerSummary {
     pub dangling_faces: usize,
     /// Edges with a single face.
     pub lamina_edges: usize,
-    /// `Σ over shells (1 − G)`: what `V − E + F − H` must equal.
+    /// `Σ over shells (1 − G)`.
     pub shell_sum: i64,
+    /// `Σ over vertices` of [`VertexLink::pinches`](super::VertexLink::pinches):
+    /// `V − E + F − H = shell_sum − vertex_pinches`.
+    pub vertex_pinches: i64,
 }
 
 impl EulerSummary {
     /// `V − E + F − H − C`: 1 for a box cut into C ball-shaped regions,
     /// whether or not dangling faces slit them from their boundary; one
     /// more for each extra shell (a fault sheet floating inside a region, a
-    /// region nested in another), one less per handle.
+    /// region nested in another), one less per handle and per vertex pinch:
+    /// `1 + extra_shells() − vertex_pinches`.
     pub fn box_characteristic(&self) -> i64 {
         self.vertices as i64 - self.edges as i64 + self.faces as i64
             - self.holes as i64
@@ -194,6 +198,7 @@ impl Topology {
                 .shells()
                 .map(|s| self.shell_euler(s).characteristic() / 2)
                 .sum(),
+            vertex_pinches: self.vertices().map(|v| self.vertex_link(v).pinches()).sum(),
         }
     }
 }

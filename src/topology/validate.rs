@@ -44,6 +44,48 @@ impl ShellEuler {
     }
 }
 
+fn find(p: &mut [usize], mut i: usize) -> usize {
+    while p[i] != i {
+        p[i] = p[p[i]];
+        i = p[i];
+    }
+    i
+}
+
+fn union(p: &mut [usize], a: usize, b: usize) {
+    let (a, b) = (find(p, a), find(p, b));
+    p[a] = b;
+}
+
+/// What a small sphere around a vertex meets (see [`Topology::vertex_link`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct VertexLink {
+    /// Distinct edges at the vertex: nodes of the link graph.
+    pub edges: usize,
+    /// Face corners at the vertex: arcs of the link graph.
+    pub corners: usize,
+    /// Connected components of the link graph.
+    pub components: usize,
+    /// Vertex cones of the shell surfaces at the vertex: boundary cycles
+    /// of the domains.
+    pub cones: usize,
+}
+
+impl VertexLink {
+    /// Domains of the link sphere, by Euler's formula for a graph with
+    /// `components` components on a sphere: `nodes − arcs + domains = 1 + components`.
+    pub fn domains(&self) -> i64 {
+        1 + self.components as i64 - self.edges as i64 + self.corners as i64
+    }
+
+    /// `cones − domains`: how many boundary cycles beyond one per domain,
+    /// i.e. how often a region is pinched at the vertex. Negative only when
+    /// the radial order around an edge at the vertex is not geometric.
+    pub fn pinches(&self) -> i64 {
+        self.cones as i64 - self.domains()
+    }
+}
+
 fn alive<K: Handle, T>(
     store: &Store<K, T>,
     k: K,
@@ -75,7 +117,8 @@ impl Topology {
     /// vertices, orientation parity (radial neighbours run opposite ways),
     /// each radial cycle reaching every use of its edge; closed shells
     /// (radial neighbours in the same shell) that are connected;
-    /// Euler–Poincaré per shell; Euler–Poincaré of the partition.
+    /// Euler–Poincaré per shell; the link of every vertex (at least one
+    /// cone per domain); Euler–Poincaré of the partition.
     ///
     /// ```
     /// let t = terrane::topology::Topology::new();
@@ -485,6 +528,19 @@ impl Topology {
             }
             expected += c.characteristic() / 2;
         }
+        let mut pinches = 0i64;
+        for v in self.vertices.ids() {
+            let l = self.vertex_link(v);
+            if l.pinches() < 0 {
+                return Err(Err::VertexLink {
+                    vertex: v,
+                    cones: l.cones,
+                    domains: l.domains(),
+                });
+            }
+            pinches += l.pinches();
+        }
+        expected -= pinches;
         let (v, e, f) = (self.num_vertices(), self.num_edges(), self.num_faces());
         let h = self.num_loops() - f;
         let found = v as i64 - e as i64 + f as i64 - h as i64;
@@ -496,9 +552,64 @@ impl Topology {
                 h,
                 found,
                 expected,
+                pinches,
             });
         }
         Ok(())
+    }
+
+    /// The link of vertex `v`: what a small sphere around `v` meets.
+    ///
+    /// The sphere is cut by a graph — a node where each edge at `v`
+    /// crosses it, an arc for each face corner at `v` — into *domains*,
+    /// each inside one region. A domain's boundary cycles are the vertex
+    /// cones of the shell surfaces at `v`. A domain bounded by several
+    /// cycles is a region *pinched* at `v` (two blocks of one region
+    /// touching at a point, the region between them winding around it):
+    /// there the surface counts `v` once per cycle while the region has a
+    /// single neighbourhood, which is the correction in the partition's
+    /// Euler–Poincaré count.
+    ///
+    /// ```
+    /// use terrane::topology::{RegionId, Topology};
+    /// let mut t = Topology::new();
+    /// let r = t.make_region();
+    /// let v: Vec<_> = (0..4).map(|_| t.make_vertex()).collect();
+    /// for f in [[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]] {
+    ///     t.add_face(&[v[f[0]], v[f[1]], v[f[2]]], RegionId::EXTERIOR, r).unwrap();
+    /// }
+    /// let l = t.vertex_link(v[0]);
+    /// assert_eq!((l.edges, l.corners, l.domains(), l.cones, l.pinches()), (3, 3, 2, 2, 0));
+    /// ```
+    pub fn vertex_link(&self, v: VertexId) -> VertexLink {
+        use std::collections::HashMap;
+        let uses = self.vertex_edge_uses(v);
+        let index: HashMap<EdgeUseId, usize> =
+            uses.iter().enumerate().map(|(i, &u)| (u, i)).collect();
+        let mut edge_index: HashMap<EdgeId, usize> = HashMap::new();
+        for &u in &uses {
+            let n = edge_index.len();
+            edge_index.entry(self.eus[u].edge).or_insert(n);
+        }
+        let mut edges_uf: Vec<usize> = (0..edge_index.len()).collect();
+        let mut cones_uf: Vec<usize> = (0..uses.len()).collect();
+        for (i, &u) in uses.iter().enumerate() {
+            // A corner joins the edge it leaves by and the edge it came in by.
+            let a = edge_index[&self.eus[u].edge];
+            let b = edge_index[&self.eus[self.eus[u].prev].edge];
+            union(&mut edges_uf, a, b);
+            if let Some(&j) = index.get(&self.eus[self.eus[u].radial].next) {
+                union(&mut cones_uf, i, j);
+            }
+        }
+        let roots = |p: &mut Vec<usize>| (0..p.len()).filter(|&i| find(p, i) == i).count();
+        VertexLink {
+            edges: edge_index.len(),
+            // Each corner has one use on either side of its face.
+            corners: uses.len() / 2,
+            components: roots(&mut edges_uf),
+            cones: roots(&mut cones_uf),
+        }
     }
 
     /// Euler–Poincaré counts of the closed surface shell `s` bounds: its
@@ -533,18 +644,10 @@ impl Topology {
         let index: std::collections::HashMap<EdgeUseId, usize> =
             eus.iter().enumerate().map(|(i, &u)| (u, i)).collect();
         let mut parent: Vec<usize> = (0..eus.len()).collect();
-        fn find(p: &mut [usize], mut i: usize) -> usize {
-            while p[i] != i {
-                p[i] = p[p[i]];
-                i = p[i];
-            }
-            i
-        }
         for (i, &u) in eus.iter().enumerate() {
             let other = self.eus[self.eus[u].radial].next;
             if let Some(&j) = index.get(&other) {
-                let (a, b) = (find(&mut parent, i), find(&mut parent, j));
-                parent[a] = b;
+                union(&mut parent, i, j);
             }
         }
         let vertices = (0..eus.len())
