@@ -181,7 +181,6 @@ impl PureTriangulation {
     pub(crate) fn view(&self) -> View<'_> {
         View {
             cells: &self.store.cells,
-            marks: &self.store.marks,
             coords: &self.coords,
         }
     }
@@ -261,9 +260,9 @@ impl PureTriangulation {
         self.stamp += 1;
         if self.stamp >= (u32::MAX >> 1) - 1 {
             // Stamps wrapped: clear marks of live cells and restart.
-            for m in &mut self.store.marks {
-                if *m != store::FREE {
-                    *m = 0;
+            for cell in &mut self.store.cells {
+                if cell.mark != store::FREE {
+                    cell.mark = 0;
                 }
             }
             self.stamp = 1;
@@ -274,7 +273,7 @@ impl PureTriangulation {
         sc.stack.clear();
         sc.region.clear();
         sc.boundary.clear();
-        self.store.marks[start as usize] = in_region;
+        self.store.cells[start as usize].mark = in_region;
         sc.stack.push(start);
         while let Some(c) = sc.stack.pop() {
             sc.region.push(c);
@@ -282,17 +281,17 @@ impl PureTriangulation {
             for i in 0..4 {
                 let l = cell.n[i];
                 let d = link_cell(l);
-                let m = self.store.marks[d as usize];
+                let m = self.store.cells[d as usize].mark;
                 if m == in_region {
                     continue;
                 }
                 if m != outside {
                     if self.view().in_conflict(d, &q) {
-                        self.store.marks[d as usize] = in_region;
+                        self.store.cells[d as usize].mark = in_region;
                         sc.stack.push(d);
                         continue;
                     }
-                    self.store.marks[d as usize] = outside;
+                    self.store.cells[d as usize].mark = outside;
                 }
                 let mut v = cell.v;
                 v[i] = p;
@@ -316,13 +315,17 @@ impl PureTriangulation {
         for (k, b) in sc.boundary.iter().enumerate() {
             let c = if k < sc.region.len() {
                 let c = sc.region[k];
-                self.store.marks[c as usize] = 0;
+                self.store.cells[c as usize].mark = 0;
                 c
             } else {
                 self.store.alloc()
             };
             let i = b.facet as usize;
-            self.store.cells[c as usize] = Cell { v: b.v, n: [0; 4] };
+            self.store.cells[c as usize] = Cell {
+                v: b.v,
+                n: [0; 4],
+                mark: 0,
+            };
             let (d, j) = (link_cell(b.outside), link_facet(b.outside));
             self.store.glue(c, i, d, j);
             sc.new_cells.push(c);
@@ -428,7 +431,6 @@ impl PureTriangulation {
 #[derive(Clone, Copy)]
 pub(crate) struct View<'a> {
     cells: &'a [Cell],
-    marks: &'a [u32],
     coords: &'a [[f64; 3]],
 }
 
@@ -455,9 +457,13 @@ impl View<'_> {
     /// Remembering stochastic visibility walk towards `q`.
     pub(crate) fn walk(&self, hint: u32, q: &[f64; 3], rng: &mut SplitMix64) -> Walk {
         let mut c = hint;
-        if self.marks.get(c as usize).is_none_or(|&m| m == store::FREE) {
+        if self
+            .cells
+            .get(c as usize)
+            .is_none_or(|x| x.mark == store::FREE)
+        {
             c = (0..self.cells.len() as u32)
-                .find(|&x| self.marks[x as usize] != store::FREE)
+                .find(|&x| self.cells[x as usize].mark != store::FREE)
                 .expect("a triangulation has cells");
         }
         if let Some(k) = self.cell(c).infinite_index() {

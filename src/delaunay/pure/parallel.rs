@@ -253,7 +253,7 @@ impl PureTriangulation {
                 .map(|lane| {
                     lane.planned = lane.next < lane.end;
                     if lane.planned {
-                        if view.marks[lane.hint as usize] == FREE {
+                        if view.cells[lane.hint as usize].mark == FREE {
                             lane.hint = fallback;
                         }
                         lane.duplicate = !view.plan(lane, lane.next);

@@ -31,14 +31,21 @@ pub fn link_facet(l: u32) -> usize {
     (l & 3) as usize
 }
 
-/// One tetrahedron: vertices and neighbour links (facet `i` opposite `v[i]`).
+/// One tetrahedron: vertices, neighbour links (facet `i` opposite `v[i]`)
+/// and its mark, 36 bytes.
+///
+/// Why the mark lives in the cell: the conflict search reads a neighbour's
+/// mark and then its vertices; in one struct that is one cache line, not
+/// two, which matters once the store outgrows the caches (10^6 points).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[repr(C)]
 pub struct Cell {
-    /// Vertex ids (input indices, or [`INFINITE`]).
+    /// Vertex ids (internal ids, or [`INFINITE`]).
     pub v: [u32; 4],
     /// Neighbour links.
     pub n: [u32; 4],
+    /// [`FREE`], or a stamp of the last insertion that classified the cell.
+    pub mark: u32,
 }
 
 impl Cell {
@@ -55,14 +62,11 @@ impl Cell {
     }
 }
 
-/// The cells, their marks and the free list.
+/// The cells and the free list.
 #[derive(Clone, Debug, Default)]
 pub struct CellStore {
     /// All cell slots, live or free.
     pub cells: Vec<Cell>,
-    /// Per-slot mark: [`FREE`], or a stamp of the last insertion that
-    /// classified the cell.
-    pub marks: Vec<u32>,
     /// Free slots.
     pub free: Vec<u32>,
 }
@@ -72,7 +76,6 @@ impl CellStore {
     pub fn with_capacity(n: usize) -> CellStore {
         CellStore {
             cells: Vec::with_capacity(n),
-            marks: Vec::with_capacity(n),
             free: Vec::new(),
         }
     }
@@ -81,11 +84,10 @@ impl CellStore {
     #[inline]
     pub fn alloc(&mut self) -> u32 {
         if let Some(c) = self.free.pop() {
-            self.marks[c as usize] = 0;
+            self.cells[c as usize].mark = 0;
             c
         } else {
             self.cells.push(Cell::default());
-            self.marks.push(0);
             (self.cells.len() - 1) as u32
         }
     }
@@ -93,7 +95,7 @@ impl CellStore {
     /// Return a slot to the free list.
     #[inline]
     pub fn release(&mut self, c: u32) {
-        self.marks[c as usize] = FREE;
+        self.cells[c as usize].mark = FREE;
         self.free.push(c);
     }
 
@@ -105,7 +107,7 @@ impl CellStore {
     /// True when slot `c` holds a live cell.
     #[inline]
     pub fn is_live(&self, c: u32) -> bool {
-        self.marks[c as usize] != FREE
+        self.cells[c as usize].mark != FREE
     }
 
     /// Set both sides of an adjacency.
@@ -115,12 +117,10 @@ impl CellStore {
         self.cells[b as usize].n[fb] = link(a, fa);
     }
 
-    /// Bytes used per live cell (cells, marks and free list; excludes the
+    /// Bytes used per live cell (cells and free list; excludes the
     /// point coordinates).
     pub fn bytes_per_cell(&self) -> f64 {
-        let bytes = self.cells.capacity() * std::mem::size_of::<Cell>()
-            + self.marks.capacity() * 4
-            + self.free.capacity() * 4;
+        let bytes = self.cells.capacity() * std::mem::size_of::<Cell>() + self.free.capacity() * 4;
         bytes as f64 / self.live().max(1) as f64
     }
 }
@@ -130,11 +130,11 @@ mod tests {
     use super::*;
 
     #[test]
-    fn links_round_trip_and_cells_are_32_bytes() {
+    fn links_round_trip_and_cells_are_36_bytes() {
         let l = link(123_456, 3);
         assert_eq!(link_cell(l), 123_456);
         assert_eq!(link_facet(l), 3);
-        assert_eq!(std::mem::size_of::<Cell>(), 32);
+        assert_eq!(std::mem::size_of::<Cell>(), 36);
     }
 
     #[test]
