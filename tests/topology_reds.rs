@@ -831,14 +831,7 @@ fn voxel_partition(n: (usize, usize, usize), labels: &[u8], sort: bool) -> (Mode
         }
     }
     if sort {
-        let edges: Vec<EdgeId> = m
-            .topology
-            .edges()
-            .filter(|&e| m.topology.radial_sheets(e).len() > 3)
-            .collect();
-        for e in edges {
-            m.sort_radial(e).unwrap();
-        }
+        m.sort_radial_all().unwrap();
     }
     (m, count)
 }

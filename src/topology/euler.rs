@@ -24,9 +24,20 @@
 use super::error::{EditError, Entity};
 use super::handles::*;
 use super::store::*;
-use std::collections::{BTreeMap, HashMap, HashSet, VecDeque};
+use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet, VecDeque};
 
 const NIL_EU: EdgeUseId = EdgeUseId(u32::MAX);
+
+/// What an operator did to radial adjacency, for [`Topology::fix_shells`]:
+/// face uses at the ends of radial links it removed (every piece a shell
+/// may have broken into holds one), edge uses with a new radial neighbour,
+/// shells that lost face uses.
+#[derive(Default)]
+pub(crate) struct ShellFix {
+    ends: Vec<FaceUseId>,
+    touched: Vec<EdgeUseId>,
+    emptied: Vec<ShellId>,
+}
 const NIL_LU: LoopUseId = LoopUseId(u32::MAX);
 const NIL_FU: FaceUseId = FaceUseId(u32::MAX);
 
@@ -158,8 +169,7 @@ impl Topology {
         let moved = std::mem::take(&mut self.regions[gone].shells);
         let mut touched = Vec::new();
         for &s in &moved {
-            self.shells[s].region = keep;
-            self.regions[keep].shells.push(s);
+            self.attach_shell(keep, s);
             for fu in self.shell_face_uses(s) {
                 for &lu in &self.fus[fu].loop_uses {
                     touched.extend(self.loop_use_edge_uses(lu));
@@ -167,7 +177,10 @@ impl Topology {
             }
         }
         self.regions.kill(gone);
-        self.fix_shells(Vec::new(), &touched);
+        self.fix_shells(ShellFix {
+            touched,
+            ..ShellFix::default()
+        });
         Ok(())
     }
 
@@ -250,8 +263,7 @@ impl Topology {
         self.slist_insert(s_back, fu_s);
         self.slist_insert(s_front, fu_o);
 
-        let mut touched = Vec::new();
-        let mut resplit = Vec::new();
+        let mut fix = ShellFix::default();
         let mut edges = Vec::new();
         for lp in std::iter::once(outer).chain(holes.iter().copied()) {
             let (lu_s, lu_o) = self.new_loop(f, fu_s, fu_o);
@@ -280,11 +292,13 @@ impl Topology {
                     self.eus[u].radial = w;
                     self.eus[w].radial = u;
                 } else {
-                    resplit.extend(self.insert_sheet(e, plus));
+                    if let Some((x, y)) = self.insert_sheet(e, plus) {
+                        fix.ends.extend([x, y]);
+                    }
                 }
                 es.push(u);
                 eo.push(w);
-                touched.extend([u, w]);
+                fix.touched.extend([u, w]);
                 edges.push(e);
             }
             for i in 0..n {
@@ -302,10 +316,10 @@ impl Topology {
         edges.dedup();
         for e in edges {
             if let Some(order) = self.consistent_order(e) {
-                self.relink(e, &order, &mut resplit, &mut touched);
+                self.relink(e, &order, &mut fix);
             }
         }
-        self.fix_shells(resplit, &touched);
+        self.fix_shells(fix);
         Ok(f)
     }
 
@@ -333,15 +347,14 @@ impl Topology {
         for &f in faces {
             self.check_face(f)?;
         }
-        let mut resplit = Vec::new();
-        let mut touched = Vec::new();
+        let mut fix = ShellFix::default();
         let mut seen = HashSet::new();
         for &f in faces {
             if seen.insert(f) {
-                self.kill_one_face(f, &mut resplit, &mut touched);
+                self.kill_one_face(f, &mut fix);
             }
         }
-        self.fix_shells(resplit, &touched);
+        self.fix_shells(fix);
         Ok(())
     }
 
@@ -362,15 +375,22 @@ impl Topology {
         Ok(faces)
     }
 
-    fn kill_one_face(
-        &mut self,
-        f: FaceId,
-        resplit: &mut Vec<ShellId>,
-        touched: &mut Vec<EdgeUseId>,
-    ) {
+    fn kill_one_face(&mut self, f: FaceId, fix: &mut ShellFix) {
         let face = self.faces.kill(f);
+        // The radial neighbours of each side were connected through it:
+        // chain them so the connections can be re-checked.
         for &fu in &face.fu {
-            resplit.push(self.fus[fu].shell);
+            fix.emptied.push(self.fus[fu].shell);
+            let mut around = Vec::new();
+            for &lu in &self.fus[fu].loop_uses {
+                for eu in self.loop_use_edge_uses(lu) {
+                    let n = self.eu_face_use(self.eus[eu].radial);
+                    if self.fus[n].face != f {
+                        around.push(n);
+                    }
+                }
+            }
+            fix.ends.extend(around);
         }
         let mut dead_edges = Vec::new();
         for &l in &face.loops {
@@ -380,7 +400,7 @@ impl Topology {
                 let plus = if self.eu_is_forward(u) { u } else { w };
                 let e = self.eus[u].edge;
                 match self.unhook_sheet(e, plus) {
-                    Some((x, y)) => touched.extend([x, y]),
+                    Some((x, y)) => fix.touched.extend([x, y]),
                     None => dead_edges.push(e),
                 }
                 for eu in [u, w] {
@@ -803,10 +823,87 @@ impl Topology {
         if have != want {
             return Err(EditError::NotASheetPermutation(e));
         }
-        let (mut resplit, mut touched) = (Vec::new(), Vec::new());
-        self.relink(e, sheets, &mut resplit, &mut touched);
-        self.fix_shells(resplit, &touched);
+        let mut fix = ShellFix::default();
+        self.relink(e, sheets, &mut fix);
+        self.fix_shells(fix);
         Ok(())
+    }
+
+    /// Imposes the radial orders of many edges at once (see
+    /// [`Topology::set_radial_order`]). Edges whose cyclic order is already
+    /// the one given are left alone; the shells of the regions around the
+    /// others are rebuilt once, from scratch, which costs the size of those
+    /// regions instead of one repair per edge — the call to make after a
+    /// bulk build ([`Model::sort_radial_all`](super::Model::sort_radial_all)).
+    /// Returns the number of edges relinked.
+    pub fn set_radial_orders(
+        &mut self,
+        orders: &[(EdgeId, Vec<EdgeUseId>)],
+    ) -> Result<usize, EditError> {
+        let mut current = Vec::with_capacity(orders.len());
+        for (e, sheets) in orders {
+            self.check_edge(*e)?;
+            let have = self.radial_sheets(*e);
+            let (mut a, mut b) = (have.clone(), sheets.clone());
+            a.sort_unstable();
+            b.sort_unstable();
+            if a != b {
+                return Err(EditError::NotASheetPermutation(*e));
+            }
+            current.push(have);
+        }
+        let mut regions = BTreeSet::new();
+        let mut relinked = 0;
+        for ((e, sheets), have) in orders.iter().zip(current) {
+            let start = have.iter().position(|&x| x == sheets[0]).unwrap_or(0);
+            let same = (0..have.len()).all(|i| have[(start + i) % have.len()] == sheets[i]);
+            if same {
+                continue;
+            }
+            for &x in sheets {
+                regions.insert(self.eu_region(x));
+                regions.insert(self.eu_region(self.eus[x].mate));
+            }
+            self.relink(*e, sheets, &mut ShellFix::default());
+            relinked += 1;
+        }
+        for r in regions {
+            self.rebuild_region_shells(r);
+        }
+        Ok(relinked)
+    }
+
+    /// Recomputes the shells of region `r` as the connected components of
+    /// its face uses under radial adjacency.
+    fn rebuild_region_shells(&mut self, r: RegionId) {
+        let old = std::mem::take(&mut self.regions[r].shells);
+        let mut fus = Vec::new();
+        for s in old {
+            fus.extend(self.shell_face_uses(s));
+            self.shells.kill(s);
+        }
+        let members: HashSet<FaceUseId> = fus.iter().copied().collect();
+        let mut done: HashSet<FaceUseId> = HashSet::with_capacity(fus.len());
+        let mut queue = Vec::new();
+        for &start in &fus {
+            if !done.insert(start) {
+                continue;
+            }
+            let ns = self.new_shell(r);
+            queue.push(start);
+            while let Some(fu) = queue.pop() {
+                self.fus[fu].shell = ns;
+                self.slist_insert(ns, fu);
+                for &lu in &self.fus[fu].loop_uses {
+                    for eu in self.loop_use_edge_uses(lu) {
+                        let n = self.eu_face_use(self.eus[eu].radial);
+                        if members.contains(&n) && done.insert(n) {
+                            queue.push(n);
+                        }
+                    }
+                }
+            }
+        }
     }
 
     // ---- internals ------------------------------------------------------
@@ -851,8 +948,8 @@ impl Topology {
 
     /// Hooks the sheet whose forward use is `plus` into the radial cycle of
     /// `e`, in the gap that best matches regions (see the module docs).
-    /// Returns the shells that lost a radial link inside one region.
-    fn insert_sheet(&mut self, e: EdgeId, plus: EdgeUseId) -> Vec<ShellId> {
+    /// Returns the face uses that lost their radial link inside one region.
+    fn insert_sheet(&mut self, e: EdgeId, plus: EdgeUseId) -> Option<(FaceUseId, FaceUseId)> {
         let minus = self.eus[plus].mate;
         let (lo, hi) = (self.eu_region(plus), self.eu_region(minus));
         let mut best: Option<((i32, bool), EdgeUseId)> = None;
@@ -869,14 +966,8 @@ impl Topology {
         }
         let x = best.expect("a live edge has a sheet").1;
         let y = self.eus[x].radial;
-        let broken = if self.eu_region(x) == self.eu_region(y) {
-            vec![
-                self.fus[self.eu_face_use(x)].shell,
-                self.fus[self.eu_face_use(y)].shell,
-            ]
-        } else {
-            Vec::new()
-        };
+        let broken = (self.eu_region(x) == self.eu_region(y))
+            .then(|| (self.eu_face_use(x), self.eu_face_use(y)));
         self.eus[x].radial = plus;
         self.eus[plus].radial = x;
         self.eus[minus].radial = y;
@@ -947,20 +1038,15 @@ impl Topology {
     }
 
     /// Relinks the radial cycle of `e` to the sheet order `order`.
-    fn relink(
-        &mut self,
-        e: EdgeId,
-        order: &[EdgeUseId],
-        resplit: &mut Vec<ShellId>,
-        touched: &mut Vec<EdgeUseId>,
-    ) {
+    fn relink(&mut self, e: EdgeId, order: &[EdgeUseId], fix: &mut ShellFix) {
         let k = order.len();
-        for &s in order {
-            let m = self.eus[s].mate;
-            resplit.push(self.fus[self.eu_face_use(s)].shell);
-            resplit.push(self.fus[self.eu_face_use(m)].shell);
-            touched.extend([s, m]);
-        }
+        let old: Vec<(EdgeUseId, EdgeUseId)> = order
+            .iter()
+            .map(|&s| {
+                let m = self.eus[s].mate;
+                (m, self.eus[m].radial)
+            })
+            .collect();
         for i in 0..k {
             let minus = self.eus[order[i]].mate;
             let next = order[(i + 1) % k];
@@ -968,21 +1054,32 @@ impl Topology {
             self.eus[next].radial = minus;
         }
         self.edges[e].first_eu = order[0];
-    }
-
-    /// Restores the shell invariant after links changed: first splits the
-    /// shells in `resplit` into their connected components (and kills the
-    /// empty ones), then merges the shells of radially adjacent uses of one
-    /// region among `touched`.
-    pub(crate) fn fix_shells(&mut self, mut resplit: Vec<ShellId>, touched: &[EdgeUseId]) {
-        resplit.sort_unstable();
-        resplit.dedup();
-        for s in resplit {
-            if self.shells.alive(s) {
-                self.resplit_shell(s);
+        for (m, r) in old {
+            if self.eus[m].radial != r {
+                fix.touched.extend([m, r]);
+                if self.eu_region(m) == self.eu_region(r) {
+                    fix.ends.extend([self.eu_face_use(m), self.eu_face_use(r)]);
+                }
             }
         }
-        for &eu in touched {
+    }
+
+    /// Restores the shell invariant — a shell is a connected component of
+    /// its region's face uses under radial adjacency — after an operator:
+    /// kills the shells it emptied, merges the shells of radially adjacent
+    /// uses of one region among `touched`, then checks that any two `ends`
+    /// still in one shell are connected, splitting the shell where they are
+    /// not. Each check searches from both ends at once and stops when the
+    /// searches meet or one runs out, so it costs about the size of the
+    /// smaller side, not of the shell. Once every pair in a shell is
+    /// connected the shell is, since each piece holds an end.
+    pub(crate) fn fix_shells(&mut self, fix: ShellFix) {
+        for s in fix.emptied {
+            if self.shells.alive(s) && self.shells[s].len == 0 {
+                self.kill_empty_shell(s);
+            }
+        }
+        for &eu in &fix.touched {
             if !self.eus.alive(eu) {
                 continue;
             }
@@ -995,6 +1092,76 @@ impl Topology {
                 self.merge_shells(a, b);
             }
         }
+        let mut ends = fix.ends;
+        ends.retain(|&fu| self.fus.alive(fu));
+        ends.sort_unstable();
+        ends.dedup();
+        let pairs = ends
+            .iter()
+            .enumerate()
+            .flat_map(|(i, &a)| ends[i + 1..].iter().map(move |&b| (a, b)));
+        for (a, b) in pairs {
+            if self.fus[a].shell == self.fus[b].shell {
+                if let Some(part) = self.separated(a, b) {
+                    let region = self.shells[self.fus[a].shell].region;
+                    let ns = self.new_shell(region);
+                    for fu in part {
+                        self.slist_remove(fu);
+                        self.slist_insert(ns, fu);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The radial neighbours of `fu` in its own shell.
+    fn shell_neighbours(&self, fu: FaceUseId, out: &mut Vec<FaceUseId>) {
+        out.clear();
+        let s = self.fus[fu].shell;
+        for &lu in &self.fus[fu].loop_uses {
+            let first = self.lus[lu].first_eu;
+            let mut eu = first;
+            loop {
+                let n = self.eu_face_use(self.eus[eu].radial);
+                if self.fus[n].shell == s {
+                    out.push(n);
+                }
+                eu = self.eus[eu].next;
+                if eu == first {
+                    break;
+                }
+            }
+        }
+    }
+
+    /// Searches from `a` and `b` (same shell) in alternation. `None` when
+    /// they are connected; otherwise the component of the side whose search
+    /// ran out first.
+    fn separated(&self, a: FaceUseId, b: FaceUseId) -> Option<Vec<FaceUseId>> {
+        let mut side: HashMap<FaceUseId, bool> = HashMap::from([(a, false), (b, true)]);
+        let mut queues = [vec![a], vec![b]];
+        let mut heads = [0usize, 0];
+        let mut nb = Vec::new();
+        loop {
+            for k in 0..2 {
+                if heads[k] == queues[k].len() {
+                    return Some(std::mem::take(&mut queues[k]));
+                }
+                let fu = queues[k][heads[k]];
+                heads[k] += 1;
+                self.shell_neighbours(fu, &mut nb);
+                for &n in &nb {
+                    match side.get(&n) {
+                        Some(&s) if s != (k == 1) => return None,
+                        Some(_) => {}
+                        None => {
+                            side.insert(n, k == 1);
+                            queues[k].push(n);
+                        }
+                    }
+                }
+            }
+        }
     }
 
     /// The face uses of shell `s` reachable from `start` through radial
@@ -1003,43 +1170,19 @@ impl Topology {
         let mut seen = HashSet::from([start]);
         let mut queue = vec![start];
         let mut i = 0;
+        let mut nb = Vec::new();
         while i < queue.len() {
             let fu = queue[i];
             i += 1;
-            for &lu in &self.fus[fu].loop_uses {
-                for eu in self.loop_use_edge_uses(lu) {
-                    let n = self.eu_face_use(self.eus[eu].radial);
-                    if self.fus[n].shell == s && seen.insert(n) {
-                        queue.push(n);
-                    }
+            debug_assert_eq!(self.fus[fu].shell, s);
+            self.shell_neighbours(fu, &mut nb);
+            for &n in &nb {
+                if seen.insert(n) {
+                    queue.push(n);
                 }
             }
         }
         queue
-    }
-
-    fn resplit_shell(&mut self, s: ShellId) {
-        if self.shells[s].len == 0 {
-            self.kill_empty_shell(s);
-            return;
-        }
-        loop {
-            let all = self.shell_face_uses(s);
-            let comp = self.shell_component(s, all[0]);
-            if comp.len() == all.len() {
-                return;
-            }
-            // Move every other component out, one new shell each.
-            let inside: HashSet<FaceUseId> = comp.into_iter().collect();
-            let rest: Vec<FaceUseId> = all.into_iter().filter(|fu| !inside.contains(fu)).collect();
-            let region = self.shells[s].region;
-            let part = self.shell_component(s, rest[0]);
-            let ns = self.new_shell(region);
-            for fu in part {
-                self.slist_remove(fu);
-                self.slist_insert(ns, fu);
-            }
-        }
     }
 
     fn merge_shells(&mut self, a: ShellId, b: ShellId) {

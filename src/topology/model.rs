@@ -351,17 +351,41 @@ impl Model {
     /// m.validate().unwrap();
     /// ```
     pub fn sort_radial(&mut self, e: EdgeId) -> Result<(), EditError> {
+        let order = self.angular_order(e)?;
+        self.topology.set_radial_order(e, &order)
+    }
+
+    /// [`Model::sort_radial`] for every edge with three or more faces, with
+    /// the shells rebuilt once at the end
+    /// ([`Topology::set_radial_orders`]): the step that makes a partition
+    /// built face by face from geometry (merged Voronoi cells) match its
+    /// embedding. Returns the number of edges whose order changed.
+    pub fn sort_radial_all(&mut self) -> Result<usize, EditError> {
+        let t = &self.topology;
+        let edges: Vec<EdgeId> = t
+            .edges()
+            .filter(|&e| t.radial_sheets(e).len() >= 3)
+            .collect();
+        let mut orders = Vec::with_capacity(edges.len());
+        for e in edges {
+            orders.push((e, self.angular_order(e)?));
+        }
+        self.topology.set_radial_orders(&orders)
+    }
+
+    /// The sheets of `e` (see [`Topology::radial_sheets`]) sorted by angle.
+    pub fn angular_order(&self, e: EdgeId) -> Result<Vec<EdgeUseId>, EditError> {
         let t = &self.topology;
         if !t.has_edge(e) {
             return Err(EditError::Dead(e.into()));
         }
-        let no = EditError::NoGeometry(e);
+        let no = || EditError::NoGeometry(e);
         let [a, b] = t.edge_vertices(e);
         let (pa, pb) = (
-            self.position(a).ok_or(no.clone())?,
-            self.position(b).ok_or(no.clone())?,
+            self.position(a).ok_or_else(no)?,
+            self.position(b).ok_or_else(no)?,
         );
-        let dir = (pb - pa).try_normalize().ok_or(no.clone())?;
+        let dir = (pb - pa).try_normalize().ok_or_else(no)?;
         let b1 = dir.any_orthonormal_vector();
         let b2 = dir.cross(b1);
         let mut keyed = Vec::new();
@@ -375,19 +399,18 @@ impl Model {
                 Some(p) => (p.normal * sign).cross(dir),
                 None => {
                     // The next vertex after the edge, seen from the edge.
-                    let c = self.position(t.eu_end(t.eu_next(s))).ok_or(no.clone())?;
+                    let c = self.position(t.eu_end(t.eu_next(s))).ok_or_else(no)?;
                     let w = c - pb;
                     w - dir * w.dot(dir)
                 }
             };
             if into.length_squared() == 0.0 || !into.is_finite() {
-                return Err(no);
+                return Err(no());
             }
             keyed.push((into.dot(b2).atan2(into.dot(b1)), s));
         }
         keyed.sort_by(|x, y| x.0.total_cmp(&y.0));
-        let order: Vec<EdgeUseId> = keyed.into_iter().map(|(_, s)| s).collect();
-        self.topology.set_radial_order(e, &order)
+        Ok(keyed.into_iter().map(|(_, s)| s).collect())
     }
 
     /// Compacts the topology and applies the remap to every table.

@@ -155,12 +155,14 @@ pub(crate) struct FaceUseRec {
     pub(crate) sprev: FaceUseId,
 }
 
-/// A shell: entry point of its cyclic list of face uses, and its length.
+/// A shell: entry point of its cyclic list of face uses, its length, and
+/// its position in its region's list (for O(1) removal).
 #[derive(Clone, Debug)]
 pub(crate) struct ShellRec {
     pub(crate) region: RegionId,
     pub(crate) first_fu: FaceUseId,
     pub(crate) len: u32,
+    pub(crate) pos: u32,
 }
 
 /// A region and its shells.
@@ -622,15 +624,33 @@ impl Topology {
             region: r,
             first_fu: FaceUseId(u32::MAX),
             len: 0,
+            pos: 0,
         });
-        self.regions[r].shells.push(s);
+        self.attach_shell(r, s);
         s
+    }
+
+    /// Appends shell `s` to region `r`'s list.
+    pub(crate) fn attach_shell(&mut self, r: RegionId, s: ShellId) {
+        self.shells[s].region = r;
+        self.shells[s].pos = self.regions[r].shells.len() as u32;
+        self.regions[r].shells.push(s);
+    }
+
+    /// Removes shell `s` from its region's list (swapping the last in).
+    pub(crate) fn detach_shell(&mut self, s: ShellId) {
+        let r = self.shells[s].region;
+        let pos = self.shells[s].pos as usize;
+        let list = &mut self.regions[r].shells;
+        list.swap_remove(pos);
+        if let Some(&moved) = list.get(pos) {
+            self.shells[moved].pos = pos as u32;
+        }
     }
 
     pub(crate) fn kill_empty_shell(&mut self, s: ShellId) {
         debug_assert_eq!(self.shells[s].len, 0);
-        let r = self.shells[s].region;
-        self.regions[r].shells.retain(|&x| x != s);
+        self.detach_shell(s);
         self.shells.kill(s);
     }
 }

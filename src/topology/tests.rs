@@ -365,9 +365,15 @@ fn checkerboard_edge_needs_the_geometric_radial_order() {
     assert_eq!(t.region_shells(a).len(), 2);
     t.set_radial_order(centre, &other).unwrap();
     t.validate_links().unwrap();
+    // A's corners at the edge's ends close up across both cubes: fewer
+    // cones than the link sphere has domains.
     assert!(matches!(
         t.validate(),
-        Err(TopologyError::EulerModel { .. })
+        Err(TopologyError::VertexLink {
+            cones: 3,
+            domains: 5,
+            ..
+        })
     ));
     assert!(matches!(
         t.set_radial_order(centre, &geometric[..3]),

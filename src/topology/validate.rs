@@ -227,8 +227,11 @@ impl Topology {
         // Regions → shells.
         let mut listed = vec![false; self.shells.slots()];
         for g in self.regions.ids() {
-            for &s in &self.regions[g].shells {
-                if self.shells[s].region != g || listed[s.index()] {
+            for (i, &s) in self.regions[g].shells.iter().enumerate() {
+                if self.shells[s].region != g
+                    || listed[s.index()]
+                    || self.shells[s].pos as usize != i
+                {
                     return pc(s.into(), g.into());
                 }
                 listed[s.index()] = true;
