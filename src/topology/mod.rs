@@ -64,7 +64,13 @@
 //! the consistent order is unique, hence the geometric one. When a region
 //! owns several wedges (lattice-degenerate Voronoi edges, a fault tip on a
 //! face) several consistent orders exist and the rule picks one; callers
-//! that know the angles impose theirs with [`Topology::set_radial_order`].
+//! that know the angles impose theirs with [`Topology::set_radial_order`],
+//! or let [`Model::sort_radial`] compute them from the geometry. After a
+//! bulk build from geometry (merged Voronoi cells), call
+//! [`Model::sort_radial_all`] once: it sorts every edge with three or more
+//! faces and rebuilds the affected shells in one pass. A wrong choice does
+//! not go unnoticed: [`Topology::validate`] reports it as
+//! [`TopologyError::VertexLink`] or [`TopologyError::EulerModel`].
 //! While a partition is being built some wedges are mismatched: those
 //! shells are *open*, [`Topology::validate_links`] passes and
 //! [`Topology::validate`] reports [`TopologyError::ShellNotClosed`].
