@@ -134,7 +134,9 @@ fn two_and_three_layers() {
         for (k, &r) in layers.iter().enumerate() {
             assert_eq!(m.regions_of_formation(FormationId(k as u32)), vec![r]);
             assert_eq!(t.region_shells(r).len(), 1);
+            assert!((m.region_volume(r).unwrap() - 1.0).abs() < 1e-12);
         }
+        assert!((m.region_volume(EXT).unwrap() + n as f64).abs() < 1e-12);
     }
 }
 
@@ -237,6 +239,10 @@ fn dangling_fault_ending_inside_a_layer() {
     assert_eq!((s.dangling_faces, s.lamina_edges), (1, 1));
     assert_eq!(s.box_characteristic(), 1);
     assert_eq!(s.extra_shells(), 0);
+    // Volumes: the fault's two sides cancel; its area is 1 × 0.5.
+    assert!((m.region_volume(lo).unwrap() - 1.0).abs() < 1e-12);
+    assert!((m.region_volume(hi).unwrap() - 1.0).abs() < 1e-12);
+    assert_eq!(m.face_area(fault), Some(0.5));
     // The adjacency graph ignores dangling faces.
     assert!(t.adjacency().iter().all(|a| !a.faces.contains(&fault)));
 }
@@ -857,6 +863,9 @@ proptest! {
             .collect();
         let (m, count) = voxel_partition(dims, &labels, true);
         prop_assert_eq!(m.validate(), Ok(()));
+        // The regions' volumes sum to the block's.
+        let total: f64 = m.topology.regions().skip(1).map(|r| m.region_volume(r).unwrap()).sum();
+        prop_assert!((total - len as f64).abs() < 1e-9);
         let t = &m.topology;
         prop_assert_eq!(t.num_regions(), count + 1);
         prop_assert!(t.dangling_faces().is_empty());

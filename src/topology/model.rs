@@ -413,6 +413,71 @@ impl Model {
         Ok(keyed.into_iter().map(|(_, s)| s).collect())
     }
 
+    /// The area of face `f` (holes subtracted), from the vector area of
+    /// its loops; `None` when a position is missing.
+    ///
+    /// ```
+    /// # use glam::DVec3;
+    /// # use terrane::topology::{Model, RegionId};
+    /// let mut m = Model::new();
+    /// let r = m.add_region(None);
+    /// let p = [DVec3::ZERO, DVec3::X * 2.0, DVec3::new(2.0, 3.0, 0.0), DVec3::Y * 3.0];
+    /// let v: Vec<_> = p.iter().map(|&x| m.add_vertex(x)).collect();
+    /// let f = m.add_face(&v, r, r).unwrap();
+    /// assert_eq!(m.face_area(f), Some(6.0));
+    /// ```
+    pub fn face_area(&self, f: FaceId) -> Option<f64> {
+        let mut a = DVec3::ZERO;
+        for lp in self.topology.face_loops(f) {
+            let p: Option<Vec<DVec3>> = lp.iter().map(|&v| self.position(v)).collect();
+            let p = p?;
+            for i in 1..p.len().saturating_sub(1) {
+                a += (p[i] - p[0]).cross(p[i + 1] - p[0]);
+            }
+        }
+        Some(a.length() / 2.0)
+    }
+
+    /// The volume of region `r` by the divergence theorem over its face
+    /// uses (outward normals), in a frame centred on one of its vertices so
+    /// that UTM-sized coordinates keep their digits. Dangling faces cancel
+    /// out. For the exterior it is minus the volume of the model. `None`
+    /// when a position is missing.
+    ///
+    /// ```
+    /// # use glam::DVec3;
+    /// # use terrane::topology::{Model, RegionId};
+    /// let mut m = Model::new();
+    /// let r = m.add_region(None);
+    /// let p = [DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z];
+    /// let v: Vec<_> = p.iter().map(|&x| m.add_vertex(x * 6.0)).collect();
+    /// for f in [[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]] {
+    ///     m.add_face(&[v[f[0]], v[f[1]], v[f[2]]], RegionId::EXTERIOR, r).unwrap();
+    /// }
+    /// assert!((m.region_volume(r).unwrap() - 36.0).abs() < 1e-12);
+    /// ```
+    pub fn region_volume(&self, r: RegionId) -> Option<f64> {
+        let t = &self.topology;
+        let mut origin = None;
+        let mut six_v = 0.0;
+        for &s in t.region_shells(r) {
+            for fu in t.shell_face_uses(s) {
+                for &lu in t.fu_loop_uses(fu) {
+                    let eus = t.loop_use_edge_uses(lu);
+                    let p: Option<Vec<DVec3>> =
+                        eus.iter().map(|&u| self.position(t.eu_origin(u))).collect();
+                    let p = p?;
+                    let o = *origin.get_or_insert(p[0]);
+                    let q0 = p[0] - o;
+                    for i in 1..p.len().saturating_sub(1) {
+                        six_v += q0.dot((p[i] - o).cross(p[i + 1] - o));
+                    }
+                }
+            }
+        }
+        Some(six_v / 6.0)
+    }
+
     /// Compacts the topology and applies the remap to every table.
     pub fn compact(&mut self) -> Remap {
         let m = self.topology.compact();
