@@ -86,6 +86,7 @@ impl Element for HoleElement {
                 formation: self.runs[r].formation,
                 rule: Rule::DrillHole,
                 observation: self.runs[r].provenance.clone(),
+                side: None,
             })
             .collect();
         let links = (1..sites.len())

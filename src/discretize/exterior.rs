@@ -80,6 +80,7 @@ pub(crate) fn element(ctx: &Ctx, e: &ModelExtent) -> Result<FixedElement, Discre
             formation: ctx.exterior,
             rule: Rule::Exterior,
             observation: provenance.clone(),
+            side: None,
         })
         .collect();
     Ok(FixedElement {

@@ -28,7 +28,7 @@
 use super::orientation::nearest;
 use super::surface::{Minus, SurfaceElement};
 use super::trace::{check_lines, TraceElement};
-use super::{Ctx, DiscretizeError, Element, FixedElement, PairSample, Rule, Site};
+use super::{Ctx, DiscretizeError, Element, FixedElement, PairSample, Rule, Side, Site};
 use crate::data::{OrientationTarget, PointKind, SurfaceKind, TraceKind};
 
 /// Parameters of the fault rules.
@@ -74,11 +74,12 @@ pub(crate) fn elements(ctx: &Ctx, out: &mut Vec<Box<dyn Element>>) -> Result<(),
         }
         let sampling = ctx.sampling(&p.provenance, 0.0)?;
         let radius = ctx.cfg.fault.orientation_radius.unwrap_or(sampling.step);
-        let site = |position| Site {
+        let site = |position, side| Site {
             position,
             formation: u,
             rule: Rule::Fault,
             observation: p.provenance.clone(),
+            side,
         };
         let o = nearest(
             &ctx.data.orientations,
@@ -93,9 +94,15 @@ pub(crate) fn elements(ctx: &Ctx, out: &mut Vec<Box<dyn Element>>) -> Result<(),
                     dir: o.attitude.normal,
                     delta: sampling.delta,
                 };
-                (vec![site(s.plus()), site(s.minus())], vec![[0, 1]])
+                (
+                    vec![
+                        site(s.plus(), Some(Side::Plus)),
+                        site(s.minus(), Some(Side::Minus)),
+                    ],
+                    vec![[0, 1]],
+                )
             }
-            None => (vec![site(p.position)], vec![]),
+            None => (vec![site(p.position, None)], vec![]),
         };
         out.push(Box::new(FixedElement {
             name: format!("fault point {name}"),

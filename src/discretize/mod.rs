@@ -135,6 +135,32 @@ pub struct Site {
     pub rule: Rule,
     /// The observation it was made from.
     pub observation: Provenance,
+    /// Which side of its contact or fault the site lies on, when it is one
+    /// of a pair (`Plus` along the pair's direction). Reconstruction keeps
+    /// the Voronoi faces between opposite sides of one fault observation
+    /// as the fault surface (§3.2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub side: Option<Side>,
+}
+
+/// The side of a pair a site lies on (Fig. 2e: sites δ on either side).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Side {
+    /// `base + δ·dir`.
+    Plus,
+    /// `base − δ·dir`.
+    Minus,
+}
+
+impl Side {
+    /// The other side.
+    pub fn opposite(self) -> Side {
+        match self {
+            Side::Plus => Side::Minus,
+            Side::Minus => Side::Plus,
+        }
+    }
 }
 
 /// Why discretisation failed. Every variant names the observation (file,

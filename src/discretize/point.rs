@@ -39,7 +39,7 @@ use std::collections::BTreeMap;
 
 use super::orientation::{describes, nearest, younging_toward};
 use super::pointcloud::{self, Cloud};
-use super::{Ctx, DiscretizeError, Element, FixedElement, PairSample, Rule, Site, Skipped};
+use super::{Ctx, DiscretizeError, Element, FixedElement, PairSample, Rule, Side, Site, Skipped};
 use crate::data::PointKind;
 
 /// Parameters of the point rule.
@@ -85,6 +85,7 @@ pub(crate) fn elements(
                     formation: *f,
                     rule: Rule::Point,
                     observation: p.provenance.clone(),
+                    side: None,
                 });
             }
             PointKind::Contact(c) => {
@@ -107,16 +108,20 @@ pub(crate) fn elements(
                             dir,
                             delta: sampling.delta,
                         };
-                        let site = |position, formation| Site {
+                        let site = |position, formation, side: Side| Site {
                             position,
                             formation,
                             rule: Rule::Oriented,
                             observation: p.provenance.clone(),
+                            side: Some(side),
                         };
                         out.push(Box::new(FixedElement {
                             name: "contact point".into(),
                             provenance: p.provenance.clone(),
-                            sites: vec![site(s.plus(), c.above), site(s.minus(), c.below)],
+                            sites: vec![
+                                site(s.plus(), c.above, Side::Plus),
+                                site(s.minus(), c.below, Side::Minus),
+                            ],
                             links: vec![[0, 1]],
                         }));
                     }

@@ -33,7 +33,7 @@ use rstar::RTree;
 use std::collections::BTreeMap;
 
 use super::orientation::rank;
-use super::{Ctx, DiscretizeError, Element, FixedElement, PairSample, Rule, Site, Skipped};
+use super::{Ctx, DiscretizeError, Element, FixedElement, PairSample, Rule, Side, Site, Skipped};
 use crate::data::{Contact, PointObservation};
 use crate::geom::LocalFrame;
 
@@ -307,16 +307,20 @@ pub(crate) fn elements(
                 dir: n,
                 delta: sampling.delta,
             };
-            let site = |position, formation| Site {
+            let site = |position, formation, side: Side| Site {
                 position,
                 formation,
                 rule: Rule::PointCloud,
                 observation: p.provenance.clone(),
+                side: Some(side),
             };
             out.push(Box::new(FixedElement {
                 name: "contact point".into(),
                 provenance: p.provenance.clone(),
-                sites: vec![site(s.plus(), young), site(s.minus(), old)],
+                sites: vec![
+                    site(s.plus(), young, Side::Plus),
+                    site(s.minus(), old, Side::Minus),
+                ],
                 links: vec![[0, 1]],
             }));
         }

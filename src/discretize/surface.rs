@@ -35,7 +35,7 @@ use std::sync::Arc;
 
 use super::map::MapColouring;
 use super::patch::SampleMesh;
-use super::{Ctx, DiscretizeError, Element, Link, Rule, Sampling, Site, Token};
+use super::{Ctx, DiscretizeError, Element, Link, Rule, Sampling, Side, Site, Token};
 use crate::data::{FormationId, InterpretedSurface, Provenance, SurfaceKind};
 
 /// Parameters of the surface rule.
@@ -132,6 +132,7 @@ impl Element for SurfaceElement {
                 formation: self.plus,
                 rule: self.rule,
                 observation: self.provenance.clone(),
+                side: Some(Side::Plus),
             });
             if let Some(f) = below {
                 index[v][1] = Some(sites.len());
@@ -140,6 +141,7 @@ impl Element for SurfaceElement {
                     formation: f,
                     rule: self.rule,
                     observation: self.provenance.clone(),
+                    side: Some(Side::Minus),
                 });
             }
         }

@@ -44,7 +44,7 @@ use glam::DVec3;
 
 use super::chain::{pieces, Chain};
 use super::orientation::{describes, nearest, pair_direction, rank, trace_pole};
-use super::{Ctx, DiscretizeError, Element, Link, PairSample, Rule, Sampling, Site, Token};
+use super::{Ctx, DiscretizeError, Element, Link, PairSample, Rule, Sampling, Side, Site, Token};
 use crate::data::{Contact, FormationId, OrientationTarget, Provenance, Support, Trace, TraceKind};
 
 /// Parameters of the trace rules.
@@ -320,12 +320,14 @@ impl Element for TraceElement {
                 formation: self.plus,
                 rule,
                 observation: self.provenance.clone(),
+                side: Some(Side::Plus),
             });
             sites.push(Site {
                 position: p.minus(),
                 formation: self.minus,
                 rule,
                 observation: self.provenance.clone(),
+                side: Some(Side::Minus),
             });
             links.push(Link {
                 a: 2 * i,

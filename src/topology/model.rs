@@ -125,9 +125,16 @@ impl Plane {
 }
 
 /// Geometry tables: vertex positions and face planes.
+///
+/// Positions are stored in a local frame, relative to [`Geometry::origin`]
+/// (a point near the model, e.g. the centre of the model box), so that
+/// planes, areas and volumes of UTM-sized models keep their digits; add
+/// the origin to get user coordinates ([`Model::world_position`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Geometry {
-    /// Position of each vertex.
+    /// User coordinates of the local frame's origin.
+    pub origin: DVec3,
+    /// Position of each vertex, relative to `origin`.
     pub positions: Column<VertexId, Option<DVec3>>,
     /// Plane of each face (`None` when degenerate or unknown).
     pub planes: Column<FaceId, Option<Plane>>,
@@ -136,6 +143,7 @@ pub struct Geometry {
 impl Default for Geometry {
     fn default() -> Self {
         Geometry {
+            origin: DVec3::ZERO,
             positions: Column::new(None),
             planes: Column::new(None),
         }
@@ -218,9 +226,22 @@ impl Model {
         v
     }
 
-    /// The position of `v`, if set.
+    /// The position of `v` in the local frame, if set.
     pub fn position(&self, v: VertexId) -> Option<DVec3> {
         *self.geometry.positions.get(v)
+    }
+
+    /// The position of `v` in user coordinates (origin added), if set.
+    ///
+    /// ```
+    /// # use glam::DVec3;
+    /// let mut m = terrane::topology::Model::new();
+    /// m.geometry.origin = DVec3::new(500_000.0, 6_000_000.0, 0.0);
+    /// let v = m.add_vertex(DVec3::new(1.5, -2.0, 3.0));
+    /// assert_eq!(m.world_position(v), Some(DVec3::new(500_001.5, 5_999_998.0, 3.0)));
+    /// ```
+    pub fn world_position(&self, v: VertexId) -> Option<DVec3> {
+        self.position(v).map(|p| p + self.geometry.origin)
     }
 
     /// A new region of formation `formation`.
