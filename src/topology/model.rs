@@ -15,6 +15,7 @@ use super::handles::*;
 use super::store::Topology;
 use crate::data::FormationId;
 use glam::DVec3;
+use serde::{Deserialize, Serialize};
 use std::marker::PhantomData;
 
 /// A table of values keyed by a handle: slot `i` holds the value of the
@@ -26,10 +27,11 @@ use std::marker::PhantomData;
 /// c.set(FaceId(3), 7);
 /// assert_eq!((*c.get(FaceId(3)), *c.get(FaceId(9))), (7, 0));
 /// ```
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Column<K, T> {
     values: Vec<T>,
     default: T,
+    #[serde(skip)]
     _k: PhantomData<K>,
 }
 
@@ -88,7 +90,7 @@ impl<K: Handle, T: Clone> Column<K, T> {
 /// assert_eq!(p.normal, DVec3::Z);
 /// assert_eq!(p.offset, 0.0);
 /// ```
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Plane {
     /// Unit normal, the right-hand normal of the face's loop.
     pub normal: DVec3,
@@ -130,7 +132,7 @@ impl Plane {
 /// (a point near the model, e.g. the centre of the model box), so that
 /// planes, areas and volumes of UTM-sized models keep their digits; add
 /// the origin to get user coordinates ([`Model::world_position`]).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Geometry {
     /// User coordinates of the local frame's origin.
     pub origin: DVec3,
@@ -151,18 +153,21 @@ impl Default for Geometry {
 }
 
 /// What a face stands for geologically.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum FaceKind {
-    /// A contact between formations, or a boundary face of the model box.
+    /// A contact between formations (or with the air above the
+    /// topography).
     #[default]
     Contact,
+    /// A face of the model box (the exterior on one side).
+    ModelBox,
     /// A fault surface (an interface where it separates formations, a
     /// dangling face where it ends inside one).
     Fault,
 }
 
 /// Geologic attribute tables keyed by handle.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Attributes {
     /// The formation of each region (`None` for the exterior and for
     /// regions not yet classified), an index into the
@@ -203,7 +208,7 @@ impl Default for Attributes {
 /// m.validate().unwrap();
 /// assert_eq!(m.regions_of_formation(FormationId(0)), vec![r]);
 /// ```
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Model {
     /// Links only.
     pub topology: Topology,
