@@ -9,10 +9,12 @@
 //! | OBJ ([`obj`]) | [`obj::read_obj`] | — |
 //! | drill holes ([`drillhole`]) | [`drillhole::read_drillholes`] | — |
 //! | ESRI ASCII grid ([`asc`]) | [`asc::read_asc`] | — |
+//! | native model file ([`native`]) | [`native::load_model`], [`native::load_model_dir`] | [`native::save_model`], [`native::save_model_dir`] |
 //!
 //! Every reader has a `*_str` twin that takes the text and a file name, so
 //! tests and callers holding data in memory need no file. Errors name the
-//! file, the line (or object) and the field; see [`error`].
+//! file, the line (or object) and the field; see [`error`]. Every writer
+//! writes atomically ([`atomic`]): a failed write leaves no file.
 
 // Errors carry the file, line, object and field as owned strings so that a
 // message is complete on its own; they are built once per failed read, so
@@ -20,11 +22,13 @@
 #![allow(clippy::result_large_err)]
 
 pub mod asc;
+pub mod atomic;
 pub mod drillhole;
 pub mod error;
 pub mod gempy;
 pub mod gocad;
 pub mod loopstructural;
+pub mod native;
 pub mod obj;
 pub mod project;
 mod table;

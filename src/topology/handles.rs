@@ -31,7 +31,10 @@ pub trait Handle: Copy + Eq + Ord + std::hash::Hash + fmt::Debug {
 macro_rules! handle {
     ($(#[$meta:meta])* $name:ident, $tag:literal) => {
         $(#[$meta])*
-        #[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        #[derive(
+            Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+        )]
+        #[serde(transparent)]
         pub struct $name(pub u32);
 
         impl $name {
@@ -191,7 +194,7 @@ impl RegionId {
 /// use terrane::topology::Orientation;
 /// assert_eq!(Orientation::Same.flip(), Orientation::Opposite);
 /// ```
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum Orientation {
     /// Same as the face (normal = face normal).
     Same,

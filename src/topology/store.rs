@@ -12,14 +12,16 @@
 //! operators of [`super::euler`] and reads through the queries here.
 
 use super::handles::*;
+use serde::{Deserialize, Serialize};
 use std::marker::PhantomData;
 
 /// A `Vec` of records where a killed record leaves a tombstone (`None`),
 /// so that handles of the live ones stay valid until compaction.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub(crate) struct Store<K, T> {
     pub(crate) items: Vec<Option<T>>,
     pub(crate) live: usize,
+    #[serde(skip)]
     _k: PhantomData<K>,
 }
 
@@ -89,14 +91,14 @@ impl<K: Handle, T> std::ops::IndexMut<K> for Store<K, T> {
 
 /// A vertex: the entry point of the cyclic list of the edge uses that
 /// start at it (their origins are the vertex uses of Weiler's hierarchy).
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub(crate) struct VertexRec {
     pub(crate) first_eu: Option<EdgeUseId>,
 }
 
 /// An edge between `v[0]` and `v[1]`; `v[0] → v[1]` is its reference
 /// direction, around which the radial cycle turns counter-clockwise.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub(crate) struct EdgeRec {
     pub(crate) v: [VertexId; 2],
     pub(crate) first_eu: EdgeUseId,
@@ -106,7 +108,7 @@ pub(crate) struct EdgeRec {
 /// use; `mate` is the use on the other side of the same face, `radial` the
 /// use on the radially adjacent face use (same region, same shell);
 /// `vnext`/`vprev` thread the uses starting at `origin`.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub(crate) struct EdgeUseRec {
     pub(crate) edge: EdgeId,
     pub(crate) origin: VertexId,
@@ -120,14 +122,14 @@ pub(crate) struct EdgeUseRec {
 }
 
 /// A loop of a face; `lu[0]` is in the face's `Same` use.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub(crate) struct LoopRec {
     pub(crate) face: FaceId,
     pub(crate) lu: [LoopUseId; 2],
 }
 
 /// A loop use: entry point of its cyclic list of edge uses.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub(crate) struct LoopUseRec {
     pub(crate) lp: LoopId,
     pub(crate) fu: FaceUseId,
@@ -136,7 +138,7 @@ pub(crate) struct LoopUseRec {
 }
 
 /// A face: its two uses (`Same` first) and its loops (outer loop first).
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub(crate) struct FaceRec {
     pub(crate) fu: [FaceUseId; 2],
     pub(crate) loops: Vec<LoopId>,
@@ -144,7 +146,7 @@ pub(crate) struct FaceRec {
 
 /// A face use, threaded in its shell by `snext`/`sprev`; `loop_uses` is
 /// parallel to the face's `loops`.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub(crate) struct FaceUseRec {
     pub(crate) face: FaceId,
     pub(crate) orientation: Orientation,
@@ -157,7 +159,7 @@ pub(crate) struct FaceUseRec {
 
 /// A shell: entry point of its cyclic list of face uses, its length, and
 /// its position in its region's list (for O(1) removal).
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub(crate) struct ShellRec {
     pub(crate) region: RegionId,
     pub(crate) first_fu: FaceUseId,
@@ -166,7 +168,7 @@ pub(crate) struct ShellRec {
 }
 
 /// A region and its shells.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub(crate) struct RegionRec {
     pub(crate) shells: Vec<ShellId>,
 }
@@ -192,7 +194,7 @@ pub(crate) struct RegionRec {
 /// t.validate().unwrap();
 /// assert_eq!((t.num_vertices(), t.num_edges(), t.num_faces()), (4, 6, 4));
 /// ```
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Topology {
     pub(crate) vertices: Store<VertexId, VertexRec>,
     pub(crate) edges: Store<EdgeId, EdgeRec>,

@@ -1,0 +1,597 @@
+//! The native model file: the whole model — Radial Edge topology, geometry,
+//! attribute tables, formations, the sites and their provenance — saved and
+//! loaded losslessly.
+//!
+//! Two encodings of one serde schema ([`ModelFile`]):
+//!
+//! * **JSON** (`.json`), human-readable; every `f64` is printed in its
+//!   shortest round-trip form, so positions come back bit for bit.
+//! * **Binary** (`.bin`): the 8-byte magic `TERRANE\0`, the format version
+//!   as a little-endian `u32`, then MessagePack with struct fields as named
+//!   maps. Like JSON it is self-describing, so fields added later with
+//!   `#[serde(default)]` (region meshes, …) still read old files.
+//!
+//! [`load_model`] recognises the encoding from the content, not the name,
+//! checks the format version, then the topology ([`Model::validate`]) and
+//! the cross-references (region and site formations, live-entity counts);
+//! every error names the file and what is wrong. A model directory holds
+//! `model.json` or `model.bin`: [`save_model_dir`] and [`load_model_dir`]
+//! accept either the directory or the file.
+//!
+//! # Adding a field
+//!
+//! Add it to [`ModelFile`] with `#[serde(default)]` (and
+//! `skip_serializing_if` when empty is the common case): files written
+//! before still load. Bump [`FORMAT_VERSION`] only for a change old readers
+//! would misread (a field changing meaning); loading rejects newer versions.
+
+use serde::{Deserialize, Serialize};
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+use crate::data::{FormationTable, LengthUnit};
+use crate::discretize::Site;
+use crate::geom::Aabb;
+use crate::topology::{Model, TopologyError};
+
+/// The format version this build writes, and the newest it reads.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// The first bytes of a binary model file; the format version follows as
+/// a little-endian `u32`.
+pub const BINARY_MAGIC: &[u8; 8] = b"TERRANE\0";
+
+/// Name of the model file inside a model directory, without extension.
+pub const MODEL_STEM: &str = "model";
+
+/// Everything a saved model holds.
+///
+/// ```
+/// use terrane::data::{Formation, FormationTable};
+/// use terrane::geom::Aabb;
+/// use terrane::io::native::{decode, encode, ModelFile, NativeFormat};
+/// use terrane::topology::Model;
+/// use glam::DVec3;
+/// let mut formations = FormationTable::new();
+/// formations.insert(Formation::new("granite")).unwrap();
+/// let bounds = Aabb { min: DVec3::ZERO, max: DVec3::ONE };
+/// let file = ModelFile::new("empty", bounds, formations, Model::new());
+/// for format in [NativeFormat::Json, NativeFormat::Binary] {
+///     let bytes = encode(&file, format).unwrap();
+///     assert_eq!(decode("m", &bytes).unwrap(), file);
+/// }
+/// ```
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ModelFile {
+    /// Format version ([`FORMAT_VERSION`] when written by this build).
+    pub version: u32,
+    /// Model name (the project's).
+    #[serde(default)]
+    pub name: String,
+    /// Coordinate reference system of the user coordinates, if known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub crs: Option<String>,
+    /// Length unit of the coordinates.
+    #[serde(default)]
+    pub units: LengthUnit,
+    /// The model box, in user coordinates.
+    pub bounds: Aabb,
+    /// The formation table the regions' formation ids point into.
+    pub formations: FormationTable,
+    /// The Voronoi sites the model was built from, with their provenance.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub sites: Vec<Site>,
+    /// Topology, geometry (local frame + origin) and attributes.
+    pub model: Model,
+}
+
+impl ModelFile {
+    /// A file of the current version with no sites, no CRS, metres.
+    pub fn new(
+        name: impl Into<String>,
+        bounds: Aabb,
+        formations: FormationTable,
+        model: Model,
+    ) -> ModelFile {
+        ModelFile {
+            version: FORMAT_VERSION,
+            name: name.into(),
+            crs: None,
+            units: LengthUnit::default(),
+            bounds,
+            formations,
+            sites: Vec::new(),
+            model,
+        }
+    }
+}
+
+/// The two encodings of a model file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum NativeFormat {
+    /// Pretty-printed JSON (`.json`).
+    Json,
+    /// Magic, version, MessagePack (`.bin`).
+    Binary,
+}
+
+impl NativeFormat {
+    /// The file extension (`json`, `bin`).
+    pub fn extension(self) -> &'static str {
+        match self {
+            NativeFormat::Json => "json",
+            NativeFormat::Binary => "bin",
+        }
+    }
+
+    /// The encoding a file name asks for: `.json` or `.bin`.
+    ///
+    /// ```
+    /// use terrane::io::native::NativeFormat;
+    /// use std::path::Path;
+    /// assert_eq!(NativeFormat::from_path(Path::new("a/model.bin")), Some(NativeFormat::Binary));
+    /// assert_eq!(NativeFormat::from_path(Path::new("a/model")), None);
+    /// ```
+    pub fn from_path(path: &Path) -> Option<NativeFormat> {
+        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        match ext.as_str() {
+            "json" => Some(NativeFormat::Json),
+            "bin" => Some(NativeFormat::Binary),
+            _ => None,
+        }
+    }
+}
+
+/// Errors of saving and loading model files; each names the file.
+#[derive(Debug, Error)]
+pub enum NativeError {
+    /// The file could not be read.
+    #[error("{file}: cannot read: {source}")]
+    Read {
+        /// File name.
+        file: String,
+        /// OS error.
+        source: std::io::Error,
+    },
+    /// The file could not be written (nothing is left behind).
+    #[error("{file}: cannot write: {source}")]
+    Write {
+        /// File name.
+        file: String,
+        /// OS error.
+        source: std::io::Error,
+    },
+    /// Neither JSON nor the binary header.
+    #[error("{file}: not a terrane model file (expected JSON starting with `{{` or a binary file starting with `TERRANE`)")]
+    NotAModel {
+        /// File name.
+        file: String,
+    },
+    /// Malformed JSON, or JSON that is not a model.
+    #[error("{file}:{line}:{column}: invalid model file: {message}")]
+    Json {
+        /// File name.
+        file: String,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What serde_json said (names the field).
+        message: String,
+    },
+    /// Malformed binary content.
+    #[error("{file}: invalid binary model file: {message}")]
+    Binary {
+        /// File name.
+        file: String,
+        /// What the decoder said.
+        message: String,
+    },
+    /// A format version this build cannot read.
+    #[error("{file}: model file format version {found} is not supported; this build of terrane reads versions 1 to {supported} (a newer file needs a newer terrane)")]
+    Version {
+        /// File name.
+        file: String,
+        /// The version in the file.
+        found: u32,
+        /// [`FORMAT_VERSION`].
+        supported: u32,
+    },
+    /// The topology of the loaded model breaks a Radial Edge invariant.
+    #[error("{file}: field `model.topology`: invalid topology: {source}")]
+    Topology {
+        /// File name.
+        file: String,
+        /// The first broken invariant.
+        source: TopologyError,
+    },
+    /// A cross-reference of the file is wrong (a formation id out of the
+    /// table, a count that disagrees with the records).
+    #[error("{file}: field `{field}`: {what}")]
+    Inconsistent {
+        /// File name.
+        file: String,
+        /// The field (`sites[3].formation`, …).
+        field: String,
+        /// What is wrong.
+        what: String,
+    },
+    /// A model directory without a model file.
+    #[error("{dir}: no model file in this directory; expected `model.json` or `model.bin`")]
+    NoModel {
+        /// The directory.
+        dir: String,
+    },
+    /// The model could not be encoded (a non-finite coordinate in JSON).
+    #[error("{file}: cannot encode the model: {message}")]
+    Encode {
+        /// File name.
+        file: String,
+        /// What the encoder said.
+        message: String,
+    },
+}
+
+/// Encodes a model file in memory (refused when a coordinate is not
+/// finite: it could not be read back).
+pub fn encode(file: &ModelFile, format: NativeFormat) -> Result<Vec<u8>, NativeError> {
+    check_finite("(memory)", file)?;
+    let mut out = Vec::new();
+    write_to(&mut out, "(memory)", file, format)?;
+    Ok(out)
+}
+
+fn write_to(
+    w: &mut impl std::io::Write,
+    name: &str,
+    file: &ModelFile,
+    format: NativeFormat,
+) -> Result<(), NativeError> {
+    let enc = |message: String| NativeError::Encode {
+        file: name.to_string(),
+        message,
+    };
+    let io = |source| NativeError::Write {
+        file: name.to_string(),
+        source,
+    };
+    match format {
+        NativeFormat::Json => {
+            serde_json::to_writer_pretty(&mut *w, file).map_err(|e| {
+                if e.is_io() {
+                    io(std::io::Error::other(e.to_string()))
+                } else {
+                    enc(e.to_string())
+                }
+            })?;
+            w.write_all(b"\n").map_err(io)
+        }
+        NativeFormat::Binary => {
+            w.write_all(BINARY_MAGIC).map_err(io)?;
+            w.write_all(&file.version.to_le_bytes()).map_err(io)?;
+            rmp_serde::encode::write_named(w, file).map_err(|e| match e {
+                rmp_serde::encode::Error::InvalidValueWrite(v) => {
+                    io(std::io::Error::other(v.to_string()))
+                }
+                e => enc(e.to_string()),
+            })
+        }
+    }
+}
+
+/// Decodes and checks a model file held in memory; `name` labels errors.
+/// The encoding is recognised from the content.
+pub fn decode(name: &str, bytes: &[u8]) -> Result<ModelFile, NativeError> {
+    let file = if let Some(rest) = bytes.strip_prefix(BINARY_MAGIC.as_slice()) {
+        decode_binary(name, rest)?
+    } else if bytes
+        .iter()
+        .find(|b| !b.is_ascii_whitespace())
+        .is_some_and(|&b| b == b'{')
+    {
+        decode_json(name, bytes)?
+    } else {
+        return Err(NativeError::NotAModel {
+            file: name.to_string(),
+        });
+    };
+    check(name, &file)?;
+    Ok(file)
+}
+
+fn check_version(name: &str, found: u32) -> Result<(), NativeError> {
+    if found == 0 || found > FORMAT_VERSION {
+        return Err(NativeError::Version {
+            file: name.to_string(),
+            found,
+            supported: FORMAT_VERSION,
+        });
+    }
+    Ok(())
+}
+
+fn decode_binary(name: &str, rest: &[u8]) -> Result<ModelFile, NativeError> {
+    let bad = |message: String| NativeError::Binary {
+        file: name.to_string(),
+        message,
+    };
+    let (v, body) = rest
+        .split_first_chunk::<4>()
+        .ok_or_else(|| bad("truncated header (no format version after the magic)".into()))?;
+    let header = u32::from_le_bytes(*v);
+    check_version(name, header)?;
+    let file: ModelFile = rmp_serde::from_slice(body).map_err(|e| bad(e.to_string()))?;
+    if file.version != header {
+        return Err(bad(format!(
+            "header says format version {header}, body says {}",
+            file.version
+        )));
+    }
+    Ok(file)
+}
+
+fn decode_json(name: &str, bytes: &[u8]) -> Result<ModelFile, NativeError> {
+    #[derive(Deserialize)]
+    struct Header {
+        version: Option<u32>,
+    }
+    match serde_json::from_slice::<ModelFile>(bytes) {
+        Ok(f) => {
+            check_version(name, f.version)?;
+            Ok(f)
+        }
+        Err(e) => {
+            // A file of another version may fail on a field that changed:
+            // report the version, which says what to do, rather than the
+            // field.
+            if let Ok(Header { version: Some(v) }) = serde_json::from_slice::<Header>(bytes) {
+                check_version(name, v)?;
+            }
+            Err(NativeError::Json {
+                file: name.to_string(),
+                line: e.line(),
+                column: e.column(),
+                message: e.to_string(),
+            })
+        }
+    }
+}
+
+/// The checks made after decoding: topology, live counts, formation ids,
+/// finite positions.
+fn check(name: &str, file: &ModelFile) -> Result<(), NativeError> {
+    let bad = |field: String, what: String| NativeError::Inconsistent {
+        file: name.to_string(),
+        field,
+        what,
+    };
+    let m = &file.model;
+    let t = &m.topology;
+    // Counts are stored next to the records; a hand-edited file could make
+    // them disagree, and every `num_*` query would then lie.
+    let counts = [
+        ("vertices", t.num_vertices(), t.vertices().count()),
+        ("edges", t.num_edges(), t.edges().count()),
+        ("faces", t.num_faces(), t.faces().count()),
+        ("shells", t.num_shells(), t.shells().count()),
+        ("regions", t.num_regions(), t.regions().count()),
+    ];
+    for (what, stored, actual) in counts {
+        if stored != actual {
+            return Err(bad(
+                format!("model.topology.{what}.live"),
+                format!("says {stored} live {what} but {actual} records are live"),
+            ));
+        }
+    }
+    m.validate().map_err(|source| NativeError::Topology {
+        file: name.to_string(),
+        source,
+    })?;
+    let loops: usize = t.faces().map(|f| t.face_loops(f).len()).sum();
+    let uses: usize = t
+        .faces()
+        .flat_map(|f| t.face_loops(f))
+        .map(|l| 2 * l.len())
+        .sum();
+    for (what, stored, actual) in [
+        ("loops", t.num_loops(), loops),
+        ("eus", t.num_edge_uses(), uses),
+    ] {
+        if stored != actual {
+            return Err(bad(
+                format!("model.topology.{what}.live"),
+                format!("says {stored} live records but the faces use {actual}"),
+            ));
+        }
+    }
+    check_finite(name, file)?;
+    let n = file.formations.len();
+    for r in t.regions() {
+        if let Some(f) = m.formation(r) {
+            if f.index() >= n {
+                return Err(bad(
+                    format!("model.attributes.region_formation[{}]", r.0),
+                    format!(
+                        "region {r:?} has formation id {} but the table has {n} formations",
+                        f.0
+                    ),
+                ));
+            }
+        }
+    }
+    for (i, s) in file.sites.iter().enumerate() {
+        if s.formation.index() >= n {
+            return Err(bad(
+                format!("sites[{i}].formation"),
+                format!(
+                    "formation id {} but the table has {n} formations",
+                    s.formation.0
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Every coordinate of the file is finite (JSON cannot hold NaN, and a
+/// model with one cannot be exported).
+fn check_finite(name: &str, file: &ModelFile) -> Result<(), NativeError> {
+    let bad = |field: String, what: String| NativeError::Inconsistent {
+        file: name.to_string(),
+        field,
+        what,
+    };
+    let m = &file.model;
+    for v in m.topology.vertices() {
+        if let Some(p) = m.position(v) {
+            if !p.is_finite() {
+                return Err(bad(
+                    format!("model.geometry.positions[{}]", v.0),
+                    format!("position of {v:?} is not finite ({p})"),
+                ));
+            }
+        }
+    }
+    let fixed = [
+        ("model.geometry.origin", m.geometry.origin),
+        ("bounds.min", file.bounds.min),
+        ("bounds.max", file.bounds.max),
+    ];
+    for (field, p) in fixed {
+        if !p.is_finite() {
+            return Err(bad(field.into(), format!("{p} is not finite")));
+        }
+    }
+    for (i, s) in file.sites.iter().enumerate() {
+        if !s.position.is_finite() {
+            return Err(bad(
+                format!("sites[{i}].position"),
+                format!("{} is not finite", s.position),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Saves a model file at exactly `path`, atomically, in `format`.
+///
+/// ```
+/// # use terrane::data::FormationTable;
+/// # use terrane::geom::Aabb;
+/// # use terrane::topology::Model;
+/// # use glam::DVec3;
+/// use terrane::io::native::{load_model, save_model, ModelFile, NativeFormat};
+/// let dir = std::env::temp_dir().join(format!("terrane-native-doc-{}", std::process::id()));
+/// std::fs::create_dir_all(&dir).unwrap();
+/// let file = ModelFile::new("m", Aabb { min: DVec3::ZERO, max: DVec3::ONE }, FormationTable::new(), Model::new());
+/// let path = dir.join("m.bin");
+/// save_model(&path, &file, NativeFormat::Binary).unwrap();
+/// assert_eq!(load_model(&path).unwrap(), file);
+/// # std::fs::remove_dir_all(&dir).unwrap();
+/// ```
+pub fn save_model(path: &Path, file: &ModelFile, format: NativeFormat) -> Result<(), NativeError> {
+    /// The atomic writer's error: its own I/O, or the encoder's.
+    enum Failure {
+        Io(std::io::Error),
+        Native(NativeError),
+    }
+    impl From<std::io::Error> for Failure {
+        fn from(e: std::io::Error) -> Self {
+            Failure::Io(e)
+        }
+    }
+    let name = path.display().to_string();
+    check_finite(&name, file)?;
+    super::atomic::write_with(path, |w| {
+        write_to(w, &name, file, format).map_err(Failure::Native)?;
+        Ok(w.flush()?)
+    })
+    .map_err(|e| match e {
+        Failure::Io(source) => NativeError::Write { file: name, source },
+        Failure::Native(e) => e,
+    })
+}
+
+/// Loads and checks the model file at exactly `path` (JSON or binary,
+/// recognised from the content).
+pub fn load_model(path: &Path) -> Result<ModelFile, NativeError> {
+    let name = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|source| NativeError::Read {
+        file: name.clone(),
+        source,
+    })?;
+    decode(&name, &bytes)
+}
+
+/// The model file `path` stands for: `path` itself when it names a file
+/// (an existing one, or one ending in `.json`/`.bin`), else
+/// `path/model.<ext>` of a model directory.
+///
+/// ```
+/// use terrane::io::native::{model_path, NativeFormat};
+/// use std::path::Path;
+/// assert_eq!(model_path(Path::new("out/m.json"), NativeFormat::Binary), Path::new("out/m.json"));
+/// assert_eq!(model_path(Path::new("no-such-dir/run1"), NativeFormat::Binary), Path::new("no-such-dir/run1/model.bin"));
+/// ```
+pub fn model_path(path: &Path, format: NativeFormat) -> PathBuf {
+    if path.is_file() || (!path.is_dir() && NativeFormat::from_path(path).is_some()) {
+        path.to_path_buf()
+    } else {
+        path.join(format!("{MODEL_STEM}.{}", format.extension()))
+    }
+}
+
+/// Saves into a model directory (created if needed) as
+/// `model.json`/`model.bin`, or at `path` itself when it names a file
+/// (see [`model_path`]). When `path` names a file its extension decides
+/// the encoding. Returns the file written.
+///
+/// ```
+/// # use terrane::data::FormationTable;
+/// # use terrane::geom::Aabb;
+/// # use terrane::topology::Model;
+/// # use glam::DVec3;
+/// use terrane::io::native::{load_model_dir, save_model_dir, ModelFile, NativeFormat};
+/// let dir = std::env::temp_dir().join(format!("terrane-native-dir-doc-{}", std::process::id()));
+/// let file = ModelFile::new("m", Aabb { min: DVec3::ZERO, max: DVec3::ONE }, FormationTable::new(), Model::new());
+/// let written = save_model_dir(&dir, &file, NativeFormat::Json).unwrap();
+/// assert_eq!(written, dir.join("model.json"));
+/// assert_eq!(load_model_dir(&dir).unwrap(), file);
+/// assert_eq!(load_model_dir(&written).unwrap(), file);
+/// # std::fs::remove_dir_all(&dir).unwrap();
+/// ```
+pub fn save_model_dir(
+    path: &Path,
+    file: &ModelFile,
+    format: NativeFormat,
+) -> Result<PathBuf, NativeError> {
+    let target = model_path(path, format);
+    let format = NativeFormat::from_path(&target).unwrap_or(format);
+    if let Some(dir) = target.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|source| NativeError::Write {
+            file: dir.display().to_string(),
+            source,
+        })?;
+    }
+    save_model(&target, file, format)?;
+    Ok(target)
+}
+
+/// Loads from a model directory (`model.bin`, else `model.json`) or from a
+/// model file.
+pub fn load_model_dir(path: &Path) -> Result<ModelFile, NativeError> {
+    if path.is_dir() {
+        for format in [NativeFormat::Binary, NativeFormat::Json] {
+            let p = path.join(format!("{MODEL_STEM}.{}", format.extension()));
+            if p.is_file() {
+                return load_model(&p);
+            }
+        }
+        return Err(NativeError::NoModel {
+            dir: path.display().to_string(),
+        });
+    }
+    load_model(path)
+}

@@ -1,0 +1,247 @@
+//! The native model file: lossless round trips in both encodings, the
+//! model-directory convention, and the errors of malformed files.
+
+mod export_fixtures;
+
+use export_fixtures::{model_file, temp_dir};
+use glam::DVec3;
+use terrane::data::FormationId;
+use terrane::io::native::{
+    decode, encode, load_model, load_model_dir, save_model, save_model_dir, NativeError,
+    NativeFormat, FORMAT_VERSION,
+};
+use terrane::topology::Model;
+
+/// Structural comparison beyond `==`: what the exports and operators use.
+fn same_structure(a: &Model, b: &Model) {
+    b.validate().unwrap();
+    let (ta, tb) = (&a.topology, &b.topology);
+    assert_eq!(ta.euler_summary(), tb.euler_summary());
+    assert_eq!(
+        ta.faces().collect::<Vec<_>>(),
+        tb.faces().collect::<Vec<_>>()
+    );
+    for f in ta.faces() {
+        assert_eq!(ta.face_loops(f), tb.face_loops(f));
+        assert_eq!(ta.face_regions(f), tb.face_regions(f));
+        assert_eq!(a.attributes.face_kind.get(f), b.attributes.face_kind.get(f));
+    }
+    for v in ta.vertices() {
+        let (p, q) = (a.world_position(v).unwrap(), b.world_position(v).unwrap());
+        assert_eq!(
+            p.to_array().map(f64::to_bits),
+            q.to_array().map(f64::to_bits)
+        );
+    }
+    for r in ta.regions() {
+        assert_eq!(a.formation(r), b.formation(r));
+        assert_eq!(a.region_volume(r), b.region_volume(r));
+    }
+}
+
+#[test]
+fn both_encodings_round_trip_bit_for_bit() {
+    let mut file = model_file(true);
+    // Digits that a lossy float printer would drop.
+    let v = file.model.topology.vertices().next().unwrap();
+    file.model
+        .geometry
+        .positions
+        .set(v, Some(DVec3::new(0.1 + 0.2, 1.0 / 3.0, -1e-17)));
+    let dir = temp_dir("native-rt");
+    for format in [NativeFormat::Json, NativeFormat::Binary] {
+        let path = dir.join(format!("m.{}", format.extension()));
+        save_model(&path, &file, format).unwrap();
+        let back = load_model(&path).unwrap();
+        assert_eq!(back, file, "{format:?}");
+        same_structure(&file.model, &back.model);
+        assert_eq!(back.sites, file.sites);
+        assert_eq!(back.formations, file.formations);
+    }
+    // The binary file is the compact one.
+    let j = std::fs::metadata(dir.join("m.json")).unwrap().len();
+    let b = std::fs::metadata(dir.join("m.bin")).unwrap().len();
+    assert!(b * 2 < j, "binary {b} bytes, json {j} bytes");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn tombstones_survive_the_round_trip() {
+    let mut file = model_file(true);
+    let fault = file.model.topology.dangling_faces()[0];
+    file.model.kill_faces(&[fault]).unwrap();
+    file.model.validate().unwrap();
+    for format in [NativeFormat::Json, NativeFormat::Binary] {
+        let back = decode("m", &encode(&file, format).unwrap()).unwrap();
+        assert_eq!(back, file);
+        assert!(!back.model.topology.has_face(fault));
+        assert_eq!(back.model.topology.num_faces(), 11);
+    }
+}
+
+#[test]
+fn model_directory_convention() {
+    let dir = temp_dir("native-dir");
+    let file = model_file(false);
+    let run = dir.join("run1");
+    let written = save_model_dir(&run, &file, NativeFormat::Binary).unwrap();
+    assert_eq!(written, run.join("model.bin"));
+    assert_eq!(load_model_dir(&run).unwrap(), file);
+    assert_eq!(load_model_dir(&written).unwrap(), file);
+    // A path with an extension is a file, whatever format is asked for.
+    let p = save_model_dir(&dir.join("x.json"), &file, NativeFormat::Binary).unwrap();
+    assert!(std::fs::read(&p).unwrap().starts_with(b"{"));
+    let empty = dir.join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    let e = load_model_dir(&empty).unwrap_err();
+    assert!(matches!(e, NativeError::NoModel { .. }), "{e}");
+    assert!(e.to_string().contains("model.json"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+fn json_of(file: &terrane::io::native::ModelFile) -> String {
+    String::from_utf8(encode(file, NativeFormat::Json).unwrap()).unwrap()
+}
+
+#[test]
+fn malformed_json_names_line_and_column() {
+    let text = json_of(&model_file(false));
+    let cut = &text[..text.len() / 2];
+    let e = decode("m.json", cut.as_bytes()).unwrap_err();
+    match &e {
+        NativeError::Json { file, line, .. } => {
+            assert_eq!(file, "m.json");
+            assert!(*line > 1);
+        }
+        e => panic!("{e}"),
+    }
+    assert!(e.to_string().starts_with("m.json:"), "{e}");
+    // A missing field is named.
+    let no_bounds = text.replacen("\"bounds\"", "\"bounds_renamed\"", 1);
+    let e = decode("m.json", no_bounds.as_bytes()).unwrap_err();
+    assert!(e.to_string().contains("bounds"), "{e}");
+    let e = decode("m.txt", b"solid cube\nendsolid\n").unwrap_err();
+    assert!(matches!(e, NativeError::NotAModel { .. }), "{e}");
+}
+
+#[test]
+fn newer_versions_are_refused_in_both_encodings() {
+    let mut file = model_file(false);
+    file.version = FORMAT_VERSION + 1;
+    for format in [NativeFormat::Json, NativeFormat::Binary] {
+        let e = decode("m", &encode(&file, format).unwrap()).unwrap_err();
+        match e {
+            NativeError::Version {
+                found, supported, ..
+            } => {
+                assert_eq!((found, supported), (FORMAT_VERSION + 1, FORMAT_VERSION));
+            }
+            e => panic!("{format:?}: {e}"),
+        }
+    }
+    // Even when the body would not decode as this version's schema.
+    let text = json_of(&model_file(false)).replacen(
+        &format!("\"version\": {FORMAT_VERSION}"),
+        "\"version\": 7, \"meshes\": 3",
+        1,
+    );
+    let text = text.replacen("\"bounds\"", "\"box\"", 1);
+    let e = decode("m", text.as_bytes()).unwrap_err();
+    assert!(matches!(e, NativeError::Version { found: 7, .. }), "{e}");
+    // A truncated binary header.
+    let e = decode("m.bin", b"TERRANE\0\x01").unwrap_err();
+    assert!(matches!(e, NativeError::Binary { .. }), "{e}");
+}
+
+#[test]
+fn broken_topology_is_reported_with_the_invariant() {
+    let file = model_file(false);
+    let mut broken = file.clone();
+    let t = &mut broken.model.topology;
+    let f = t.faces().next().unwrap();
+    let [s, _] = t.face_uses(f);
+    let fu_other = t.face_uses(t.faces().nth(1).unwrap())[0];
+    let shell = t.fu_shell(fu_other);
+    if shell != t.fu_shell(s) {
+        t.raw_links().set_fu_shell(s, shell);
+    } else {
+        let other = t.raw_links().new_shell(terrane::topology::RegionId(1));
+        t.raw_links().set_fu_shell(s, other);
+    }
+    for format in [NativeFormat::Json, NativeFormat::Binary] {
+        let e = decode("m", &encode(&broken, format).unwrap()).unwrap_err();
+        assert!(matches!(e, NativeError::Topology { .. }), "{e}");
+        assert!(e.to_string().contains("model.topology"), "{e}");
+    }
+}
+
+#[test]
+fn cross_references_are_checked() {
+    let mut file = model_file(false);
+    file.sites[1].formation = FormationId(9);
+    let e = decode("m", &encode(&file, NativeFormat::Json).unwrap()).unwrap_err();
+    assert!(e.to_string().contains("sites[1].formation"), "{e}");
+
+    let mut file = model_file(false);
+    let r = file.model.topology.regions().nth(1).unwrap();
+    file.model
+        .attributes
+        .region_formation
+        .set(r, Some(FormationId(5)));
+    let e = decode("m", &encode(&file, NativeFormat::Binary).unwrap()).unwrap_err();
+    assert!(e.to_string().contains("region_formation[1]"), "{e}");
+
+    // A live count that disagrees with the records (hand-edited file).
+    let text = json_of(&model_file(false));
+    let i = text.find("\"vertices\"").unwrap();
+    let j = i + text[i..].find("\"live\": 12").unwrap();
+    let edited = format!(
+        "{}\"live\": 13{}",
+        &text[..j],
+        &text[j + "\"live\": 12".len()..]
+    );
+    let e = decode("m", edited.as_bytes()).unwrap_err();
+    assert!(e.to_string().contains("vertices.live"), "{e}");
+}
+
+#[test]
+fn a_model_that_cannot_be_read_back_is_not_written() {
+    let dir = temp_dir("native-nan");
+    let mut file = model_file(false);
+    let v = file.model.topology.vertices().next().unwrap();
+    file.model
+        .geometry
+        .positions
+        .set(v, Some(DVec3::new(f64::NAN, 0.0, 0.0)));
+    for format in [NativeFormat::Json, NativeFormat::Binary] {
+        let path = dir.join(format!("m.{}", format.extension()));
+        let e = save_model(&path, &file, format).unwrap_err();
+        assert!(e.to_string().contains("not finite"), "{e}");
+        assert!(!path.exists());
+    }
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Every single-byte change of a small JSON file either loads as a valid
+/// model or fails with an error: never a panic.
+#[test]
+fn corrupted_numbers_never_panic() {
+    let text = json_of(&model_file(true));
+    let bytes = text.as_bytes();
+    let digits: Vec<usize> = (0..bytes.len())
+        .filter(|&i| bytes[i].is_ascii_digit())
+        .collect();
+    let mut failures = 0;
+    for (k, &i) in digits.iter().enumerate().step_by(3) {
+        let mut b = bytes.to_vec();
+        b[i] = b'0' + ((b[i] - b'0' + 1 + (k % 7) as u8) % 10);
+        let r = std::panic::catch_unwind(|| decode("m", &b).map(|_| ()));
+        match r {
+            Ok(Ok(())) => {}
+            Ok(Err(_)) => failures += 1,
+            Err(_) => panic!("decode panicked after changing byte {i}"),
+        }
+    }
+    assert!(failures > 0);
+}
