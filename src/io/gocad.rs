@@ -539,3 +539,209 @@ pub fn write_tsurf(name: &str, surface: &TriSurface) -> String {
     o.triangles = surface.triangles.clone();
     write_gocad(&[o])
 }
+
+/// One TSurf per object of a surface export ([`SurfaceExport::groups`]):
+/// named `formationA__formationB` (see there), `GEOLOGICAL_TYPE fault`
+/// for faults and `boundary` otherwise, polygons ear-clipped into
+/// triangles, vertices numbered per object.
+///
+/// [`SurfaceExport::groups`]: super::export::SurfaceExport::groups
+pub fn surface_objects(s: &super::export::SurfaceExport) -> Vec<GocadObject> {
+    let tris = s.triangles();
+    let mut by_polygon: Vec<Vec<[u32; 3]>> = vec![Vec::new(); s.len()];
+    for (t, i) in tris {
+        by_polygon[i].push(t);
+    }
+    s.groups()
+        .into_iter()
+        .map(|g| {
+            let mut o =
+                GocadObject::new(GocadKind::TSurf, g.name.replace(char::is_whitespace, "_"));
+            o.geological_type = Some(
+                if g.kind.is_fault() {
+                    "fault"
+                } else {
+                    "boundary"
+                }
+                .into(),
+            );
+            let mut map: HashMap<u32, u32> = HashMap::new();
+            for &i in &g.polygons {
+                for t in &by_polygon[i] {
+                    let t = t.map(|p| {
+                        *map.entry(p).or_insert_with(|| {
+                            o.vertices.push(s.points[p as usize]);
+                            o.vertices.len() as u32 - 1
+                        })
+                    });
+                    o.triangles.push(t);
+                }
+            }
+            o
+        })
+        .collect()
+}
+
+/// Writes the TSurfs of [`surface_objects`]: all in the file `path`, or
+/// with `per_object` one `<name>.ts` per object in the directory `path`.
+/// Returns the files written.
+///
+/// ```
+/// # use glam::DVec3;
+/// use terrane::io::export::{Legend, SurfaceExport, SurfaceKind};
+/// use terrane::io::gocad::{read_gocad, write_gocad_surfaces};
+/// let s = SurfaceExport {
+///     points: vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::ONE],
+///     polygons: vec![vec![0, 1, 3, 2]], faces: vec![0], regions: vec![[2, 1]],
+///     formations: vec![[1, 0]], kinds: vec![SurfaceKind::Interface],
+///     legend: Legend { names: vec!["lower".into(), "upper".into()], colors: vec![] },
+/// };
+/// let path = std::env::temp_dir().join(format!("terrane-ts-doc-{}.ts", std::process::id()));
+/// write_gocad_surfaces(&path, &s, false).unwrap();
+/// let back = read_gocad(&path).unwrap();
+/// assert_eq!((back[0].name.as_str(), back[0].triangles.len()), ("lower__upper", 2));
+/// assert_eq!(back[0].geological_type.as_deref(), Some("boundary"));
+/// # std::fs::remove_file(&path).unwrap();
+/// ```
+pub fn write_gocad_surfaces(
+    path: &Path,
+    s: &super::export::SurfaceExport,
+    per_object: bool,
+) -> Result<Vec<std::path::PathBuf>, super::export::ExportError> {
+    s.check()?;
+    write_objects(path, &surface_objects(s), "ts", per_object, write_gocad)
+}
+
+fn write_objects<T>(
+    path: &Path,
+    objects: &[T],
+    ext: &str,
+    per_object: bool,
+    text: impl Fn(&[T]) -> String,
+) -> Result<Vec<std::path::PathBuf>, super::export::ExportError>
+where
+    T: Named,
+{
+    use std::io::Write as _;
+    let write = |p: &Path, t: String| super::export::write_file(p, |w| w.write_all(t.as_bytes()));
+    if per_object {
+        objects
+            .iter()
+            .map(|o| {
+                let name = format!("{}.{ext}", super::export::file_safe(o.name()));
+                write(&path.join(name), text(std::slice::from_ref(o)))
+            })
+            .collect()
+    } else {
+        Ok(vec![write(path, text(objects))?])
+    }
+}
+
+trait Named {
+    fn name(&self) -> &str;
+}
+
+impl Named for GocadObject {
+    fn name(&self) -> &str {
+        &self.name
+    }
+}
+
+/// One GOCAD TSolid: a named set of tetrahedra (`TETRA`, 1-based ids of
+/// its `VRTX` records).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TSolid {
+    /// `HEADER` name.
+    pub name: String,
+    /// Vertex positions.
+    pub vertices: Vec<DVec3>,
+    /// Tetrahedra (indices into `vertices`).
+    pub tetrahedra: Vec<[u32; 4]>,
+    /// The model region the tetrahedra fill.
+    pub region: u32,
+}
+
+impl Named for TSolid {
+    fn name(&self) -> &str {
+        &self.name
+    }
+}
+
+/// One TSolid per region of a tetrahedral mesh, named
+/// `<formation>_region<r>`.
+pub fn volume_objects(v: &super::export::VolumeExport) -> Vec<TSolid> {
+    let mut by_region: std::collections::BTreeMap<u32, Vec<usize>> = Default::default();
+    for (i, &r) in v.regions.iter().enumerate() {
+        by_region.entry(r).or_default().push(i);
+    }
+    by_region
+        .into_iter()
+        .map(|(r, tets)| {
+            let f = v.formations[tets[0]];
+            let mut o = TSolid {
+                name: format!("{}_region{r}", v.legend.name(f)).replace(char::is_whitespace, "_"),
+                vertices: Vec::new(),
+                tetrahedra: Vec::new(),
+                region: r,
+            };
+            let mut map: HashMap<u32, u32> = HashMap::new();
+            for i in tets {
+                let t = v.tets[i].map(|p| {
+                    *map.entry(p).or_insert_with(|| {
+                        o.vertices.push(v.points[p as usize]);
+                        o.vertices.len() as u32 - 1
+                    })
+                });
+                o.tetrahedra.push(t);
+            }
+            o
+        })
+        .collect()
+}
+
+/// GOCAD ASCII text of TSolids (`GOCAD TSolid 1`, `TVOLUME`, `VRTX`,
+/// `TETRA`, `END`), z as elevation.
+///
+/// ```
+/// use glam::DVec3;
+/// use terrane::io::gocad::{tsolid_text, TSolid};
+/// let s = TSolid { name: "granite".into(), vertices: vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z], tetrahedra: vec![[0, 1, 2, 3]], region: 1 };
+/// let t = tsolid_text(&[s]);
+/// assert!(t.contains("TETRA 1 2 3 4"));
+/// ```
+pub fn tsolid_text(solids: &[TSolid]) -> String {
+    let mut out = String::new();
+    for s in solids {
+        let _ = writeln!(out, "GOCAD TSolid 1\nHEADER {{\nname:{}\n}}", s.name);
+        out.push_str(
+            "GOCAD_ORIGINAL_COORDINATE_SYSTEM\nNAME Default\nAXIS_NAME \"X\" \"Y\" \"Z\"\nZPOSITIVE Elevation\nEND_ORIGINAL_COORDINATE_SYSTEM\n",
+        );
+        out.push_str("TVOLUME\n");
+        for (i, v) in s.vertices.iter().enumerate() {
+            let _ = writeln!(out, "VRTX {} {} {} {}", i + 1, v.x, v.y, v.z);
+        }
+        for t in &s.tetrahedra {
+            let _ = writeln!(
+                out,
+                "TETRA {} {} {} {}",
+                t[0] + 1,
+                t[1] + 1,
+                t[2] + 1,
+                t[3] + 1
+            );
+        }
+        out.push_str("END\n");
+    }
+    out
+}
+
+/// Writes the TSolids of [`volume_objects`] to one file, or with
+/// `per_object` one `<name>.so` per region in the directory `path`.
+pub fn write_gocad_volume(
+    path: &Path,
+    v: &super::export::VolumeExport,
+    per_object: bool,
+) -> Result<Vec<std::path::PathBuf>, super::export::ExportError> {
+    v.check()?;
+    write_objects(path, &volume_objects(v), "so", per_object, tsolid_text)
+}

@@ -5,13 +5,20 @@
 //! | TOML project ([`project`]) | [`project::read_project`] | — |
 //! | GemPy CSV ([`gempy`]) | [`gempy::read_gempy`] | [`gempy::write_gempy_points`], [`gempy::write_gempy_orientations`] |
 //! | LoopStructural CSV ([`loopstructural`]) | [`loopstructural::read_loopstructural`] | — |
-//! | GOCAD TSurf / PLine / VSet ([`gocad`]) | [`gocad::read_gocad`] | [`gocad::write_gocad`], [`gocad::write_tsurf`] |
-//! | OBJ ([`obj`]) | [`obj::read_obj`] | — |
+//! | GOCAD TSurf / PLine / VSet ([`gocad`]) | [`gocad::read_gocad`] | [`gocad::write_gocad`], [`gocad::write_tsurf`], [`gocad::write_gocad_surfaces`], [`gocad::write_gocad_volume`] (TSolid) |
+//! | OBJ ([`obj`]) | [`obj::read_obj`] | [`obj::write_obj`] (+ `.mtl`) |
+//! | VTK XML `.vtu`/`.vtp`/`.vtm`/`.pvd` ([`vtk_xml`]) | — | [`vtk_xml::write_vtu_surfaces`], [`vtk_xml::write_vtu_volume`], [`vtk_xml::write_vtp`], [`vtk_xml::write_grouped`] |
+//! | legacy VTK ([`vtk_legacy`]) | — | [`vtk_legacy::write_vtk_surfaces`], [`vtk_legacy::write_vtk_volume`] |
+//! | VRML 2.0 ([`vrml`]) | — | [`vrml::write_vrml`] |
+//! | PLG / REND386 ([`plg`]) | — | [`plg::write_plg`] |
+//! | STL ([`stl`]) | — | [`stl::write_stl`], [`stl::write_stl_per_region`] |
 //! | drill holes ([`drillhole`]) | [`drillhole::read_drillholes`] | — |
 //! | ESRI ASCII grid ([`asc`]) | [`asc::read_asc`] | — |
 //! | native model file ([`native`]) | [`native::load_model`], [`native::load_model_dir`] | [`native::save_model`], [`native::save_model_dir`] |
 //!
-//! Every reader has a `*_str` twin that takes the text and a file name, so
+//! Writers of model outputs read the neutral structures of [`export`]
+//! ([`export::SurfaceExport`], [`export::VolumeExport`]), never the
+//! topology. Every reader has a `*_str` twin that takes the text and a file name, so
 //! tests and callers holding data in memory need no file. Errors name the
 //! file, the line (or object) and the field; see [`error`]. Every writer
 //! writes atomically ([`atomic`]): a failed write leaves no file.
@@ -25,13 +32,19 @@ pub mod asc;
 pub mod atomic;
 pub mod drillhole;
 pub mod error;
+pub mod export;
 pub mod gempy;
 pub mod gocad;
 pub mod loopstructural;
 pub mod native;
 pub mod obj;
+pub mod plg;
 pub mod project;
+pub mod stl;
 mod table;
+pub mod vrml;
+pub mod vtk_legacy;
+pub mod vtk_xml;
 
 pub use error::{CsvError, GocadError, GridError, ObjError, ProjectError, ReadError};
 pub use project::{read_project, Project};

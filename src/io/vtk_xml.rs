@@ -1,0 +1,422 @@
+//! VTK XML writers (the formats ParaView, PyVista and VisIt read):
+//! `UnstructuredGrid` (`.vtu`) for surfaces and tetrahedral meshes,
+//! `PolyData` (`.vtp`) for surfaces, and the `.vtm` multiblock and `.pvd`
+//! collection files that group several of them.
+//!
+//! Arrays are written as *appended raw binary* (`<AppendedData
+//! encoding="raw">`, little-endian, `header_type="UInt64"`): each block is
+//! its byte count as a `u64` followed by the bytes, and each `DataArray`'s
+//! `offset` is the position of its block after the `_` marker. Points are
+//! `Float64` in user coordinates, so UTM coordinates keep every digit.
+//!
+//! Cell data of surfaces: `face` (model face id), `region_front`,
+//! `region_back`, `formation_front`, `formation_back` (Int32, `-1` for the
+//! exterior), `formation` (the colouring formation, see
+//! [`SurfaceExport::groups`]) and `kind` (UInt8: 0 interface, 1 fault,
+//! 2 box, 3 dangling). Cell data of tetrahedra: `region`, `formation` and
+//! `quality` (when computed). The formation names are listed in an XML
+//! comment at the top of the file.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use super::export::{write_file, ExportError, Legend, SurfaceExport, SurfaceKind, VolumeExport};
+
+/// VTK cell type codes.
+const VTK_TRIANGLE: u8 = 5;
+const VTK_POLYGON: u8 = 7;
+const VTK_TETRA: u8 = 10;
+
+/// The values of one `DataArray`.
+enum Values {
+    F64(Vec<f64>),
+    I32(Vec<i32>),
+    I64(Vec<i64>),
+    U8(Vec<u8>),
+}
+
+impl Values {
+    fn vtk_type(&self) -> &'static str {
+        match self {
+            Values::F64(_) => "Float64",
+            Values::I32(_) => "Int32",
+            Values::I64(_) => "Int64",
+            Values::U8(_) => "UInt8",
+        }
+    }
+
+    fn bytes(&self) -> Vec<u8> {
+        match self {
+            Values::F64(v) => v.iter().flat_map(|x| x.to_le_bytes()).collect(),
+            Values::I32(v) => v.iter().flat_map(|x| x.to_le_bytes()).collect(),
+            Values::I64(v) => v.iter().flat_map(|x| x.to_le_bytes()).collect(),
+            Values::U8(v) => v.clone(),
+        }
+    }
+}
+
+struct Array {
+    name: &'static str,
+    components: usize,
+    values: Values,
+}
+
+fn array(name: &'static str, values: Values) -> Array {
+    Array {
+        name,
+        components: 1,
+        values,
+    }
+}
+
+/// The XML text and the appended blocks of one file.
+struct Doc {
+    xml: String,
+    appended: Vec<u8>,
+}
+
+impl Doc {
+    fn new(kind: &str, legend: &Legend) -> Doc {
+        let mut xml = String::from("<?xml version=\"1.0\"?>\n");
+        xml.push_str("<!-- written by terrane");
+        for (i, n) in legend.names.iter().enumerate() {
+            // `--` may not appear inside an XML comment.
+            xml.push_str(&format!("\n     formation {i}: {}", n.replace("--", "- -")));
+        }
+        xml.push_str(" -->\n");
+        xml.push_str(&format!(
+            "<VTKFile type=\"{kind}\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+        ));
+        Doc {
+            xml,
+            appended: Vec::new(),
+        }
+    }
+
+    fn data_array(&mut self, indent: &str, a: &Array) {
+        let bytes = a.values.bytes();
+        self.xml.push_str(&format!(
+            "{indent}<DataArray type=\"{}\" Name=\"{}\" NumberOfComponents=\"{}\" format=\"appended\" offset=\"{}\"/>\n",
+            a.values.vtk_type(),
+            a.name,
+            a.components,
+            self.appended.len()
+        ));
+        self.appended
+            .extend_from_slice(&(bytes.len() as u64).to_le_bytes());
+        self.appended.extend_from_slice(&bytes);
+    }
+
+    fn section(&mut self, tag: &str, arrays: &[Array]) {
+        self.xml.push_str(&format!("      <{tag}>\n"));
+        for a in arrays {
+            self.data_array("        ", a);
+        }
+        self.xml.push_str(&format!("      </{tag}>\n"));
+    }
+
+    fn write(&self, w: &mut impl Write) -> std::io::Result<()> {
+        w.write_all(self.xml.as_bytes())?;
+        w.write_all(b"  <AppendedData encoding=\"raw\">\n   _")?;
+        w.write_all(&self.appended)?;
+        w.write_all(b"\n  </AppendedData>\n</VTKFile>\n")
+    }
+}
+
+fn points_array(points: &[glam::DVec3]) -> Array {
+    Array {
+        name: "Points",
+        components: 3,
+        values: Values::F64(points.iter().flat_map(|p| p.to_array()).collect()),
+    }
+}
+
+/// Connectivity and offsets of a list of cells.
+fn connectivity<'a>(cells: impl Iterator<Item = &'a [u32]>) -> (Vec<i64>, Vec<i64>) {
+    let (mut conn, mut offsets) = (Vec::new(), Vec::new());
+    for c in cells {
+        conn.extend(c.iter().map(|&i| i as i64));
+        offsets.push(conn.len() as i64);
+    }
+    (conn, offsets)
+}
+
+fn surface_cell_data(s: &SurfaceExport) -> Vec<Array> {
+    let group_formation = colouring_formations(s);
+    vec![
+        array(
+            "face",
+            Values::I32(s.faces.iter().map(|&f| f as i32).collect()),
+        ),
+        array(
+            "region_front",
+            Values::I32(s.regions.iter().map(|r| r[0] as i32).collect()),
+        ),
+        array(
+            "region_back",
+            Values::I32(s.regions.iter().map(|r| r[1] as i32).collect()),
+        ),
+        array(
+            "formation_front",
+            Values::I32(s.formations.iter().map(|f| f[0]).collect()),
+        ),
+        array(
+            "formation_back",
+            Values::I32(s.formations.iter().map(|f| f[1]).collect()),
+        ),
+        array("formation", Values::I32(group_formation)),
+        array(
+            "kind",
+            Values::U8(s.kinds.iter().map(|k| k.code()).collect()),
+        ),
+    ]
+}
+
+/// The colouring formation of each polygon: the one of its group.
+fn colouring_formations(s: &SurfaceExport) -> Vec<i32> {
+    let mut out = vec![-1; s.len()];
+    for g in s.groups() {
+        for &i in &g.polygons {
+            out[i] = g.formation;
+        }
+    }
+    out
+}
+
+/// Writes a surface export as a VTK XML `UnstructuredGrid` of polygons
+/// (triangles as `VTK_TRIANGLE`, others as `VTK_POLYGON`). Returns the
+/// path written.
+///
+/// ```
+/// # use glam::DVec3;
+/// use terrane::io::export::{Legend, SurfaceExport, SurfaceKind};
+/// use terrane::io::vtk_xml::write_vtu_surfaces;
+/// let s = SurfaceExport {
+///     points: vec![DVec3::ZERO, DVec3::X, DVec3::Y],
+///     polygons: vec![vec![0, 1, 2]], faces: vec![0], regions: vec![[0, 1]],
+///     formations: vec![[-1, 0]], kinds: vec![SurfaceKind::Box], legend: Legend::default(),
+/// };
+/// let path = std::env::temp_dir().join(format!("terrane-vtu-doc-{}.vtu", std::process::id()));
+/// write_vtu_surfaces(&path, &s).unwrap();
+/// assert!(std::fs::read(&path).unwrap().starts_with(b"<?xml"));
+/// # std::fs::remove_file(&path).unwrap();
+/// ```
+pub fn write_vtu_surfaces(path: &Path, s: &SurfaceExport) -> Result<PathBuf, ExportError> {
+    s.check()?;
+    let (conn, offsets) = connectivity(s.polygons.iter().map(|p| p.as_slice()));
+    let types = s
+        .polygons
+        .iter()
+        .map(|p| {
+            if p.len() == 3 {
+                VTK_TRIANGLE
+            } else {
+                VTK_POLYGON
+            }
+        })
+        .collect();
+    let doc = unstructured(
+        &s.legend,
+        &s.points,
+        conn,
+        offsets,
+        types,
+        surface_cell_data(s),
+    );
+    write_file(path, |w| doc.write(w))
+}
+
+/// Writes a tetrahedral mesh as a VTK XML `UnstructuredGrid`
+/// (`VTK_TETRA` cells with `region`, `formation` and `quality`).
+pub fn write_vtu_volume(path: &Path, v: &VolumeExport) -> Result<PathBuf, ExportError> {
+    v.check()?;
+    let (conn, offsets) = connectivity(v.tets.iter().map(|t| t.as_slice()));
+    let mut cell = vec![
+        array(
+            "region",
+            Values::I32(v.regions.iter().map(|&r| r as i32).collect()),
+        ),
+        array("formation", Values::I32(v.formations.clone())),
+    ];
+    if !v.quality.is_empty() {
+        cell.push(array("quality", Values::F64(v.quality.clone())));
+    }
+    let types = vec![VTK_TETRA; v.tets.len()];
+    let doc = unstructured(&v.legend, &v.points, conn, offsets, types, cell);
+    write_file(path, |w| doc.write(w))
+}
+
+fn unstructured(
+    legend: &Legend,
+    points: &[glam::DVec3],
+    conn: Vec<i64>,
+    offsets: Vec<i64>,
+    types: Vec<u8>,
+    cell_data: Vec<Array>,
+) -> Doc {
+    let mut d = Doc::new("UnstructuredGrid", legend);
+    d.xml.push_str("  <UnstructuredGrid>\n");
+    d.xml.push_str(&format!(
+        "    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n",
+        points.len(),
+        offsets.len()
+    ));
+    d.section("Points", &[points_array(points)]);
+    d.section(
+        "Cells",
+        &[
+            array("connectivity", Values::I64(conn)),
+            array("offsets", Values::I64(offsets)),
+            array("types", Values::U8(types)),
+        ],
+    );
+    d.section("CellData", &cell_data);
+    d.xml.push_str("    </Piece>\n  </UnstructuredGrid>\n");
+    d
+}
+
+/// Writes a surface export as VTK XML `PolyData` (`Polys`).
+pub fn write_vtp(path: &Path, s: &SurfaceExport) -> Result<PathBuf, ExportError> {
+    s.check()?;
+    let (conn, offsets) = connectivity(s.polygons.iter().map(|p| p.as_slice()));
+    let mut d = Doc::new("PolyData", &s.legend);
+    d.xml.push_str("  <PolyData>\n");
+    d.xml.push_str(&format!(
+        "    <Piece NumberOfPoints=\"{}\" NumberOfVerts=\"0\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"{}\">\n",
+        s.points.len(),
+        s.len()
+    ));
+    d.section("Points", &[points_array(&s.points)]);
+    d.section(
+        "Polys",
+        &[
+            array("connectivity", Values::I64(conn)),
+            array("offsets", Values::I64(offsets)),
+        ],
+    );
+    d.section("CellData", &surface_cell_data(s));
+    d.xml.push_str("    </Piece>\n  </PolyData>\n");
+    write_file(path, |w| d.write(w))
+}
+
+fn xml_attr(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('"', "&quot;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// A path relative to the directory of the index file, with `/`
+/// separators, as `.vtm` and `.pvd` files want.
+fn relative(index: &Path, file: &Path) -> String {
+    let dir = index.parent().unwrap_or(Path::new(""));
+    let rel = file.strip_prefix(dir).unwrap_or(file);
+    rel.components()
+        .map(|c| c.as_os_str().to_string_lossy().into_owned())
+        .collect::<Vec<_>>()
+        .join("/")
+}
+
+/// Writes an index file: `root` element, one `DataSet` per file (named,
+/// path relative to the index's directory when below it) with the extra
+/// attributes `attrs(i)`.
+fn write_index(
+    path: &Path,
+    vtk_type: &str,
+    version: &str,
+    root: &str,
+    files: &[(String, PathBuf)],
+    attrs: impl Fn(usize) -> String,
+) -> Result<PathBuf, ExportError> {
+    let mut x = format!("<?xml version=\"1.0\"?>\n<VTKFile type=\"{vtk_type}\" version=\"{version}\" byte_order=\"LittleEndian\">\n  <{root}>\n");
+    for (i, (name, file)) in files.iter().enumerate() {
+        x.push_str(&format!(
+            "    <DataSet {} name=\"{}\" file=\"{}\"/>\n",
+            attrs(i),
+            xml_attr(name),
+            xml_attr(&relative(path, file))
+        ));
+    }
+    x.push_str(&format!("  </{root}>\n</VTKFile>\n"));
+    write_file(path, |w| w.write_all(x.as_bytes()))
+}
+
+/// Writes a `.vtm` multiblock file whose blocks are the files given (named
+/// datasets, paths relative to the `.vtm`'s directory when below it).
+///
+/// ```
+/// use std::path::PathBuf;
+/// use terrane::io::vtk_xml::write_vtm;
+/// let dir = std::env::temp_dir().join(format!("terrane-vtm-doc-{}", std::process::id()));
+/// let vtm = dir.join("model.vtm");
+/// write_vtm(&vtm, &[("faults".into(), dir.join("model/faults.vtp"))]).unwrap();
+/// let text = std::fs::read_to_string(&vtm).unwrap();
+/// assert!(text.contains("file=\"model/faults.vtp\""));
+/// # std::fs::remove_dir_all(&dir).unwrap();
+/// ```
+pub fn write_vtm(path: &Path, blocks: &[(String, PathBuf)]) -> Result<PathBuf, ExportError> {
+    write_index(
+        path,
+        "vtkMultiBlockDataSet",
+        "1.0",
+        "vtkMultiBlockDataSet",
+        blocks,
+        |i| format!("index=\"{i}\""),
+    )
+}
+
+/// Writes a `.pvd` collection: one `DataSet` per file, `part` numbered in
+/// order, all at `timestep` 0 (a run's outputs, not a time series).
+pub fn write_pvd(path: &Path, parts: &[(String, PathBuf)]) -> Result<PathBuf, ExportError> {
+    write_index(path, "Collection", "0.1", "Collection", parts, |i| {
+        format!("timestep=\"0\" part=\"{i}\"")
+    })
+}
+
+/// How [`write_grouped`] indexes its per-kind files.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Grouping {
+    /// A `.vtm` multiblock.
+    Multiblock,
+    /// A `.pvd` collection.
+    Collection,
+}
+
+/// Writes one `.vtp` per kind of surface present (`interfaces`, `faults`,
+/// `box`, `dangling`) into the directory `<stem>/` next to `index`, then
+/// the index file (`.vtm` or `.pvd`) referencing them: in ParaView each
+/// kind is a block that can be shown, hidden and coloured on its own.
+/// Returns every file written, the index last.
+pub fn write_grouped(
+    index: &Path,
+    s: &SurfaceExport,
+    grouping: Grouping,
+) -> Result<Vec<PathBuf>, ExportError> {
+    s.check()?;
+    let stem = index
+        .file_stem()
+        .map(|x| x.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "model".into());
+    let dir = index.with_file_name(&stem);
+    let mut written = Vec::new();
+    let mut blocks = Vec::new();
+    for (kind, name) in [
+        (SurfaceKind::Interface, "interfaces"),
+        (SurfaceKind::Fault, "faults"),
+        (SurfaceKind::Dangling, "dangling"),
+        (SurfaceKind::Box, "box"),
+    ] {
+        let keep: Vec<usize> = (0..s.len()).filter(|&i| s.kinds[i] == kind).collect();
+        if keep.is_empty() {
+            continue;
+        }
+        let p = write_vtp(&dir.join(format!("{name}.vtp")), &s.subset(&keep))?;
+        blocks.push((name.to_string(), p.clone()));
+        written.push(p);
+    }
+    written.push(match grouping {
+        Grouping::Multiblock => write_vtm(index, &blocks)?,
+        Grouping::Collection => write_pvd(index, &blocks)?,
+    });
+    Ok(written)
+}
