@@ -1,4 +1,4 @@
-//! The built-in demo: a synthetic site set in UTM coordinates, triangulated
+//! The triangulation demo: a synthetic site set in UTM coordinates, triangulated
 //! by every back end of the build, with statistics and an agreement check.
 //!
 //! The site set imitates what discretisation produces from field data
