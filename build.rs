@@ -99,11 +99,13 @@ mod native_build {
         let shims = [
             "cpp/cgal_delaunay.cc",
             "cpp/tetgen_mesh.cc",
+            "cpp/tetgen_plc.cc",
             "cpp/openmesh_decimate.cc",
         ];
         let bridges = [
             "src/delaunay/native.rs",
             "src/native/tetgen.rs",
+            "src/native/tetgen_plc.rs",
             "src/native/openmesh.rs",
         ];
         let mut build = cxx_build::bridges(bridges);

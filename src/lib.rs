@@ -36,6 +36,8 @@ pub mod discretize;
 pub mod geom;
 pub mod gravity;
 pub mod io;
+/// Tetrahedral meshes of regions (TetGen | pure conforming Delaunay), quality, smoothing, ordering.
+pub mod mesh;
 /// Safe wrappers around TetGen and OpenMesh (default `native` build only).
 #[cfg(all(feature = "native", not(feature = "pure-rust")))]
 pub mod native;

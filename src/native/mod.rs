@@ -1,5 +1,6 @@
 //! Safe wrappers around the native meshing libraries of the default build:
-//! [`tetgen`] (TetGen's Delaunay tetrahedralisation) and [`openmesh`]
+//! [`tetgen`] (TetGen's Delaunay tetrahedralisation), [`tetgen_plc`]
+//! (TetGen's constrained quality meshing of a PLC) and [`openmesh`]
 //! (OpenMesh's surface decimation). CGAL's triangulation lives with the
 //! other Delaunay back end, in `delaunay::native`.
 //!
@@ -10,6 +11,7 @@
 
 pub mod openmesh;
 pub mod tetgen;
+pub mod tetgen_plc;
 
 use crate::delaunay::DelaunayError;
 use thiserror::Error;

@@ -1,0 +1,918 @@
+//! Pure-Rust conforming Delaunay tetrahedralisation of a multi-region PLC,
+//! on the pure Delaunay back end ([`crate::delaunay::Backend::Pure`]).
+//!
+//! # Method
+//!
+//! *Conforming* (not constrained) Delaunay: Steiner points are added on
+//! the boundary until every input segment and facet is a union of edges
+//! and faces of the ordinary Delaunay tetrahedralisation of all points.
+//!
+//! 1. **Surface.** Every facet is triangulated (ear clipping) and then kept
+//!    as a 2D Delaunay triangulation in the facet's plane by Lawson flips
+//!    (exact `incircle` on in-plane coordinates); its polygon edges are
+//!    *segments* that are never flipped. Neighbouring facets share their
+//!    segments, so the two sides of an interface see the same triangles.
+//! 2. **Segment recovery.** A subsegment that is not an edge of the
+//!    current Delaunay tetrahedralisation is split: at its midpoint, or —
+//!    when one end is an input vertex — at the power-of-two distance from
+//!    that vertex nearest the midpoint (Ruppert's concentric shells, so
+//!    segments meeting at a small angle are split at matching distances
+//!    and stop encroaching on each other). The split point is added to
+//!    every facet incident to the segment.
+//! 3. **Facet recovery.** A subfacet that is not a Delaunay face is first
+//!    flipped when its quadrilateral is co-circular and the Delaunay
+//!    tetrahedralisation holds the other diagonal (ties broken by symbolic
+//!    perturbation in 3D need not match the 2D ones); otherwise its longest
+//!    edge is bisected (a subsegment split if it is a segment), and the
+//!    facet is made Delaunay again by flips.
+//! 4. Steps 2–3 repeat until nothing is missing. The test is exact and
+//!    combinatorial (is this vertex pair / triple an edge / face of the
+//!    tetrahedralisation?), so on exit every input facet **is** a union of
+//!    mesh faces. Subfacets shrink under bisection until their equatorial
+//!    spheres are empty, when they are Delaunay faces; this terminates for
+//!    PLCs without very small input angles, and an iteration cap turns any
+//!    other case into [`MeshError::RecoveryFailed`] rather than a wrong mesh.
+//! 5. **Regions.** Cells are flood-filled from the cell containing each
+//!    region seed, never crossing a subfacet; cells no seed reaches are
+//!    outside the PLC (the notch of an L-shaped model) and are dropped. A
+//!    flood that reaches another region's seed is reported as a leak.
+//! 6. **Quality refinement.** Cells whose radius–edge ratio exceeds the
+//!    bound (or whose volume exceeds the region's bound) get their
+//!    circumcentre inserted, unless it encroaches upon a subsegment
+//!    (strictly inside its diametral sphere) or subfacet (strictly inside
+//!    its equatorial sphere), which is then split instead (Shewchuk's
+//!    rules); circumcentres outside every region are skipped. Each round
+//!    inserts at most one point per neighbourhood of the snapshot, then
+//!    boundary recovery runs again. Shewchuk's analysis guarantees
+//!    termination for bounds above 2 and input angles of at least 90°;
+//!    for smaller bounds (TetGen's default 1.414) it usually terminates
+//!    too, and the round cap is reported in [`PureReport`].
+//!
+//! Geometry decisions of the mesh (orientation, in-sphere, edge and face
+//! membership) are exact; circumcentres and split points are rounded
+//! constructions, so a Steiner point on a slanted facet lies on it to
+//! rounding (points on axis-parallel facets, and midpoints of dyadic
+//! coordinates, are exact).
+
+use super::plc::{newell, Plc};
+use super::{BoundaryFace, MeshError, TetMesh};
+use crate::delaunay::mesh::FACET_VERTICES;
+use crate::delaunay::{Backend, Location, Tetrahedralization, Triangulation, NO_NEIGHBOR};
+use crate::geom::circumcenter;
+use crate::geom::predicates::Sign;
+use crate::topology::RegionId;
+use glam::{DVec2, DVec3};
+use rstar::primitives::{GeomWithData, Rectangle};
+use rstar::RTree;
+use std::collections::{HashMap, HashSet};
+
+/// Limits and bounds of the pure mesher.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PureConfig {
+    /// Radius–edge ratio bound for refinement (`None`: no refinement).
+    pub radius_edge: Option<f64>,
+    /// Volume bound applied to every region (seeds may carry their own).
+    pub max_volume: Option<f64>,
+    /// Rounds of boundary recovery before giving up.
+    pub max_recovery_rounds: usize,
+    /// Rounds of quality refinement before stopping (reported).
+    pub max_refinement_rounds: usize,
+    /// Total number of points before refinement stops (reported).
+    pub max_points: usize,
+}
+
+impl Default for PureConfig {
+    fn default() -> Self {
+        PureConfig {
+            radius_edge: Some(2.0),
+            max_volume: None,
+            max_recovery_rounds: 200,
+            max_refinement_rounds: 100,
+            max_points: 2_000_000,
+        }
+    }
+}
+
+/// What the pure mesher did.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PureReport {
+    /// Steiner points on segments.
+    pub segment_points: usize,
+    /// Steiner points inside facets.
+    pub facet_points: usize,
+    /// Steiner points inside regions (circumcentres).
+    pub volume_points: usize,
+    /// Quality refinement rounds run.
+    pub refinement_rounds: usize,
+    /// True when refinement stopped at a cap with bad cells left.
+    pub capped: bool,
+    /// Cells still above the radius–edge or volume bound at the end.
+    pub bad_cells_left: usize,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Kind {
+    Input,
+    Segment,
+    Facet,
+    Volume,
+}
+
+/// In-plane orthonormal coordinates of a facet. Axis-parallel facets use
+/// the two other axes directly, so their coordinates are exact.
+#[derive(Clone, Copy, Debug)]
+struct Frame2 {
+    origin: DVec3,
+    u: DVec3,
+    v: DVec3,
+}
+
+impl Frame2 {
+    fn new(normal: DVec3, origin: DVec3) -> Frame2 {
+        let n = normal.normalize();
+        let axis = [DVec3::X, DVec3::Y, DVec3::Z];
+        for k in 0..3 {
+            if normal[(k + 1) % 3] == 0.0 && normal[(k + 2) % 3] == 0.0 {
+                let s = normal[k].signum();
+                // (u, v, n) right-handed: u × v = n.
+                let (u, v) = (axis[(k + 1) % 3], axis[(k + 2) % 3] * s);
+                return Frame2 {
+                    origin: DVec3::ZERO,
+                    u,
+                    v,
+                };
+            }
+        }
+        let helper = if n.x.abs() < 0.9 { DVec3::X } else { DVec3::Y };
+        let u = helper.cross(n).normalize();
+        let v = n.cross(u);
+        Frame2 { origin, u, v }
+    }
+
+    fn apply(&self, p: DVec3) -> DVec2 {
+        let d = p - self.origin;
+        DVec2::new(d.dot(self.u), d.dot(self.v))
+    }
+}
+
+fn orient2(a: DVec2, b: DVec2, c: DVec2) -> Sign {
+    let k = |p: DVec2| robust::Coord { x: p.x, y: p.y };
+    Sign::of(robust::orient2d(k(a), k(b), k(c)))
+}
+
+fn incircle(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> Sign {
+    let k = |p: DVec2| robust::Coord { x: p.x, y: p.y };
+    Sign::of(robust::incircle(k(a), k(b), k(c), k(d)))
+}
+
+fn key2(a: u32, b: u32) -> (u32, u32) {
+    (a.min(b), a.max(b))
+}
+
+fn key3(t: [u32; 3]) -> [u32; 3] {
+    let mut t = t;
+    t.sort_unstable();
+    t
+}
+
+/// One facet's triangulation: triangles counter-clockwise in its frame,
+/// a directed-edge index, and tombstones for removed triangles.
+#[derive(Clone, Debug)]
+struct FacetMesh {
+    frame: Frame2,
+    tris: Vec<Option<[u32; 3]>>,
+    edge: HashMap<(u32, u32), usize>,
+}
+
+impl FacetMesh {
+    fn add(&mut self, t: [u32; 3]) {
+        let i = self.tris.len();
+        self.tris.push(Some(t));
+        for k in 0..3 {
+            self.edge.insert((t[k], t[(k + 1) % 3]), i);
+        }
+    }
+
+    fn remove(&mut self, i: usize) -> [u32; 3] {
+        let t = self.tris[i].take().expect("live triangle");
+        for k in 0..3 {
+            self.edge.remove(&(t[k], t[(k + 1) % 3]));
+        }
+        t
+    }
+
+    /// The live triangle holding the directed edge `a → b`, rotated so
+    /// that it reads `[a, b, c]`.
+    fn across(&self, a: u32, b: u32) -> Option<(usize, u32)> {
+        let &i = self.edge.get(&(a, b))?;
+        let t = self.tris[i]?;
+        let k = t.iter().position(|&x| x == a)?;
+        Some((i, t[(k + 2) % 3]))
+    }
+
+    fn live(&self) -> impl Iterator<Item = [u32; 3]> + '_ {
+        self.tris.iter().flatten().copied()
+    }
+}
+
+struct State<'a> {
+    plc: &'a Plc,
+    pts: Vec<DVec3>,
+    kind: Vec<Kind>,
+    /// Subsegment → its input segment.
+    subsegs: HashMap<(u32, u32), u32>,
+    /// Facets incident to each input segment.
+    seg_facets: Vec<Vec<u32>>,
+    facets: Vec<FacetMesh>,
+    tri: Box<dyn Triangulation>,
+    report: PureReport,
+}
+
+/// A snapshot with the lookups recovery and flooding need.
+struct Snapshot {
+    mesh: Tetrahedralization,
+    edges: HashSet<(u32, u32)>,
+    faces: HashSet<[u32; 3]>,
+    cell_index: HashMap<[u32; 4], usize>,
+}
+
+impl Snapshot {
+    fn of(tri: &dyn Triangulation) -> Snapshot {
+        let mesh = tri.snapshot();
+        let mut edges = HashSet::with_capacity(mesh.tetrahedra.len() * 2);
+        let mut faces = HashSet::with_capacity(mesh.tetrahedra.len() * 3);
+        let mut cell_index = HashMap::with_capacity(mesh.tetrahedra.len());
+        for (c, t) in mesh.tetrahedra.iter().enumerate() {
+            for i in 0..4 {
+                for j in i + 1..4 {
+                    edges.insert(key2(t[i], t[j]));
+                }
+                faces.insert(key3(FACET_VERTICES[i].map(|k| t[k])));
+            }
+            let mut s = *t;
+            s.sort_unstable();
+            cell_index.insert(s, c);
+        }
+        Snapshot {
+            mesh,
+            edges,
+            faces,
+            cell_index,
+        }
+    }
+
+    /// A cell containing the located point (any incident cell when it
+    /// lies on a lower-dimensional face).
+    fn cell_of(&self, loc: Location) -> Option<usize> {
+        let want: Vec<u32> = match loc {
+            Location::InCell(c) => {
+                let mut s = c;
+                s.sort_unstable();
+                return self.cell_index.get(&s).copied();
+            }
+            Location::OnFacet(f) => f.to_vec(),
+            Location::OnEdge(e) => e.to_vec(),
+            Location::OnVertex(v) => vec![v],
+            Location::OutsideHull { .. } => return None,
+        };
+        self.mesh
+            .tetrahedra
+            .iter()
+            .position(|t| want.iter().all(|v| t.contains(v)))
+    }
+}
+
+/// Mesh `plc` (already validated) with the pure conforming mesher.
+///
+/// # Errors
+/// [`MeshError::Delaunay`] from the back end, [`MeshError::RecoveryFailed`]
+/// when the boundary is not recovered within the cap,
+/// [`MeshError::RegionLeak`] / [`MeshError::SeedOutside`] if flooding
+/// finds an inconsistent region.
+pub fn mesh_pure(plc: &Plc, cfg: &PureConfig) -> Result<(TetMesh, PureReport), MeshError> {
+    let mut st = State::new(plc)?;
+    let mut snap;
+    let mut region;
+    loop {
+        snap = st.recover(cfg.max_recovery_rounds)?;
+        region = st.flood(&snap)?;
+        if cfg.radius_edge.is_none()
+            && cfg.max_volume.is_none()
+            && plc.seeds.iter().all(|s| s.max_volume.is_none())
+        {
+            break;
+        }
+        let bad = st.bad_cells(&snap, &region, cfg);
+        st.report.bad_cells_left = bad.len();
+        if bad.is_empty() {
+            break;
+        }
+        if st.report.refinement_rounds >= cfg.max_refinement_rounds
+            || st.pts.len() >= cfg.max_points
+        {
+            st.report.capped = true;
+            break;
+        }
+        st.report.refinement_rounds += 1;
+        let inserted = st.refine(&snap, &region, &bad)?;
+        if inserted == 0 {
+            st.report.capped = true;
+            break;
+        }
+    }
+    Ok((st.output(&snap, &region), st.report))
+}
+
+impl<'a> State<'a> {
+    fn new(plc: &'a Plc) -> Result<State<'a>, MeshError> {
+        let tris = plc.triangulate_facets()?;
+        let mut subsegs = HashMap::new();
+        let mut seg_facets: Vec<Vec<u32>> = Vec::new();
+        let mut facets = Vec::with_capacity(plc.facets.len());
+        for (fi, (f, ts)) in plc.facets.iter().zip(&tris).enumerate() {
+            let m = f.polygon.len();
+            for k in 0..m {
+                let key = key2(f.polygon[k], f.polygon[(k + 1) % m]);
+                let s = *subsegs.entry(key).or_insert_with(|| {
+                    seg_facets.push(Vec::new());
+                    (seg_facets.len() - 1) as u32
+                });
+                seg_facets[s as usize].push(fi as u32);
+            }
+            let p: Vec<DVec3> = f.polygon.iter().map(|&v| plc.points[v as usize]).collect();
+            let mut fm = FacetMesh {
+                frame: Frame2::new(newell(&p), p[0]),
+                tris: Vec::new(),
+                edge: HashMap::new(),
+            };
+            for &t in ts {
+                fm.add(t);
+            }
+            facets.push(fm);
+        }
+        let tri = Backend::Pure.build(&plc.points)?;
+        let mut st = State {
+            plc,
+            pts: plc.points.clone(),
+            kind: vec![Kind::Input; plc.points.len()],
+            subsegs,
+            seg_facets,
+            facets,
+            tri,
+            report: PureReport::default(),
+        };
+        for f in 0..st.facets.len() {
+            st.make_delaunay(f);
+        }
+        Ok(st)
+    }
+
+    fn uv(&self, f: usize, v: u32) -> DVec2 {
+        self.facets[f].frame.apply(self.pts[v as usize])
+    }
+
+    fn add_point(&mut self, p: DVec3, kind: Kind) -> Result<u32, MeshError> {
+        let ins = self.tri.insert(p)?;
+        let i = self.pts.len() as u32;
+        if ins.index != i || ins.is_duplicate() {
+            return Err(MeshError::Internal(format!(
+                "Steiner point {p} duplicates vertex {}",
+                ins.vertex
+            )));
+        }
+        self.pts.push(p);
+        self.kind.push(kind);
+        match kind {
+            Kind::Segment => self.report.segment_points += 1,
+            Kind::Facet => self.report.facet_points += 1,
+            Kind::Volume => self.report.volume_points += 1,
+            Kind::Input => {}
+        }
+        Ok(i)
+    }
+
+    /// Lawson flips over the whole facet until it is Delaunay in its plane.
+    fn make_delaunay(&mut self, f: usize) {
+        let mut stack: Vec<(u32, u32)> = self.facets[f]
+            .live()
+            .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
+            .collect();
+        while let Some((a, b)) = stack.pop() {
+            if let Some(new) = self.flip_if_illegal(f, a, b) {
+                stack.extend(new);
+            }
+        }
+    }
+
+    /// Flip edge `ab` of facet `f` when it is not a segment and the apex
+    /// across it lies strictly inside the circumcircle; returns the four
+    /// edges of the new quadrilateral to check next.
+    fn flip_if_illegal(&mut self, f: usize, a: u32, b: u32) -> Option<[(u32, u32); 4]> {
+        if self.subsegs.contains_key(&key2(a, b)) {
+            return None;
+        }
+        let fm = &self.facets[f];
+        let (_, c) = fm.across(a, b)?;
+        let (_, d) = fm.across(b, a)?;
+        let [pa, pb, pc, pd] = [a, b, c, d].map(|v| self.uv(f, v));
+        if incircle(pa, pb, pc, pd) != Sign::Positive {
+            return None;
+        }
+        self.flip(f, a, b)
+            .then_some([(a, d), (d, b), (b, c), (c, a)])
+    }
+
+    /// Replace triangles `[a, b, c]` and `[b, a, d]` by `[c, a, d]` and
+    /// `[d, b, c]` when the quadrilateral is strictly convex.
+    fn flip(&mut self, f: usize, a: u32, b: u32) -> bool {
+        let fm = &self.facets[f];
+        let (Some((i, c)), Some((j, d))) = (fm.across(a, b), fm.across(b, a)) else {
+            return false;
+        };
+        let [pa, pb, pc, pd] = [a, b, c, d].map(|v| self.uv(f, v));
+        if orient2(pc, pa, pd) != Sign::Positive || orient2(pd, pb, pc) != Sign::Positive {
+            return false;
+        }
+        let fm = &mut self.facets[f];
+        fm.remove(i);
+        fm.remove(j);
+        fm.add([c, a, d]);
+        fm.add([d, b, c]);
+        true
+    }
+
+    /// The split point of subsegment `ab`: concentric shells around an
+    /// input endpoint, the midpoint otherwise.
+    fn segment_split_point(&self, a: u32, b: u32) -> DVec3 {
+        let (pa, pb) = (self.pts[a as usize], self.pts[b as usize]);
+        let (ia, ib) = (
+            self.kind[a as usize] == Kind::Input,
+            self.kind[b as usize] == Kind::Input,
+        );
+        if ia == ib {
+            return (pa + pb) * 0.5;
+        }
+        let (from, to) = if ia { (pa, pb) } else { (pb, pa) };
+        let len = (to - from).length();
+        let shell = (len * 0.5).log2().round().exp2();
+        // The shell must stay well inside the segment.
+        let d = if shell > 0.2 * len && shell < 0.8 * len {
+            shell
+        } else {
+            0.5 * len
+        };
+        if d == 0.5 * len {
+            (pa + pb) * 0.5
+        } else {
+            from + (to - from) * (d / len)
+        }
+    }
+
+    fn split_segment(&mut self, a: u32, b: u32) -> Result<Option<u32>, MeshError> {
+        let Some(seg) = self.subsegs.remove(&key2(a, b)) else {
+            return Ok(None);
+        };
+        let p = self.segment_split_point(a, b);
+        let m = self.add_point(p, Kind::Segment)?;
+        self.subsegs.insert(key2(a, m), seg);
+        self.subsegs.insert(key2(m, b), seg);
+        for fi in self.seg_facets[seg as usize].clone() {
+            let f = fi as usize;
+            let fm = &self.facets[f];
+            let (x, y, i, c) = if let Some((i, c)) = fm.across(a, b) {
+                (a, b, i, c)
+            } else if let Some((i, c)) = fm.across(b, a) {
+                (b, a, i, c)
+            } else {
+                return Err(MeshError::Internal(format!(
+                    "segment {a}-{b} has no triangle in facet {f}"
+                )));
+            };
+            let fm = &mut self.facets[f];
+            fm.remove(i);
+            fm.add([x, m, c]);
+            fm.add([m, y, c]);
+            self.legalize(f, &[(c, x), (y, c)]);
+        }
+        Ok(Some(m))
+    }
+
+    /// Bisect the non-segment edge `ab` of facet `f`.
+    fn split_facet_edge(&mut self, f: usize, a: u32, b: u32) -> Result<Option<u32>, MeshError> {
+        let fm = &self.facets[f];
+        let (Some((i, c)), Some((j, d))) = (fm.across(a, b), fm.across(b, a)) else {
+            return Ok(None);
+        };
+        let p = (self.pts[a as usize] + self.pts[b as usize]) * 0.5;
+        let m = self.add_point(p, Kind::Facet)?;
+        let fm = &mut self.facets[f];
+        fm.remove(i);
+        fm.remove(j);
+        fm.add([a, m, c]);
+        fm.add([m, b, c]);
+        fm.add([b, m, d]);
+        fm.add([m, a, d]);
+        self.legalize(f, &[(c, a), (b, c), (d, b), (a, d)]);
+        Ok(Some(m))
+    }
+
+    fn legalize(&mut self, f: usize, edges: &[(u32, u32)]) {
+        let mut stack = edges.to_vec();
+        let mut budget = 64 * (self.facets[f].tris.len() + 16);
+        while let Some((a, b)) = stack.pop() {
+            budget -= 1;
+            if budget == 0 {
+                break;
+            }
+            if let Some(new) = self.flip_if_illegal(f, a, b) {
+                stack.extend(new);
+            }
+        }
+    }
+
+    /// Split `t`'s longest edge (a segment split when it is a segment).
+    fn split_longest(&mut self, f: usize, t: [u32; 3]) -> Result<(), MeshError> {
+        let len = |a: u32, b: u32| (self.pts[a as usize] - self.pts[b as usize]).length_squared();
+        let (mut a, mut b) = (t[0], t[1]);
+        for k in 1..3 {
+            let (x, y) = (t[k], t[(k + 1) % 3]);
+            if len(x, y) > len(a, b) {
+                (a, b) = (x, y);
+            }
+        }
+        if self.subsegs.contains_key(&key2(a, b)) {
+            self.split_segment(a, b)?;
+        } else {
+            self.split_facet_edge(f, a, b)?;
+        }
+        Ok(())
+    }
+
+    fn is_live(&self, f: usize, t: [u32; 3]) -> bool {
+        self.facets[f]
+            .across(t[0], t[1])
+            .is_some_and(|(_, c)| c == t[2])
+    }
+
+    /// Steps 2–4 of the module docs; returns the final snapshot.
+    fn recover(&mut self, max_rounds: usize) -> Result<Snapshot, MeshError> {
+        for _ in 0..max_rounds {
+            let snap = Snapshot::of(self.tri.as_ref());
+            let mut missing: Vec<(u32, u32)> = self
+                .subsegs
+                .keys()
+                .filter(|k| !snap.edges.contains(k))
+                .copied()
+                .collect();
+            if !missing.is_empty() {
+                missing.sort_unstable();
+                for (a, b) in missing {
+                    self.split_segment(a, b)?;
+                }
+                continue;
+            }
+            let mut changed = false;
+            for f in 0..self.facets.len() {
+                let lost: Vec<[u32; 3]> = self.facets[f]
+                    .live()
+                    .filter(|&t| !snap.faces.contains(&key3(t)))
+                    .collect();
+                for t in lost {
+                    if !self.is_live(f, t) {
+                        continue;
+                    }
+                    changed = true;
+                    if self.flip_towards(f, t, &snap) {
+                        continue;
+                    }
+                    self.split_longest(f, t)?;
+                }
+            }
+            if !changed {
+                return Ok(snap);
+            }
+        }
+        let snap = Snapshot::of(self.tri.as_ref());
+        let segments = self
+            .subsegs
+            .keys()
+            .filter(|k| !snap.edges.contains(k))
+            .count();
+        let facets = self
+            .facets
+            .iter()
+            .map(|fm| {
+                fm.live()
+                    .filter(|&t| !snap.faces.contains(&key3(t)))
+                    .count()
+            })
+            .sum();
+        Err(MeshError::RecoveryFailed {
+            rounds: max_rounds,
+            segments,
+            facets,
+        })
+    }
+
+    /// Flip an edge of the missing subfacet `t` when the tetrahedralisation
+    /// holds the other diagonal of its quadrilateral (co-circular ties).
+    fn flip_towards(&mut self, f: usize, t: [u32; 3], snap: &Snapshot) -> bool {
+        for k in 0..3 {
+            let (a, b, c) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+            if self.subsegs.contains_key(&key2(a, b)) {
+                continue;
+            }
+            let Some((_, d)) = self.facets[f].across(b, a) else {
+                continue;
+            };
+            if snap.edges.contains(&key2(c, d))
+                && snap.faces.contains(&key3([c, a, d]))
+                && snap.faces.contains(&key3([d, b, c]))
+                && self.flip(f, a, b)
+            {
+                return true;
+            }
+        }
+        false
+    }
+
+    fn subfacet_set(&self) -> HashSet<[u32; 3]> {
+        self.facets
+            .iter()
+            .flat_map(|fm| fm.live().map(key3))
+            .collect()
+    }
+
+    /// Region of every cell: flood fill from the seeds, never across a
+    /// subfacet; `EXTERIOR` for cells no seed reaches.
+    fn flood(&self, snap: &Snapshot) -> Result<Vec<RegionId>, MeshError> {
+        let blocked = self.subfacet_set();
+        let mesh = &snap.mesh;
+        let mut region = vec![RegionId::EXTERIOR; mesh.tetrahedra.len()];
+        for s in &self.plc.seeds {
+            let loc = self.tri.locate(s.point);
+            let Some(start) = snap.cell_of(loc) else {
+                return Err(MeshError::SeedOutside { region: s.region });
+            };
+            if region[start] == s.region {
+                continue;
+            }
+            if region[start] != RegionId::EXTERIOR {
+                return Err(MeshError::RegionLeak {
+                    first: region[start],
+                    second: s.region,
+                });
+            }
+            region[start] = s.region;
+            let mut stack = vec![start];
+            while let Some(c) = stack.pop() {
+                let t = mesh.tetrahedra[c];
+                for i in 0..4 {
+                    let n = mesh.neighbors[c][i];
+                    if n == NO_NEIGHBOR {
+                        continue;
+                    }
+                    if blocked.contains(&key3(FACET_VERTICES[i].map(|k| t[k]))) {
+                        continue;
+                    }
+                    let n = n as usize;
+                    if region[n] == s.region {
+                        continue;
+                    }
+                    if region[n] != RegionId::EXTERIOR {
+                        return Err(MeshError::RegionLeak {
+                            first: region[n],
+                            second: s.region,
+                        });
+                    }
+                    region[n] = s.region;
+                    stack.push(n);
+                }
+            }
+        }
+        Ok(region)
+    }
+
+    fn max_volume(&self, r: RegionId, cfg: &PureConfig) -> Option<f64> {
+        let own = self
+            .plc
+            .seeds
+            .iter()
+            .find(|s| s.region == r)
+            .and_then(|s| s.max_volume);
+        match (own, cfg.max_volume) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        }
+    }
+
+    /// Cells above a bound, worst radius–edge ratio first.
+    fn bad_cells(&self, snap: &Snapshot, region: &[RegionId], cfg: &PureConfig) -> Vec<usize> {
+        let mut bad: Vec<(f64, usize)> = Vec::new();
+        for (c, t) in snap.mesh.tetrahedra.iter().enumerate() {
+            let r = region[c];
+            if r == RegionId::EXTERIOR {
+                continue;
+            }
+            let p = t.map(|v| self.pts[v as usize]);
+            let ratio = super::quality::radius_edge(p);
+            let too_big = self
+                .max_volume(r, cfg)
+                .is_some_and(|m| crate::geom::tet_volume(p[0], p[1], p[2], p[3]) > m);
+            let too_bad = cfg.radius_edge.is_some_and(|q| ratio > q);
+            if too_big || too_bad {
+                bad.push((ratio, c));
+            }
+        }
+        bad.sort_by(|a, b| b.0.total_cmp(&a.0));
+        bad.into_iter().map(|(_, c)| c).collect()
+    }
+
+    /// Diametral balls of subsegments and equatorial balls of subfacets.
+    fn protecting_balls(&self) -> RTree<GeomWithData<Rectangle<[f64; 3]>, Protected>> {
+        let mut balls = Vec::new();
+        let mut push = |c: DVec3, r: f64, what: Protected| {
+            let lo = (c - DVec3::splat(r)).to_array();
+            let hi = (c + DVec3::splat(r)).to_array();
+            balls.push(GeomWithData::new(Rectangle::from_corners(lo, hi), what));
+        };
+        for &(a, b) in self.subsegs.keys() {
+            let (pa, pb) = (self.pts[a as usize], self.pts[b as usize]);
+            push(
+                (pa + pb) * 0.5,
+                (pb - pa).length() * 0.5,
+                Protected::Segment(a, b),
+            );
+        }
+        for (f, fm) in self.facets.iter().enumerate() {
+            for t in fm.live() {
+                let p = t.map(|v| self.pts[v as usize]);
+                if let Some((c, r)) = triangle_circumsphere(p[0], p[1], p[2]) {
+                    push(c, r, Protected::Facet(f as u32, t));
+                }
+            }
+        }
+        RTree::bulk_load(balls)
+    }
+
+    /// One refinement round (step 6); returns the number of points added.
+    fn refine(
+        &mut self,
+        snap: &Snapshot,
+        region: &[RegionId],
+        bad: &[usize],
+    ) -> Result<usize, MeshError> {
+        let balls = self.protecting_balls();
+        let mesh = &snap.mesh;
+        // Locate every candidate against the unmodified triangulation.
+        let mut plans: Vec<(usize, DVec3, Option<usize>)> = Vec::with_capacity(bad.len());
+        for &c in bad {
+            let p = mesh.tetrahedra[c].map(|v| self.pts[v as usize]);
+            let Some(cc) = circumcenter(p[0], p[1], p[2], p[3]) else {
+                continue;
+            };
+            let target = snap.cell_of(self.tri.locate(cc));
+            plans.push((c, cc, target));
+        }
+        let mut touched = vec![false; mesh.tetrahedra.len()];
+        let mut added = 0;
+        for (c, cc, target) in plans {
+            if touched[c] || target.is_some_and(|t| touched[t]) {
+                continue;
+            }
+            let mark = |cell: usize, touched: &mut Vec<bool>| {
+                touched[cell] = true;
+                for &n in &mesh.neighbors[cell] {
+                    if n != NO_NEIGHBOR {
+                        touched[n as usize] = true;
+                    }
+                }
+            };
+            mark(c, &mut touched);
+            if let Some(t) = target {
+                mark(t, &mut touched);
+            }
+            // A ball whose subsegment or subfacet was split earlier in this
+            // round no longer protects anything, but its pieces (not in the
+            // tree) may: such a candidate waits for the next round.
+            let mut stale = false;
+            let hit = balls
+                .locate_all_at_point(&cc.to_array())
+                .map(|g| g.data)
+                .find(|what| match self.encroaches(cc, *what) {
+                    Some(e) => e,
+                    None => {
+                        stale = true;
+                        false
+                    }
+                });
+            if stale && hit.is_none() {
+                continue;
+            }
+            match hit {
+                Some(Protected::Segment(a, b)) => {
+                    if self.split_segment(a, b)?.is_some() {
+                        added += 1;
+                    }
+                }
+                Some(Protected::Facet(f, t)) => {
+                    if self.is_live(f as usize, t) {
+                        self.split_longest(f as usize, t)?;
+                        added += 1;
+                    }
+                }
+                None => {
+                    // Located again now: a point of this round may sit there.
+                    let on_vertex = matches!(self.tri.locate(cc), Location::OnVertex(_));
+                    if !on_vertex && target.is_some_and(|t| region[t] != RegionId::EXTERIOR) {
+                        self.add_point(cc, Kind::Volume)?;
+                        added += 1;
+                    }
+                }
+            }
+        }
+        Ok(added)
+    }
+
+    /// Is `p` strictly inside the protecting ball of `what`? `None` when
+    /// `p` is inside the ball but `what` has been split since the ball
+    /// tree was built.
+    fn encroaches(&self, p: DVec3, what: Protected) -> Option<bool> {
+        let (inside, live) = match what {
+            Protected::Segment(a, b) => {
+                let (pa, pb) = (self.pts[a as usize], self.pts[b as usize]);
+                // Strictly inside the diametral sphere: the angle apb is obtuse.
+                (
+                    (pa - p).dot(pb - p) < 0.0,
+                    self.subsegs.contains_key(&key2(a, b)),
+                )
+            }
+            Protected::Facet(f, t) => {
+                let q = t.map(|v| self.pts[v as usize]);
+                let inside = triangle_circumsphere(q[0], q[1], q[2])
+                    .is_some_and(|(c, r)| (p - c).length() < r * (1.0 - 1e-12));
+                (inside, self.is_live(f as usize, t))
+            }
+        };
+        match (inside, live) {
+            (false, _) => Some(false),
+            (true, true) => Some(true),
+            (true, false) => None,
+        }
+    }
+
+    fn output(&self, snap: &Snapshot, region: &[RegionId]) -> TetMesh {
+        let mut tets = Vec::new();
+        let mut tet_region = Vec::new();
+        for (c, t) in snap.mesh.tetrahedra.iter().enumerate() {
+            if region[c] != RegionId::EXTERIOR {
+                tets.push(*t);
+                tet_region.push(region[c].0);
+            }
+        }
+        let mut boundary = Vec::new();
+        for (f, fm) in self.facets.iter().enumerate() {
+            for t in fm.live() {
+                boundary.push(BoundaryFace {
+                    vertices: t,
+                    facet: f as u32,
+                });
+            }
+        }
+        let mut mesh = TetMesh {
+            origin: self.plc.origin,
+            points: self.pts.clone(),
+            tets,
+            tet_region,
+            boundary,
+            input_points: self.plc.points.len(),
+            facet_faces: self
+                .plc
+                .facets
+                .iter()
+                .map(|f| f.face.map(|x| x.0))
+                .collect(),
+        };
+        mesh.drop_unused_points();
+        mesh
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Protected {
+    Segment(u32, u32),
+    Facet(u32, [u32; 3]),
+}
+
+/// Centre and radius of the smallest sphere through a triangle whose
+/// centre lies in the triangle's plane (its equatorial sphere).
+fn triangle_circumsphere(a: DVec3, b: DVec3, c: DVec3) -> Option<(DVec3, f64)> {
+    let (ab, ac) = (b - a, c - a);
+    let n = ab.cross(ac);
+    let d = 2.0 * n.length_squared();
+    if !(d > 0.0) {
+        return None;
+    }
+    let off = (n.cross(ab) * ac.length_squared() + ac.cross(n) * ab.length_squared()) / d;
+    Some((a + off, off.length()))
+}

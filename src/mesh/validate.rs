@@ -1,0 +1,352 @@
+//! Checks a PLC must pass before it is meshed. Debian's TetGen keeps its
+//! assertions and aborts the process on some degenerate input, so every
+//! condition it cannot handle is decided here, in Rust, with exact
+//! predicates, and reported as a [`MeshError`].
+//!
+//! Order: indices and finiteness, duplicate vertices (bitwise equal
+//! coordinates), facets (at least three distinct vertices, non-zero area,
+//! planarity to a relative tolerance, a simple polygon), watertight
+//! regions (every edge of a region's outward boundary matched by the
+//! reverse edge), then pairs of facets that intersect other than along
+//! shared vertices and edges (candidate pairs of triangles from an
+//! `rstar` R-tree of their bounding boxes, exact triangle–triangle tests).
+
+use super::plc::{in_closed_triangle, orient2d, Plc, Projection};
+use super::MeshError;
+use crate::geom::predicates::{orient3d_raw, Sign};
+use crate::topology::RegionId;
+use glam::{DVec2, DVec3};
+use rstar::primitives::{GeomWithData, Rectangle};
+use rstar::{RTree, AABB};
+use std::collections::HashMap;
+
+/// Largest distance of a facet vertex from the facet's Newell plane,
+/// relative to the PLC's bounding-box diagonal. Reconstructed faces have
+/// rounded circumcentres as vertices, so exact planarity is not required;
+/// TetGen's own coplanarity tolerance is 1e-8.
+pub const PLANARITY_TOLERANCE: f64 = 1e-9;
+
+impl Plc {
+    /// Validate the PLC (see the module documentation for the checks).
+    ///
+    /// ```
+    /// use terrane::mesh::{MeshError, Plc};
+    /// use terrane::mesh::testing::unit_cube;
+    /// let (model, _) = unit_cube();
+    /// let mut plc = Plc::from_model(&model).unwrap();
+    /// plc.facets.pop(); // open the cube
+    /// assert!(matches!(plc.validate(), Err(MeshError::OpenRegion { .. })));
+    /// ```
+    ///
+    /// # Errors
+    /// The first failed check, as a typed [`MeshError`].
+    pub fn validate(&self) -> Result<(), MeshError> {
+        self.check_points()?;
+        let tris = self.check_facets()?;
+        self.check_watertight()?;
+        self.check_intersections(&tris)?;
+        for s in &self.seeds {
+            if self.contains(s.region, s.point, &tris) != Some(true) {
+                return Err(MeshError::SeedOutside { region: s.region });
+            }
+        }
+        Ok(())
+    }
+
+    fn check_points(&self) -> Result<(), MeshError> {
+        let mut seen: HashMap<[u64; 3], usize> = HashMap::new();
+        for (i, p) in self.points.iter().enumerate() {
+            if !p.is_finite() {
+                return Err(MeshError::NonFinite { point: i });
+            }
+            // +0.0 and -0.0 are the same point.
+            let key = (*p + DVec3::ZERO).to_array().map(f64::to_bits);
+            if let Some(&j) = seen.get(&key) {
+                return Err(MeshError::DuplicateVertices {
+                    first: j,
+                    second: i,
+                    point: *p,
+                });
+            }
+            seen.insert(key, i);
+        }
+        Ok(())
+    }
+
+    fn check_facets(&self) -> Result<Vec<Vec<[u32; 3]>>, MeshError> {
+        let diag = self.diagonal();
+        let mut tris = Vec::with_capacity(self.facets.len());
+        for (i, f) in self.facets.iter().enumerate() {
+            if f.polygon.len() < 3 {
+                return Err(MeshError::DegenerateFacet {
+                    facet: i,
+                    reason: format!("{} vertices", f.polygon.len()),
+                });
+            }
+            if let Some(&v) = f.polygon.iter().find(|&&v| v as usize >= self.points.len()) {
+                return Err(MeshError::BadIndex {
+                    facet: i,
+                    index: v,
+                    points: self.points.len(),
+                });
+            }
+            let mut sorted = f.polygon.clone();
+            sorted.sort_unstable();
+            if sorted.windows(2).any(|w| w[0] == w[1]) {
+                return Err(MeshError::DegenerateFacet {
+                    facet: i,
+                    reason: "a vertex repeats in the polygon".into(),
+                });
+            }
+            let n = self.facet_normal(i);
+            let area = n.length() / 2.0;
+            if !(area > 1e-14 * diag * diag) {
+                return Err(MeshError::DegenerateFacet {
+                    facet: i,
+                    reason: format!("zero area ({area:e})"),
+                });
+            }
+            let unit = n.normalize();
+            let p0 = self.points[f.polygon[0] as usize];
+            let off = f
+                .polygon
+                .iter()
+                .map(|&v| (self.points[v as usize] - p0).dot(unit).abs())
+                .fold(0.0, f64::max);
+            if off > PLANARITY_TOLERANCE * diag {
+                return Err(MeshError::NonPlanarFacet {
+                    facet: i,
+                    distance: off,
+                });
+            }
+            self.check_simple(i)?;
+            tris.push(self.triangulate_facet(i)?);
+        }
+        Ok(tris)
+    }
+
+    /// A polygon is simple when no two non-adjacent edges meet and no two
+    /// adjacent edges overlap, decided exactly in the projection along the
+    /// dominant normal axis.
+    fn check_simple(&self, i: usize) -> Result<(), MeshError> {
+        let poly = &self.facets[i].polygon;
+        let proj = Projection::dominant(self.facet_normal(i));
+        let q: Vec<DVec2> = poly
+            .iter()
+            .map(|&v| proj.apply(self.points[v as usize]))
+            .collect();
+        let m = q.len();
+        for a in 0..m {
+            let (a0, a1) = (q[a], q[(a + 1) % m]);
+            for b in a + 1..m {
+                let (b0, b1) = (q[b], q[(b + 1) % m]);
+                let adjacent = b == a + 1 || (a == 0 && b == m - 1);
+                let hit = if adjacent {
+                    // Adjacent edges share one endpoint; they overlap only
+                    // when collinear and folding back.
+                    let (shared, pa, pb) = if b == a + 1 {
+                        (a1, a0, b1)
+                    } else {
+                        (a0, a1, b0)
+                    };
+                    orient2d(pa, shared, pb) == Sign::Zero && (pa - shared).dot(pb - shared) > 0.0
+                } else {
+                    segments_meet_2d(a0, a1, b0, b1)
+                };
+                if hit {
+                    return Err(MeshError::SelfIntersectingFacet {
+                        facet: i,
+                        reason: format!("edges {a} and {b} of the polygon meet"),
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn check_watertight(&self) -> Result<(), MeshError> {
+        // Net count of each directed edge over a region's outward boundary:
+        // a closed surface uses every edge as often forwards as backwards.
+        let mut net: HashMap<(RegionId, u32, u32), i32> = HashMap::new();
+        for f in &self.facets {
+            if f.is_dangling() {
+                continue;
+            }
+            for (r, s) in [(f.back, 1), (f.front, -1)] {
+                let m = f.polygon.len();
+                for k in 0..m {
+                    let (a, b) = (f.polygon[k], f.polygon[(k + 1) % m]);
+                    let (key, d) = if a < b {
+                        ((r, a, b), s)
+                    } else {
+                        ((r, b, a), -s)
+                    };
+                    *net.entry(key).or_insert(0) += d;
+                }
+            }
+        }
+        let mut open: Vec<_> = net.into_iter().filter(|&(_, c)| c != 0).collect();
+        open.sort();
+        if let Some(&((region, a, b), count)) = open.first() {
+            return Err(MeshError::OpenRegion {
+                region,
+                edge: [a, b],
+                count,
+            });
+        }
+        Ok(())
+    }
+
+    fn check_intersections(&self, tris: &[Vec<[u32; 3]>]) -> Result<(), MeshError> {
+        let mut all: Vec<(usize, [u32; 3])> = Vec::new();
+        for (f, ts) in tris.iter().enumerate() {
+            all.extend(ts.iter().map(|&t| (f, t)));
+        }
+        let boxes: Vec<GeomWithData<Rectangle<[f64; 3]>, usize>> = all
+            .iter()
+            .enumerate()
+            .map(|(k, (_, t))| {
+                let [a, b, c] = t.map(|v| self.points[v as usize]);
+                let (lo, hi) = (a.min(b).min(c), a.max(b).max(c));
+                GeomWithData::new(Rectangle::from_corners(lo.to_array(), hi.to_array()), k)
+            })
+            .collect();
+        let tree = RTree::bulk_load(boxes.clone());
+        for g in &boxes {
+            let k = g.data;
+            let env = AABB::from_corners(g.geom().lower(), g.geom().upper());
+            for h in tree.locate_in_envelope_intersecting(&env) {
+                let j = h.data;
+                // Each pair once; triangles of one facet tile a simple
+                // polygon and cannot overlap.
+                if j <= k || all[j].0 == all[k].0 {
+                    continue;
+                }
+                if triangles_meet_improperly(&self.points, all[k].1, all[j].1) {
+                    let (a, b) = (all[k].0.min(all[j].0), all[k].0.max(all[j].0));
+                    return Err(MeshError::IntersectingFacets {
+                        first: a,
+                        second: b,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    pub(crate) fn diagonal(&self) -> f64 {
+        let (lo, hi) = self.points.iter().fold(
+            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), &q| (lo.min(q), hi.max(q)),
+        );
+        (hi - lo).length().max(f64::MIN_POSITIVE)
+    }
+}
+
+/// Do the closed segments `ab` and `cd` of the plane meet? Exact.
+pub(crate) fn segments_meet_2d(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
+    let o1 = orient2d(a, b, c);
+    let o2 = orient2d(a, b, d);
+    let o3 = orient2d(c, d, a);
+    let o4 = orient2d(c, d, b);
+    let opposite = |x: Sign, y: Sign| x != Sign::Zero && x.flip() == y;
+    if opposite(o1, o2) && opposite(o3, o4) {
+        return true;
+    }
+    let on = |p: DVec2, q: DVec2, r: DVec2| {
+        // r on the closed segment pq, given collinearity.
+        r.x >= p.x.min(q.x) && r.x <= p.x.max(q.x) && r.y >= p.y.min(q.y) && r.y <= p.y.max(q.y)
+    };
+    (o1 == Sign::Zero && on(a, b, c))
+        || (o2 == Sign::Zero && on(a, b, d))
+        || (o3 == Sign::Zero && on(c, d, a))
+        || (o4 == Sign::Zero && on(c, d, b))
+}
+
+/// Does the closed segment `pq` meet the closed triangle `abc` (3D, exact)?
+fn segment_meets_triangle(p: DVec3, q: DVec3, a: DVec3, b: DVec3, c: DVec3) -> bool {
+    let [pa, qa, aa, ba, ca] = [p, q, a, b, c].map(|x| x.to_array());
+    let o1 = orient3d_raw(&aa, &ba, &ca, &pa);
+    let o2 = orient3d_raw(&aa, &ba, &ca, &qa);
+    if o1 == o2 && o1 != Sign::Zero {
+        return false;
+    }
+    if o1 == Sign::Zero && o2 == Sign::Zero {
+        // Coplanar: decide in the projection along the dominant axis.
+        let proj = Projection::dominant((b - a).cross(c - a));
+        let [p2, q2, a2, b2, c2] = [p, q, a, b, c].map(|x| proj.apply(x));
+        return in_closed_triangle(a2, b2, c2, p2)
+            || in_closed_triangle(a2, b2, c2, q2)
+            || segments_meet_2d(p2, q2, a2, b2)
+            || segments_meet_2d(p2, q2, b2, c2)
+            || segments_meet_2d(p2, q2, c2, a2);
+    }
+    // The segment reaches the plane; it meets the triangle iff the line
+    // pq passes through the closed triangle.
+    let s = [
+        orient3d_raw(&pa, &qa, &aa, &ba),
+        orient3d_raw(&pa, &qa, &ba, &ca),
+        orient3d_raw(&pa, &qa, &ca, &aa),
+    ];
+    !(s.contains(&Sign::Positive) && s.contains(&Sign::Negative))
+}
+
+/// Do triangles `t` and `u` (indices into `pts`) intersect anywhere but in
+/// the vertices and edge they share? Exact.
+///
+/// * No shared vertex: any contact is an intersection.
+/// * One shared vertex `v`: the triangles meet beyond `v` iff the edge of
+///   one opposite `v` meets the other (the intersection is convex and
+///   contains `v`, so its farthest vertex lies on an opposite edge or is a
+///   vertex of one triangle inside the other).
+/// * A shared edge: they overlap iff they are coplanar with the third
+///   vertices on the same side of the edge.
+/// * Three shared vertices: the same triangle twice.
+pub(crate) fn triangles_meet_improperly(pts: &[DVec3], t: [u32; 3], u: [u32; 3]) -> bool {
+    let shared: Vec<u32> = t.iter().copied().filter(|v| u.contains(v)).collect();
+    let p = |v: u32| pts[v as usize];
+    match shared.len() {
+        0 => {
+            (0..3).any(|k| {
+                segment_meets_triangle(p(t[k]), p(t[(k + 1) % 3]), p(u[0]), p(u[1]), p(u[2]))
+            }) || (0..3).any(|k| {
+                segment_meets_triangle(p(u[k]), p(u[(k + 1) % 3]), p(t[0]), p(t[1]), p(t[2]))
+            })
+        }
+        1 => {
+            let v = shared[0];
+            let opp = |x: [u32; 3]| {
+                let k = x.iter().position(|&w| w == v).expect("shared vertex");
+                (x[(k + 1) % 3], x[(k + 2) % 3])
+            };
+            let (a, b) = opp(t);
+            let (c, d) = opp(u);
+            segment_meets_triangle(p(a), p(b), p(u[0]), p(u[1]), p(u[2]))
+                || segment_meets_triangle(p(c), p(d), p(t[0]), p(t[1]), p(t[2]))
+        }
+        2 => {
+            let a = *t
+                .iter()
+                .find(|v| !shared.contains(v))
+                .expect("third vertex");
+            let b = *u
+                .iter()
+                .find(|v| !shared.contains(v))
+                .expect("third vertex");
+            let (e0, e1) = (p(shared[0]), p(shared[1]));
+            if orient3d_raw(
+                &e0.to_array(),
+                &e1.to_array(),
+                &p(a).to_array(),
+                &p(b).to_array(),
+            ) != Sign::Zero
+            {
+                return false;
+            }
+            let proj = Projection::dominant((e1 - e0).cross(p(a) - e0));
+            let (e0, e1) = (proj.apply(e0), proj.apply(e1));
+            orient2d(e0, e1, proj.apply(p(a))) == orient2d(e0, e1, proj.apply(p(b)))
+        }
+        _ => true,
+    }
+}

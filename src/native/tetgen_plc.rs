@@ -1,0 +1,121 @@
+//! TetGen's constrained quality tetrahedralisation of a piecewise linear
+//! complex (Debian's `libtet`, TetGen 1.5), through a `cxx` bridge to
+//! `cpp/tetgen_plc.cc`. The safe entry point, with validation first, is
+//! [`crate::mesh::mesh_plc`]; this layer only moves flat arrays.
+//!
+//! ```
+//! use terrane::native::tetgen_plc::tetrahedralize_plc;
+//! // A unit tetrahedron as four triangular facets, one region.
+//! let xyz = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+//! let offsets = [0, 3, 6, 9, 12];
+//! let facets = [0, 2, 1, 0, 1, 3, 1, 2, 3, 0, 3, 2];
+//! let regions = [0.1, 0.1, 0.1, 1.0, -1.0];
+//! let m = tetrahedralize_plc(&xyz, &offsets, &facets, &regions, "pzQA").unwrap();
+//! assert_eq!(m.tets.len(), 4);
+//! assert_eq!(m.tet_attributes, vec![1.0]);
+//! ```
+
+use super::NativeError;
+
+#[cxx::bridge(namespace = "terrane::tetgen_plc")]
+mod ffi {
+    /// TetGen's output as flat arrays.
+    #[derive(Debug, Clone, Default)]
+    struct PlcMesh {
+        /// 3 coordinates per point; the input points first.
+        points: Vec<f64>,
+        /// 4 point indices per tetrahedron.
+        tets: Vec<u32>,
+        /// The region attribute of each tetrahedron (`A` switch).
+        tet_attributes: Vec<f64>,
+        /// 3 point indices per face on a facet.
+        faces: Vec<u32>,
+        /// Facet marker (facet index + 1) of each face, 0 for none.
+        face_markers: Vec<i32>,
+    }
+
+    unsafe extern "C++" {
+        include!("terrane/cpp/tetgen_plc.h");
+
+        fn tetrahedralize_plc(
+            xyz: &[f64],
+            facet_offsets: &[u32],
+            facet_vertices: &[u32],
+            regions: &[f64],
+            switches: &str,
+        ) -> Result<PlcMesh>;
+    }
+}
+
+pub use ffi::PlcMesh;
+
+/// Run TetGen on a PLC given as flat arrays (see `cpp/tetgen_plc.h`):
+/// facet `f` is `facet_vertices[facet_offsets[f]..facet_offsets[f + 1]]`,
+/// regions are `x, y, z, attribute, max_volume (-1 for none)`.
+///
+/// # Errors
+/// [`NativeError::InvalidInput`] for malformed arrays (checked here) and
+/// [`NativeError::Cxx`] for anything TetGen or the shim reports. The
+/// geometry is **not** validated here: degenerate PLCs can make Debian's
+/// TetGen abort, so call [`crate::mesh::Plc::validate`] first.
+pub fn tetrahedralize_plc(
+    xyz: &[f64],
+    facet_offsets: &[u32],
+    facet_vertices: &[u32],
+    regions: &[f64],
+    switches: &str,
+) -> Result<PlcMesh, NativeError> {
+    let n = xyz.len() / 3;
+    if xyz.len() % 3 != 0 || regions.len() % 5 != 0 || facet_offsets.is_empty() {
+        return Err(NativeError::InvalidInput(
+            "xyz must hold 3 values per point, regions 5 per region, offsets at least one".into(),
+        ));
+    }
+    if facet_offsets.windows(2).any(|w| w[1] < w[0] + 3)
+        || facet_offsets.last().copied() != Some(facet_vertices.len() as u32)
+        || facet_vertices.iter().any(|&v| v as usize >= n)
+    {
+        return Err(NativeError::InvalidInput(
+            "facet offsets must increase by at least 3, end at the vertex count, and name existing points".into(),
+        ));
+    }
+    if xyz.iter().chain(regions).any(|v| !v.is_finite()) {
+        return Err(NativeError::InvalidInput("non-finite coordinate".into()));
+    }
+    Ok(ffi::tetrahedralize_plc(
+        xyz,
+        facet_offsets,
+        facet_vertices,
+        regions,
+        switches,
+    )?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ffi;
+
+    #[test]
+    fn a_cpp_exception_is_an_err() {
+        let err = ffi::tetrahedralize_plc(&[0.0; 4], &[0], &[], &[], "pzQ")
+            .expect_err("4 is not a multiple of 3");
+        assert!(err.what().contains("malformed"), "{}", err.what());
+    }
+
+    #[test]
+    fn an_intersecting_plc_is_a_tetgen_error_not_an_abort() {
+        // Two triangles piercing each other inside a tetrahedron's hull:
+        // TetGen's `p` detects the self-intersection and throws 3.
+        let xyz = [
+            0.0, 0.0, 0.0, 4.0, 0.0, 0.0, 0.0, 4.0, 0.0, 0.0, 0.0, 4.0, // hull
+            1.0, 1.0, 0.5, 2.0, 1.0, 0.5, 1.0, 2.0, 0.5, // horizontal triangle
+            1.2, 1.2, 0.2, 1.2, 1.2, 1.5, 1.5, 1.1, 1.0, // piercing triangle
+        ];
+        let offsets = [0, 3, 6, 9, 12, 15, 18];
+        let facets = [0, 2, 1, 0, 1, 3, 1, 2, 3, 0, 3, 2, 4, 5, 6, 7, 8, 9];
+        match super::tetrahedralize_plc(&xyz, &offsets, &facets, &[], "pzQ") {
+            Err(super::NativeError::Cxx(msg)) => assert!(msg.contains("TetGen"), "{msg}"),
+            other => panic!("expected a TetGen error, got {other:?}"),
+        }
+    }
+}

@@ -1,0 +1,308 @@
+//! Region meshing on hand-built models, with both back ends on the same
+//! PLCs: validity (exact orientation), conformity to every facet, region
+//! volumes, shared interface nodes, quality, typed failures before TetGen.
+
+use glam::DVec3;
+use std::collections::{HashMap, HashSet};
+use terrane::geom::predicates::{orient3d_raw, Sign};
+use terrane::mesh::testing::{l_shape, layered_block, slanted_box, stacked_boxes, unit_cube};
+use terrane::mesh::{
+    mesh_model, mesh_plc, Facet, MeshBackend, MeshConfig, MeshError, MeshQuality, Plc, TetMesh,
+};
+use terrane::topology::{Model, RegionId};
+
+fn key3(mut t: [u32; 3]) -> [u32; 3] {
+    t.sort_unstable();
+    t
+}
+
+/// Every check of the issue, on one mesh of one PLC.
+fn check_mesh(plc: &Plc, mesh: &TetMesh) {
+    assert!(!mesh.tets.is_empty());
+    assert_eq!(&mesh.points[..plc.points.len()], &plc.points[..]);
+    // 1. Positive orientation by the exact predicate.
+    for t in &mesh.tets {
+        let p = t.map(|v| mesh.points[v as usize].to_array());
+        assert_eq!(
+            orient3d_raw(&p[0], &p[1], &p[2], &p[3]),
+            Sign::Positive,
+            "{t:?}"
+        );
+    }
+    // Faces of the mesh with the regions on their sides.
+    let mut sides: HashMap<[u32; 3], Vec<u32>> = HashMap::new();
+    for (t, &r) in mesh.tets.iter().zip(&mesh.tet_region) {
+        for f in [[1, 2, 3], [0, 3, 2], [0, 1, 3], [0, 2, 1]] {
+            sides.entry(key3(f.map(|k| t[k]))).or_default().push(r);
+        }
+    }
+    let boundary: HashSet<[u32; 3]> = mesh.boundary.iter().map(|f| key3(f.vertices)).collect();
+    // Every face between two regions or on the outside lies on a facet.
+    for (f, rs) in &sides {
+        assert!(rs.len() <= 2, "face {f:?} in {} cells", rs.len());
+        if rs.len() == 1 || rs[0] != rs[1] {
+            assert!(
+                boundary.contains(f),
+                "face {f:?} separates {rs:?} but is on no facet"
+            );
+        }
+    }
+    let diag = plc.diagonal_for_tests();
+    for (i, facet) in plc.facets.iter().enumerate() {
+        let faces: Vec<_> = mesh
+            .boundary
+            .iter()
+            .filter(|f| f.facet as usize == i)
+            .collect();
+        let n = plc.facet_normal(i);
+        let unit = n.normalize();
+        let p0 = plc.points[facet.polygon[0] as usize];
+        let mut area = 0.0;
+        for f in &faces {
+            let p = f.vertices.map(|v| mesh.points[v as usize]);
+            // 2. On the facet's plane (exactly for the axis-parallel and
+            // dyadic fixtures' own points; TetGen rounds on slanted ones).
+            for q in p {
+                assert!(
+                    (q - p0).dot(unit).abs() <= 1e-12 * diag,
+                    "facet {i}: {q} off plane"
+                );
+            }
+            let a = (p[1] - p[0]).cross(p[2] - p[0]);
+            assert!(
+                a.dot(n) > 0.0,
+                "facet {i}: face {:?} oriented against it",
+                f.vertices
+            );
+            area += a.length() / 2.0;
+            // A face of the mesh, with the facet's regions on its sides.
+            let rs = sides
+                .get(&key3(f.vertices))
+                .unwrap_or_else(|| panic!("face {:?} not in mesh", f.vertices));
+            let mut want: Vec<u32> = [facet.front.0, facet.back.0]
+                .into_iter()
+                .filter(|&r| r != 0)
+                .collect();
+            let mut got = rs.clone();
+            want.sort_unstable();
+            got.sort_unstable();
+            if facet.front != facet.back {
+                // 4. An interface face has a cell of each side: its nodes
+                // are shared by both regions.
+                assert_eq!(got, want, "facet {i} face {:?}", f.vertices);
+            }
+        }
+        // 2'. The faces tile the facet: equal area and no overlap (they
+        // are distinct faces of a valid tetrahedralisation).
+        let facet_area = n.length() / 2.0;
+        assert!(
+            (area - facet_area).abs() <= 1e-9 * facet_area,
+            "facet {i}: area {area} vs {facet_area}"
+        );
+    }
+    // 3. Region volumes.
+    for s in &plc.seeds {
+        let want = plc.region_volume(s.region);
+        let got = mesh.region_volume(s.region);
+        assert!(
+            (got - want).abs() <= 1e-9 * want,
+            "region {:?}: {got} vs {want}",
+            s.region
+        );
+    }
+    let total: f64 = plc.seeds.iter().map(|s| mesh.region_volume(s.region)).sum();
+    assert!(mesh.regions().len() == plc.seeds.len(), "{total}");
+}
+
+fn cfg(backend: MeshBackend, quality: Option<f64>, max_volume: Option<f64>) -> MeshConfig {
+    MeshConfig {
+        quality,
+        max_volume,
+        backend,
+        preserve_boundary: false,
+    }
+}
+
+fn fixtures() -> Vec<(&'static str, Model)> {
+    vec![
+        ("unit cube", unit_cube().0),
+        ("stacked boxes", stacked_boxes().0),
+        ("slanted interface", slanted_box().0),
+        ("L-shape", l_shape().0),
+        ("layered block", layered_block(3).0),
+    ]
+}
+
+fn mesh_and_check(name: &str, model: &Model, c: &MeshConfig) -> MeshQuality {
+    let plc = Plc::from_model(model).unwrap();
+    let (mesh, report) = mesh_model(model, c).unwrap_or_else(|e| panic!("{name}: {e}"));
+    check_mesh(&plc, &mesh);
+    if let Some(q) = c.quality {
+        if report.pure.as_ref().is_none_or(|p| !p.capped) {
+            assert!(
+                report.quality.max_radius_edge <= q * (1.0 + 1e-9) || report.backend == "native",
+                "{name}: ratio {}",
+                report.quality.max_radius_edge
+            );
+        }
+    }
+    report.quality
+}
+
+trait Diag {
+    fn diagonal_for_tests(&self) -> f64;
+}
+impl Diag for Plc {
+    fn diagonal_for_tests(&self) -> f64 {
+        let (lo, hi) = self.points.iter().fold(
+            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), &q| (lo.min(q), hi.max(q)),
+        );
+        (hi - lo).length()
+    }
+}
+
+macro_rules! backend_suite {
+    ($name:ident, $backend:expr) => {
+        mod $name {
+            use super::*;
+
+            #[test]
+            fn boundary_only() {
+                for (name, m) in fixtures() {
+                    mesh_and_check(name, &m, &cfg($backend, None, None));
+                }
+            }
+
+            #[test]
+            fn quality_two() {
+                for (name, m) in fixtures() {
+                    mesh_and_check(name, &m, &cfg($backend, Some(2.0), None));
+                }
+            }
+
+            #[test]
+            fn quality_and_volume() {
+                for (name, m) in fixtures() {
+                    let q = mesh_and_check(name, &m, &cfg($backend, Some(1.6), Some(0.01)));
+                    assert!(
+                        q.max_volume <= 0.01 * (1.0 + 1e-9),
+                        "{name}: {}",
+                        q.max_volume
+                    );
+                }
+            }
+
+            #[test]
+            fn open_region_is_a_typed_error() {
+                let (mut m, _) = unit_cube();
+                let f = m.topology.faces().next().unwrap();
+                m.kill_faces(&[f]).unwrap();
+                let err = mesh_model(&m, &cfg($backend, Some(2.0), None)).unwrap_err();
+                assert!(
+                    matches!(err, MeshError::OpenRegion { .. } | MeshError::NoSeed { .. }),
+                    "{err}"
+                );
+                // From the PLC directly: the seed exists, the region is open.
+                let (m, _) = unit_cube();
+                let mut plc = Plc::from_model(&m).unwrap();
+                plc.facets.remove(2);
+                let err = mesh_plc(&plc, &cfg($backend, Some(2.0), None)).unwrap_err();
+                assert!(matches!(err, MeshError::OpenRegion { .. }), "{err}");
+            }
+
+            #[test]
+            fn intersecting_facets_are_a_typed_error() {
+                let (m, _) = unit_cube();
+                let mut plc = Plc::from_model(&m).unwrap();
+                // A triangle piercing the top face; its own edges are
+                // balanced by the reverse triangle, so the region stays closed.
+                let base = plc.points.len() as u32;
+                plc.points.extend([
+                    DVec3::new(0.25, 0.25, 0.5),
+                    DVec3::new(0.75, 0.25, 0.5),
+                    DVec3::new(0.5, 0.5, 1.5),
+                ]);
+                let r = plc.seeds[0].region;
+                for poly in [vec![base, base + 1, base + 2]] {
+                    plc.facets.push(Facet {
+                        polygon: poly,
+                        face: None,
+                        front: r,
+                        back: r,
+                    });
+                }
+                let err = mesh_plc(&plc, &cfg($backend, Some(2.0), None)).unwrap_err();
+                assert!(matches!(err, MeshError::IntersectingFacets { .. }), "{err}");
+            }
+
+            #[test]
+            fn duplicate_vertices_and_flat_facets_are_typed_errors() {
+                let (m, _) = unit_cube();
+                let mut plc = Plc::from_model(&m).unwrap();
+                plc.points.push(plc.points[3]);
+                let err = mesh_plc(&plc, &cfg($backend, None, None)).unwrap_err();
+                assert!(
+                    matches!(err, MeshError::DuplicateVertices { first: 3, .. }),
+                    "{err}"
+                );
+                let mut plc = Plc::from_model(&m).unwrap();
+                let [a, b] = [plc.facets[0].polygon[0], plc.facets[0].polygon[1]];
+                let r = plc.seeds[0].region;
+                plc.facets.push(Facet {
+                    polygon: vec![a, b, a],
+                    face: None,
+                    front: r,
+                    back: r,
+                });
+                let err = mesh_plc(&plc, &cfg($backend, None, None)).unwrap_err();
+                assert!(matches!(err, MeshError::DegenerateFacet { .. }), "{err}");
+            }
+        }
+    };
+}
+
+backend_suite!(pure, MeshBackend::Pure);
+#[cfg(all(feature = "native", not(feature = "pure-rust")))]
+backend_suite!(native, MeshBackend::Native);
+
+#[test]
+fn pure_build_reports_native_unavailable() {
+    if terrane::NATIVE {
+        return;
+    }
+    let (m, _) = unit_cube();
+    let err = mesh_model(&m, &cfg(MeshBackend::Native, None, None)).unwrap_err();
+    assert!(matches!(err, MeshError::BackendUnavailable(_)));
+}
+
+#[test]
+fn seeds_are_strictly_inside_and_volumes_match_the_model() {
+    for (name, m) in fixtures() {
+        let plc = Plc::from_model(&m).unwrap();
+        plc.validate().unwrap();
+        let tris = plc.triangulate_facets().unwrap();
+        for s in &plc.seeds {
+            assert_eq!(plc.contains(s.region, s.point, &tris), Some(true), "{name}");
+            let model_v = m.region_volume(s.region).unwrap();
+            assert!(
+                (plc.region_volume(s.region) - model_v).abs() < 1e-12,
+                "{name}"
+            );
+        }
+    }
+    // The L's notch is outside.
+    let (m, r) = l_shape();
+    let plc = Plc::from_model(&m).unwrap();
+    let tris = plc.triangulate_facets().unwrap();
+    assert_eq!(
+        plc.contains(r, DVec3::new(1.5, 1.5, 0.5), &tris),
+        Some(false)
+    );
+    assert_eq!(
+        plc.contains(r, DVec3::new(0.5, 1.5, 0.5), &tris),
+        Some(true)
+    );
+    assert_eq!(plc.contains(r, DVec3::new(0.5, 1.5, 1.0), &tris), None);
+    let _ = RegionId::EXTERIOR;
+}
