@@ -4,13 +4,23 @@
 //! result is first checked against GM/r² (the sphere's mass, within the
 //! polyhedral discretisation error) so the timing is of a correct answer.
 //! Prints face·station evaluations per second; criterion times the runs.
+//!
+//! `model_update`: the per-face field of a voxel partition (a topological
+//! model, `gravity::model`), after moving one lattice vertex: the
+//! incremental update of the 12 faces around it against a full recompute,
+//! checked equal (1e-9 relative) before timing.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use glam::DVec3;
 use std::collections::HashMap;
 use std::time::Instant;
+use terrane::data::{Formation, FormationTable};
+use terrane::gravity::model::ModelGravity;
 use terrane::gravity::stations::StationGrid;
 use terrane::gravity::{Body, PolyhedralModel, G, MGAL};
+
+#[path = "../tests/support/voxels.rs"]
+mod voxels;
 
 fn icosphere(a: f64, level: u32, centre: DVec3, rho: f64) -> Body {
     let t = (1.0 + 5f64.sqrt()) / 2.0;
@@ -116,5 +126,74 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+fn model_update(c: &mut Criterion) {
+    let origin = DVec3::new(500_000.0, 6_000_000.0, 0.0);
+    let mut table = FormationTable::new();
+    let fm = [2_400.0, 2_700.0, 2_950.0].map(|d| {
+        table
+            .insert(Formation::new(format!("F{d}")).with_density(d))
+            .unwrap()
+    });
+    // 10^3 voxels of 200 m, three formations: ~3 300 faces × 1 024 stations.
+    let n = 10;
+    let mut model = voxels::voxel_model(n, 200.0, origin, |i, j, k| fm[(i + 2 * j + k) % 3]);
+    let grid = StationGrid::spanning(
+        [origin.x - 500.0, origin.y - 500.0],
+        [origin.x + 2_500.0, origin.y + 2_500.0],
+        [32, 32],
+    )
+    .unwrap();
+    let stations = grid.at_height(origin.z + 100.0);
+    let mut g = ModelGravity::new(&model, &table, 2_670.0, &stations).unwrap();
+    let target = DVec3::new(1_000.0, 1_000.0, 1_000.0 - (n as f64 + 0.5) * 200.0);
+    let v = model
+        .topology
+        .vertices()
+        .find(|&v| model.position(v) == Some(target))
+        .unwrap();
+    let around: Vec<_> = model
+        .topology
+        .faces()
+        .filter(|&f| {
+            model
+                .topology
+                .face_loops(f)
+                .iter()
+                .flatten()
+                .any(|&x| x == v)
+        })
+        .collect();
+    let moved = [target + DVec3::new(20.0, -15.0, 30.0), target];
+    model.geometry.positions.set(v, Some(moved[0]));
+    g.update(&model, &around, &around).unwrap();
+    let full = ModelGravity::new(&model, &table, 2_670.0, &stations).unwrap();
+    let scale = full.gz().iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    for (a, b) in g.gz().iter().zip(full.gz()) {
+        assert!((a - b).abs() <= 1e-9 * scale, "{a} vs {b}");
+    }
+    println!(
+        "gravity model: {} weighted faces x {} stations, cache {:.0} MB; update of {} faces",
+        full.num_faces(),
+        stations.len(),
+        full.cache_bytes() as f64 / 1e6,
+        around.len()
+    );
+    let mut group = c.benchmark_group("gravity_model");
+    group.sample_size(10);
+    let mut k = 0;
+    group.bench_function("incremental_update_12_faces", |b| {
+        b.iter(|| {
+            // Alternate between the two positions so each run is an edit.
+            k += 1;
+            model.geometry.positions.set(v, Some(moved[k % 2]));
+            g.update(&model, &around, &around).unwrap()
+        })
+    });
+    group.bench_function("full_recompute", |b| {
+        b.iter(|| ModelGravity::new(&model, &table, 2_670.0, &stations).unwrap())
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench, model_update);
 criterion_main!(benches);

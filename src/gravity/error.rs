@@ -57,6 +57,21 @@ pub enum GravityError {
         /// Formation name (or id when unknown).
         formation: String,
     },
+    /// A vertex of a model face has no position.
+    #[error("model face {face}: vertex {vertex} has no position; the model geometry is incomplete (run `Model::validate`)")]
+    MissingPosition {
+        /// The face (`F12`).
+        face: String,
+        /// The vertex (`V3`).
+        vertex: String,
+    },
+    /// A model region (other than the exterior) has no formation, so it
+    /// has no density.
+    #[error("model region {region} has no formation, so its density contrast is unknown; assign every region a formation of the formation table")]
+    NoFormation {
+        /// The region (`R4`).
+        region: String,
+    },
     /// Invalid parameters of a station layout or a map.
     #[error("{what}")]
     Parameter {

@@ -12,6 +12,10 @@
 //! * [`PolyhedralModel`] precomputes the face and edge data of a set of
 //!   bodies and evaluates `g` (and the gradient tensor) at any stations,
 //!   in parallel;
+//! * [`model`] evaluates a whole [`crate::topology::Model`] face by face
+//!   (each face shared by two regions computed once, weighted by the
+//!   difference of their contrasts) and updates the field incrementally
+//!   when faces are removed or added;
 //! * [`stations`] lays out stations (grid at a height, draped on a DEM, CSV);
 //! * [`observed`] reads an observed anomaly and computes the misfit;
 //! * [`map`] draws a PNG map with a colour scale and station coordinates.
@@ -39,6 +43,7 @@
 
 mod error;
 pub mod map;
+pub mod model;
 pub mod observed;
 pub mod polyhedron;
 pub mod stations;
