@@ -349,7 +349,7 @@ fn legacy_vtk_parses_back() {
     }
     assert_eq!(tokens[k], "CELL_TYPES");
     let kind = at("kind");
-    let codes: Vec<u8> = tokens[kind + 5..kind + 5 + 12]
+    let codes: Vec<u8> = tokens[kind + 4..kind + 4 + 12]
         .iter()
         .map(|t| t.parse().unwrap())
         .collect();
@@ -357,7 +357,7 @@ fn legacy_vtk_parses_back() {
     let p = vtk_legacy::write_vtk_volume(&dir.join("t.vtk"), "tets", &volume()).unwrap();
     let text = std::fs::read_to_string(&p).unwrap();
     assert!(text.contains("CELLS 2 10\n4 0 1 2 3\n4 1 2 3 4\nCELL_TYPES 2\n10\n10\n"));
-    assert!(text.contains("SCALARS quality double 1\nLOOKUP_TABLE default\n0.9\n0.5\n"));
+    assert!(text.contains("quality 1 2 double\n0.9\n0.5\n"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

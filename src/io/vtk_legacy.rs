@@ -37,16 +37,32 @@ fn cells<'a>(out: &mut String, cells: impl Iterator<Item = &'a [u32]> + Clone, t
     let _ = writeln!(out, "CELL_DATA {n}");
 }
 
-fn scalars<T: std::fmt::Display>(out: &mut String, name: &str, ty: &str, values: &[T]) {
-    let _ = writeln!(out, "SCALARS {name} {ty} 1\nLOOKUP_TABLE default");
-    for v in values {
-        let _ = writeln!(out, "{v}");
+/// Cell arrays as one `FIELD` block: unlike several `SCALARS`, which
+/// VTK's reader skips after the first unless told otherwise, every array
+/// of a field is read by default.
+struct Field(Vec<(&'static str, &'static str, Vec<String>)>);
+
+impl Field {
+    fn add<T: std::fmt::Display>(&mut self, name: &'static str, ty: &'static str, values: &[T]) {
+        self.0
+            .push((name, ty, values.iter().map(|v| v.to_string()).collect()));
+    }
+
+    fn write(&self, out: &mut String) {
+        let _ = writeln!(out, "FIELD FieldData {}", self.0.len());
+        for (name, ty, values) in &self.0 {
+            let _ = writeln!(out, "{name} 1 {} {ty}", values.len());
+            for v in values {
+                out.push_str(v);
+                out.push('\n');
+            }
+        }
     }
 }
 
 /// Writes a surface export as legacy VTK polygons (type 5 or 7) with
 /// `face`, `region_front`, `region_back`, `formation_front`,
-/// `formation_back` and `kind` cell scalars.
+/// `formation_back` and `kind` cell arrays (one `FIELD`).
 ///
 /// ```
 /// # use glam::DVec3;
@@ -75,42 +91,24 @@ pub fn write_vtk_surfaces(
         .map(|p| if p.len() == 3 { 5 } else { 7 })
         .collect();
     cells(&mut out, s.polygons.iter().map(|p| p.as_slice()), &types);
-    scalars(&mut out, "face", "int", &s.faces);
-    scalars(
-        &mut out,
-        "region_front",
-        "int",
-        &s.regions.iter().map(|r| r[0]).collect::<Vec<_>>(),
-    );
-    scalars(
-        &mut out,
-        "region_back",
-        "int",
-        &s.regions.iter().map(|r| r[1]).collect::<Vec<_>>(),
-    );
-    scalars(
-        &mut out,
-        "formation_front",
-        "int",
-        &s.formations.iter().map(|f| f[0]).collect::<Vec<_>>(),
-    );
-    scalars(
-        &mut out,
-        "formation_back",
-        "int",
-        &s.formations.iter().map(|f| f[1]).collect::<Vec<_>>(),
-    );
-    scalars(
-        &mut out,
-        "kind",
-        "int",
-        &s.kinds.iter().map(|k| k.code()).collect::<Vec<_>>(),
-    );
+    let mut f = Field(Vec::new());
+    f.add("face", "int", &s.faces);
+    let front: Vec<u32> = s.regions.iter().map(|r| r[0]).collect();
+    f.add("region_front", "int", &front);
+    let back: Vec<u32> = s.regions.iter().map(|r| r[1]).collect();
+    f.add("region_back", "int", &back);
+    let ff: Vec<i32> = s.formations.iter().map(|f| f[0]).collect();
+    f.add("formation_front", "int", &ff);
+    let fb: Vec<i32> = s.formations.iter().map(|f| f[1]).collect();
+    f.add("formation_back", "int", &fb);
+    let kinds: Vec<u8> = s.kinds.iter().map(|k| k.code()).collect();
+    f.add("kind", "int", &kinds);
+    f.write(&mut out);
     write_file(path, |w| w.write_all(out.as_bytes()))
 }
 
 /// Writes a tetrahedral mesh as legacy VTK (type 10) with `region`,
-/// `formation` and `quality` cell scalars.
+/// `formation` and `quality` cell arrays.
 pub fn write_vtk_volume(
     path: &Path,
     title: &str,
@@ -121,10 +119,12 @@ pub fn write_vtk_volume(
     header(&mut out, title, &v.points);
     let types = vec![10u8; v.tets.len()];
     cells(&mut out, v.tets.iter().map(|t| t.as_slice()), &types);
-    scalars(&mut out, "region", "int", &v.regions);
-    scalars(&mut out, "formation", "int", &v.formations);
+    let mut f = Field(Vec::new());
+    f.add("region", "int", &v.regions);
+    f.add("formation", "int", &v.formations);
     if !v.quality.is_empty() {
-        scalars(&mut out, "quality", "double", &v.quality);
+        f.add("quality", "double", &v.quality);
     }
+    f.write(&mut out);
     write_file(path, |w| w.write_all(out.as_bytes()))
 }
