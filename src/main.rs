@@ -1,13 +1,70 @@
 //! The `terrane` command.
+//!
+//! # Adding a subcommand
+//!
+//! Each subcommand is one module `src/cli/<name>.rs` holding
+//!
+//! * `pub struct Args` — `#[derive(clap::Args)]`, its doc comments are the
+//!   `--help` text; put examples in `#[command(after_help = "...")]`;
+//! * `pub fn run(args: Args, ctx: &Context) -> Result<(), CliError>`.
+//!
+//! Then add `pub mod <name>;` to the `cli` list below, a variant
+//! `Name(cli::<name>::Args)` to [`Command`] (its doc comment is the
+//! one-line summary in `terrane --help`) and one arm in [`dispatch`].
+//!
+//! Conventions, so that every subcommand feels the same:
+//!
+//! * flags: `-o/--out` for the output path, `--backend` where a back end
+//!   is chosen (`Backend::from_name`); `-q/--quiet`, `-v` and `--threads`
+//!   are global ([`cli::common::GlobalArgs`]) and already applied;
+//! * models are read with `terrane::io::native::load_model_dir` (a model
+//!   directory or file) and written with `save_model_dir`;
+//! * steps longer than a second show a [`cli::progress::Progress`] bar
+//!   (hidden with `--quiet` or when stderr is not a terminal);
+//! * errors: return `CliError::user` (exit 1) for anything the user can
+//!   fix — the message is one line naming the file, line and field; the
+//!   library's error types convert with `?` — and `CliError::internal`
+//!   (exit 2) for a broken invariant on valid input. A panic is caught and
+//!   reported as an internal error.
 
 use clap::{Parser, Subcommand};
-use std::path::PathBuf;
 use std::process::ExitCode;
+
+mod cli {
+    pub mod common;
+    pub mod demo;
+    pub mod export;
+    pub mod info;
+    // The API for the long-running subcommands (build, smooth, mesh,
+    // gravity); not every helper has a caller yet.
+    #[allow(dead_code)]
+    pub mod progress;
+    pub mod sites;
+    pub mod validate;
+}
+
+use cli::common::{init_threads, CliError, Context, GlobalArgs};
 
 /// 3D geological modelling from sparse field data.
 #[derive(Parser)]
-#[command(name = "terrane", version, about)]
+#[command(
+    name = "terrane",
+    version,
+    about,
+    after_help = "\
+Examples:
+  terrane demo                                  triangulate the built-in sites
+  terrane info project.toml                     formations and observations of a project
+  terrane sites project.toml -o sites.csv       discretise observations into sites
+  terrane validate run1/                        check a saved model
+  terrane export run1/ --format vtu -o m.vtu    open it in ParaView
+
+Exit codes: 0 success, 1 user error (message names the file and line),
+2 internal error (please report it)."
+)]
 struct Cli {
+    #[command(flatten)]
+    global: GlobalArgs,
     #[command(subcommand)]
     command: Command,
 }
@@ -16,176 +73,84 @@ struct Cli {
 enum Command {
     /// Read a project file and every source it names, and print its
     /// formations and observation counts.
-    Info {
-        /// The project file (TOML; see docs/project-file.md).
-        project: PathBuf,
-    },
+    Info(cli::info::Args),
     /// Discretise every observation of a project into coloured Voronoi
     /// sites, write them as CSV (x,y,z,formation,rule,observation) and
     /// print the quality report (adjacency, conflicts, thin units).
-    Sites {
-        /// The project file (TOML; see docs/project-file.md).
-        project: PathBuf,
-        /// The CSV file to write.
-        #[arg(short, long, default_value = "sites.csv")]
-        output: PathBuf,
-    },
+    Sites(cli::sites::Args),
     /// Triangulate the built-in demo sites with every back end (or one),
     /// check the results exactly and print their statistics.
-    Demo {
-        /// Number of demo sites.
-        #[arg(long, default_value_t = 200_000)]
-        sites: usize,
-        /// Back end: `all`, `pure` or `cgal` (native builds).
-        #[arg(long, default_value = "all")]
-        backend: String,
-    },
+    Demo(cli::demo::Args),
+    /// Load a saved model, check every topological invariant and print
+    /// the Euler-Poincare summary and the region volumes.
+    Validate(cli::validate::Args),
+    /// Write a saved model as VTK (vtu/vtp/vtm/pvd/vtk), GOCAD, OBJ, VRML,
+    /// PLG, STL or the native format.
+    Export(cli::export::Args),
+}
+
+fn dispatch(command: Command, ctx: &Context) -> Result<(), CliError> {
+    match command {
+        Command::Info(a) => cli::info::run(a, ctx),
+        Command::Sites(a) => cli::sites::run(a, ctx),
+        Command::Demo(a) => cli::demo::run(a, ctx),
+        Command::Validate(a) => cli::validate::run(a, ctx),
+        Command::Export(a) => cli::export::run(a, ctx),
+    }
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
-    match cli.command {
-        Command::Demo { sites, backend } => {
-            let backends = if backend == "all" {
-                terrane::delaunay::Backend::all()
-            } else if let Some(b) = terrane::delaunay::Backend::from_name(&backend) {
-                vec![b]
-            } else {
-                let names: Vec<&str> = terrane::delaunay::Backend::all()
-                    .iter()
-                    .map(|b| b.name())
-                    .collect();
-                eprintln!(
-                    "error: unknown back end `{backend}`; this build has: all, {}",
-                    names.join(", ")
-                );
-                return ExitCode::FAILURE;
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) if !e.use_stderr() => {
+            // --help and --version.
+            let _ = e.print();
+            return ExitCode::SUCCESS;
+        }
+        Err(e) => {
+            // A usage error is the user's: exit 1 with clap's message on
+            // one line (its first paragraph names the argument), without
+            // the usage block.
+            let text = e.render().to_string();
+            let first: Vec<&str> = text
+                .lines()
+                .take_while(|l| !l.trim().is_empty())
+                .map(str::trim)
+                .collect();
+            let first = first.join(" ");
+            let first = first.strip_prefix("error: ").unwrap_or(&first);
+            eprintln!("error: {first} (see `terrane --help`)");
+            return ExitCode::from(1);
+        }
+    };
+    let ctx = Context::new(&cli.global);
+    if cli.global.verbose == 0 {
+        // The caught panic is reported on one line below; `-v` keeps the
+        // default hook's location and backtrace.
+        std::panic::set_hook(Box::new(|_| {}));
+    }
+    let result = init_threads(cli.global.threads).and_then(|()| {
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| dispatch(cli.command, &ctx)))
+            .unwrap_or_else(|p| {
+                let what = p
+                    .downcast_ref::<&str>()
+                    .map(|s| s.to_string())
+                    .or_else(|| p.downcast_ref::<String>().cloned())
+                    .unwrap_or_else(|| "panic".into());
+                Err(CliError::internal(format!(
+                    "{what} (this is a bug in terrane; please report it)"
+                )))
+            })
+    });
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            let label = match e.fault {
+                cli::common::Fault::User => "error",
+                cli::common::Fault::Internal => "internal error",
             };
-            match terrane::demo::run(&terrane::demo::demo_sites(sites), &backends) {
-                Ok(report) if report.agree => {
-                    print!("{report}");
-                    ExitCode::SUCCESS
-                }
-                Ok(report) => {
-                    print!("{report}");
-                    eprintln!("error: the back ends disagree");
-                    ExitCode::FAILURE
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::FAILURE
-                }
-            }
-        }
-        Command::Sites { project, output } => {
-            match terrane::discretize::run_sites(&project, &output) {
-                Ok(report) => {
-                    print!("{report}");
-                    ExitCode::SUCCESS
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::FAILURE
-                }
-            }
-        }
-        Command::Info { project } => match terrane::io::read_project(&project) {
-            Ok(p) => {
-                print!("{}", info_report(&p));
-                ExitCode::SUCCESS
-            }
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::FAILURE
-            }
-        },
-    }
-}
-
-/// The `info` summary: a formation table, then observation counts.
-fn info_report(p: &terrane::io::Project) -> String {
-    use std::fmt::Write as _;
-    let d = &p.data;
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        "project: {}",
-        if p.name.is_empty() {
-            "(unnamed)"
-        } else {
-            &p.name
-        }
-    );
-    let _ = writeln!(
-        out,
-        "crs: {}   units: {}",
-        p.crs.as_deref().unwrap_or("(none)"),
-        p.units.symbol()
-    );
-    match &d.extent {
-        Some(e) => {
-            let (a, b) = (e.bounds.min, e.bounds.max);
-            let _ = writeln!(
-                out,
-                "extent: x {} .. {}, y {} .. {}, z {} .. {}",
-                a.x, b.x, a.y, b.y, a.z, b.z
-            );
-        }
-        None => {
-            let _ = writeln!(out, "extent: (no data)");
+            eprintln!("{label}: {}", e.one_line());
+            ExitCode::from(e.exit_code())
         }
     }
-    let _ = writeln!(out, "sources: {}", d.sources.len());
-    let _ = writeln!(out);
-    let per = d.counts_per_formation();
-    let width = d
-        .formations
-        .formations()
-        .iter()
-        .map(|f| f.name.chars().count())
-        .max()
-        .unwrap_or(4)
-        .max(9);
-    let _ = writeln!(
-        out,
-        "{:>3}  {:<width$}  {:<12}  {:>4}  {:<7}  {:>9}  {:>6}  {:>12}",
-        "id", "formation", "kind", "age", "colour", "density", "points", "orientations"
-    );
-    for (id, f) in d.formations.iter() {
-        let (pts, ors) = per[id.index()];
-        let _ = writeln!(
-            out,
-            "{:>3}  {:<width$}  {:<12}  {:>4}  {:<7}  {:>9}  {:>6}  {:>12}",
-            id.0,
-            f.name,
-            f.kind.to_string(),
-            f.age,
-            f.color.to_hex(),
-            f.density
-                .map(|x| x.to_string())
-                .unwrap_or_else(|| "-".into()),
-            pts,
-            ors
-        );
-    }
-    let c = d.counts();
-    let _ = writeln!(out);
-    let _ = writeln!(out, "{:<20}  {:>6}", "observations", "count");
-    for (k, n) in [
-        ("points inside", c.points_inside),
-        ("contact points", c.points_contact),
-        ("fault points", c.points_fault),
-        ("orientations", c.orientations),
-        ("tangents", c.tangents),
-        ("drill holes", c.drill_holes),
-        ("intervals", c.intervals),
-        ("contact traces", c.contact_traces),
-        ("fault traces", c.fault_traces),
-        ("interface surfaces", c.interface_surfaces),
-        ("fault surfaces", c.fault_surfaces),
-        ("topography", c.topography),
-    ] {
-        let _ = writeln!(out, "{k:<20}  {n:>6}");
-    }
-    out
 }

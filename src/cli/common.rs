@@ -1,0 +1,135 @@
+//! What every subcommand shares: the global flags, the error type that
+//! decides the exit code, and the rayon pool set from `--threads`.
+
+use std::fmt;
+
+/// Flags accepted by every subcommand (before or after its name).
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct GlobalArgs {
+    /// Print nothing but errors (no progress bars, no reports).
+    #[arg(short, long, global = true)]
+    pub quiet: bool,
+    /// More detail (repeat for even more).
+    #[arg(short, long, global = true, action = clap::ArgAction::Count)]
+    pub verbose: u8,
+    /// Worker threads for parallel steps (default: one per core).
+    #[arg(long, global = true, value_name = "N")]
+    pub threads: Option<usize>,
+}
+
+/// What a subcommand sees of the global flags.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Context {
+    /// `--quiet`.
+    pub quiet: bool,
+    /// `-v` count.
+    pub verbose: u8,
+}
+
+impl Context {
+    /// The context of the parsed global flags.
+    pub fn new(g: &GlobalArgs) -> Context {
+        Context {
+            quiet: g.quiet,
+            verbose: g.verbose,
+        }
+    }
+
+    /// Prints a report line on stdout unless `--quiet`.
+    pub fn say(&self, text: impl fmt::Display) {
+        if !self.quiet {
+            println!("{text}");
+        }
+    }
+}
+
+/// Sets up the global rayon pool for `--threads`.
+pub fn init_threads(threads: Option<usize>) -> Result<(), CliError> {
+    if let Some(n) = threads {
+        if n == 0 {
+            return Err(CliError::user("--threads: must be at least 1"));
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .map_err(|e| CliError::internal(format!("cannot start {n} threads: {e}")))?;
+    }
+    Ok(())
+}
+
+/// Whose fault a failure is: it picks the exit code.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fault {
+    /// Bad input, a missing file, a full disk: exit 1.
+    User,
+    /// A bug in terrane (an invariant broken on valid input): exit 2.
+    Internal,
+}
+
+/// A subcommand's failure: one line for stderr, and an exit code.
+#[derive(Debug)]
+pub struct CliError {
+    /// User or internal.
+    pub fault: Fault,
+    /// The message (names the file and line where there is one).
+    pub message: String,
+}
+
+impl CliError {
+    /// A user error (exit 1).
+    pub fn user(message: impl fmt::Display) -> CliError {
+        CliError {
+            fault: Fault::User,
+            message: message.to_string(),
+        }
+    }
+
+    /// An internal error (exit 2).
+    pub fn internal(message: impl fmt::Display) -> CliError {
+        CliError {
+            fault: Fault::Internal,
+            message: message.to_string(),
+        }
+    }
+
+    /// The process exit code: 1 for user errors, 2 for internal ones.
+    pub fn exit_code(&self) -> u8 {
+        match self.fault {
+            Fault::User => 1,
+            Fault::Internal => 2,
+        }
+    }
+
+    /// The message on one line (error chains of several lines are joined).
+    pub fn one_line(&self) -> String {
+        let joined: Vec<&str> = self
+            .message
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty())
+            .collect();
+        joined.join("; ")
+    }
+}
+
+impl fmt::Display for CliError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.one_line())
+    }
+}
+
+/// Library errors the user can fix convert to user errors.
+macro_rules! user_errors {
+    ($($t:ty),*) => {$(
+        impl From<$t> for CliError {
+            fn from(e: $t) -> CliError {
+                CliError::user(e)
+            }
+        }
+    )*};
+}
+user_errors!(
+    terrane::io::native::NativeError,
+    terrane::io::export::ExportError,
+    terrane::io::ReadError
+);
