@@ -49,7 +49,7 @@ fn export_writes_every_format() {
         ),
         ("pvd", "m.pvd", &["m.pvd", "m/box.vtp"]),
         ("vtk", "m.vtk", &["m.vtk"]),
-        ("gocad", "m.ts", &["m.ts"]),
+        ("gocad", "m.ts", &["m.ts", "m_traces.pl"]),
         ("obj", "m.obj", &["m.obj", "m.mtl"]),
         ("vrml", "m.wrl", &["m.wrl"]),
         ("plg", "m.plg", &["m.plg"]),
@@ -100,7 +100,8 @@ fn export_writes_every_format() {
     );
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(o.stdout.is_empty() && o.stderr.is_empty());
-    assert_eq!(std::fs::read_dir(dir.join("ts")).unwrap().count(), 4);
+    // 4 TSurfs and the PLine of the interface's trace.
+    assert_eq!(std::fs::read_dir(dir.join("ts")).unwrap().count(), 5);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -403,6 +403,27 @@ fn gocad_tsurfs_read_back_with_the_crate_reader() {
 }
 
 #[test]
+fn gocad_traces_read_back_as_plines() {
+    let s = export();
+    let dir = temp_dir("gocad-pl");
+    let files = gocad::write_gocad_traces(&dir.join("traces.pl"), &s, false).unwrap();
+    let objs = gocad::read_gocad(&files[0]).unwrap();
+    // Only the interface reaches the box: its trace is the closed ring
+    // z = 1 round the four sides; the floating fault has none.
+    assert_eq!(objs.len(), 1);
+    let o = &objs[0];
+    assert_eq!(
+        (o.name.as_str(), o.kind),
+        ("lower__upper", gocad::GocadKind::PLine)
+    );
+    assert_eq!(o.vertices.len(), 4);
+    assert!(o.vertices.iter().all(|v| v.z == ORIGIN.z + 1.0));
+    let segments: usize = o.polylines.iter().map(|l| l.len() - 1).sum();
+    assert_eq!(segments, 4);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn gocad_tsolids_parse_back() {
     /// Name, vertices by id, tetrahedra.
     type TSolidObject = (String, HashMap<u32, DVec3>, Vec<[u32; 4]>);

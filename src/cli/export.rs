@@ -20,7 +20,8 @@ Formats:
   pvd     the same .vtp files + a .pvd collection
   vtk     legacy VTK ASCII
   gocad   GOCAD TSurf per interface (formationA__formationB), GEOLOGICAL_TYPE
-          boundary|fault; --per-object: one .ts per interface in the directory -o
+          boundary|fault, and PLines of their traces on the box (<stem>_traces.pl);
+          --per-object: one .ts / .pl per interface in the directory -o
   obj     Wavefront OBJ, a group per interface, + .mtl with formation colours
   vrml    VRML 2.0 .wrl coloured by formation
   plg     REND386 / MMT polygon file
@@ -119,7 +120,22 @@ pub fn write_surfaces(
         ExportFormat::Vtm => vtk_xml::write_grouped(out, s, vtk_xml::Grouping::Multiblock),
         ExportFormat::Pvd => vtk_xml::write_grouped(out, s, vtk_xml::Grouping::Collection),
         ExportFormat::Vtk => one(vtk_legacy::write_vtk_surfaces(out, name, s)),
-        ExportFormat::Gocad => gocad::write_gocad_surfaces(out, s, per_object),
+        ExportFormat::Gocad => {
+            let mut files = gocad::write_gocad_surfaces(out, s, per_object)?;
+            // The contact and fault traces on the box, as PLines beside
+            // the surfaces (`<stem>_traces.pl`, or one `.pl` per trace).
+            let traces = if per_object {
+                out.to_path_buf()
+            } else {
+                let stem = out.file_stem().map(|x| x.to_string_lossy().into_owned());
+                out.with_file_name(format!(
+                    "{}_traces.pl",
+                    stem.unwrap_or_else(|| "model".into())
+                ))
+            };
+            files.extend(gocad::write_gocad_traces(&traces, s, per_object)?);
+            Ok(files)
+        }
         ExportFormat::Obj => obj::write_obj(out, s),
         ExportFormat::Vrml => one(vrml::write_vrml(out, s)),
         ExportFormat::Plg => one(plg::write_plg(out, name, s)),

@@ -497,6 +497,82 @@ impl SurfaceExport {
     }
 }
 
+impl SurfaceExport {
+    /// The traces of the model's surfaces on its box: for every group of
+    /// [`SurfaceExport::groups`] that is not a box group, the polygon
+    /// edges it shares with a box polygon — where a contact or a fault
+    /// outcrops on the map and on the box's sections. Segments are point
+    /// index pairs, each once, in the order found.
+    ///
+    /// ```
+    /// use glam::DVec3;
+    /// use terrane::io::export::{Legend, SurfaceExport, SurfaceKind};
+    /// // An interface quad whose edge 0–1 lies on a box face.
+    /// let s = SurfaceExport {
+    ///     points: vec![DVec3::ZERO, DVec3::X, DVec3::ONE, DVec3::Y, DVec3::NEG_Z],
+    ///     polygons: vec![vec![0, 1, 2, 3], vec![1, 0, 4]], faces: vec![0, 1],
+    ///     regions: vec![[2, 1], [0, 1]], formations: vec![[1, 0], [-1, 0]],
+    ///     kinds: vec![SurfaceKind::Interface, SurfaceKind::Box],
+    ///     legend: Legend { names: vec!["lower".into(), "upper".into()], colors: vec![] },
+    /// };
+    /// let t = s.traces();
+    /// assert_eq!((t[0].name.as_str(), t[0].segments.clone()), ("lower__upper", vec![[0, 1]]));
+    /// ```
+    pub fn traces(&self) -> Vec<Trace> {
+        let mut on_box: std::collections::HashSet<(u32, u32)> = Default::default();
+        let edges = |p: &Vec<u32>| {
+            let n = p.len();
+            (0..n)
+                .map(move |i| (p[i], p[(i + 1) % n]))
+                .map(|(a, b)| (a.min(b), a.max(b)))
+                .collect::<Vec<_>>()
+        };
+        for (p, k) in self.polygons.iter().zip(&self.kinds) {
+            if *k == SurfaceKind::Box {
+                on_box.extend(edges(p));
+            }
+        }
+        let mut out = Vec::new();
+        for g in self.groups() {
+            if g.kind == SurfaceKind::Box {
+                continue;
+            }
+            let mut seen = std::collections::HashSet::new();
+            let mut segments = Vec::new();
+            for &i in &g.polygons {
+                for e in edges(&self.polygons[i]) {
+                    if on_box.contains(&e) && seen.insert(e) {
+                        segments.push([e.0, e.1]);
+                    }
+                }
+            }
+            if !segments.is_empty() {
+                out.push(Trace {
+                    name: g.name,
+                    kind: g.kind,
+                    formations: g.formations,
+                    segments,
+                });
+            }
+        }
+        out
+    }
+}
+
+/// The trace of one surface group on the model box
+/// ([`SurfaceExport::traces`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trace {
+    /// The group's name (`formationA__formationB`, …).
+    pub name: String,
+    /// The group's kind.
+    pub kind: SurfaceKind,
+    /// The group's formation ids.
+    pub formations: [i32; 2],
+    /// Segments as pairs of indices into the export's points.
+    pub segments: Vec<[u32; 2]>,
+}
+
 /// One named object of a [`SurfaceExport`] ([`SurfaceExport::groups`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SurfaceGroup {

@@ -647,6 +647,61 @@ impl Named for GocadObject {
     }
 }
 
+/// One PLine per trace of a surface export on its box
+/// ([`SurfaceExport::traces`]): segments chained into polylines, vertices
+/// numbered per object, `GEOLOGICAL_TYPE` as for the surfaces.
+///
+/// [`SurfaceExport::traces`]: super::export::SurfaceExport::traces
+pub fn trace_objects(s: &super::export::SurfaceExport) -> Vec<GocadObject> {
+    s.traces()
+        .into_iter()
+        .map(|t| {
+            let mut o =
+                GocadObject::new(GocadKind::PLine, t.name.replace(char::is_whitespace, "_"));
+            o.geological_type = Some(
+                if t.kind.is_fault() {
+                    "fault"
+                } else {
+                    "boundary"
+                }
+                .into(),
+            );
+            let mut map: HashMap<u32, u32> = HashMap::new();
+            let segs: Vec<(u32, u32)> = t
+                .segments
+                .iter()
+                .map(|seg| {
+                    let [a, b] = seg.map(|p| {
+                        *map.entry(p).or_insert_with(|| {
+                            o.vertices.push(s.points[p as usize]);
+                            o.vertices.len() as u32 - 1
+                        })
+                    });
+                    (a, b)
+                })
+                .collect();
+            o.polylines = chain_segments(&segs);
+            o
+        })
+        .collect()
+}
+
+/// Writes the PLines of [`trace_objects`] like [`write_gocad_surfaces`]
+/// (`.pl` files); writes nothing and returns no file when the model has
+/// no trace.
+pub fn write_gocad_traces(
+    path: &Path,
+    s: &super::export::SurfaceExport,
+    per_object: bool,
+) -> Result<Vec<std::path::PathBuf>, super::export::ExportError> {
+    s.check()?;
+    let objects = trace_objects(s);
+    if objects.is_empty() {
+        return Ok(Vec::new());
+    }
+    write_objects(path, &objects, "pl", per_object, write_gocad)
+}
+
 /// One GOCAD TSolid: a named set of tetrahedra (`TETRA`, 1-based ids of
 /// its `VRTX` records).
 #[derive(Clone, Debug, PartialEq)]
