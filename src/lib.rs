@@ -41,6 +41,7 @@ pub mod mesh;
 /// Safe wrappers around TetGen and OpenMesh (default `native` build only).
 #[cfg(all(feature = "native", not(feature = "pure-rust")))]
 pub mod native;
+pub mod reconstruct;
 /// Radial Edge topology of the model: handles, Euler operators, validator.
 pub mod topology;
 

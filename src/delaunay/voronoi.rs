@@ -191,7 +191,10 @@ fn rotate(
     }
 }
 
-fn face_around_edge(mesh: &Tetrahedralization, [a, b]: [u32; 2], start: u32) -> VoronoiFace {
+/// The Voronoi face of Delaunay edge `(a, b)`, walking around it from cell
+/// `start` (which must contain both): cells in order, the normal pointing
+/// from `a` to `b` by the right-hand rule.
+pub fn face_around_edge(mesh: &Tetrahedralization, [a, b]: [u32; 2], start: u32) -> VoronoiFace {
     let t = mesh.tetrahedra[start as usize];
     let [mut c, mut d] = others(&t, a, b);
     let p = |v: u32| mesh.points[v as usize].to_array();

@@ -645,8 +645,9 @@ fn site_formations(t: &FormationTable) -> (FormationTable, FormationId, Formatio
     (t, ext, und)
 }
 
-/// The model box: the data's extent, or one derived around the data.
-pub(crate) fn model_box(data: &GeoData) -> Option<ModelExtent> {
+/// The model box of `data`: its `[extent]`, else the bounding box of its
+/// observations grown by 10% on each side.
+pub fn model_box(data: &GeoData) -> Option<ModelExtent> {
     data.extent
         .clone()
         .or_else(|| ModelExtent::around(&data.positions(), 0.1, None))
