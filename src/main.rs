@@ -31,6 +31,7 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod cli {
+    pub mod build;
     pub mod common;
     pub mod demo;
     pub mod export;
@@ -56,6 +57,7 @@ Examples:
   terrane demo                                  triangulate the built-in sites
   terrane info project.toml                     formations and observations of a project
   terrane sites project.toml -o sites.csv       discretise observations into sites
+  terrane build project.toml -o run1/           sites -> model (model.json, boundary.vtu)
   terrane validate run1/                        check a saved model
   terrane export run1/ --format vtu -o m.vtu    open it in ParaView
 
@@ -81,6 +83,10 @@ enum Command {
     /// Triangulate the built-in demo sites with every back end (or one),
     /// check the results exactly and print their statistics.
     Demo(cli::demo::Args),
+    /// Build the model of a project: discretise its observations into
+    /// sites, reconstruct the formations (Voronoi cells merged into Radial
+    /// Edge regions) and write the model directory.
+    Build(cli::build::Args),
     /// Load a saved model, check every topological invariant and print
     /// the Euler-Poincare summary and the region volumes.
     Validate(cli::validate::Args),
@@ -94,6 +100,7 @@ fn dispatch(command: Command, ctx: &Context) -> Result<(), CliError> {
         Command::Info(a) => cli::info::run(a, ctx),
         Command::Sites(a) => cli::sites::run(a, ctx),
         Command::Demo(a) => cli::demo::run(a, ctx),
+        Command::Build(a) => cli::build::run(a, ctx),
         Command::Validate(a) => cli::validate::run(a, ctx),
         Command::Export(a) => cli::export::run(a, ctx),
     }

@@ -67,7 +67,7 @@ impl Adjacency {
         }
     }
 
-    fn neighbours(&self, v: u32) -> &[u32] {
+    pub(crate) fn neighbours(&self, v: u32) -> &[u32] {
         &self.next[self.start[v as usize] as usize..self.start[v as usize + 1] as usize]
     }
 }

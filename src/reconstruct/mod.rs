@@ -568,3 +568,79 @@ impl State {
         self.centres = centres;
     }
 }
+
+/// The empty Delaunay ball dual to a Voronoi vertex of the model
+/// (§3.3.2: each boundary vertex is the circumcentre of a Delaunay
+/// tetrahedron whose ball holds no site).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DualBall {
+    /// Centre, local frame (the vertex's position before any smoothing).
+    pub centre: DVec3,
+    /// Radius.
+    pub radius: f64,
+    /// The four triangulation points on its sphere (see
+    /// [`Reconstruction::point_position`]); more may lie on it in
+    /// degenerate (co-spherical) data.
+    pub points: [u32; 4],
+}
+
+impl Reconstruction {
+    /// The dual ball of every model vertex.
+    pub fn dual_balls(&self) -> Vec<(VertexId, DualBall)> {
+        let pts = &self.state.mesh.points;
+        let mut out: Vec<(VertexId, DualBall)> = self
+            .state
+            .vertex_of
+            .iter()
+            .filter(|(_, v)| self.model.topology.has_vertex(**v))
+            .map(|(k, &v)| {
+                let centre = dual::key_centre(pts, k);
+                let radius = (pts[k[0] as usize] - centre).length();
+                (
+                    v,
+                    DualBall {
+                        centre,
+                        radius,
+                        points: *k,
+                    },
+                )
+            })
+            .collect();
+        out.sort_unstable_by_key(|x| x.0);
+        out
+    }
+
+    /// Number of triangulation points (sites used, far points, mirrors).
+    pub fn num_points(&self) -> usize {
+        self.state.points.len()
+    }
+
+    /// Position of triangulation point `p` in the local frame.
+    pub fn point_position(&self, p: u32) -> DVec3 {
+        self.state.mesh.points[p as usize]
+    }
+
+    /// The region whose cell triangulation point `p` owns
+    /// ([`RegionId::EXTERIOR`] for mirrors, far points and air).
+    pub fn point_region(&self, p: u32) -> RegionId {
+        self.state.region[p as usize]
+    }
+
+    /// The input site of triangulation point `p`, if it is a site.
+    pub fn point_site(&self, p: u32) -> Option<usize> {
+        match self.state.points[p as usize] {
+            Point::Site(i) => Some(i as usize),
+            _ => None,
+        }
+    }
+
+    /// Delaunay neighbours of triangulation point `p` (the sites whose
+    /// cells share a Voronoi face or edge with its cell).
+    pub fn point_neighbours(&self, p: u32) -> Vec<u32> {
+        self.state
+            .adjacency
+            .get_or_init(|| locate::Adjacency::of(&self.state.mesh))
+            .neighbours(p)
+            .to_vec()
+    }
+}
