@@ -129,7 +129,11 @@ pub(crate) fn locate(r: &Reconstruction, p: DVec3) -> Option<Located> {
     if !in_box(&r.frame.bounds, q) {
         return None;
     }
-    let start = match r.tri.locate(q) {
+    let location = match r.tri.lock() {
+        Ok(t) => t.locate(q),
+        Err(poisoned) => poisoned.into_inner().locate(q),
+    };
+    let start = match location {
         Location::InCell(c) => c[0],
         Location::OnFacet(f) => f[0],
         Location::OnEdge(e) => e[0],

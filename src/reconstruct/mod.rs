@@ -171,7 +171,9 @@ pub struct Reconstruction {
     pub report: Report,
     /// Back end used.
     pub backend: Backend,
-    pub(crate) tri: Box<dyn Triangulation>,
+    /// Behind a mutex so that a reconstruction can be shared between
+    /// threads (a native triangulation is not `Sync`).
+    pub(crate) tri: std::sync::Mutex<Box<dyn Triangulation>>,
     pub(crate) state: State,
 }
 
@@ -268,12 +270,12 @@ pub fn reconstruct(
         bounds: *bounds,
         report,
         backend: cfg.backend,
-        tri,
+        tri: std::sync::Mutex::new(tri),
         state,
     };
     let all: Vec<u32> = (0..r.state.points.len() as u32).collect();
     r.add_mirrors(&all)?;
-    r.state.mesh = r.tri.snapshot();
+    r.state.mesh = r.tri_mut().snapshot();
     r.derive_all()?;
     r.assemble()?;
     Ok(r)
@@ -348,10 +350,20 @@ impl State {
 }
 
 impl Reconstruction {
+    /// The triangulation, for edits.
+    pub(crate) fn tri_mut(&mut self) -> &mut Box<dyn Triangulation> {
+        // A panic while holding the lock cannot leave the triangulation
+        // half-edited in a way later calls would see: edits take `&mut`.
+        match self.tri.get_mut() {
+            Ok(t) => t,
+            Err(poisoned) => poisoned.into_inner(),
+        }
+    }
+
     /// Inserts the mirrors that the cells of `candidates` need (those of
     /// sites whose cell has a Voronoi vertex beyond or near a box plane).
     fn add_mirrors(&mut self, candidates: &[u32]) -> Result<(), ReconstructError> {
-        let mesh = self.tri.snapshot();
+        let mesh = self.tri_mut().snapshot();
         let is_candidate = {
             let mut v = vec![false; self.state.points.len()];
             for &c in candidates {
@@ -396,7 +408,7 @@ impl Reconstruction {
                 continue;
             }
             let m = frame.mirror(mesh.points[v as usize], k as usize);
-            let ins = self.tri.insert(m)?;
+            let ins = self.tri_mut().insert(m)?;
             debug_assert!(!ins.is_duplicate(), "mirrors lie outside the box");
             self.state.push_point(
                 Point::Mirror { of: v, plane: k },

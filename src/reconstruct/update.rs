@@ -85,7 +85,7 @@ pub(crate) fn insert_sites(
             r.report.sites_outside += 1;
             continue;
         }
-        let ins = r.tri.insert(p)?;
+        let ins = r.tri_mut().insert(p)?;
         debug_assert_eq!(ins.index as usize, r.state.points.len());
         r.state.site_point[idx] = Some(ins.index);
         r.state
@@ -95,7 +95,7 @@ pub(crate) fn insert_sites(
     let new_sites: Vec<u32> = (first_new..r.state.points.len() as u32).collect();
     r.add_mirrors(&new_sites)?;
     rep.mirrors = r.report.mirrors - mirrors_before;
-    r.state.mesh = r.tri.snapshot();
+    r.state.mesh = r.tri_mut().snapshot();
     r.state.adjacency = Default::default();
     let n = r.state.points.len();
     let is_new = |v: u32| v >= first_new;
