@@ -268,7 +268,12 @@ fn both_faults_have_undetermined_sites_on_both_sides() {
             .collect();
         r.iter().cloned().fold(f64::MIN, f64::max) - r.iter().cloned().fold(f64::MAX, f64::min)
     };
-    assert!(width("F1") > 12_000.0 && width("F2") < 7_000.0);
+    assert!(width("F1") > 12_000.0, "F1 spans {} m", width("F1"));
+    assert!(
+        width("F2") < 0.6 * width("F1"),
+        "F2 spans {} m",
+        width("F2")
+    );
 }
 
 #[test]
@@ -287,7 +292,14 @@ fn contact_sites_lie_in_the_formation_the_geology_has_there() {
             continue;
         }
         checked += 1;
-        let expected = geo.formation_at(&d.formations, s.position);
+        // Pairs across a map trace are horizontal, at the trace's z on
+        // the DEM: where the relief rises, one may sit a little above the
+        // ground; the map there shows the formation below it.
+        let mut p = s.position;
+        if s.rule != Rule::Map {
+            p.z = p.z.min(geo.elevation(p.x, p.y) - 0.01);
+        }
+        let expected = geo.formation_at(&d.formations, p);
         if expected != Some(s.formation) {
             wrong.push((s.position, s.rule, s.observation.to_string()));
         }

@@ -138,7 +138,7 @@ const F1_OFFSET: f64 = 1_500.0;
 const F2_THETA: f64 = 108.0;
 const F2_OFFSET: f64 = -1_000.0;
 const F2_TIP: f64 = -3_000.0;
-const F2_REACH: (f64, f64) = (2_500.0, 3_000.0);
+const F2_REACH: (f64, f64) = (1_500.0, 3_000.0);
 
 /// The granite stock: azimuth, radius of its centre, semi-axes along
 /// strike and across (m).
@@ -530,12 +530,14 @@ struct Section {
     theta: f64,
 }
 
-/// Nine sections radial to the arc, 7° apart, from the outer (northern)
+/// Nine sections radial to the arc, 6° apart (65°–113°: the box's
+/// corners leave too short a radial line further out; the faults at 80° and
+/// 108° fall between sections), from the outer (northern)
 /// edge of the box inward, 500 m inside it.
 fn sections() -> Vec<Section> {
     (0..9)
         .map(|i| {
-            let theta = (62.0 + 7.0 * i as f64).to_radians();
+            let theta = (65.0 + 6.0 * i as f64).to_radians();
             let u = radial(theta);
             let inside: Vec<f64> = (0..=3_500)
                 .map(|s| 25_000.0 + 10.0 * s as f64)
@@ -882,7 +884,9 @@ impl Builder {
         let (u, s) = (radial(tg), DVec2::new(-tg.sin(), tg.cos()));
         let (_, a, b) = granite_section(0.0);
         let perimeter = PI * (3.0 * (a + b) - ((3.0 * a + b) * (a + 3.0 * b)).sqrt());
-        let n = ((perimeter / self.res).ceil() as usize).max(12);
+        // The ends of the long axis curve tightly (radius b²/a ≈ 900 m):
+        // vertices four per step, so that pairs at ±δ stay on their side.
+        let n = ((4.0 * perimeter / self.res).ceil() as usize).max(36);
         let mut ring: Vec<DVec3> = (0..n)
             .map(|i| {
                 let phi = 2.0 * PI * i as f64 / n as f64;
@@ -1080,8 +1084,12 @@ impl Builder {
         let mut objects = Vec::new();
         for (name, theta, z_bottom, reach) in &specs {
             let u = radial(*theta);
+            // Both faults stay 200 m inside the box's southern side, which
+            // the inward-dipping contacts approach at depth.
+            let r_box = (200.0 - CENTRE.y) / theta.sin();
             let point = |s: f64, z: f64| {
                 let (a, b) = reach(z);
+                let a = a.max(r_box);
                 CENTRE + u * (a + s * (b - a))
             };
             let (a, b) = reach(0.0);
