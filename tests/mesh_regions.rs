@@ -185,11 +185,16 @@ macro_rules! backend_suite {
             fn quality_and_volume() {
                 for (name, m) in fixtures() {
                     let q = mesh_and_check(name, &m, &cfg($backend, Some(1.6), Some(0.01)));
-                    assert!(
-                        q.max_volume <= 0.01 * (1.0 + 1e-9),
-                        "{name}: {}",
-                        q.max_volume
-                    );
+                    // TetGen optimises the mesh (flips, vertex smoothing)
+                    // after refining, which can push a volume a little
+                    // over the bound; the pure mesher stops refining only
+                    // when every cell meets it.
+                    let slack = if $backend == MeshBackend::Native {
+                        1.05
+                    } else {
+                        1.0 + 1e-9
+                    };
+                    assert!(q.max_volume <= 0.01 * slack, "{name}: {}", q.max_volume);
                 }
             }
 
@@ -305,4 +310,75 @@ fn seeds_are_strictly_inside_and_volumes_match_the_model() {
     );
     assert_eq!(plc.contains(r, DVec3::new(0.5, 1.5, 1.0), &tris), None);
     let _ = RegionId::EXTERIOR;
+}
+
+/// The pure mesh's smallest dihedral angle may be worse than TetGen's (it
+/// refines by radius–edge only; TetGen also optimises the mesh) by at
+/// most this many degrees on the fixtures.
+#[cfg(all(feature = "native", not(feature = "pure-rust")))]
+const DIHEDRAL_MARGIN_DEGREES: f64 = 30.0;
+
+#[cfg(all(feature = "native", not(feature = "pure-rust")))]
+#[test]
+fn differential_quality_side_by_side() {
+    use terrane::mesh::smooth::smooth;
+    use terrane::mesh::SmoothConfig;
+    for (name, m) in fixtures() {
+        let plc = Plc::from_model(&m).unwrap();
+        let mut rows = Vec::new();
+        for backend in [MeshBackend::Native, MeshBackend::Pure] {
+            let (mut mesh, rep) = mesh_model(&m, &cfg(backend, Some(2.0), Some(0.02))).unwrap();
+            check_mesh(&plc, &mesh);
+            let sm = smooth(&mut mesh, &SmoothConfig::default());
+            check_mesh(&plc, &mesh);
+            eprintln!(
+                "{name:>18} {:>6}: {:>6} tets, dihedral {:6.2}–{:6.2}°, max radius-edge {:.3}, smart-smoothed min {:6.2}°",
+                backend.name(),
+                rep.tets,
+                rep.quality.min_dihedral,
+                rep.quality.max_dihedral,
+                rep.quality.max_radius_edge,
+                sm.min_dihedral_after
+            );
+            rows.push(rep.quality.min_dihedral);
+        }
+        assert!(
+            rows[1] >= rows[0] - DIHEDRAL_MARGIN_DEGREES,
+            "{name}: pure {:.2}° vs TetGen {:.2}°",
+            rows[1],
+            rows[0]
+        );
+    }
+}
+
+#[test]
+fn meshes_are_saved_with_the_model_as_region_attributes() {
+    use terrane::data::{Formation, FormationTable};
+    use terrane::geom::Aabb;
+    use terrane::io::native::{decode, encode, ModelFile, NativeFormat};
+    use terrane::mesh::MeshSet;
+    let (model, [lower, upper]) = stacked_boxes();
+    let c = cfg(MeshBackend::Pure, Some(2.0), Some(0.05));
+    let (mesh, _) = mesh_model(&model, &c).unwrap();
+    let mut set = MeshSet::default();
+    set.insert("fine", c, mesh.clone());
+    let (coarse, _) = mesh_model(&model, &cfg(MeshBackend::Pure, None, None)).unwrap();
+    set.insert("coarse", cfg(MeshBackend::Pure, None, None), coarse);
+    assert_eq!(set.for_region(lower).count(), 2);
+    assert_eq!(set.get("fine").unwrap().regions, vec![lower.0, upper.0]);
+    // All 11 faces of the two boxes, the shared interface included.
+    assert_eq!(set.get("fine").unwrap().faces.len(), 11);
+    let bounds = Aabb {
+        min: DVec3::ZERO,
+        max: DVec3::new(1.0, 1.0, 2.0),
+    };
+    let mut formations = FormationTable::new();
+    formations.insert(Formation::new("lower")).unwrap();
+    formations.insert(Formation::new("upper")).unwrap();
+    let mut file = ModelFile::new("boxes", bounds, formations, model);
+    file.meshes = set;
+    for format in [NativeFormat::Json, NativeFormat::Binary] {
+        let back = decode("boxes", &encode(&file, format).unwrap()).unwrap();
+        assert_eq!(back.meshes, file.meshes);
+    }
 }

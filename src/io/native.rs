@@ -84,6 +84,10 @@ pub struct ModelFile {
     pub sites: Vec<Site>,
     /// Topology, geometry (local frame + origin) and attributes.
     pub model: Model,
+    /// Meshes of the model's regions, attributes of the regions they
+    /// realise (`crate::mesh::MeshSet`); absent in files without meshes.
+    #[serde(default, skip_serializing_if = "crate::mesh::MeshSet::is_empty")]
+    pub meshes: crate::mesh::MeshSet,
 }
 
 impl ModelFile {
@@ -103,6 +107,7 @@ impl ModelFile {
             formations,
             sites: Vec::new(),
             model,
+            meshes: crate::mesh::MeshSet::default(),
         }
     }
 }
