@@ -667,12 +667,11 @@ impl<'a> State<'a> {
             let mut stack = vec![start];
             while let Some(c) = stack.pop() {
                 let t = mesh.tetrahedra[c];
-                for i in 0..4 {
-                    let n = mesh.neighbors[c][i];
+                for (&n, fv) in mesh.neighbors[c].iter().zip(FACET_VERTICES) {
                     if n == NO_NEIGHBOR {
                         continue;
                     }
-                    if blocked.contains(&key3(FACET_VERTICES[i].map(|k| t[k]))) {
+                    if blocked.contains(&key3(fv.map(|k| t[k]))) {
                         continue;
                     }
                     let n = n as usize;
@@ -910,7 +909,7 @@ fn triangle_circumsphere(a: DVec3, b: DVec3, c: DVec3) -> Option<(DVec3, f64)> {
     let (ab, ac) = (b - a, c - a);
     let n = ab.cross(ac);
     let d = 2.0 * n.length_squared();
-    if !(d > 0.0) {
+    if d.is_nan() || d <= 0.0 {
         return None;
     }
     let off = (n.cross(ab) * ac.length_squared() + ac.cross(n) * ab.length_squared()) / d;

@@ -72,16 +72,12 @@ pub struct Plc {
 /// a ray through a PLC edge or vertex unlikely, and the test moves to the
 /// next one when the exact predicates report such a degenerate ray.
 const RAY_DIRECTIONS: [[f64; 3]; 6] = [
-    [0.5773502691896258, 0.3779644730092272, 0.7236067977499790],
-    [-0.3090169943749474, 0.8660254037844386, 0.3933198931264022],
-    [0.7071067811865476, -0.5877852522924731, 0.3941058844013093],
-    [
-        -0.6180339887498949,
-        -0.4142135623730950,
-        -0.6672612419124244,
-    ],
-    [0.1234567890123457, 0.9876543210987654, -0.0975310024681357],
-    [0.8414709848078965, 0.5403023058681398, -0.0707372016677029],
+    [0.577_350_3, 0.377_964_5, 0.723_606_8],
+    [-0.309_017, 0.866_025_4, 0.393_319_9],
+    [0.707_106_9, -0.587_785_3, 0.394_105_9],
+    [-0.618_034, -0.414_213_6, -0.667_261_2],
+    [0.123_456_8, 0.987_654_3, -0.097_531],
+    [0.841_470_9, 0.540_302_3, -0.070_737_2],
 ];
 
 impl Plc {
@@ -198,7 +194,7 @@ impl Plc {
     pub fn triangulate_facet(&self, i: usize) -> Result<Vec<[u32; 3]>, MeshError> {
         let poly = &self.facets[i].polygon;
         let n = self.facet_normal(i);
-        if !(n.length() > 0.0) {
+        if n.length().is_nan() || n.length() <= 0.0 {
             return Err(MeshError::DegenerateFacet {
                 facet: i,
                 reason: "zero area".into(),
@@ -371,7 +367,7 @@ impl Plc {
             let [a, b, c] = t.map(|v| self.points[v as usize]);
             let n = (b - a).cross(c - a);
             let len = n.length();
-            if !(len > 0.0) {
+            if len.is_nan() || len <= 0.0 {
                 continue;
             }
             let perimeter = (b - a).length() + (c - b).length() + (a - c).length();

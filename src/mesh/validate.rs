@@ -100,7 +100,7 @@ impl Plc {
             }
             let n = self.facet_normal(i);
             let area = n.length() / 2.0;
-            if !(area > 1e-14 * diag * diag) {
+            if area.is_nan() || area <= 1e-14 * diag * diag {
                 return Err(MeshError::DegenerateFacet {
                     facet: i,
                     reason: format!("zero area ({area:e})"),
