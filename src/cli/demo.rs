@@ -1,35 +1,100 @@
-//! `terrane demo`: triangulate the built-in demo sites with every back end
-//! (or one), check the results exactly and print their statistics.
+//! `terrane demo`: the whole pipeline on the built-in Cadomian-style data
+//! set, or (`--triangulation`) the Delaunay back ends on random sites.
+
+use std::path::PathBuf;
 
 use terrane::delaunay::Backend;
+use terrane::demo::cadomian;
+use terrane::demo::pipeline::{self, Options, PipelineError};
 
 use super::common::{CliError, Context};
+use super::progress::Progress;
 
 /// Arguments of `terrane demo`.
 #[derive(clap::Args, Debug)]
-#[command(after_help = "Examples:\n  terrane demo\n  terrane demo --sites 20000 --backend pure")]
+#[command(after_help = "\
+Examples:
+  terrane demo                                   the pipeline, outputs in demo-out/
+  terrane demo -o run1/ --resolution 2000 --backend cgal
+  terrane demo --write-project cadomian/         the demo's data as a project folder
+  terrane demo --triangulation --sites 20000     compare the Delaunay back ends")]
 pub struct Args {
-    /// Number of demo sites.
+    /// Output directory of the pipeline.
+    #[arg(short, long, default_value = "demo-out")]
+    pub out: PathBuf,
+    /// Sampling step of the synthetic observations, in metres (100 to
+    /// 20 000; smaller is finer and slower).
+    #[arg(long, default_value_t = cadomian::DEFAULT_RESOLUTION)]
+    pub resolution: f64,
+    /// Back end: `pure`, `pure-par` or `cgal` (native builds); with
+    /// `--triangulation` also `all`.
+    #[arg(long)]
+    pub backend: Option<String>,
+    /// Write the demo's data as a project folder (project.toml and data
+    /// files) instead of running the pipeline.
+    #[arg(long, value_name = "DIR")]
+    pub write_project: Option<PathBuf>,
+    /// Triangulate random sites with every back end, check the results
+    /// exactly and print their statistics.
+    #[arg(long)]
+    pub triangulation: bool,
+    /// Number of random sites for `--triangulation`.
     #[arg(long, default_value_t = 200_000)]
     pub sites: usize,
-    /// Back end: `all`, `pure`, `pure-par` or `cgal` (native builds).
-    #[arg(long, default_value = "all")]
-    pub backend: String,
 }
 
 /// Runs `terrane demo`.
-pub fn run(args: Args, _ctx: &Context) -> Result<(), CliError> {
-    let backends = if args.backend == "all" {
-        Backend::all()
-    } else if let Some(b) = Backend::from_name(&args.backend) {
-        vec![b]
-    } else {
-        let names: Vec<&str> = Backend::all().iter().map(|b| b.name()).collect();
+pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
+    if args.triangulation {
+        return triangulation(&args);
+    }
+    if let Some(dir) = &args.write_project {
+        let path = cadomian::write_project(dir, args.resolution).map_err(CliError::user)?;
+        ctx.say(format!("wrote the demo project {}", path.display()));
+        return Ok(());
+    }
+    let backend = match &args.backend {
+        None => Backend::Pure,
+        Some(name) => super::build::backend(name)?,
+    };
+    if !(100.0..=20_000.0).contains(&args.resolution) {
         return Err(CliError::user(format!(
-            "unknown back end `{}`; this build has: all, {}",
-            args.backend,
-            names.join(", ")
+            "--resolution {} is outside 100 to 20000 m",
+            args.resolution
         )));
+    }
+    let spin = Progress::spinner(ctx, "demo: sites, model, gravity, exports");
+    let report = pipeline::run(
+        &args.out,
+        &Options {
+            resolution: args.resolution,
+            backend,
+        },
+    )
+    .map_err(|e| match e {
+        PipelineError::Dir { .. } | PipelineError::Save(_) | PipelineError::Export(_) => {
+            CliError::user(e)
+        }
+        other => CliError::internal(other),
+    })?;
+    spin.finish("demo done");
+    if !ctx.quiet {
+        print!("{report}");
+    }
+    if report.sites_honoured < 1.0 {
+        return Err(CliError::internal(
+            "some demo sites are not located in their own formation",
+        ));
+    }
+    Ok(())
+}
+
+fn triangulation(args: &Args) -> Result<(), CliError> {
+    let name = args.backend.as_deref().unwrap_or("all");
+    let backends = if name == "all" {
+        Backend::all()
+    } else {
+        vec![super::build::backend(name)?]
     };
     let report = terrane::demo::run(&terrane::demo::demo_sites(args.sites), &backends)
         .map_err(CliError::user)?;

@@ -18,6 +18,7 @@
 //! ```
 
 pub mod cadomian;
+pub mod pipeline;
 pub mod triangulation;
 
 pub use triangulation::{demo_sites, run, BackendRun, DemoReport, DEMO_ORIGIN};

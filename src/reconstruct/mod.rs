@@ -349,6 +349,16 @@ impl State {
     }
 }
 
+impl std::fmt::Debug for Reconstruction {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Reconstruction")
+            .field("backend", &self.backend.name())
+            .field("sites", &self.sites.len())
+            .field("report", &self.report)
+            .finish_non_exhaustive()
+    }
+}
+
 impl Reconstruction {
     /// The triangulation, for edits.
     pub(crate) fn tri_mut(&mut self) -> &mut Box<dyn Triangulation> {

@@ -1,0 +1,268 @@
+//! The whole pipeline on the built-in Cadomian-style data set
+//! ([`cadomian`](super::cadomian)): observations → sites → Voronoi
+//! reconstruction → validated Radial Edge model → point-location check →
+//! gravity anomaly → files (native model, VTU boundary, GOCAD TSurfs,
+//! gravity CSV and PNG map).
+//!
+//! ```no_run
+//! use terrane::delaunay::Backend;
+//! use terrane::demo::pipeline::{run, Options};
+//! let out = std::env::temp_dir().join("terrane-demo");
+//! let report = run(&out, &Options { resolution: 4000.0, backend: Backend::Pure }).unwrap();
+//! assert_eq!(report.sites_honoured, 1.0);
+//! println!("{report}");
+//! ```
+
+use super::cadomian;
+use crate::delaunay::Backend;
+use crate::discretize::{discretize, DiscretizeError};
+use crate::gravity::map::{write_png, MapGrid, Palette};
+use crate::gravity::model::ModelGravity;
+use crate::gravity::observed::write_table;
+use crate::gravity::stations::StationGrid;
+use crate::gravity::GravityError;
+use crate::io::export::{ExportError, SurfaceExport};
+use crate::io::native::{save_model_dir, ModelFile, NativeError, NativeFormat};
+use crate::reconstruct::{reconstruct, Config, ReconstructError, Reconstruction};
+use crate::topology::TopologyError;
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+use thiserror::Error;
+
+/// Reference density of the gravity anomaly (kg/m³, the usual crustal
+/// value).
+pub const REFERENCE_DENSITY: f64 = 2670.0;
+
+/// Options of a demo run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Options {
+    /// Sampling step of the synthetic observations (m).
+    pub resolution: f64,
+    /// Delaunay back end.
+    pub backend: Backend,
+}
+
+impl Default for Options {
+    fn default() -> Options {
+        Options {
+            resolution: cadomian::DEFAULT_RESOLUTION,
+            backend: Backend::Pure,
+        }
+    }
+}
+
+/// Why a demo run failed.
+#[derive(Debug, Error)]
+pub enum PipelineError {
+    /// Discretisation.
+    #[error(transparent)]
+    Sites(#[from] DiscretizeError),
+    /// Reconstruction.
+    #[error(transparent)]
+    Reconstruct(#[from] ReconstructError),
+    /// The model does not validate.
+    #[error("the demo model is invalid: {0}")]
+    Invalid(#[from] TopologyError),
+    /// Saving the model.
+    #[error(transparent)]
+    Save(#[from] NativeError),
+    /// Exports.
+    #[error(transparent)]
+    Export(#[from] ExportError),
+    /// Gravity.
+    #[error(transparent)]
+    Gravity(#[from] GravityError),
+    /// The output directory.
+    #[error("{dir}: cannot create the output directory: {source}")]
+    Dir {
+        /// The directory.
+        dir: String,
+        /// Why.
+        source: std::io::Error,
+    },
+}
+
+/// What a demo run produced.
+pub struct PipelineReport {
+    /// The model and its summary.
+    pub reconstruction: Reconstruction,
+    /// Number of sites.
+    pub sites: usize,
+    /// Fraction of the sites inside the box whose point location gives
+    /// back their own formation (1 = all).
+    pub sites_honoured: f64,
+    /// Gravity stations and the range of g_z (mGal).
+    pub stations: usize,
+    /// Minimum and maximum computed g_z (mGal).
+    pub gz_range: [f64; 2],
+    /// Files written.
+    pub files: Vec<PathBuf>,
+    /// (stage, seconds).
+    pub timings: Vec<(&'static str, f64)>,
+}
+
+/// Runs the whole pipeline and writes its outputs into `out`.
+pub fn run(out: &Path, opts: &Options) -> Result<PipelineReport, PipelineError> {
+    let mut timings = Vec::new();
+    let mut clock = Instant::now();
+    let mut lap = |name: &'static str, timings: &mut Vec<(&'static str, f64)>| {
+        timings.push((name, clock.elapsed().as_secs_f64()));
+        clock = Instant::now();
+    };
+    std::fs::create_dir_all(out).map_err(|source| PipelineError::Dir {
+        dir: out.display().to_string(),
+        source,
+    })?;
+    let data = cadomian::data(opts.resolution);
+    let d = discretize(&data, &cadomian::config(opts.resolution))?;
+    lap("sites", &mut timings);
+    let bounds = cadomian::extent().bounds;
+    let r = reconstruct(
+        &d.sites,
+        &d.formations,
+        &bounds,
+        &Config {
+            backend: opts.backend,
+        },
+    )?;
+    r.model.validate()?;
+    lap("model", &mut timings);
+    let used: Vec<usize> = (0..r.sites.len())
+        .filter(|&i| r.site_region[i].is_some())
+        .collect();
+    let pts: Vec<_> = used.iter().map(|&i| r.sites[i].position).collect();
+    let found = r.locate_many(&pts);
+    let ok = used
+        .iter()
+        .zip(&found)
+        .filter(|(&i, l)| l.map(|l| Some(l.formation)) == Some(r.site_formation[i]))
+        .count();
+    let sites_honoured = if used.is_empty() {
+        1.0
+    } else {
+        ok as f64 / used.len() as f64
+    };
+    lap("locate", &mut timings);
+
+    // Gravity on a grid 100 m above the highest point of the box.
+    let b = &bounds;
+    let grid = StationGrid::spanning([b.min.x, b.min.y], [b.max.x, b.max.y], [41, 25])?;
+    let stations = grid.at_height(b.max.z + 100.0);
+    let g = ModelGravity::new(&r.model, &r.formations, REFERENCE_DENSITY, &stations)?;
+    let gz = g.gz();
+    lap("gravity", &mut timings);
+
+    let mut files = Vec::new();
+    let mut file = ModelFile::new(
+        "Cadomian demo",
+        bounds,
+        r.formations.clone(),
+        r.model.clone(),
+    );
+    file.crs = Some("EPSG:32630".into());
+    file.sites = r.sites.clone();
+    files.push(save_model_dir(out, &file, NativeFormat::Json)?);
+    let surfaces = SurfaceExport::from_model(&r.model, &r.formations)?;
+    files.push(crate::io::vtk_xml::write_vtu_surfaces(
+        &out.join("boundary.vtu"),
+        &surfaces,
+    )?);
+    files.extend(crate::io::gocad::write_gocad_surfaces(
+        &out.join("interfaces.ts"),
+        &surfaces,
+        false,
+    )?);
+    let csv = out.join("gravity.csv");
+    write_table(&csv, &stations, &gz, None)?;
+    files.push(csv);
+    let png = out.join("gravity.png");
+    let map = MapGrid::new(grid, gz.clone())?;
+    write_png(
+        &png,
+        &map,
+        "Computed gravity anomaly",
+        "mGal",
+        Palette::Sequential,
+    )?;
+    files.push(png);
+    lap("write", &mut timings);
+    let lo = gz.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = gz.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    Ok(PipelineReport {
+        sites: d.sites.len(),
+        reconstruction: r,
+        sites_honoured,
+        stations: stations.len(),
+        gz_range: [lo, hi],
+        files,
+        timings,
+    })
+}
+
+impl fmt::Display for PipelineReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let r = &self.reconstruction;
+        writeln!(
+            f,
+            "Cadomian demo: {} sites, back end {}",
+            self.sites,
+            r.backend.name()
+        )?;
+        writeln!(
+            f,
+            "{:<32} {:>8} {:>14} {:>7}",
+            "formation", "regions", "volume (km³)", "%"
+        )?;
+        for (id, fm) in r.formations.iter() {
+            let regs: Vec<_> = r
+                .report
+                .regions
+                .iter()
+                .filter(|x| x.formation == id)
+                .collect();
+            if regs.is_empty() {
+                continue;
+            }
+            let v: f64 = regs.iter().map(|x| x.volume).sum();
+            writeln!(
+                f,
+                "{:<32} {:>8} {:>14.3} {:>6.2}%",
+                fm.name,
+                regs.len(),
+                v / 1e9,
+                100.0 * v / r.report.box_volume
+            )?;
+        }
+        let e = &r.report.euler;
+        writeln!(
+            f,
+            "faces: {} contacts, {} fault ({} dangling), {} box; V - E + F - C = {}; topology valid",
+            r.report.contact_faces,
+            r.report.fault_faces,
+            r.report.dangling_faces,
+            r.report.box_faces,
+            e.box_characteristic()
+        )?;
+        writeln!(
+            f,
+            "sites honoured by point location: {:.2}%",
+            100.0 * self.sites_honoured
+        )?;
+        writeln!(
+            f,
+            "gravity: {} stations, g_z from {:.3} to {:.3} mGal (reference {REFERENCE_DENSITY} kg/m³)",
+            self.stations, self.gz_range[0], self.gz_range[1]
+        )?;
+        let t: Vec<String> = self
+            .timings
+            .iter()
+            .map(|(n, s)| format!("{n} {s:.2} s"))
+            .collect();
+        writeln!(f, "timings: {}", t.join(", "))?;
+        for p in &self.files {
+            writeln!(f, "wrote {}", p.display())?;
+        }
+        Ok(())
+    }
+}

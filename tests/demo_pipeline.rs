@@ -1,0 +1,77 @@
+//! The built-in demo end to end (issue 8): sites → model → gravity →
+//! files, at the small resolution, on every back end.
+
+use terrane::delaunay::Backend;
+use terrane::demo::cadomian::SMALL_RESOLUTION;
+use terrane::demo::pipeline::{run, Options};
+
+#[test]
+fn the_demo_runs_end_to_end_on_every_back_end() {
+    let mut volumes = Vec::new();
+    for backend in Backend::all() {
+        if backend == Backend::PureParallel {
+            continue;
+        }
+        let out = std::env::temp_dir().join(format!(
+            "terrane-demo-pipeline-{}-{}",
+            backend.name(),
+            std::process::id()
+        ));
+        let _ = std::fs::remove_dir_all(&out);
+        let rep = run(
+            &out,
+            &Options {
+                resolution: SMALL_RESOLUTION,
+                backend,
+            },
+        )
+        .unwrap();
+        let r = &rep.reconstruction;
+        r.model.validate().unwrap();
+        assert_eq!(rep.sites_honoured, 1.0);
+        assert!(r.report.regions.len() >= 5, "{:?}", r.report.regions);
+        assert!(
+            r.report.fault_faces > 0,
+            "the demo's faults are in the model"
+        );
+        assert!(
+            r.report.dangling_faces > 0,
+            "the fault that dies out dangles"
+        );
+        let total: f64 = r.report.regions.iter().map(|x| x.volume).sum();
+        // The air above the topography is outside the model.
+        assert!(total > 0.5 * r.report.box_volume && total < r.report.box_volume);
+        assert!(rep.gz_range[0] < rep.gz_range[1], "a non-flat anomaly");
+        for f in [
+            "model.json",
+            "boundary.vtu",
+            "interfaces.ts",
+            "gravity.csv",
+            "gravity.png",
+        ] {
+            let p = out.join(f);
+            assert!(
+                p.is_file() && std::fs::metadata(&p).unwrap().len() > 0,
+                "{f}"
+            );
+        }
+        let loaded = terrane::io::native::load_model_dir(&out).unwrap();
+        assert_eq!(
+            loaded.model.topology.num_faces(),
+            r.model.topology.num_faces()
+        );
+        let mut v: Vec<(u32, i64)> = r
+            .report
+            .regions
+            .iter()
+            .map(|x| (x.formation.0, (x.volume * 1e-3).round() as i64))
+            .collect();
+        v.sort_unstable();
+        volumes.push(v);
+        std::fs::remove_dir_all(&out).unwrap();
+    }
+    // Both back ends give the same model.
+    for v in &volumes[1..] {
+        assert_eq!(v, &volumes[0]);
+    }
+}
