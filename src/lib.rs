@@ -42,6 +42,8 @@ pub mod mesh;
 #[cfg(all(feature = "native", not(feature = "pure-rust")))]
 pub mod native;
 pub mod reconstruct;
+/// Topology-preserving smoothing of formation boundaries inside the Delaunay balls (§3.3).
+pub mod smooth;
 /// Radial Edge topology of the model: handles, Euler operators, validator.
 pub mod topology;
 

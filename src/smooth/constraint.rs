@@ -1,0 +1,89 @@
+//! The Delaunay-ball constraint (Courrioux et al. 2001, §3.3.2) and the
+//! box and triple-line constraints.
+//!
+//! # The rule
+//!
+//! Every model face `f` is (a part of) the Voronoi face of a Delaunay
+//! edge `ab`: all its raw points have `a` and `b` among their nearest
+//! triangulation points (sites, mirrors, far points). Let
+//! `D_f = dist(a, raw polygon of f) > 0`. A vertex `v` may move anywhere
+//! in the closed ball
+//!
+//! ```text
+//! B(raw v, ρ · min(R_v, min over faces f ∋ v of D_f)),   0 < ρ < 1,
+//! ```
+//!
+//! with `R_v` the radius of its dual empty Delaunay ball
+//! (the circumsphere of its Delaunay cell, through `a` and `b`). Since `raw v` lies on
+//! `f`, `D_f ≤ |a − raw v| = R_v`: the allowed ball is the vertex's own
+//! empty ball shrunk by `ρ` and possibly more. Moves that leave it are
+//! clamped to its sphere, not dropped.
+//!
+//! # Why every site stays strictly inside its own region
+//!
+//! Let `y` be a raw point of a face `f` and `s` any site. Because `y` is
+//! on the Voronoi face of `ab`, no point is nearer to `y` than `a`, so
+//! `|y − s| ≥ |y − a| ≥ D_f`. The smoothed faces are triangulated with
+//! corners among `f`'s vertices and its centroid; along the straight-line
+//! homotopy from raw to smoothed positions each corner moves by at most
+//! `ρ D_f` (the centroid by the mean of its corners' moves, no more), so
+//! every point of every triangle stays within `ρ D_f < D_f` of a raw point
+//! of `f` and never touches a site. The winding number of a region's
+//! closed boundary about a point is invariant under homotopies that avoid
+//! the point; it is 1 about each site of the region in the raw model, so
+//! it is 1 after smoothing. The triangle corners stay within the union of
+//! the empty balls of the face's Voronoi vertices (the paper's
+//! formulation), and the strict `ρ < 1` keeps a positive gap for floating
+//! point; the result is still checked exactly ([`measure`](super::measure)).
+//! Self-intersection is not implied by the rule and is checked apart.
+//!
+//! Box vertices are projected on their box planes before the clamp (the
+//! ball is centred on the plane, so the clamp keeps them there: the
+//! coordinate on the plane is copied bit for bit); line vertices take a
+//! curve move along their two line neighbours.
+
+use super::mesh::BoundaryMesh;
+use glam::DVec3;
+
+/// Radius of the allowed ball: `shrink · min(reach, ball)` (see the
+/// module docs), 0 when unknown.
+///
+/// ```
+/// use terrane::smooth::constraint::allowed_radius;
+/// assert_eq!(allowed_radius(2.0, 3.0, 0.5), 1.0);
+/// assert_eq!(allowed_radius(f64::INFINITY, f64::INFINITY, 0.5), 0.0);
+/// ```
+pub fn allowed_radius(reach: f64, ball: f64, shrink: f64) -> f64 {
+    let r = reach.min(ball);
+    if r.is_finite() && r > 0.0 {
+        shrink * r
+    } else {
+        0.0
+    }
+}
+
+/// `target` moved onto vertex `i`'s box planes and clamped into its
+/// allowed ball; whether the clamp shortened it.
+pub fn apply(bm: &BoundaryMesh, i: usize, target: DVec3) -> (DVec3, bool) {
+    let mut p = target;
+    for &(k, value) in &bm.planes[i] {
+        p[k] = value;
+    }
+    let raw = bm.raw[i];
+    let d = p - raw;
+    let len = d.length();
+    let limit = bm.budget[i];
+    let mut clamped = false;
+    if !(len <= limit) {
+        p = if len > 0.0 && len.is_finite() {
+            raw + d * (limit / len)
+        } else {
+            raw
+        };
+        for &(k, value) in &bm.planes[i] {
+            p[k] = value;
+        }
+        clamped = true;
+    }
+    (p, clamped)
+}

@@ -1,0 +1,219 @@
+//! Vertex moves: the curvature step of §3.3.1 and the Laplacian / Taubin
+//! alternatives, all clamped by [`constraint`](super::constraint).
+//!
+//! # Curvature step
+//!
+//! For a surface vertex `P` with neighbours `Q1, Q2, Q3`: `N` is the unit
+//! normal of the plane through the `Qk` (oriented toward the larger region
+//! id of the interface), `O` and `r0` the circumcentre and circumradius of
+//! the triangle `Q1 Q2 Q3`. Moving `P` along `N` keeps its offset `d` from
+//! the axis through `O`; at height `h = (P − O)·N` the sphere through
+//! `P, Q1, Q2, Q3` has signed curvature
+//!
+//! ```text
+//! κ(h) = 2h / sqrt(4 h² r0² + (d² + h² − r0²)²)
+//! ```
+//!
+//! (1/R, the sign telling which side of the plane `P` is on). The target
+//! `κ*` is the mean of the neighbours' curvatures (those of surface
+//! vertices of degree 3 on the same interface), and `P` moves to the
+//! height `h*` with `κ(h*) = κ*` nearest the plane:
+//! `h* = sign(κ*) · |sqrt(R² − r0²) − sqrt(R² − d²)|`, `R = 1/|κ*|`
+//! raised to `max(r0, d)` when the neighbours are too curved to be
+//! reached. Vertices of other degree (co-spherical clusters) take the
+//! umbrella step.
+
+use super::constraint;
+use super::mesh::{BoundaryMesh, Role};
+use super::{Method, SmoothConfig};
+use glam::DVec3;
+
+/// Plane frame of three points: circumcentre, unit normal (toward `up`),
+/// circumradius.
+fn frame(q: [DVec3; 3], up: DVec3) -> Option<(DVec3, DVec3, f64)> {
+    let (u, w) = (q[1] - q[0], q[2] - q[0]);
+    let n = u.cross(w);
+    let n2 = n.length_squared();
+    if !(n2 > 0.0) {
+        return None;
+    }
+    let o = q[0] + (w * u.length_squared() - u * w.length_squared()).cross(n) / (2.0 * n2);
+    let mut n = n / n2.sqrt();
+    if n.dot(up) < 0.0 {
+        n = -n;
+    }
+    o.is_finite().then(|| (o, n, (o - q[0]).length()))
+}
+
+/// Height and axis offset of `p` in a plane frame.
+fn height(p: DVec3, o: DVec3, n: DVec3) -> (f64, f64) {
+    let h = (p - o).dot(n);
+    let d2 = ((p - o).length_squared() - h * h).max(0.0);
+    (h, d2.sqrt())
+}
+
+/// Signed curvature of the sphere through `P` and three points (see the
+/// module docs).
+fn signed_curvature(h: f64, d: f64, r0: f64) -> Option<f64> {
+    let a = d * d + h * h - r0 * r0;
+    let den = (4.0 * h * h * r0 * r0 + a * a).sqrt();
+    (den > 0.0).then(|| 2.0 * h / den)
+}
+
+/// The height at which the sphere through `P` and the three points has
+/// curvature `k`, nearest the plane.
+fn height_for(k: f64, d: f64, r0: f64) -> f64 {
+    if k == 0.0 || !k.is_finite() {
+        return 0.0;
+    }
+    let r = (1.0 / k.abs()).max(r0).max(d);
+    let z0 = (r * r - r0 * r0).max(0.0).sqrt();
+    let s = (r * r - d * d).max(0.0).sqrt();
+    k.signum() * (z0 - s).abs()
+}
+
+fn three(bm: &BoundaryMesh, i: usize) -> Option<[DVec3; 3]> {
+    let n = &bm.nbrs[i];
+    (bm.role[i] == Role::Surface && n.len() == 3)
+        .then(|| [bm.pos[n[0]], bm.pos[n[1]], bm.pos[n[2]]])
+}
+
+/// Discrete curvature 1/R of vertex `i` (signed along its reference
+/// normal), for surface vertices of degree 3.
+///
+/// ```
+/// # use terrane::smooth::curvature::sphere_curvature;
+/// use glam::DVec3;
+/// // A point and three neighbours on the unit sphere: curvature 1.
+/// let q = [DVec3::X, DVec3::Y, DVec3::Z];
+/// let p = DVec3::splat(1.0 / 3f64.sqrt());
+/// let k = sphere_curvature(p, q, DVec3::ONE).unwrap();
+/// assert!((k - 1.0).abs() < 1e-12);
+/// ```
+pub fn sphere_curvature(p: DVec3, q: [DVec3; 3], up: DVec3) -> Option<f64> {
+    let (o, n, r0) = frame(q, up)?;
+    let (h, d) = height(p, o, n);
+    signed_curvature(h, d, r0)
+}
+
+/// Curvature of mesh vertex `i`, if it has one.
+pub fn curvature(bm: &BoundaryMesh, i: usize) -> Option<f64> {
+    sphere_curvature(bm.pos[i], three(bm, i)?, bm.normal[i])
+}
+
+/// Mean curvature of the neighbours of `i` on the same interface.
+fn neighbour_curvature(bm: &BoundaryMesh, i: usize) -> Option<f64> {
+    let (mut sum, mut n) = (0.0, 0);
+    for &j in &bm.nbrs[i] {
+        if bm.pair[j] == bm.pair[i] {
+            if let Some(k) = curvature(bm, j) {
+                sum += k;
+                n += 1;
+            }
+        }
+    }
+    (n > 0).then(|| sum / n as f64)
+}
+
+/// Mean |κᵢ − mean κ of the neighbours| over surface vertices of degree 3.
+pub fn curvature_deviation(bm: &BoundaryMesh) -> f64 {
+    let (mut sum, mut n) = (0.0, 0usize);
+    for i in 0..bm.pos.len() {
+        if let (Some(k), Some(m)) = (curvature(bm, i), neighbour_curvature(bm, i)) {
+            sum += (k - m).abs();
+            n += 1;
+        }
+    }
+    if n == 0 {
+        0.0
+    } else {
+        sum / n as f64
+    }
+}
+
+/// The unconstrained target of vertex `i` for a Laplacian factor `lambda`.
+fn laplacian_target(bm: &BoundaryMesh, i: usize, lambda: f64) -> DVec3 {
+    let p = bm.pos[i];
+    let mean = match bm.role[i] {
+        Role::Line => (bm.pos[bm.line[i][0]] + bm.pos[bm.line[i][1]]) / 2.0,
+        _ => {
+            let n = &bm.nbrs[i];
+            n.iter().map(|&j| bm.pos[j]).sum::<DVec3>() / n.len().max(1) as f64
+        }
+    };
+    p + (mean - p) * lambda
+}
+
+/// The unconstrained curvature target of surface vertex `i`.
+fn curvature_target(bm: &BoundaryMesh, i: usize, relax: f64) -> Option<DVec3> {
+    let p = bm.pos[i];
+    let q = three(bm, i)?;
+    let (o, n, r0) = frame(q, bm.normal[i])?;
+    let (h, d) = height(p, o, n);
+    let k = neighbour_curvature(bm, i)?;
+    let target = height_for(k, d, r0);
+    Some(p + n * ((target - h) * relax))
+}
+
+fn pass(
+    bm: &mut BoundaryMesh,
+    order: &[usize],
+    step: impl Fn(&BoundaryMesh, usize) -> Option<DVec3>,
+    clamped: &mut usize,
+) -> f64 {
+    let mut moved = 0.0;
+    for &i in order {
+        if let Some(t) = step(bm, i) {
+            let (p, c) = constraint::apply(bm, i, t);
+            *clamped += c as usize;
+            moved += (p - bm.pos[i]).length();
+            bm.pos[i] = p;
+        }
+    }
+    moved
+}
+
+/// One sweep over `order` (Gauss–Seidel: each move sees the previous
+/// ones); returns the total displacement and counts clamped moves.
+pub fn sweep(
+    bm: &mut BoundaryMesh,
+    order: &[usize],
+    cfg: &SmoothConfig,
+    clamped: &mut usize,
+) -> f64 {
+    let relax = cfg.relax;
+    match cfg.method {
+        Method::Curvature => pass(
+            bm,
+            order,
+            |bm, i| match bm.role[i] {
+                Role::Line => Some(laplacian_target(bm, i, relax)),
+                Role::Surface if bm.nbrs[i].len() == 3 => curvature_target(bm, i, relax),
+                Role::Surface => Some(laplacian_target(bm, i, relax)),
+                Role::Fixed => None,
+            },
+            clamped,
+        ),
+        Method::Laplacian => pass(
+            bm,
+            order,
+            |bm, i| Some(laplacian_target(bm, i, relax)),
+            clamped,
+        ),
+        Method::Taubin { mu } => {
+            let a = pass(
+                bm,
+                order,
+                |bm, i| Some(laplacian_target(bm, i, relax)),
+                clamped,
+            );
+            let b = pass(
+                bm,
+                order,
+                |bm, i| Some(laplacian_target(bm, i, mu)),
+                clamped,
+            );
+            a + b
+        }
+    }
+}

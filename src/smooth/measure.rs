@@ -1,0 +1,236 @@
+//! Measures of a smoothed model: roughness, sites honoured (exact
+//! point-in-polyhedron), self-intersections (exact, `rstar` candidates),
+//! volume changes.
+
+use super::{Roughness, SmoothReport, VolumeChange};
+use crate::delaunay::pure::order::SplitMix64;
+use crate::geom::predicates::{orient3d, Sign};
+use crate::mesh::validate::triangles_meet_improperly;
+use crate::reconstruct::Reconstruction;
+use crate::topology::{FaceId, FaceKind, Model, RegionId};
+use glam::DVec3;
+use rayon::prelude::*;
+use rstar::primitives::{GeomWithData, Rectangle};
+use rstar::{RTree, AABB};
+
+type Boxed = GeomWithData<Rectangle<[f64; 3]>, usize>;
+
+/// The triangles of a triangulated model: face and corner vertex indices.
+pub fn triangles(model: &Model) -> Vec<(FaceId, [u32; 3])> {
+    model
+        .topology
+        .faces()
+        .filter_map(|f| {
+            let v = model.topology.face_vertices(f);
+            (v.len() == 3).then(|| (f, [v[0].0, v[1].0, v[2].0]))
+        })
+        .collect()
+}
+
+fn tree(pts: &[DVec3], tris: &[[u32; 3]]) -> RTree<Boxed> {
+    let items = tris
+        .iter()
+        .enumerate()
+        .map(|(i, t)| {
+            let p = t.map(|v| pts[v as usize]);
+            let lo = p[0].min(p[1]).min(p[2]);
+            let hi = p[0].max(p[1]).max(p[2]);
+            GeomWithData::new(Rectangle::from_corners(lo.to_array(), hi.to_array()), i)
+        })
+        .collect();
+    RTree::bulk_load(items)
+}
+
+/// Dihedral angles between adjacent triangles of one interface (edges with
+/// two faces, neither a box face), with positions `pts` (by vertex slot).
+pub fn roughness(model: &Model, pts: &[DVec3]) -> Roughness {
+    let t = &model.topology;
+    let normal = |f: FaceId| {
+        let v = t.face_vertices(f);
+        let p = |k: usize| pts[v[k].index()];
+        let n = (p(1) - p(0)).cross(p(2) - p(0));
+        let (front, back) = t.face_regions(f);
+        let n = if front > back { n } else { -n };
+        n.try_normalize()
+    };
+    let (mut sum, mut max, mut n) = (0.0f64, 0.0f64, 0usize);
+    for e in t.edges() {
+        let fs = t.edge_faces(e);
+        if fs.len() != 2 || fs[0] == fs[1] {
+            continue;
+        }
+        if fs
+            .iter()
+            .any(|&f| *model.attributes.face_kind.get(f) == FaceKind::ModelBox)
+        {
+            continue;
+        }
+        if let (Some(a), Some(b)) = (normal(fs[0]), normal(fs[1])) {
+            let angle = a.dot(b).clamp(-1.0, 1.0).acos();
+            sum += angle;
+            max = max.max(angle);
+            n += 1;
+        }
+    }
+    Roughness {
+        mean_dihedral: if n > 0 { sum / n as f64 } else { 0.0 },
+        max_dihedral: max,
+        curvature_deviation: 0.0,
+    }
+}
+
+/// Triangles of every region, oriented outward (the back region of a face
+/// takes it as given, the front one reversed; dangling faces cancel and are
+/// left out).
+fn region_triangles(model: &Model, tris: &[(FaceId, [u32; 3])]) -> (Vec<[u32; 3]>, Vec<RegionId>) {
+    let mut out = Vec::new();
+    let mut region = Vec::new();
+    for &(f, t) in tris {
+        let (front, back) = model.topology.face_regions(f);
+        if front == back {
+            continue;
+        }
+        if back != RegionId::EXTERIOR {
+            out.push(t);
+            region.push(back);
+        }
+        if front != RegionId::EXTERIOR {
+            out.push([t[0], t[2], t[1]]);
+            region.push(front);
+        }
+    }
+    (out, region)
+}
+
+/// Whether `s` is strictly inside the closed oriented surface made of the
+/// triangles of `region`: the signed count of crossings of a ray from `s`
+/// (exact `orient3d`), retried in another direction when the ray meets an
+/// edge or a vertex; `false` when `s` lies on the surface or every ray was
+/// degenerate.
+fn inside(
+    s: DVec3,
+    region: RegionId,
+    pts: &[DVec3],
+    tris: &[[u32; 3]],
+    regions: &[RegionId],
+    tree: &RTree<Boxed>,
+    reach: f64,
+    seed: u64,
+) -> bool {
+    let mut rng = SplitMix64(seed);
+    'ray: for _ in 0..16 {
+        let mut u = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0;
+        let dir = DVec3::new(u(), u(), u());
+        let Some(dir) = dir.try_normalize() else {
+            continue;
+        };
+        let q = s + dir * reach;
+        let env = AABB::from_corners(s.min(q).to_array(), s.max(q).to_array());
+        let mut winding = 0i64;
+        for c in tree.locate_in_envelope_intersecting(&env) {
+            let k = c.data;
+            if regions[k] != region {
+                continue;
+            }
+            let [a, b, cc] = tris[k].map(|v| pts[v as usize]);
+            let (os, oq) = (orient3d(a, b, cc, s), orient3d(a, b, cc, q));
+            if oq == Sign::Zero {
+                continue 'ray;
+            }
+            if os == oq {
+                continue;
+            }
+            let e = [
+                orient3d(s, q, a, b),
+                orient3d(s, q, b, cc),
+                orient3d(s, q, cc, a),
+            ];
+            let pos = e.iter().filter(|&&x| x == Sign::Positive).count();
+            let neg = e.iter().filter(|&&x| x == Sign::Negative).count();
+            if pos > 0 && neg > 0 {
+                continue; // the line misses the triangle
+            }
+            if os == Sign::Zero {
+                return false; // s on the triangle (or its edge)
+            }
+            if pos + neg < 3 {
+                continue 'ray; // through an edge or a vertex
+            }
+            winding += if oq == Sign::Positive { 1 } else { -1 };
+        }
+        return winding != 0;
+    }
+    false
+}
+
+/// Fills the measures of `report`: roughness before (raw positions `raw`,
+/// by vertex slot) and after, sites honoured, self-intersections, volumes.
+pub fn measure(r: &Reconstruction, model: &Model, raw: &[DVec3], report: &mut SmoothReport) {
+    let mut pts = vec![DVec3::ZERO; model.topology.vertex_slots()];
+    for v in model.topology.vertices() {
+        pts[v.index()] = model.position(v).expect("positions");
+    }
+    let cb = report.before.curvature_deviation;
+    let ca = report.after.curvature_deviation;
+    report.before = roughness(model, raw);
+    report.after = roughness(model, &pts);
+    report.before.curvature_deviation = cb;
+    report.after.curvature_deviation = ca;
+    let all = triangles(model);
+    report.triangles = all.len();
+    let (tris, regions) = region_triangles(model, &all);
+    let rt = tree(&pts, &tris);
+    let reach = 4.0 * (r.frame.bounds.max - r.frame.bounds.min).length();
+    let tested: Vec<(u32, RegionId)> = super::mesh::site_points(r)
+        .into_iter()
+        .filter(|&(_, g)| g != RegionId::EXTERIOR)
+        .collect();
+    report.sites_tested = tested.len();
+    report.sites_honoured = tested
+        .par_iter()
+        .filter(|&&(p, g)| {
+            inside(
+                super::mesh::point_position(r, p),
+                g,
+                &pts,
+                &tris,
+                &regions,
+                &rt,
+                reach,
+                p as u64,
+            )
+        })
+        .count();
+    report.self_intersections =
+        self_intersections(&pts, &all.iter().map(|x| x.1).collect::<Vec<_>>());
+    report.volumes = r
+        .model
+        .topology
+        .regions()
+        .filter(|&g| g != RegionId::EXTERIOR)
+        .map(|g| VolumeChange {
+            region: g,
+            before: r.model.region_volume(g).unwrap_or(f64::NAN),
+            after: model.region_volume(g).unwrap_or(f64::NAN),
+        })
+        .collect();
+}
+
+/// Pairs of triangles (corner indices into `pts`) that meet other than in
+/// their shared vertices and edge (exact).
+pub fn self_intersections(pts: &[DVec3], tris: &[[u32; 3]]) -> usize {
+    let rt = tree(pts, tris);
+    (0..tris.len())
+        .into_par_iter()
+        .map(|i| {
+            let p = tris[i].map(|v| pts[v as usize]);
+            let env = AABB::from_corners(
+                p[0].min(p[1]).min(p[2]).to_array(),
+                p[0].max(p[1]).max(p[2]).to_array(),
+            );
+            rt.locate_in_envelope_intersecting(&env)
+                .filter(|c| c.data > i && triangles_meet_improperly(pts, tris[i], tris[c.data]))
+                .count()
+        })
+        .sum()
+}

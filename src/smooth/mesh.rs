@@ -1,0 +1,487 @@
+//! The boundary mesh of a reconstructed model: extraction, the degree-4
+//! vertex split of the paper's Fig. 4, vertex roles and allowed balls, and
+//! the final triangulation of the (no longer planar) faces.
+
+use super::constraint;
+use super::SmoothError;
+use crate::reconstruct::Reconstruction;
+use crate::topology::{EdgeId, FaceId, FaceKind, Model, Plane, RegionId, VertexId};
+use glam::DVec3;
+use std::collections::HashMap;
+
+/// How a vertex may move.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Role {
+    /// Inside one interface (every edge has two faces of one kind): the
+    /// surface rule, projected on its box plane if it lies on one.
+    Surface,
+    /// On a triple line, a fault tip or a box edge (exactly two feature
+    /// edges): smoothed as a curve along the line.
+    Line,
+    /// A junction of lines or a box corner.
+    Fixed,
+}
+
+/// The boundary mesh the sweeps move: one entry per model vertex.
+#[derive(Clone, Debug)]
+pub struct BoundaryMesh {
+    /// Model vertex of each entry.
+    pub vid: Vec<VertexId>,
+    /// Raw (Voronoi) positions, local frame.
+    pub raw: Vec<DVec3>,
+    /// Current positions.
+    pub pos: Vec<DVec3>,
+    /// Neighbours along model edges.
+    pub nbrs: Vec<Vec<usize>>,
+    /// The two line neighbours of a [`Role::Line`] vertex.
+    pub line: Vec<[usize; 2]>,
+    /// Role of each vertex.
+    pub role: Vec<Role>,
+    /// Box planes `(axis, value)` the vertex stays on.
+    pub planes: Vec<Vec<(usize, f64)>>,
+    /// Radius of the allowed ball around `raw` (see [`constraint`]).
+    pub budget: Vec<f64>,
+    /// Reference normal of a surface vertex, toward the larger region id
+    /// of its interface, so that neighbours' curvatures share a sign.
+    pub normal: Vec<DVec3>,
+    /// Unordered region pair of a surface vertex's interface.
+    pub pair: Vec<(RegionId, RegionId)>,
+    /// Split halves `(v, u, neighbours of v, neighbours of u)`.
+    pub splits: Vec<(usize, usize, [usize; 2], [usize; 2])>,
+    /// Mean length of the Delaunay edges dual to the faces (the site
+    /// spacing across boundaries).
+    pub spacing: f64,
+}
+
+/// The Delaunay edge (pair of triangulation points) of every model face.
+pub fn face_pairs(r: &Reconstruction) -> HashMap<FaceId, [u32; 2]> {
+    r.state.face_of.iter().map(|(p, f)| (*f, *p)).collect()
+}
+
+/// Splits every degree-4 vertex whose four edges each bound exactly two
+/// faces of one kind (not box faces) between the same two regions — the
+/// saddle of Fig. 4 — into two vertices of degree 3 joined by a new edge.
+///
+/// With edges `e1..e4` around `v` (faces `F12, F23, F34, F41` between
+/// them): split `e3` at `w` and `e4` at `u`, cut the triangle `w v u` off
+/// `F34`, merge it into `F23` across `v w`, and remove `w`. Then `v` keeps
+/// `n1, n2, u` and `u` has `v, n3, n4`; `F23` and `F41` gain `u`. `u`
+/// starts at `v`'s position, so no raw face changes shape (which the ball
+/// rule relies on). Returns the number of splits.
+pub fn split_degree_four(
+    model: &mut Model,
+    pairs: &mut HashMap<FaceId, [u32; 2]>,
+) -> Result<usize, SmoothError> {
+    let candidates: Vec<VertexId> = model.topology.vertices().collect();
+    let mut n = 0;
+    for v in candidates {
+        let Some(cycle) = saddle_cycle(model, v) else {
+            continue;
+        };
+        let ([_, _, e3, e4], [_, f23, f34, _]) = cycle;
+        let p = model.position(v).expect("model vertices have positions");
+        let (w, _) = model.split_edge(e3, p)?;
+        let (u, _) = model.split_edge(e4, p)?;
+        let (_, g) = model.split_face(f34, w, u)?;
+        let pair34 = pairs.get(&f34).copied();
+        if let Some(q) = pair34 {
+            pairs.insert(g, q);
+        }
+        let vw = model.topology.find_edge(v, w).expect("v w is an edge");
+        let pair23 = pairs.get(&f23).copied();
+        let kept = model.merge_faces(vw)?;
+        // The triangle is degenerate (all three corners at v), so the
+        // merged face is F23 in shape: it keeps F23's Delaunay edge.
+        if let Some(q) = pair23 {
+            pairs.insert(kept, q);
+        }
+        let _ = model.join_edges(w)?;
+        model.geometry.positions.set(u, Some(p));
+        n += 1;
+    }
+    Ok(n)
+}
+
+/// The edges and faces around a saddle vertex in cyclic order, if `v` is
+/// one (see [`split_degree_four`]).
+fn saddle_cycle(model: &Model, v: VertexId) -> Option<([EdgeId; 4], [FaceId; 4])> {
+    let t = &model.topology;
+    let edges = t.vertex_edges(v);
+    if edges.len() != 4 {
+        return None;
+    }
+    let mut at_face: HashMap<FaceId, Vec<EdgeId>> = HashMap::new();
+    for &e in &edges {
+        let fs = t.edge_faces(e);
+        if fs.len() != 2 || fs[0] == fs[1] {
+            return None;
+        }
+        for f in fs {
+            at_face.entry(f).or_default().push(e);
+        }
+    }
+    if at_face.len() != 4 || at_face.values().any(|es| es.len() != 2) {
+        return None;
+    }
+    let kinds: Vec<FaceKind> = at_face
+        .keys()
+        .map(|&f| *model.attributes.face_kind.get(f))
+        .collect();
+    if kinds
+        .iter()
+        .any(|&k| k == FaceKind::ModelBox || k != kinds[0])
+    {
+        return None;
+    }
+    let regions = |f: FaceId| {
+        let (a, b) = t.face_regions(f);
+        (a.min(b), a.max(b))
+    };
+    let first = *at_face.keys().next()?;
+    if at_face.keys().any(|&f| regions(f) != regions(first)) {
+        return None;
+    }
+    // Walk e → face → other edge of that face → …
+    let mut es = [edges[0]; 4];
+    let mut fs = [first; 4];
+    let mut e = edges[0];
+    let mut prev_face: Option<FaceId> = None;
+    for k in 0..4 {
+        es[k] = e;
+        let f = *t
+            .edge_faces(e)
+            .iter()
+            .find(|&&f| Some(f) != prev_face)
+            .expect("two faces");
+        fs[k] = f;
+        let pair = &at_face[&f];
+        e = if pair[0] == e { pair[1] } else { pair[0] };
+        prev_face = Some(f);
+    }
+    (e == es[0]).then_some((es, fs))
+}
+
+/// Distance from `p` to triangle `abc` (Ericson, Real-Time Collision
+/// Detection, §5.1.5).
+pub fn point_triangle_distance(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> f64 {
+    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return ap.length();
+    }
+    let bp = p - b;
+    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return bp.length();
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        let t = d1 / (d1 - d3);
+        return (p - (a + ab * t)).length();
+    }
+    let cp = p - c;
+    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return cp.length();
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        let t = d2 / (d2 - d6);
+        return (p - (a + ac * t)).length();
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        let t = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return (p - (b + (c - b) * t)).length();
+    }
+    let denom = 1.0 / (va + vb + vc);
+    let (v, w) = (vb * denom, vc * denom);
+    (p - (a + ab * v + ac * w)).length()
+}
+
+/// The box plane `(axis, value)` a box face lies on: the coordinate all
+/// its vertices share exactly.
+fn box_plane(model: &Model, f: FaceId) -> Option<(usize, f64)> {
+    let vs: Vec<DVec3> = model
+        .topology
+        .face_vertices(f)
+        .iter()
+        .filter_map(|&v| model.position(v))
+        .collect();
+    (0..3)
+        .find(|&k| vs.iter().all(|p| p[k] == vs[0][k]))
+        .map(|k| (k, vs[0][k]))
+}
+
+impl BoundaryMesh {
+    /// Extracts the boundary mesh of `model` (raw positions), with the
+    /// Delaunay edge of each face from `pairs` and allowed balls shrunk by
+    /// `shrink`.
+    pub fn extract(
+        model: &Model,
+        r: &Reconstruction,
+        pairs: &HashMap<FaceId, [u32; 2]>,
+        shrink: f64,
+    ) -> Result<BoundaryMesh, SmoothError> {
+        let t = &model.topology;
+        let vid: Vec<VertexId> = t.vertices().collect();
+        let index: HashMap<VertexId, usize> =
+            vid.iter().enumerate().map(|(i, &v)| (v, i)).collect();
+        let n = vid.len();
+        let raw: Vec<DVec3> = vid
+            .iter()
+            .map(|&v| model.position(v).expect("model vertices have positions"))
+            .collect();
+        let mut nbrs = vec![Vec::new(); n];
+        let mut feature: Vec<Vec<usize>> = vec![Vec::new(); n];
+        let mut planes: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n];
+        let mut face_plane = HashMap::new();
+        for f in t.faces() {
+            if t.face_loops(f).len() > 1 {
+                return Err(SmoothError::HoledFace(f));
+            }
+            if *model.attributes.face_kind.get(f) == FaceKind::ModelBox {
+                if let Some(pl) = box_plane(model, f) {
+                    face_plane.insert(f, pl);
+                    for v in t.face_vertices(f) {
+                        let i = index[&v];
+                        if !planes[i].contains(&pl) {
+                            planes[i].push(pl);
+                        }
+                    }
+                }
+            }
+        }
+        for e in t.edges() {
+            let [a, b] = t.edge_vertices(e);
+            let (ia, ib) = (index[&a], index[&b]);
+            nbrs[ia].push(ib);
+            nbrs[ib].push(ia);
+            let fs = t.edge_faces(e);
+            let kind = |f: FaceId| *model.attributes.face_kind.get(f);
+            let is_feature = fs.len() != 2
+                || fs[0] == fs[1]
+                || kind(fs[0]) != kind(fs[1])
+                || face_plane.get(&fs[0]) != face_plane.get(&fs[1]);
+            if is_feature {
+                feature[ia].push(ib);
+                feature[ib].push(ia);
+            }
+        }
+        let mut role = vec![Role::Fixed; n];
+        let mut line = vec![[0, 0]; n];
+        for i in 0..n {
+            role[i] = match (planes[i].len(), feature[i].len()) {
+                (3.., _) => Role::Fixed,
+                (_, 0) => Role::Surface,
+                (_, 2) => {
+                    line[i] = [feature[i][0], feature[i][1]];
+                    Role::Line
+                }
+                _ => Role::Fixed,
+            };
+        }
+        // Allowed balls (see `constraint`): the distance from each face's
+        // site to its raw polygon, the least over a vertex's faces.
+        let mut reach = vec![f64::INFINITY; n];
+        let mut normal = vec![DVec3::ZERO; n];
+        let mut pair = vec![(RegionId::EXTERIOR, RegionId::EXTERIOR); n];
+        let mut spacing = (0.0, 0usize);
+        for f in t.faces() {
+            let vs: Vec<usize> = t.face_vertices(f).iter().map(|v| index[v]).collect();
+            let d = match pairs.get(&f) {
+                Some(&[a, b]) => {
+                    let (pa, pb) = (point_position(r, a), point_position(r, b));
+                    spacing.0 += (pa - pb).length();
+                    spacing.1 += 1;
+                    (1..vs.len() - 1)
+                        .map(|k| {
+                            point_triangle_distance(pa, raw[vs[0]], raw[vs[k]], raw[vs[k + 1]])
+                        })
+                        .fold(f64::INFINITY, f64::min)
+                }
+                // A face with no known Delaunay edge: its vertices stay.
+                None => 0.0,
+            };
+            let (front, back) = t.face_regions(f);
+            let pts: Vec<DVec3> = vs.iter().map(|&i| raw[i]).collect();
+            let nf = model
+                .geometry
+                .planes
+                .get(f)
+                .or_else(|| Plane::newell(&pts))
+                .map_or(DVec3::ZERO, |p| p.normal);
+            let towards_larger = if front > back { nf } else { -nf };
+            for &i in &vs {
+                reach[i] = reach[i].min(d);
+                normal[i] += towards_larger;
+                pair[i] = (front.min(back), front.max(back));
+            }
+        }
+        let balls = ball_radii(r);
+        let budget = (0..n)
+            .map(|i| {
+                let ball = balls.get(&vid[i]).copied().unwrap_or(f64::INFINITY);
+                constraint::allowed_radius(reach[i], ball, shrink)
+            })
+            .collect();
+        let spacing = if spacing.1 > 0 {
+            spacing.0 / spacing.1 as f64
+        } else {
+            1.0
+        };
+        let normal = normal
+            .into_iter()
+            .map(|x| x.try_normalize().unwrap_or(DVec3::Z))
+            .collect();
+        let mut bm = BoundaryMesh {
+            vid,
+            pos: raw.clone(),
+            raw,
+            nbrs,
+            line,
+            role,
+            planes,
+            budget,
+            normal,
+            pair,
+            splits: Vec::new(),
+            spacing,
+        };
+        bm.find_splits();
+        Ok(bm)
+    }
+
+    /// Pairs of coincident raw vertices joined by an edge (the halves of a
+    /// split): each takes the smaller allowed ball of the two.
+    fn find_splits(&mut self) {
+        for i in 0..self.vid.len() {
+            for &j in &self.nbrs[i] {
+                if j > i && self.raw[i] == self.raw[j] && self.nbrs[i].len() == 3 {
+                    let b = self.budget[i].min(self.budget[j]);
+                    self.budget[i] = b;
+                    self.budget[j] = b;
+                    let others = |k: usize, o: usize| {
+                        let v: Vec<usize> =
+                            self.nbrs[k].iter().copied().filter(|&x| x != o).collect();
+                        [v[0], *v.get(1).unwrap_or(&v[0])]
+                    };
+                    let (a, c) = (others(i, j), others(j, i));
+                    self.splits.push((i, j, a, c));
+                }
+            }
+        }
+    }
+
+    /// Moves the two halves of each split a quarter of the way toward
+    /// their own neighbours (within the constraint), so the new edge has
+    /// positive length before the first sweep.
+    pub fn nudge_split_pairs(&mut self) {
+        for k in 0..self.splits.len() {
+            let (i, j, a, c) = self.splits[k];
+            for (v, nb) in [(i, a), (j, c)] {
+                let mid = (self.pos[nb[0]] + self.pos[nb[1]]) / 2.0;
+                let target = self.pos[v] + (mid - self.pos[v]) * 0.25;
+                self.pos[v] = constraint::apply(self, v, target).0;
+            }
+        }
+    }
+
+    /// Number of vertices of role `r`.
+    pub fn count(&self, r: Role) -> usize {
+        self.role.iter().filter(|&&x| x == r).count()
+    }
+
+    /// Vertices that may move (not fixed, positive allowed ball).
+    pub fn movable(&self) -> Vec<usize> {
+        (0..self.vid.len())
+            .filter(|&i| self.role[i] != Role::Fixed && self.budget[i] > 0.0)
+            .collect()
+    }
+
+    /// Copies the current positions into `model`.
+    pub fn write_positions(&self, model: &mut Model) {
+        for (i, &v) in self.vid.iter().enumerate() {
+            model.geometry.positions.set(v, Some(self.pos[i]));
+        }
+    }
+}
+
+/// Fans every face of more than three vertices from a new centroid vertex
+/// (`split_face` on a diagonal, `split_edge` at the centroid, then
+/// `split_face` from it to every other corner), refits the planes, and
+/// returns the raw position of every vertex (indexed by vertex slot), the
+/// centroid's being the mean of its face's raw corners.
+pub fn triangulate(model: &mut Model, bm: &BoundaryMesh) -> Result<Vec<DVec3>, SmoothError> {
+    let mut raw: HashMap<VertexId, DVec3> =
+        bm.vid.iter().copied().zip(bm.raw.iter().copied()).collect();
+    let faces: Vec<FaceId> = model.topology.faces().collect();
+    for f in faces {
+        let vs = model.topology.face_vertices(f);
+        if vs.len() <= 3 {
+            continue;
+        }
+        let k = vs.len() as f64;
+        let centre = vs
+            .iter()
+            .map(|&v| model.position(v).unwrap())
+            .sum::<DVec3>()
+            / k;
+        let raw_centre = vs.iter().map(|v| raw[v]).sum::<DVec3>() / k;
+        let (diag, g) = model.split_face(f, vs[0], vs[2])?;
+        let (c, _) = model.split_edge(diag, centre)?;
+        raw.insert(c, raw_centre);
+        let mut work = vec![f, g];
+        while let Some(h) = work.pop() {
+            let lp = model.topology.face_vertices(h);
+            if lp.len() <= 3 {
+                continue;
+            }
+            let at = lp.iter().position(|&x| x == c).expect("centroid on face");
+            let (_, h2) = model.split_face(h, c, lp[(at + 2) % lp.len()])?;
+            work.push(h);
+            work.push(h2);
+        }
+    }
+    let faces: Vec<FaceId> = model.topology.faces().collect();
+    for f in faces {
+        model.refit_plane(f);
+    }
+    let mut out = vec![DVec3::ZERO; model.topology.vertex_slots()];
+    for (v, p) in raw {
+        out[v.index()] = p;
+    }
+    Ok(out)
+}
+
+/// Position (local frame) of triangulation point `p` of `r`. Read from the
+/// reconstruction's state so smoothing needs no more than what `reconstruct`
+/// keeps.
+pub(crate) fn point_position(r: &Reconstruction, p: u32) -> DVec3 {
+    r.state.mesh.points[p as usize]
+}
+
+/// The sites among the triangulation points, with the region of their cell.
+pub(crate) fn site_points(r: &Reconstruction) -> Vec<(u32, RegionId)> {
+    r.state
+        .points
+        .iter()
+        .enumerate()
+        .filter(|(_, k)| matches!(k, crate::reconstruct::Point::Site(_)))
+        .map(|(p, _)| (p as u32, r.state.region[p]))
+        .collect()
+}
+
+/// Radius of the empty Delaunay ball dual to every model vertex (the
+/// circumradius of its cluster's key cell, see `reconstruct::dual`).
+pub(crate) fn ball_radii(r: &Reconstruction) -> HashMap<VertexId, f64> {
+    let pts = &r.state.mesh.points;
+    r.state
+        .vertex_of
+        .iter()
+        .map(|(k, &v)| {
+            let c = crate::reconstruct::dual::key_centre(pts, k);
+            (v, (pts[k[0] as usize] - c).length())
+        })
+        .collect()
+}

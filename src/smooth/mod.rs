@@ -1,0 +1,263 @@
+//! Topology-preserving smoothing of the formation boundaries of a
+//! Voronoi reconstruction (Courrioux et al. 2001, §3.3).
+//!
+//! 1. **Boundary mesh** ([`mesh`]): every face of the reconstructed model
+//!    is a boundary face (contact, fault or box), so the boundary mesh is
+//!    the model's edge graph. A vertex where four manifold faces of one
+//!    interface meet (a saddle of the Voronoi surface) is split into two
+//!    vertices of degree three (paper, Fig. 4) by `split_edge`,
+//!    `split_face`, `merge_faces` and `join_edges`; the two halves start
+//!    at the old position (a zero-length edge) and are nudged apart.
+//! 2. **Moves** ([`curvature`]): the §3.3.1 curvature step, or a
+//!    Laplacian / Taubin step for comparison, on every movable vertex in
+//!    a seeded random order, sweep after sweep until the total
+//!    displacement of a sweep is below ε or the sweep limit is reached.
+//! 3. **Constraint** ([`constraint`], §3.3.2): every move is clamped into
+//!    the vertex's allowed ball, a shrunk part of its own empty Delaunay
+//!    ball; box vertices stay on their box planes; vertices on a triple
+//!    line (an edge with other than two faces, or where the face kind
+//!    changes) move as a curve along the line; junctions and box corners
+//!    are fixed. The rule and why it keeps every site inside its own
+//!    region are in [`constraint`].
+//! 4. **Triangulation** ([`mesh::triangulate`]): the faces, no longer
+//!    planar, are fanned from a new centroid vertex with `split_face`, so
+//!    every region is bounded by a watertight triangulated surface and
+//!    [`Model::validate`] passes.
+//! 5. **Measures** ([`measure`]): roughness (dihedral angles across
+//!    interfaces, curvature deviation) before and after, sites honoured by
+//!    an exact point-in-polyhedron test, exact self-intersection test
+//!    (`rstar` candidates), region volume changes.
+//!
+//! ```
+//! use glam::DVec3;
+//! use terrane::data::{Formation, FormationTable, Provenance};
+//! use terrane::discretize::{Rule, Site};
+//! use terrane::geom::Aabb;
+//! use terrane::reconstruct::{reconstruct, Config};
+//! use terrane::smooth::{smooth, SmoothConfig};
+//! let mut formations = FormationTable::new();
+//! let top = formations.insert(Formation::new("Top")).unwrap();
+//! let base = formations.insert(Formation::new("Base")).unwrap();
+//! let mut sites = Vec::new();
+//! let mut seed = 1u64;
+//! for i in 0..5 {
+//!     for j in 0..5 {
+//!         for k in 0..5 {
+//!             seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+//!             let jit = ((seed >> 40) as f64 / (1u64 << 24) as f64 - 0.5) * 0.4;
+//!             let p = DVec3::new(i as f64 + 0.5 + jit, j as f64 + 0.5, k as f64 + 0.5 - jit);
+//!             let f = if p.z + 0.3 * p.x > 3.0 { top } else { base };
+//!             sites.push(Site { position: p, formation: f, rule: Rule::Point,
+//!                               observation: Provenance::line("s.csv", 1), side: None });
+//!         }
+//!     }
+//! }
+//! let bounds = Aabb { min: DVec3::ZERO, max: DVec3::splat(5.0) };
+//! let r = reconstruct(&sites, &formations, &bounds, &Config::default()).unwrap();
+//! let (model, report) = smooth(&r, &SmoothConfig::default()).unwrap();
+//! model.validate().unwrap();
+//! assert_eq!(report.sites_honoured, report.sites_tested);
+//! assert_eq!(report.self_intersections, 0);
+//! ```
+
+pub mod constraint;
+pub mod curvature;
+mod error;
+pub mod measure;
+pub mod mesh;
+
+pub use error::SmoothError;
+
+use crate::reconstruct::Reconstruction;
+use crate::topology::{Model, RegionId};
+
+/// How vertices move in a sweep.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Method {
+    /// §3.3.1: along the normal of the plane through the three neighbours,
+    /// to the curvature interpolated from the neighbours' curvatures.
+    Curvature,
+    /// Umbrella operator: toward the mean of the neighbours, by `relax`.
+    Laplacian,
+    /// Taubin's λ|μ: a Laplacian step by `relax`, then one by `mu` (< 0),
+    /// which does not shrink closed surfaces.
+    Taubin {
+        /// The inflating factor (Taubin's μ, typically −0.53 for λ = 0.5).
+        mu: f64,
+    },
+}
+
+/// Options of [`smooth`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SmoothConfig {
+    /// The move rule.
+    pub method: Method,
+    /// Fraction of each computed move applied (0 < relax ≤ 1).
+    pub relax: f64,
+    /// Shrink factor of the allowed ball (0 < shrink < 1): strict
+    /// inequalities in [`constraint`].
+    pub shrink: f64,
+    /// Sweep limit.
+    pub max_sweeps: usize,
+    /// ε, the total displacement of a sweep below which smoothing stops;
+    /// `None`: `relative_tolerance × spacing × movable vertices`, with the
+    /// spacing the mean length of the Delaunay edges dual to the faces.
+    pub tolerance: Option<f64>,
+    /// See `tolerance`.
+    pub relative_tolerance: f64,
+    /// Seed of the random visiting order.
+    pub seed: u64,
+}
+
+impl Default for SmoothConfig {
+    fn default() -> Self {
+        SmoothConfig {
+            method: Method::Curvature,
+            relax: 0.5,
+            shrink: 0.9,
+            max_sweeps: 200,
+            tolerance: None,
+            relative_tolerance: 1e-4,
+            seed: 0x5EED,
+        }
+    }
+}
+
+/// Roughness of the boundary.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Roughness {
+    /// Mean dihedral angle (radians, 0 = flat) between adjacent triangles
+    /// of one interface (edges with exactly two faces, neither a box face).
+    pub mean_dihedral: f64,
+    /// Largest such angle.
+    pub max_dihedral: f64,
+    /// Mean |κᵢ − mean κ of the neighbours| over surface vertices of
+    /// degree three (1/length).
+    pub curvature_deviation: f64,
+}
+
+/// Volume of one region before and after.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VolumeChange {
+    /// The region.
+    pub region: RegionId,
+    /// Raw volume.
+    pub before: f64,
+    /// Smoothed volume.
+    pub after: f64,
+}
+
+/// What [`smooth`] did and measured.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SmoothReport {
+    /// Degree-4 vertices split into two of degree 3.
+    pub split_vertices: usize,
+    /// Vertices moved by the surface rule, as a line, and fixed.
+    pub surface_vertices: usize,
+    /// Vertices on a triple line or box edge.
+    pub line_vertices: usize,
+    /// Junctions and box corners.
+    pub fixed_vertices: usize,
+    /// Sweeps done.
+    pub sweeps: usize,
+    /// Whether the last sweep moved less than ε.
+    pub converged: bool,
+    /// ε used.
+    pub tolerance: f64,
+    /// Total displacement of each sweep.
+    pub displacement: Vec<f64>,
+    /// Moves shortened by the ball constraint (all sweeps).
+    pub clamped: usize,
+    /// Triangles of the smoothed boundary.
+    pub triangles: usize,
+    /// Roughness of the raw boundary (same triangulation, raw positions).
+    pub before: Roughness,
+    /// Roughness of the smoothed boundary.
+    pub after: Roughness,
+    /// Sites in a region tested (air and mirrors are not).
+    pub sites_tested: usize,
+    /// Sites strictly inside their own region's smoothed boundary.
+    pub sites_honoured: usize,
+    /// Pairs of triangles that meet improperly (exact test).
+    pub self_intersections: usize,
+    /// Region volumes before and after.
+    pub volumes: Vec<VolumeChange>,
+}
+
+impl SmoothReport {
+    /// Fraction of the tested sites honoured (1 when none was tested).
+    pub fn honoured_fraction(&self) -> f64 {
+        if self.sites_tested == 0 {
+            1.0
+        } else {
+            self.sites_honoured as f64 / self.sites_tested as f64
+        }
+    }
+
+    /// Largest relative volume change of a region.
+    pub fn max_volume_change(&self) -> f64 {
+        self.volumes
+            .iter()
+            .map(|v| ((v.after - v.before) / v.before.abs().max(f64::MIN_POSITIVE)).abs())
+            .fold(0.0, f64::max)
+    }
+}
+
+/// Smooths the boundaries of `r`'s model on a copy and measures the
+/// result (see the [module docs](self)). The returned model is in the same
+/// local frame as `r.model`, with every face a triangle.
+pub fn smooth(
+    r: &Reconstruction,
+    cfg: &SmoothConfig,
+) -> Result<(Model, SmoothReport), SmoothError> {
+    if !(cfg.shrink > 0.0 && cfg.shrink < 1.0) {
+        return Err(SmoothError::Config(format!(
+            "shrink = {} must lie strictly between 0 and 1 (the allowed ball must be smaller than the empty ball)",
+            cfg.shrink
+        )));
+    }
+    if !(cfg.relax > 0.0 && cfg.relax <= 1.0) {
+        return Err(SmoothError::Config(format!(
+            "relax = {} must lie in (0, 1]",
+            cfg.relax
+        )));
+    }
+    let mut model = r.model.clone();
+    let mut report = SmoothReport::default();
+    let mut pairs = mesh::face_pairs(r);
+    report.split_vertices = mesh::split_degree_four(&mut model, &mut pairs)?;
+    let mut bm = mesh::BoundaryMesh::extract(&model, r, &pairs, cfg.shrink)?;
+    report.surface_vertices = bm.count(mesh::Role::Surface);
+    report.line_vertices = bm.count(mesh::Role::Line);
+    report.fixed_vertices = bm.count(mesh::Role::Fixed);
+    report.before.curvature_deviation = curvature::curvature_deviation(&bm);
+    let movable = bm.movable();
+    let eps = cfg
+        .tolerance
+        .unwrap_or(cfg.relative_tolerance * bm.spacing * movable.len().max(1) as f64);
+    report.tolerance = eps;
+    let mut rng = crate::delaunay::pure::order::SplitMix64(cfg.seed);
+    let mut order = movable;
+    bm.nudge_split_pairs();
+    for _ in 0..cfg.max_sweeps {
+        // Fisher–Yates with the seeded generator: the paper visits vertices
+        // in random order so no direction of the mesh is favoured.
+        for i in (1..order.len()).rev() {
+            let j = rng.below(i + 1);
+            order.swap(i, j);
+        }
+        let moved = curvature::sweep(&mut bm, &order, cfg, &mut report.clamped);
+        report.sweeps += 1;
+        report.displacement.push(moved);
+        if moved < eps {
+            report.converged = true;
+            break;
+        }
+    }
+    report.after.curvature_deviation = curvature::curvature_deviation(&bm);
+    bm.write_positions(&mut model);
+    let raw = mesh::triangulate(&mut model, &bm)?;
+    model.validate().map_err(SmoothError::Invalid)?;
+    measure::measure(r, &model, &raw, &mut report);
+    Ok((model, report))
+}
