@@ -55,9 +55,9 @@ impl Default for Options {
 /// Why a demo run failed.
 #[derive(Debug, Error)]
 pub enum PipelineError {
-    /// Discretisation.
+    /// Discretisation (boxed: it is large next to the other variants).
     #[error(transparent)]
-    Sites(#[from] DiscretizeError),
+    Sites(Box<DiscretizeError>),
     /// Reconstruction.
     #[error(transparent)]
     Reconstruct(#[from] ReconstructError),
@@ -81,6 +81,12 @@ pub enum PipelineError {
         /// Why.
         source: std::io::Error,
     },
+}
+
+impl From<DiscretizeError> for PipelineError {
+    fn from(e: DiscretizeError) -> PipelineError {
+        PipelineError::Sites(Box::new(e))
+    }
 }
 
 /// What a demo run produced.

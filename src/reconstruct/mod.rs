@@ -219,7 +219,8 @@ pub fn reconstruct(
     bounds: &Aabb,
     cfg: &Config,
 ) -> Result<Reconstruction, ReconstructError> {
-    if !(bounds.size().min_element() > 0.0) || !bounds.min.is_finite() || !bounds.max.is_finite() {
+    let solid = bounds.size().min_element() > 0.0;
+    if !solid || !bounds.min.is_finite() || !bounds.max.is_finite() {
         return Err(ReconstructError::EmptyBox { bounds: *bounds });
     }
     for (i, s) in sites.iter().enumerate() {
