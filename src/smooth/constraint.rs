@@ -74,7 +74,10 @@ pub fn apply(bm: &BoundaryMesh, i: usize, target: DVec3) -> (DVec3, bool) {
     let len = d.length();
     let limit = bm.budget[i];
     let mut clamped = false;
-    if !(len <= limit) {
+    // NaN lengths fall through to the clamp as well.
+    if len.partial_cmp(&limit) != Some(std::cmp::Ordering::Less)
+        && len.partial_cmp(&limit) != Some(std::cmp::Ordering::Equal)
+    {
         p = if len > 0.0 && len.is_finite() {
             raw + d * (limit / len)
         } else {

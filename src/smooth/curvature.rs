@@ -34,7 +34,8 @@ fn frame(q: [DVec3; 3], up: DVec3) -> Option<(DVec3, DVec3, f64)> {
     let (u, w) = (q[1] - q[0], q[2] - q[0]);
     let n = u.cross(w);
     let n2 = n.length_squared();
-    if !(n2 > 0.0) {
+    // Also rejects NaN.
+    if n2.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
         return None;
     }
     let o = q[0] + (w * u.length_squared() - u * w.length_squared()).cross(n) / (2.0 * n2);

@@ -107,6 +107,7 @@ fn region_triangles(model: &Model, tris: &[(FaceId, [u32; 3])]) -> (Vec<[u32; 3]
 /// (exact `orient3d`), retried in another direction when the ray meets an
 /// edge or a vertex; `false` when `s` lies on the surface or every ray was
 /// degenerate.
+#[allow(clippy::too_many_arguments)] // the surface's parts, borrowed as built
 fn inside(
     s: DVec3,
     region: RegionId,
