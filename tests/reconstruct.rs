@@ -426,7 +426,10 @@ fn incremental_insertion_equals_a_rebuild() {
 
 /// Regions (formation, volume) and faces (kind, regions' formations,
 /// area, centroid), sorted, rounded to 1e-9 relative.
-fn signature(r: &Reconstruction) -> (Vec<(u32, i64)>, Vec<(u8, u32, u32, i64, [i64; 3])>) {
+/// (kind, formation, formation, area, centroid) of a face, rounded.
+type FaceSignature = (u8, u32, u32, i64, [i64; 3]);
+
+fn signature(r: &Reconstruction) -> (Vec<(u32, i64)>, Vec<FaceSignature>) {
     let q = |x: f64| (x * 1e6).round() as i64;
     let mut regions: Vec<_> = r
         .report
