@@ -91,9 +91,9 @@ pub(crate) fn mesh_native(plc: &Plc, cfg: &MeshConfig) -> Result<TetMesh, MeshEr
             Sign::Zero => return Err(MeshError::Native(format!("flat tetrahedron {t:?}"))),
         };
         let r = attr.round();
-        if !(r >= 1.0 && r <= f64::from(u32::MAX))
-            || !plc.seeds.iter().any(|s| f64::from(s.region.0) == r)
-        {
+        let named = (1.0..=f64::from(u32::MAX)).contains(&r)
+            && plc.seeds.iter().any(|s| f64::from(s.region.0) == r);
+        if !named {
             return Err(MeshError::Native(format!(
                 "a tetrahedron has region attribute {attr}, which names no seed"
             )));
