@@ -4,55 +4,16 @@
 
 use glam::DVec3;
 use proptest::prelude::*;
-use terrane::data::{Formation, FormationId, FormationKind, FormationTable, Provenance};
+use terrane::data::{Formation, FormationId, FormationKind, FormationTable};
 use terrane::delaunay::Backend;
 use terrane::discretize::{Rule, Side, Site};
 use terrane::geom::Aabb;
 use terrane::reconstruct::{reconstruct, Config, Reconstruction};
 use terrane::topology::{FaceKind, RegionId};
 
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
-fn site(p: DVec3, f: FormationId) -> Site {
-    Site {
-        position: p,
-        formation: f,
-        rule: Rule::Point,
-        observation: Provenance::line("test.csv", 1),
-        side: None,
-    }
-}
-
-fn fault_site(p: DVec3, f: FormationId, side: Side, name: &str) -> Site {
-    Site {
-        position: p,
-        formation: f,
-        rule: Rule::Fault,
-        observation: Provenance::line(name, 1),
-        side: Some(side),
-    }
-}
-
-/// Formations A (base), B, C and an undetermined row.
-fn table() -> (FormationTable, [FormationId; 4]) {
-    let mut t = FormationTable::new();
-    let a = t.insert(Formation::new("A")).unwrap();
-    let b = t.insert(Formation::new("B")).unwrap();
-    let c = t.insert(Formation::new("C")).unwrap();
-    let u = t
-        .insert(Formation::new("undetermined").with_kind(FormationKind::Undetermined))
-        .unwrap();
-    (t, [a, b, c, u])
-}
+#[path = "support/sites.rs"]
+mod sites;
+use sites::{fault_site, site, table, Rng};
 
 const BOX: Aabb = Aabb {
     min: DVec3::new(0.0, 0.0, 0.0),
