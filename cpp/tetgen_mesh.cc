@@ -6,6 +6,8 @@
 // calling exit(), and declares the char* overload of tetrahedralize().
 #include <tetgen.h>
 
+#include "tetgen_codes.h"
+
 #include <climits>
 #include <exception>
 #include <stdexcept>
@@ -13,31 +15,6 @@
 
 namespace terrane {
 namespace tetgen {
-
-namespace {
-
-// The codes TetGen passes to terminatetetgen() (see tetgen.h), with the
-// advice its command-line build prints for each.
-std::string describe_tetgen_code(int code) {
-  switch (code) {
-    case 1:
-      return "out of memory";
-    case 2:
-      return "internal error (a TetGen bug, or input it cannot handle)";
-    case 3:
-      return "a self-intersection was detected in the input";
-    case 4:
-      return "a very small input feature size was detected (tolerance -T)";
-    case 5:
-      return "two very close input facets were detected";
-    case 10:
-      return "an input error was detected";
-    default:
-      return "unknown error";
-  }
-}
-
-}  // namespace
 
 rust::Vec<std::uint32_t> delaunay_tetrahedra(rust::Slice<const double> xyz) {
   try {
@@ -87,7 +64,7 @@ rust::Vec<std::uint32_t> delaunay_tetrahedra(rust::Slice<const double> xyz) {
   } catch (int code) {
     // TetGen's own error channel (terminatetetgen() under TETLIBRARY).
     throw std::runtime_error("TetGen error " + std::to_string(code) + ": " +
-                             describe_tetgen_code(code));
+                             terrane::describe_tetgen_code(code));
   } catch (const std::exception& e) {
     throw std::runtime_error(std::string("TetGen: ") + e.what());
   } catch (...) {

@@ -7,6 +7,8 @@
 // calling exit().
 #include <tetgen.h>
 
+#include "tetgen_codes.h"
+
 #include <climits>
 #include <exception>
 #include <stdexcept>
@@ -17,26 +19,6 @@ namespace terrane {
 namespace tetgen_plc {
 
 namespace {
-
-// The codes TetGen passes to terminatetetgen() (see tetgen.h).
-std::string describe(int code) {
-  switch (code) {
-    case 1:
-      return "out of memory";
-    case 2:
-      return "internal error (a TetGen bug, or input it cannot handle)";
-    case 3:
-      return "a self-intersection was detected in the input";
-    case 4:
-      return "a very small input feature size was detected (tolerance -T)";
-    case 5:
-      return "two very close input facets were detected";
-    case 10:
-      return "an input error was detected";
-    default:
-      return "unknown error";
-  }
-}
 
 void check_index(int v, std::size_t n, const char* what) {
   if (v < 0 || static_cast<std::size_t>(v) >= n) {
@@ -137,7 +119,7 @@ PlcMesh tetrahedralize_plc(rust::Slice<const double> xyz,
     }
     return m;
   } catch (int code) {
-    throw std::runtime_error("TetGen error " + std::to_string(code) + ": " + describe(code));
+    throw std::runtime_error("TetGen error " + std::to_string(code) + ": " + terrane::describe_tetgen_code(code));
   } catch (const std::exception& e) {
     throw std::runtime_error(std::string("TetGen: ") + e.what());
   } catch (...) {
