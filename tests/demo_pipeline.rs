@@ -60,18 +60,25 @@ fn the_demo_runs_end_to_end_on_every_back_end() {
             loaded.model.topology.num_faces(),
             r.model.topology.num_faces()
         );
-        let mut v: Vec<(u32, i64)> = r
+        let mut v: Vec<(u32, f64)> = r
             .report
             .regions
             .iter()
-            .map(|x| (x.formation.0, (x.volume * 1e-3).round() as i64))
+            .map(|x| (x.formation.0, x.volume))
             .collect();
-        v.sort_unstable();
-        volumes.push(v);
+        v.sort_unstable_by(|a, b| a.partial_cmp(b).unwrap());
+        volumes.push((v, r.model.topology.num_faces()));
         std::fs::remove_dir_all(&out).unwrap();
     }
-    // Both back ends give the same model.
-    for v in &volumes[1..] {
-        assert_eq!(v, &volumes[0]);
+    // Both back ends give the same model: same faces, same regions, the
+    // same volumes up to the order of floating-point sums (1e-9 relative).
+    let (first, faces) = &volumes[0];
+    for (v, f) in &volumes[1..] {
+        assert_eq!(f, faces);
+        assert_eq!(v.len(), first.len());
+        for (a, b) in v.iter().zip(first) {
+            assert_eq!(a.0, b.0);
+            assert!((a.1 - b.1).abs() <= 1e-9 * b.1, "{a:?} vs {b:?}");
+        }
     }
 }
