@@ -35,6 +35,7 @@ mod cli {
     pub mod common;
     pub mod demo;
     pub mod export;
+    pub mod gravity;
     pub mod info;
     // The API for the long-running subcommands (build, smooth, mesh,
     // gravity); not every helper has a caller yet.
@@ -60,6 +61,7 @@ Examples:
   terrane build project.toml -o run1/           sites -> model (model.json, boundary.vtu)
   terrane validate run1/                        check a saved model
   terrane export run1/ --format vtu -o m.vtu    open it in ParaView
+  terrane gravity run1/ --stations grid:41,25   gravity anomaly map (gravity/gz.png)
 
 Exit codes: 0 success, 1 user error (message names the file and line),
 2 internal error (please report it)."
@@ -93,6 +95,10 @@ enum Command {
     /// Write a saved model as VTK (vtu/vtp/vtm/pvd/vtk), GOCAD, OBJ, VRML,
     /// PLG, STL or the native format.
     Export(cli::export::Args),
+    /// Compute the gravity anomaly of a saved model (exact polyhedral
+    /// formula) at stations, its misfit against an observed anomaly, and
+    /// PNG maps.
+    Gravity(cli::gravity::Args),
 }
 
 fn dispatch(command: Command, ctx: &Context) -> Result<(), CliError> {
@@ -103,6 +109,7 @@ fn dispatch(command: Command, ctx: &Context) -> Result<(), CliError> {
         Command::Build(a) => cli::build::run(a, ctx),
         Command::Validate(a) => cli::validate::run(a, ctx),
         Command::Export(a) => cli::export::run(a, ctx),
+        Command::Gravity(a) => cli::gravity::run(a, ctx),
     }
 }
 

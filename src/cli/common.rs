@@ -131,5 +131,6 @@ macro_rules! user_errors {
 user_errors!(
     terrane::io::native::NativeError,
     terrane::io::export::ExportError,
-    terrane::io::ReadError
+    terrane::io::ReadError,
+    terrane::gravity::GravityError
 );

@@ -30,9 +30,8 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 use thiserror::Error;
 
-/// Reference density of the gravity anomaly (kg/m³, the usual crustal
-/// value).
-pub const REFERENCE_DENSITY: f64 = 2670.0;
+/// Reference density of the gravity anomaly (kg/m³).
+pub const REFERENCE_DENSITY: f64 = crate::gravity::DEFAULT_REFERENCE_DENSITY;
 
 /// Options of a demo run.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -56,6 +56,11 @@ use glam::DVec3;
 
 use crate::data::{FormationId, FormationTable};
 
+/// The usual reference density of a Bouguer anomaly (kg/m³): the mean
+/// density of the upper crust, subtracted from each formation's density
+/// to give its contrast.
+pub const DEFAULT_REFERENCE_DENSITY: f64 = 2670.0;
+
 /// Newtonian constant of gravitation, m³ kg⁻¹ s⁻² (CODATA 2018).
 pub const G: f64 = 6.674_30e-11;
 /// One milligal in m/s².

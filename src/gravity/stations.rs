@@ -255,3 +255,257 @@ pub fn read_stations_str(file: &str, text: &str) -> Result<Vec<DVec3>, GravityEr
         .map(|(_, v)| DVec3::new(v[0], v[1], v[2]))
         .collect())
 }
+
+/// A station layout as written on the command line (`terrane gravity
+/// --stations ...`):
+///
+/// * `grid:NX,NY` — `NX × NY` nodes spanning the model box in plan, at a
+///   default height (the caller's: `terrane gravity` uses 100 m above the
+///   top of the box);
+/// * `grid:NX,NY,Z` — the same at elevation `Z` (m);
+/// * `grid:XMIN,YMIN,XMAX,YMAX,NX,NY,Z` — an explicit window;
+/// * `dem:FILE,NX,NY[,CLEARANCE]` — the grid spanning the model box draped
+///   on an ESRI ASCII DEM, `CLEARANCE` m above it (default 1 m);
+/// * `csv:FILE` — a list `x,y,z` ([`read_stations`]).
+///
+/// ```
+/// use terrane::gravity::stations::StationSpec;
+/// let s: StationSpec = "grid:41,25,350".parse().unwrap();
+/// assert_eq!(s, StationSpec::Grid { window: None, counts: [41, 25], z: Some(350.0) });
+/// assert!("grid:41".parse::<StationSpec>().unwrap_err().to_string().contains("grid:NX,NY"));
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub enum StationSpec {
+    /// A grid at one elevation.
+    Grid {
+        /// `[xmin, ymin, xmax, ymax]`; `None`: the model box.
+        window: Option<[f64; 4]>,
+        /// `[nx, ny]`.
+        counts: [usize; 2],
+        /// Elevation, m; `None`: the caller's default.
+        z: Option<f64>,
+    },
+    /// A grid over the model box draped on a DEM.
+    Dem {
+        /// The ESRI ASCII grid.
+        file: std::path::PathBuf,
+        /// `[nx, ny]`.
+        counts: [usize; 2],
+        /// Height above the DEM, m.
+        clearance: f64,
+    },
+    /// Stations listed in a CSV file.
+    Csv(std::path::PathBuf),
+}
+
+/// The forms [`StationSpec`] accepts, for error messages.
+const SPEC_FORMS: &str = "grid:NX,NY | grid:NX,NY,Z | grid:XMIN,YMIN,XMAX,YMAX,NX,NY,Z | dem:FILE,NX,NY[,CLEARANCE] | csv:FILE";
+
+impl std::str::FromStr for StationSpec {
+    type Err = GravityError;
+
+    fn from_str(s: &str) -> Result<StationSpec, GravityError> {
+        let bad = |why: String| GravityError::Parameter {
+            what: format!("--stations `{s}`: {why}; expected {SPEC_FORMS}"),
+        };
+        let (kind, rest) = s
+            .split_once(':')
+            .ok_or_else(|| bad("no layout kind before `:`".into()))?;
+        let num = |t: &str| -> Result<f64, GravityError> {
+            t.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| bad(format!("`{t}` is not a finite number")))
+        };
+        let count = |t: &str| -> Result<usize, GravityError> {
+            t.trim()
+                .parse::<usize>()
+                .ok()
+                .filter(|&n| n >= 1)
+                .ok_or_else(|| bad(format!("`{t}` is not a node count (an integer ≥ 1)")))
+        };
+        match kind {
+            "grid" => {
+                let f: Vec<&str> = rest.split(',').collect();
+                match f.len() {
+                    2 | 3 => Ok(StationSpec::Grid {
+                        window: None,
+                        counts: [count(f[0])?, count(f[1])?],
+                        z: f.get(2).map(|t| num(t)).transpose()?,
+                    }),
+                    7 => {
+                        let w = [num(f[0])?, num(f[1])?, num(f[2])?, num(f[3])?];
+                        if w[2] < w[0] || w[3] < w[1] {
+                            return Err(bad("the window's maximum is below its minimum".into()));
+                        }
+                        Ok(StationSpec::Grid {
+                            window: Some(w),
+                            counts: [count(f[4])?, count(f[5])?],
+                            z: Some(num(f[6])?),
+                        })
+                    }
+                    n => Err(bad(format!("a grid takes 2, 3 or 7 numbers, not {n}"))),
+                }
+            }
+            "dem" => {
+                // The file name may itself hold commas: the numbers are
+                // the last two or three fields.
+                let f: Vec<&str> = rest.rsplitn(4, ',').collect();
+                let parsed = |f: &[&str]| -> Option<StationSpec> {
+                    match f {
+                        [c, ny, nx, file] => Some(StationSpec::Dem {
+                            file: file.into(),
+                            counts: [count(nx).ok()?, count(ny).ok()?],
+                            clearance: num(c).ok()?,
+                        }),
+                        _ => None,
+                    }
+                };
+                if let Some(spec) = parsed(&f) {
+                    return Ok(spec);
+                }
+                let f: Vec<&str> = rest.rsplitn(3, ',').collect();
+                match f.as_slice() {
+                    [ny, nx, file] if !file.is_empty() => Ok(StationSpec::Dem {
+                        file: (*file).into(),
+                        counts: [count(nx)?, count(ny)?],
+                        clearance: 1.0,
+                    }),
+                    _ => Err(bad("a DEM layout takes a file and 2 or 3 numbers".into())),
+                }
+            }
+            "csv" if !rest.is_empty() => Ok(StationSpec::Csv(rest.into())),
+            "csv" => Err(bad("no file after `csv:`".into())),
+            other => Err(bad(format!("unknown layout kind `{other}`"))),
+        }
+    }
+}
+
+impl StationSpec {
+    /// The stations of this layout over the model box `bounds` (world
+    /// coordinates), with `default_z` for a grid without an elevation;
+    /// the grid is returned too when there is one (for maps).
+    pub fn stations(
+        &self,
+        bounds: &crate::geom::Aabb,
+        default_z: f64,
+    ) -> Result<(Vec<DVec3>, Option<StationGrid>), GravityError> {
+        let plan = |counts: [usize; 2]| {
+            StationGrid::spanning(
+                [bounds.min.x, bounds.min.y],
+                [bounds.max.x, bounds.max.y],
+                counts,
+            )
+        };
+        match self {
+            StationSpec::Grid { window, counts, z } => {
+                let g = match window {
+                    Some(w) => StationGrid::spanning([w[0], w[1]], [w[2], w[3]], *counts)?,
+                    None => plan(*counts)?,
+                };
+                Ok((g.at_height(z.unwrap_or(default_z)), Some(g)))
+            }
+            StationSpec::Dem {
+                file,
+                counts,
+                clearance,
+            } => {
+                let grid = crate::io::asc::read_asc(file).map_err(|e| GravityError::Parameter {
+                    what: e.to_string(),
+                })?;
+                let dem = grid.triangulate().ok_or_else(|| GravityError::Parameter {
+                    what: format!(
+                        "{}: the DEM has fewer than 2×2 nodes with data; it cannot be draped on",
+                        file.display()
+                    ),
+                })?;
+                let g = plan(*counts)?;
+                Ok((g.draped(&dem, *clearance)?, Some(g)))
+            }
+            StationSpec::Csv(file) => Ok((read_stations(file)?, None)),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn station_specs_parse_every_form() {
+        let p = |s: &str| s.parse::<StationSpec>();
+        assert_eq!(
+            p("grid:3,4").unwrap(),
+            StationSpec::Grid {
+                window: None,
+                counts: [3, 4],
+                z: None
+            }
+        );
+        assert_eq!(
+            p("grid:0,1,10,11,3,4,-5.5").unwrap(),
+            StationSpec::Grid {
+                window: Some([0.0, 1.0, 10.0, 11.0]),
+                counts: [3, 4],
+                z: Some(-5.5)
+            }
+        );
+        assert_eq!(
+            p("dem:a,b.asc,7,8,2.5").unwrap(),
+            StationSpec::Dem {
+                file: "a,b.asc".into(),
+                counts: [7, 8],
+                clearance: 2.5
+            }
+        );
+        assert_eq!(
+            p("dem:dem.asc,7,8").unwrap(),
+            StationSpec::Dem {
+                file: "dem.asc".into(),
+                counts: [7, 8],
+                clearance: 1.0
+            }
+        );
+        assert_eq!(p("csv:s.csv").unwrap(), StationSpec::Csv("s.csv".into()));
+        for bad in [
+            "grid:0,4",
+            "grid:3,4,nan",
+            "grid:1,2,3,4,5",
+            "grid:10,0,0,10,3,3,0",
+            "dem:7,8",
+            "csv:",
+            "stations",
+            "ring:1,2",
+        ] {
+            let e = p(bad).unwrap_err().to_string();
+            assert!(e.starts_with(&format!("--stations `{bad}`")), "{e}");
+        }
+    }
+
+    #[test]
+    fn a_spec_lays_out_its_stations_over_the_box() {
+        let b = crate::geom::Aabb {
+            min: DVec3::new(500.0, 1000.0, -50.0),
+            max: DVec3::new(600.0, 1200.0, 20.0),
+        };
+        let spec: StationSpec = "grid:3,5".parse().unwrap();
+        let (s, g) = spec.stations(&b, 120.0).unwrap();
+        assert_eq!(s.len(), 15);
+        assert_eq!(g.unwrap().spacing, [50.0, 50.0]);
+        assert_eq!(s[14].to_array(), [600.0, 1200.0, 120.0]);
+        let dir = std::env::temp_dir().join(format!("terrane-spec-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let dem = dir.join("flat.asc");
+        std::fs::write(
+            &dem,
+            "ncols 3\nnrows 3\nxllcorner 400\nyllcorner 900\ncellsize 200\nNODATA_value -9999\n\
+             30 30 30\n30 30 30\n30 30 30\n",
+        )
+        .unwrap();
+        let spec: StationSpec = format!("dem:{},2,2,5", dem.display()).parse().unwrap();
+        let (s, _) = spec.stations(&b, 0.0).unwrap();
+        assert!(s.iter().all(|p| p.z == 35.0), "{s:?}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
