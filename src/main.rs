@@ -37,6 +37,7 @@ mod cli {
     pub mod export;
     pub mod gravity;
     pub mod info;
+    pub mod locate;
     // The API for the long-running subcommands (build, smooth, mesh,
     // gravity); not every helper has a caller yet.
     #[allow(dead_code)]
@@ -62,6 +63,7 @@ Examples:
   terrane validate run1/                        check a saved model
   terrane export run1/ --format vtu -o m.vtu    open it in ParaView
   terrane gravity run1/ --stations grid:41,25   gravity anomaly map (gravity/gz.png)
+  terrane locate run1/ wells.csv                formation at each point
 
 Exit codes: 0 success, 1 user error (message names the file and line),
 2 internal error (please report it)."
@@ -99,6 +101,9 @@ enum Command {
     /// formula) at stations, its misfit against an observed anomaly, and
     /// PNG maps.
     Gravity(cli::gravity::Args),
+    /// Give the formation and region at points read from a CSV (x,y,z),
+    /// with the distance to and the provenance of the nearest site.
+    Locate(cli::locate::Args),
 }
 
 fn dispatch(command: Command, ctx: &Context) -> Result<(), CliError> {
@@ -110,6 +115,7 @@ fn dispatch(command: Command, ctx: &Context) -> Result<(), CliError> {
         Command::Validate(a) => cli::validate::run(a, ctx),
         Command::Export(a) => cli::export::run(a, ctx),
         Command::Gravity(a) => cli::gravity::run(a, ctx),
+        Command::Locate(a) => cli::locate::run(a, ctx),
     }
 }
 

@@ -79,3 +79,75 @@ fn build_rejects_bad_input_with_one_line() {
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("unknown back end `magic`"));
 }
+
+/// `terrane locate` on a built model: every site that kept its own colour
+/// is located in its own formation, a point outside the box is `outside`,
+/// and bad input exits 1 naming the file and line.
+#[test]
+fn locate_gives_each_site_its_own_formation() {
+    use terrane::data::FormationKind;
+    let out = scratch("locate");
+    let o = terrane(&[
+        "build",
+        &data("project.toml"),
+        "-o",
+        &out.display().to_string(),
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let file = terrane::io::native::load_model_dir(&out).unwrap();
+    let b = file.bounds;
+    let inside = |p: glam::DVec3| (0..3).all(|k| p[k] > b.min[k] && p[k] < b.max[k]);
+    let mut csv = String::from("id,x,y,z\n");
+    let mut want = Vec::new();
+    for (i, s) in file.sites.iter().enumerate() {
+        let kind = file.formations.get(s.formation).unwrap().kind;
+        if kind == FormationKind::Formation && inside(s.position) && want.len() < 200 {
+            csv.push_str(&format!(
+                "s{i},{},{},{}\n",
+                s.position.x, s.position.y, s.position.z
+            ));
+            want.push(file.formations.get(s.formation).unwrap().name.clone());
+        }
+    }
+    assert!(!want.is_empty());
+    csv.push_str(&format!("far,{},{},{}\n", b.max.x + 1e4, b.min.y, b.min.z));
+    let pts = out.join("points.csv");
+    std::fs::write(&pts, csv).unwrap();
+    let res = out.join("located.csv");
+    let o = terrane(&[
+        "locate",
+        &out.display().to_string(),
+        &pts.display().to_string(),
+        "-o",
+        &res.display().to_string(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&res).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("id,x,y,z,formation,region,distance,site")
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), want.len() + 1);
+    for (r, w) in rows.iter().zip(&want) {
+        assert_eq!(r[4], w, "{r:?}");
+        // The site itself is its own nearest site.
+        assert_eq!(r[6].parse::<f64>().unwrap(), 0.0, "{r:?}");
+        assert_ne!(r[5], "0", "a formation site is in a region: {r:?}");
+    }
+    assert_eq!(rows.last().unwrap()[4], "outside");
+    // A malformed points file: exit 1, one line naming file and line.
+    std::fs::write(&pts, "x,y,z\n1,2,3\n1,2\n").unwrap();
+    let o = terrane(&[
+        "locate",
+        &out.display().to_string(),
+        &pts.display().to_string(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("points.csv:3"), "{err}");
+    std::fs::remove_dir_all(&out).unwrap();
+}

@@ -14,6 +14,7 @@
 //! | STL ([`stl`]) | — | [`stl::write_stl`], [`stl::write_stl_per_region`] |
 //! | drill holes ([`drillhole`]) | [`drillhole::read_drillholes`] | — |
 //! | ESRI ASCII grid ([`asc`]) | [`asc::read_asc`] | — |
+//! | query points `id,x,y,z` ([`points`]) | [`points::read_points`] | — |
 //! | native model file ([`native`]) | [`native::load_model`], [`native::load_model_dir`] | [`native::save_model`], [`native::save_model_dir`] |
 //!
 //! Writers of model outputs read the neutral structures of [`export`]
@@ -39,6 +40,7 @@ pub mod loopstructural;
 pub mod native;
 pub mod obj;
 pub mod plg;
+pub mod points;
 pub mod project;
 pub mod stl;
 mod table;
