@@ -312,11 +312,14 @@ fn seeds_are_strictly_inside_and_volumes_match_the_model() {
     let _ = RegionId::EXTERIOR;
 }
 
-/// The pure mesh's smallest dihedral angle may be worse than TetGen's (it
-/// refines by radius–edge only; TetGen also optimises the mesh) by at
-/// most this many degrees on the fixtures.
+/// The pure mesh's smallest dihedral angle may be worse than TetGen's by
+/// at most this many degrees on the fixtures. The pure mesher removes
+/// slivers below 20° (conform.rs, step 7) without a guaranteed bound; on
+/// the fixtures it reaches 20–28°, while TetGen (radius–edge refinement
+/// followed by its mesh optimisation) reaches 41° on the boxes, so the
+/// margin is 20°: it fails if a box mesh drops below 21°.
 #[cfg(all(feature = "native", not(feature = "pure-rust")))]
-const DIHEDRAL_MARGIN_DEGREES: f64 = 30.0;
+const DIHEDRAL_MARGIN_DEGREES: f64 = 20.0;
 
 #[cfg(all(feature = "native", not(feature = "pure-rust")))]
 #[test]
@@ -340,6 +343,9 @@ fn differential_quality_side_by_side() {
                 rep.quality.max_radius_edge,
                 sm.min_dihedral_after
             );
+            if let Some(p) = &rep.pure {
+                eprintln!("{:>26} {p:?}", "");
+            }
             rows.push(rep.quality.min_dihedral);
         }
         assert!(
