@@ -5,6 +5,7 @@
 use glam::DVec3;
 use std::collections::{HashMap, HashSet};
 use terrane::geom::predicates::{orient3d_raw, Sign};
+use terrane::mesh::conform::{mesh_pure, PureConfig, DEFAULT_MIN_DIHEDRAL};
 use terrane::mesh::testing::{l_shape, layered_block, slanted_box, stacked_boxes, unit_cube};
 use terrane::mesh::{
     mesh_model, mesh_plc, Facet, MeshBackend, MeshConfig, MeshError, MeshQuality, Plc, TetMesh,
@@ -143,6 +144,17 @@ fn mesh_and_check(name: &str, model: &Model, c: &MeshConfig) -> MeshQuality {
                 report.quality.max_radius_edge <= q * (1.0 + 1e-9) || report.backend == "native",
                 "{name}: ratio {}",
                 report.quality.max_radius_edge
+            );
+        }
+    }
+    if let Some(p) = &report.pure {
+        // Sliver removal ran (refinement was asked for) and left nothing
+        // below its bound: the output mesh must agree.
+        if (c.quality.is_some() || c.max_volume.is_some()) && p.slivers_left == 0 {
+            assert!(
+                report.quality.min_dihedral >= DEFAULT_MIN_DIHEDRAL,
+                "{name}: min dihedral {} with no sliver left",
+                report.quality.min_dihedral
             );
         }
     }
@@ -354,6 +366,54 @@ fn differential_quality_side_by_side() {
             rows[1],
             rows[0]
         );
+    }
+}
+
+/// Sliver removal (conform.rs step 7) on every fixture, in both builds:
+/// no cell below the bound is left, without a cap, and with it off the
+/// radius–edge refinement alone leaves slivers (so the step is needed).
+#[test]
+fn pure_sliver_removal_meets_its_bound_on_the_fixtures() {
+    for (name, m) in fixtures() {
+        let plc = Plc::from_model(&m).unwrap();
+        plc.validate().unwrap();
+        let mut rows = Vec::new();
+        for bound in [None, Some(DEFAULT_MIN_DIHEDRAL)] {
+            let pc = PureConfig {
+                radius_edge: Some(2.0),
+                max_volume: Some(0.02),
+                min_dihedral: bound,
+                ..PureConfig::default()
+            };
+            let (mesh, rep) = mesh_pure(&plc, &pc).unwrap();
+            check_mesh(&plc, &mesh);
+            let q = MeshQuality::of(&mesh);
+            eprintln!(
+                "{name:>18} bound {bound:?}: {:>6} tets, dihedral {:6.2}–{:6.2}°, ratio {:.3}, {} sliver rounds, {} points, {} splits, {} left{}",
+                mesh.tets.len(),
+                q.min_dihedral,
+                q.max_dihedral,
+                q.max_radius_edge,
+                rep.sliver_rounds,
+                rep.sliver_points,
+                rep.sliver_splits,
+                rep.slivers_left,
+                if rep.sliver_capped { " (capped)" } else { "" }
+            );
+            assert!(!rep.capped, "{name}");
+            assert!(q.max_radius_edge <= 2.0 * (1.0 + 1e-9), "{name}");
+            rows.push((q.min_dihedral, rep));
+        }
+        assert!(
+            rows[0].0 < DEFAULT_MIN_DIHEDRAL,
+            "{name}: no sliver to remove"
+        );
+        let (min, rep) = &rows[1];
+        assert!(
+            !rep.sliver_capped && rep.slivers_left == 0,
+            "{name}: {rep:?}"
+        );
+        assert!(*min >= DEFAULT_MIN_DIHEDRAL, "{name}: {min}");
     }
 }
 

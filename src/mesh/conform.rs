@@ -66,8 +66,11 @@
 //!    outside the region, or on a face). The candidate whose new cells
 //!    have the largest smallest dihedral angle is inserted, and only if
 //!    that angle exceeds the smallest angle of the cells it replaces (a
-//!    strict local improvement). Cavities of one round are disjoint, so
-//!    the evaluation is exact for the snapshot. Radius–edge refinement
+//!    strict local improvement). The cavities of one round's insertions
+//!    stay clear of each other's neighbourhoods, so their evaluation on
+//!    the round's snapshot is exact unless a boundary split of the same
+//!    round reached them (correctness never depends on it: recovery runs
+//!    after every round). Radius–edge refinement
 //!    runs again whenever a sliver round created bad cells, then boundary
 //!    recovery as always, so steps 1–6's guarantees (conformity,
 //!    regions, the radius–edge bound when not capped) are kept.
@@ -1214,4 +1217,92 @@ fn triangle_circumsphere(a: DVec3, b: DVec3, c: DVec3) -> Option<(DVec3, f64)> {
     }
     let off = (n.cross(ab) * ac.length_squared() + ac.cross(n) * ab.length_squared()) / d;
     Some((a + off, off.length()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::testing::{stacked_boxes, unit_cube};
+
+    #[test]
+    fn picking_region_is_the_circumcentre_and_three_shells() {
+        let c = DVec3::new(1.0, 2.0, 3.0);
+        let q: Vec<DVec3> = picking_region(c, 2.0).collect();
+        assert_eq!(q.len(), 1 + 14 * PICKING_SHELLS.len());
+        assert_eq!(q[0], c);
+        for (k, d) in PICKING_SHELLS.iter().enumerate() {
+            for p in &q[1 + 14 * k..1 + 14 * (k + 1)] {
+                assert!(((*p - c).length() - 2.0 * d).abs() < 1e-12);
+            }
+        }
+    }
+
+    /// The cavity grown from a cell is every cell whose circumsphere holds
+    /// the point (brute force), and its new cells are positive.
+    #[test]
+    fn cavity_matches_brute_force() {
+        let (m, _) = unit_cube();
+        let plc = Plc::from_model(&m).unwrap();
+        let mut st = State::new(&plc).unwrap();
+        for p in [
+            DVec3::new(0.3, 0.4, 0.5),
+            DVec3::new(0.6, 0.5, 0.3),
+            DVec3::new(0.5, 0.7, 0.6),
+        ] {
+            st.add_point(p, Kind::Volume).unwrap();
+        }
+        let snap = Snapshot::of(st.tri.as_ref());
+        let none = HashSet::new();
+        let corners = |c: usize| snap.mesh.tetrahedra[c].map(|v| st.pts[v as usize]);
+        let mut checked = 0;
+        for q in [DVec3::new(0.45, 0.5, 0.45), DVec3::new(0.2, 0.8, 0.3)] {
+            let holding: Vec<usize> = (0..snap.mesh.tetrahedra.len())
+                .filter(|&c| {
+                    let p = corners(c);
+                    insphere(p[0], p[1], p[2], p[3], q) == Sign::Positive
+                })
+                .collect();
+            let (mut cavity, new_min) = st.cavity(&snap, &none, holding[0], q).unwrap();
+            cavity.sort_unstable();
+            assert_eq!(cavity, holding);
+            assert!(new_min > 0.0 && new_min < 90.0);
+            // With every face blocked, no cavity of more than one cell.
+            let all: HashSet<[u32; 3]> = snap.faces.iter().copied().collect();
+            assert_eq!(
+                st.cavity(&snap, &all, holding[0], q).is_none(),
+                holding.len() > 1
+            );
+            checked += 1;
+        }
+        assert_eq!(checked, 2);
+        // A point outside every circumsphere of the cell: no cavity.
+        assert!(st.cavity(&snap, &none, 0, DVec3::splat(10.0)).is_none());
+    }
+
+    #[test]
+    fn sliver_removal_meets_the_bound_and_keeps_the_regions() {
+        let (m, [lower, upper]) = stacked_boxes();
+        let plc = Plc::from_model(&m).unwrap();
+        let base = PureConfig {
+            max_volume: Some(0.02),
+            ..PureConfig::default()
+        };
+        let off = PureConfig {
+            min_dihedral: None,
+            ..base
+        };
+        let (before, rep0) = mesh_pure(&plc, &off).unwrap();
+        let (after, rep) = mesh_pure(&plc, &base).unwrap();
+        let q0 = super::super::MeshQuality::of(&before);
+        let q = super::super::MeshQuality::of(&after);
+        assert_eq!(rep0.sliver_rounds, 0);
+        assert!(q0.min_dihedral < DEFAULT_MIN_DIHEDRAL);
+        assert!(rep.sliver_rounds > 0 && rep.sliver_points > 0);
+        assert!(!rep.sliver_capped && rep.slivers_left == 0, "{rep:?}");
+        assert!(q.min_dihedral >= DEFAULT_MIN_DIHEDRAL, "{}", q.min_dihedral);
+        assert!(q.max_radius_edge <= 2.0);
+        for r in [lower, upper] {
+            assert!((after.region_volume(r) - 1.0).abs() < 1e-12);
+        }
+    }
 }
