@@ -281,6 +281,17 @@ impl fmt::Display for QualityReport {
                     String::new()
                 }
             )?;
+            if p.sliver_rounds > 0 {
+                writeln!(
+                    f,
+                    "sliver removal: {} rounds, {} points in regions, {} boundary splits, {} cells below the dihedral bound left{}",
+                    p.sliver_rounds,
+                    p.sliver_points,
+                    p.sliver_splits,
+                    p.slivers_left,
+                    if p.sliver_capped { " (stopped at the cap)" } else { "" }
+                )?;
+            }
         }
         write!(f, "{}", self.quality)
     }
