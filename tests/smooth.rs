@@ -215,7 +215,7 @@ fn interface_deviation(m: &Model, inner: RegionId, outer: RegionId) -> f64 {
 }
 
 #[test]
-#[ignore = "issue 6 open: smoothing leaves degenerate split triangles (self-intersections, sites counted outside) and does not converge in 200 sweeps"]
+#[ignore = "issue 6: curvature smoothing lowers the sphere interface's radius deviation by ~20% only (0.076 -> 0.059), not the half the issue asks"]
 fn a_sphere_gets_rounder_and_keeps_its_sites() {
     let (sites, t, b) = sphere();
     let r = build(&sites, &t, &b);
@@ -244,7 +244,6 @@ fn a_sphere_gets_rounder_and_keeps_its_sites() {
 }
 
 #[test]
-#[ignore = "issue 6 open: smoothing leaves degenerate split triangles (self-intersections, sites counted outside) and does not converge in 200 sweeps"]
 fn three_layers_keep_their_topology() {
     let (sites, t) = layers(20.0, 40.0, 6.0);
     let r = build(&sites, &t, &BOX);
@@ -257,7 +256,6 @@ fn three_layers_keep_their_topology() {
 }
 
 #[test]
-#[ignore = "issue 6 open: smoothing leaves degenerate split triangles (self-intersections, sites counted outside) and does not converge in 200 sweeps"]
 fn a_faulted_model_keeps_its_topology() {
     let (sites, t) = fault_model();
     let r = build(&sites, &t, &BOX);
@@ -270,7 +268,6 @@ fn a_faulted_model_keeps_its_topology() {
 }
 
 #[test]
-#[ignore = "issue 6 open: smoothing leaves degenerate split triangles (self-intersections, sites counted outside) and does not converge in 200 sweeps"]
 fn a_thin_layer_stays_connected() {
     let (sites, t) = layers(29.0, 31.0, 6.0);
     let r = build(&sites, &t, &BOX);
@@ -284,7 +281,6 @@ fn a_thin_layer_stays_connected() {
 }
 
 #[test]
-#[ignore = "issue 6 open: smoothing leaves degenerate split triangles (self-intersections, sites counted outside) and does not converge in 200 sweeps"]
 fn a_fixed_seed_is_reproducible() {
     let (sites, t, b) = sphere();
     let r = build(&sites, &t, &b);
@@ -313,4 +309,64 @@ fn a_bad_shrink_is_refused() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("shrink"));
+}
+
+#[test]
+#[ignore = "diagnostic"]
+fn diag() {
+    let which = std::env::var("DIAG").unwrap_or_default();
+    let sweeps: usize = std::env::var("SWEEPS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(200);
+    let r = match which.as_str() {
+        "sphere" => {
+            let (s, t, b) = sphere();
+            build(&s, &t, &b)
+        }
+        "layers" => {
+            let (s, t) = layers(20.0, 40.0, 6.0);
+            build(&s, &t, &BOX)
+        }
+        "thin" => {
+            let (s, t) = layers(29.0, 31.0, 6.0);
+            build(&s, &t, &BOX)
+        }
+        _ => {
+            let (s, t) = fault_model();
+            build(&s, &t, &BOX)
+        }
+    };
+    let cfg = SmoothConfig {
+        max_sweeps: sweeps,
+        ..SmoothConfig::default()
+    };
+    let (m, rep) = smooth(&r, &cfg).unwrap();
+    eprintln!(
+        "shortened {} untangle {}",
+        rep.shortened, rep.untangle_rounds
+    );
+    eprintln!(
+        "disp {:?}",
+        rep.displacement
+            .iter()
+            .step_by(10)
+            .map(|x| *x as i64)
+            .collect::<Vec<_>>()
+    );
+    eprintln!("sweeps {} conv {} tol {} first {:?} last {:?} clamped {} split {} tested {} honoured {} selfx {} vol {}",
+        rep.sweeps, rep.converged, rep.tolerance, rep.displacement.first(), rep.displacement.last(), rep.clamped,
+        rep.split_vertices, rep.sites_tested, rep.sites_honoured, rep.self_intersections, rep.max_volume_change());
+    eprintln!("signature same: {}", signature(&m) == signature(&r.model));
+    if std::env::var("REPRO").is_ok() {
+        let (m2, rep2) = smooth(&r, &cfg).unwrap();
+        eprintln!(
+            "topology same {} positions same {} planes same {} report same {} disp same {}",
+            m.topology == m2.topology,
+            m.geometry.positions == m2.geometry.positions,
+            m.geometry.planes == m2.geometry.planes,
+            rep == rep2,
+            rep.displacement == rep2.displacement
+        );
+    }
 }

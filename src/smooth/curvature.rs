@@ -160,18 +160,43 @@ fn pass(
     bm: &mut BoundaryMesh,
     order: &[usize],
     step: impl Fn(&BoundaryMesh, usize) -> Option<DVec3>,
-    clamped: &mut usize,
+    stats: &mut MoveStats,
 ) -> f64 {
     let mut moved = 0.0;
     for &i in order {
-        if let Some(t) = step(bm, i) {
-            let (p, c) = constraint::apply(bm, i, t);
-            *clamped += c as usize;
-            moved += (p - bm.pos[i]).length();
-            bm.pos[i] = p;
+        let Some(t) = step(bm, i) else { continue };
+        let (mut p, c) = constraint::apply(bm, i, t);
+        stats.clamped += c as usize;
+        // A move that would turn a fan triangle of one of the vertex's
+        // faces over (about the raw face normal) is halved, up to four
+        // times, and else not made: the current position is embedded and
+        // inside the allowed ball, so every halved move stays inside too.
+        let mut ok = bm.keeps_orientation(i, p);
+        let mut tries = 0;
+        while !ok && tries < 4 {
+            p = bm.pos[i] + (p - bm.pos[i]) * 0.5;
+            ok = bm.keeps_orientation(i, p);
+            tries += 1;
         }
+        if tries > 0 {
+            stats.shortened += 1;
+        }
+        if !ok {
+            continue;
+        }
+        moved += (p - bm.pos[i]).length();
+        bm.pos[i] = p;
     }
     moved
+}
+
+/// Counts of moves changed by the constraints.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct MoveStats {
+    /// Moves shortened by the ball constraint.
+    pub clamped: usize,
+    /// Moves halved (or not made) because they would turn a triangle over.
+    pub shortened: usize,
 }
 
 /// One sweep over `order` (Gauss–Seidel: each move sees the previous
@@ -180,7 +205,7 @@ pub fn sweep(
     bm: &mut BoundaryMesh,
     order: &[usize],
     cfg: &SmoothConfig,
-    clamped: &mut usize,
+    stats: &mut MoveStats,
 ) -> f64 {
     let relax = cfg.relax;
     match cfg.method {
@@ -193,27 +218,22 @@ pub fn sweep(
                 Role::Surface => Some(laplacian_target(bm, i, relax)),
                 Role::Fixed => None,
             },
-            clamped,
+            stats,
         ),
         Method::Laplacian => pass(
             bm,
             order,
             |bm, i| Some(laplacian_target(bm, i, relax)),
-            clamped,
+            stats,
         ),
         Method::Taubin { mu } => {
             let a = pass(
                 bm,
                 order,
                 |bm, i| Some(laplacian_target(bm, i, relax)),
-                clamped,
+                stats,
             );
-            let b = pass(
-                bm,
-                order,
-                |bm, i| Some(laplacian_target(bm, i, mu)),
-                clamped,
-            );
+            let b = pass(bm, order, |bm, i| Some(laplacian_target(bm, i, mu)), stats);
             a + b
         }
     }

@@ -4,6 +4,7 @@
 
 use super::constraint;
 use super::SmoothError;
+use crate::geom::{orient3d, Sign};
 use crate::reconstruct::Reconstruction;
 use crate::topology::{EdgeId, FaceId, FaceKind, Model, Plane, RegionId, VertexId};
 use glam::DVec3;
@@ -48,6 +49,16 @@ pub struct BoundaryMesh {
     pub pair: Vec<(RegionId, RegionId)>,
     /// Split halves `(v, u, neighbours of v, neighbours of u)`.
     pub splits: Vec<(usize, usize, [usize; 2], [usize; 2])>,
+    /// Corners of every model face in loop order (the order whose Newell
+    /// normal points into the face's front region).
+    pub faces: Vec<Vec<usize>>,
+    /// Unit Newell normal of each face's raw polygon.
+    pub face_normal: Vec<DVec3>,
+    /// Faces around each vertex.
+    pub vert_faces: Vec<Vec<usize>>,
+    /// Positions once the split halves are apart (before the first sweep):
+    /// an embedded state every vertex can be pulled back to.
+    pub start: Vec<DVec3>,
     /// Mean length of the Delaunay edges dual to the faces (the site
     /// spacing across boundaries).
     pub spacing: f64,
@@ -63,8 +74,9 @@ pub fn face_pairs(r: &Reconstruction) -> HashMap<FaceId, [u32; 2]> {
 /// saddle of Fig. 4 — into two vertices of degree 3 joined by a new edge.
 ///
 /// With edges `e1..e4` around `v` (faces `F12, F23, F34, F41` between
-/// them): split `e3` at `w` and `e4` at `u`, cut the triangle `w v u` off
-/// `F34`, merge it into `F23` across `v w`, and remove `w`. Then `v` keeps
+/// them) and `n3` the far end of `e3`: split `e4` at `u`, cut the triangle
+/// `v u n3` off `F34` (new edge `u n3`), and merge it into `F23` across
+/// `e3` (`join_edges` is not needed, so no operator iterates a hash map). Then `v` keeps
 /// `n1, n2, u` and `u` has `v, n3, n4`; `F23` and `F41` gain `u`. `u`
 /// starts at `v`'s position, so no raw face changes shape (which the ball
 /// rule relies on). Returns the number of splits.
@@ -80,26 +92,33 @@ pub fn split_degree_four(
         };
         let ([_, _, e3, e4], [_, f23, f34, _]) = cycle;
         let p = model.position(v).expect("model vertices have positions");
-        let (w, _) = model.split_edge(e3, p)?;
+        let n3 = other_end(model, e3, v);
         let (u, _) = model.split_edge(e4, p)?;
-        let (_, g) = model.split_face(f34, w, u)?;
-        let pair34 = pairs.get(&f34).copied();
-        if let Some(q) = pair34 {
+        let (_, g) = model.split_face(f34, u, n3)?;
+        if let Some(q) = pairs.get(&f34).copied() {
             pairs.insert(g, q);
         }
-        let vw = model.topology.find_edge(v, w).expect("v w is an edge");
         let pair23 = pairs.get(&f23).copied();
-        let kept = model.merge_faces(vw)?;
-        // The triangle is degenerate (all three corners at v), so the
-        // merged face is F23 in shape: it keeps F23's Delaunay edge.
+        let kept = model.merge_faces(e3)?;
+        // The triangle v u n3 is degenerate (u is at v), so the merged face
+        // is F23 in shape: it keeps F23's Delaunay edge.
         if let Some(q) = pair23 {
             pairs.insert(kept, q);
         }
-        let _ = model.join_edges(w)?;
         model.geometry.positions.set(u, Some(p));
         n += 1;
     }
     Ok(n)
+}
+
+/// The end of `e` other than `v`.
+fn other_end(model: &Model, e: EdgeId, v: VertexId) -> VertexId {
+    let [a, b] = model.topology.edge_vertices(e);
+    if a == v {
+        b
+    } else {
+        a
+    }
 }
 
 /// The edges and faces around a saddle vertex in cyclic order, if `v` is
@@ -137,7 +156,9 @@ fn saddle_cycle(model: &Model, v: VertexId) -> Option<([EdgeId; 4], [FaceId; 4])
         let (a, b) = t.face_regions(f);
         (a.min(b), a.max(b))
     };
-    let first = *at_face.keys().next()?;
+    // The smallest face id, not the hash map's first key: the split
+    // direction must not depend on the hasher's random state.
+    let first = *at_face.keys().min()?;
     if at_face.keys().any(|&f| regions(f) != regions(first)) {
         return None;
     }
@@ -287,6 +308,7 @@ impl BoundaryMesh {
         let mut normal = vec![DVec3::ZERO; n];
         let mut pair = vec![(RegionId::EXTERIOR, RegionId::EXTERIOR); n];
         let mut spacing = (0.0, 0usize);
+        let mut face_reach = Vec::new();
         for f in t.faces() {
             let vs: Vec<usize> = t.face_vertices(f).iter().map(|v| index[v]).collect();
             let d = match pairs.get(&f) {
@@ -312,6 +334,7 @@ impl BoundaryMesh {
                 .or_else(|| Plane::newell(&pts))
                 .map_or(DVec3::ZERO, |p| p.normal);
             let towards_larger = if front > back { nf } else { -nf };
+            face_reach.push(d);
             for &i in &vs {
                 reach[i] = reach[i].min(d);
                 normal[i] += towards_larger;
@@ -319,6 +342,10 @@ impl BoundaryMesh {
             }
         }
         let balls = ball_radii(r);
+        if std::env::var("SMOOTH_DEBUG").is_ok() {
+            let zero = face_reach.iter().filter(|&&d| d <= 0.0).count();
+            eprintln!("faces with zero reach: {zero} of {}", face_reach.len());
+        }
         let budget = (0..n)
             .map(|i| {
                 let ball = balls.get(&vid[i]).copied().unwrap_or(f64::INFINITY);
@@ -334,8 +361,25 @@ impl BoundaryMesh {
             .into_iter()
             .map(|x| x.try_normalize().unwrap_or(DVec3::Z))
             .collect();
+        let mut faces = Vec::new();
+        let mut face_normal = Vec::new();
+        let mut vert_faces = vec![Vec::new(); n];
+        for f in t.faces() {
+            let vs: Vec<usize> = t.face_vertices(f).iter().map(|v| index[v]).collect();
+            let pts: Vec<DVec3> = vs.iter().map(|&i| raw[i]).collect();
+            let nf = Plane::newell(&pts).map_or(DVec3::ZERO, |p| p.normal);
+            for &i in &vs {
+                vert_faces[i].push(faces.len());
+            }
+            faces.push(vs);
+            face_normal.push(nf);
+        }
         let mut bm = BoundaryMesh {
             vid,
+            start: raw.clone(),
+            faces,
+            face_normal,
+            vert_faces,
             pos: raw.clone(),
             raw,
             nbrs,
@@ -373,16 +417,168 @@ impl BoundaryMesh {
         }
     }
 
-    /// Moves the two halves of each split a quarter of the way toward
-    /// their own neighbours (within the constraint), so the new edge has
-    /// positive length before the first sweep.
-    pub fn nudge_split_pairs(&mut self) {
+    /// Puts the two halves of each split apart (they start at one point,
+    /// a zero-length edge). Each half has one face the other does not
+    /// have (`F12` for `v`, `F34` for `u` in [`split_degree_four`]), and
+    /// these two lie on opposite sides of the saddle: each half moves a
+    /// quarter of the way toward the centroid of its own face, at most half
+    /// its allowed radius. The new edge then runs between the two faces it
+    /// separates, and the halves' faces keep their orientation (a corner
+    /// of a convex polygon moved toward its centroid keeps it star-shaped
+    /// about it). Records the result as [`BoundaryMesh::start`].
+    pub fn separate_split_pairs(&mut self) {
         for k in 0..self.splits.len() {
-            let (i, j, a, c) = self.splits[k];
-            for (v, nb) in [(i, a), (j, c)] {
-                let mid = (self.pos[nb[0]] + self.pos[nb[1]]) / 2.0;
-                let target = self.pos[v] + (mid - self.pos[v]) * 0.25;
-                self.pos[v] = constraint::apply(self, v, target).0;
+            let (i, j, _, _) = self.splits[k];
+            let own = |v: usize, other: usize| {
+                self.vert_faces[v]
+                    .iter()
+                    .copied()
+                    .find(|&f| !self.faces[f].contains(&other))
+            };
+            let targets: Vec<(usize, DVec3)> = [(i, own(i, j)), (j, own(j, i))]
+                .into_iter()
+                .filter_map(|(v, f)| {
+                    let f = f?;
+                    let d = (self.centroid(f, None) - self.pos[v]) * 0.25;
+                    let (len, cap) = (d.length(), 0.5 * self.budget[v]);
+                    let d = if len > cap && len > 0.0 {
+                        d * (cap / len)
+                    } else {
+                        d
+                    };
+                    Some((v, self.pos[v] + d))
+                })
+                .collect();
+            for (v, t) in targets {
+                self.pos[v] = constraint::apply(self, v, t).0;
+            }
+        }
+        self.start = self.pos.clone();
+    }
+
+    /// Centroid of face `f` (mean of its corners), with vertex `moved.0`
+    /// at `moved.1` if given.
+    pub fn centroid(&self, f: usize, moved: Option<(usize, DVec3)>) -> DVec3 {
+        let vs = &self.faces[f];
+        let at = |i: usize| match moved {
+            Some((m, p)) if m == i => p,
+            _ => self.pos[i],
+        };
+        vs.iter().map(|&i| at(i)).sum::<DVec3>() / vs.len().max(1) as f64
+    }
+
+    /// The triangles face `f` becomes in [`triangulate`] (itself if it has
+    /// three corners, else the fan `(centroid, v_k, v_k+1)`), with vertex
+    /// `moved.0` at `moved.1` if given: a bit mask of those *not*
+    /// positively oriented about the raw face normal (exact `orient3d` of
+    /// the triangle and its first corner pushed along the normal; corner
+    /// `k` of the fan is bit `k`, faces beyond 128 corners share bit 127)
+    /// and the number of triangles.
+    pub fn fan_signs(&self, f: usize, moved: Option<(usize, DVec3)>) -> (u128, usize) {
+        let vs = &self.faces[f];
+        let n = self.face_normal[f];
+        let at = |i: usize| match moved {
+            Some((m, p)) if m == i => p,
+            _ => self.pos[i],
+        };
+        let positive = |a: DVec3, b: DVec3, c: DVec3| {
+            let scale = (b - a).length().max((c - a).length());
+            orient3d(a, b, c, a + n * scale) == Sign::Positive
+        };
+        if vs.len() == 3 {
+            let bad = !positive(at(vs[0]), at(vs[1]), at(vs[2]));
+            return (bad as u128, 1);
+        }
+        let c = self.centroid(f, moved);
+        let mut mask = 0u128;
+        for k in 0..vs.len() {
+            let (a, b) = (at(vs[k]), at(vs[(k + 1) % vs.len()]));
+            if !positive(c, a, b) {
+                mask |= 1u128 << k.min(127);
+            }
+        }
+        (mask, vs.len())
+    }
+
+    /// Whether moving vertex `i` to `p` keeps positive every fan triangle
+    /// of its faces that is positive now (see [`BoundaryMesh::fan_signs`]).
+    pub fn keeps_orientation(&self, i: usize, p: DVec3) -> bool {
+        self.vert_faces[i].iter().all(|&f| {
+            let (now, _) = self.fan_signs(f, None);
+            let (then, _) = self.fan_signs(f, Some((i, p)));
+            then & !now == 0
+        })
+    }
+
+    /// The points (vertices, then one centroid per face of more than three
+    /// corners) and triangles (with their face) of the triangulation
+    /// [`triangulate`] will make, at the current positions.
+    pub fn implied_triangles(&self) -> (Vec<DVec3>, Vec<[u32; 3]>, Vec<usize>) {
+        let mut pts = self.pos.clone();
+        let mut tris = Vec::new();
+        let mut face = Vec::new();
+        for (f, vs) in self.faces.iter().enumerate() {
+            if vs.len() == 3 {
+                tris.push([vs[0] as u32, vs[1] as u32, vs[2] as u32]);
+                face.push(f);
+                continue;
+            }
+            let c = pts.len() as u32;
+            pts.push(self.centroid(f, None));
+            for k in 0..vs.len() {
+                tris.push([c, vs[k] as u32, vs[(k + 1) % vs.len()] as u32]);
+                face.push(f);
+            }
+        }
+        (pts, tris, face)
+    }
+
+    /// Removes improper contacts of the implied triangles
+    /// ([`BoundaryMesh::implied_triangles`], exact test): every movable
+    /// vertex of a face whose triangles meet another improperly takes an
+    /// umbrella step (half way to the mean of its neighbours, or of its two
+    /// line neighbours), clamped into its allowed ball, for up to
+    /// `smooth_rounds` rounds; then, if contacts remain, those vertices
+    /// are pulled back toward [`BoundaryMesh::start`] by halving their
+    /// displacement, for up to `back_rounds` rounds, the last putting them
+    /// at their start. Every position stays in its allowed ball and on its
+    /// box planes. Returns the rounds made and the contacts left.
+    pub fn untangle(&mut self, smooth_rounds: usize, back_rounds: usize) -> (usize, usize) {
+        let mut rounds = 0;
+        loop {
+            let (pts, tris, face) = self.implied_triangles();
+            let pairs = super::measure::self_intersection_pairs(&pts, &tris);
+            if std::env::var("SMOOTH_DEBUG").is_ok() {
+                eprintln!("untangle round {rounds}: {} pairs", pairs.len());
+            }
+            if pairs.is_empty() || rounds >= smooth_rounds + back_rounds {
+                return (rounds, pairs.len());
+            }
+            let mut mark = vec![false; self.pos.len()];
+            for (a, b) in pairs {
+                for t in [a, b] {
+                    for &v in &self.faces[face[t]] {
+                        mark[v] = self.role[v] != Role::Fixed && self.budget[v] > 0.0;
+                    }
+                }
+            }
+            rounds += 1;
+            for v in (0..self.pos.len()).filter(|&v| mark[v]) {
+                let p = if rounds <= smooth_rounds {
+                    let mean = match self.role[v] {
+                        Role::Line => (self.pos[self.line[v][0]] + self.pos[self.line[v][1]]) / 2.0,
+                        _ => {
+                            let n = &self.nbrs[v];
+                            n.iter().map(|&j| self.pos[j]).sum::<DVec3>() / n.len().max(1) as f64
+                        }
+                    };
+                    constraint::apply(self, v, (self.pos[v] + mean) / 2.0).0
+                } else if rounds == smooth_rounds + back_rounds {
+                    self.start[v]
+                } else {
+                    self.start[v] + (self.pos[v] - self.start[v]) * 0.5
+                };
+                self.pos[v] = p;
             }
         }
     }
@@ -476,12 +672,14 @@ pub(crate) fn site_points(r: &Reconstruction) -> Vec<(u32, RegionId)> {
 /// circumradius of its cluster's key cell, see `reconstruct::dual`).
 pub(crate) fn ball_radii(r: &Reconstruction) -> HashMap<VertexId, f64> {
     let pts = &r.state.mesh.points;
-    r.state
-        .vertex_of
-        .iter()
-        .map(|(k, &v)| {
-            let c = crate::reconstruct::dual::key_centre(pts, k);
-            (v, (pts[k[0] as usize] - c).length())
-        })
-        .collect()
+    let mut out: HashMap<VertexId, f64> = HashMap::new();
+    for (k, &v) in &r.state.vertex_of {
+        let c = crate::reconstruct::dual::key_centre(pts, k);
+        let d = (pts[k[0] as usize] - c).length();
+        // The least, should several keys share a vertex: independent of
+        // the map's iteration order.
+        let e = out.entry(v).or_insert(d);
+        *e = e.min(d);
+    }
+    out
 }

@@ -171,6 +171,13 @@ pub struct SmoothReport {
     pub displacement: Vec<f64>,
     /// Moves shortened by the ball constraint (all sweeps).
     pub clamped: usize,
+    /// Moves halved or not made because they would turn a triangle of the
+    /// final triangulation over (all sweeps).
+    pub shortened: usize,
+    /// Rounds of the final untangling (extra constrained umbrella steps,
+    /// then pull-backs, of the vertices whose triangles meet improperly;
+    /// see [`mesh::BoundaryMesh::untangle`]), 0 when none was needed.
+    pub untangle_rounds: usize,
     /// Triangles of the smoothed boundary.
     pub triangles: usize,
     /// Roughness of the raw boundary (same triangulation, raw positions).
@@ -206,6 +213,11 @@ impl SmoothReport {
     }
 }
 
+/// Umbrella rounds of the untangling ([`mesh::BoundaryMesh::untangle`]).
+const UNTANGLE_SMOOTH: usize = 60;
+/// Pull-back rounds of the untangling, the last back to the start.
+const UNTANGLE_BACK: usize = 20;
+
 /// Smooths the boundaries of `r`'s model on a copy and measures the
 /// result (see the [module docs](self)). The returned model is in the same
 /// local frame as `r.model`, with every face a triangle.
@@ -229,7 +241,29 @@ pub fn smooth(
     let mut report = SmoothReport::default();
     let mut pairs = mesh::face_pairs(r);
     report.split_vertices = mesh::split_degree_four(&mut model, &mut pairs)?;
+    let dbg_hash = |s: String| {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        s.hash(&mut h);
+        h.finish()
+    };
+    if std::env::var("SMOOTH_DEBUG").is_ok() {
+        eprintln!(
+            "hash after split: topo {} pos {}",
+            dbg_hash(format!("{:?}", model.topology)),
+            dbg_hash(format!("{:?}", model.geometry.positions))
+        );
+    }
     let mut bm = mesh::BoundaryMesh::extract(&model, r, &pairs, cfg.shrink)?;
+    if std::env::var("SMOOTH_DEBUG").is_ok() {
+        eprintln!(
+            "hash after extract: budget {} nbrs {} faces {} normal {}",
+            dbg_hash(format!("{:?}", bm.budget)),
+            dbg_hash(format!("{:?}", bm.nbrs)),
+            dbg_hash(format!("{:?}", bm.faces)),
+            dbg_hash(format!("{:?}", bm.normal))
+        );
+    }
     report.surface_vertices = bm.count(mesh::Role::Surface);
     report.line_vertices = bm.count(mesh::Role::Line);
     report.fixed_vertices = bm.count(mesh::Role::Fixed);
@@ -241,7 +275,63 @@ pub fn smooth(
     report.tolerance = eps;
     let mut rng = crate::delaunay::pure::order::SplitMix64(cfg.seed);
     let mut order = movable;
-    bm.nudge_split_pairs();
+    bm.separate_split_pairs();
+    if std::env::var("SMOOTH_DEBUG").is_ok() {
+        let (pts, tris, face) = bm.implied_triangles();
+        let pairs = measure::self_intersection_pairs(&pts, &tris);
+        let bad: usize = (0..bm.faces.len())
+            .map(|f| bm.fan_signs(f, None).0.count_ones() as usize)
+            .sum();
+        let degen = tris
+            .iter()
+            .filter(|t| {
+                let [a, b, c] = t.map(|v| pts[v as usize]);
+                measure::collinear(a, b, c)
+            })
+            .count();
+        let coinc = bm
+            .splits
+            .iter()
+            .filter(|s| bm.pos[s.0] == bm.pos[s.1])
+            .count();
+        eprintln!("start: {} selfx pairs, {bad} non-positive fan tris, {degen} collinear tris, {coinc} coincident split pairs of {}", pairs.len(), bm.splits.len());
+        for s in bm
+            .splits
+            .iter()
+            .filter(|s| bm.pos[s.0] == bm.pos[s.1])
+            .take(5)
+        {
+            eprintln!(
+                "  coincident {:?}: budget {} {} role {:?} {:?} planes {:?} {:?} nbrs {:?} {:?}",
+                s,
+                bm.budget[s.0],
+                bm.budget[s.1],
+                bm.role[s.0],
+                bm.role[s.1],
+                bm.planes[s.0],
+                bm.planes[s.1],
+                bm.nbrs[s.0],
+                bm.nbrs[s.1]
+            );
+        }
+        for &(a, b) in pairs.iter().take(5) {
+            let sp = |t: usize| {
+                bm.faces[face[t]]
+                    .iter()
+                    .any(|&v| bm.splits.iter().any(|s| s.0 == v || s.1 == v))
+            };
+            eprintln!(
+                "  pair faces {} {} (len {} {}), near split {} {}",
+                face[a],
+                face[b],
+                bm.faces[face[a]].len(),
+                bm.faces[face[b]].len(),
+                sp(a),
+                sp(b)
+            );
+        }
+    }
+    let mut stats = curvature::MoveStats::default();
     for _ in 0..cfg.max_sweeps {
         // Fisher–Yates with the seeded generator: the paper visits vertices
         // in random order so no direction of the mesh is favoured.
@@ -249,7 +339,7 @@ pub fn smooth(
             let j = rng.below(i + 1);
             order.swap(i, j);
         }
-        let moved = curvature::sweep(&mut bm, &order, cfg, &mut report.clamped);
+        let moved = curvature::sweep(&mut bm, &order, cfg, &mut stats);
         report.sweeps += 1;
         report.displacement.push(moved);
         if moved < eps {
@@ -257,7 +347,22 @@ pub fn smooth(
             break;
         }
     }
+    report.clamped = stats.clamped;
+    report.shortened = stats.shortened;
+    let (rounds, _left) = bm.untangle(UNTANGLE_SMOOTH, UNTANGLE_BACK);
+    report.untangle_rounds = rounds;
     report.after.curvature_deviation = curvature::curvature_deviation(&bm);
+    if std::env::var("SMOOTH_DEBUG").is_ok() {
+        let mut worst = 0.0f64;
+        for i in 0..bm.pos.len() {
+            let d = (bm.pos[i] - bm.raw[i]).length();
+            if d > bm.budget[i] * (1.0 + 1e-9) {
+                eprintln!("BUDGET violated {i}: {d} > {}", bm.budget[i]);
+            }
+            worst = worst.max(d / bm.budget[i].max(1e-300));
+        }
+        eprintln!("worst budget ratio {worst}");
+    }
     bm.write_positions(&mut model);
     let raw = mesh::triangulate(&mut model, &bm)?;
     model.validate().map_err(SmoothError::Invalid)?;
