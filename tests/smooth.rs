@@ -311,62 +311,44 @@ fn a_bad_shrink_is_refused() {
     assert!(e.to_string().contains("shrink"));
 }
 
+/// The example of `src/smooth/mod.rs`, run here while its doc test is
+/// being re-enabled.
 #[test]
-#[ignore = "diagnostic"]
-fn diag() {
-    let which = std::env::var("DIAG").unwrap_or_default();
-    let sweeps: usize = std::env::var("SWEEPS")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(200);
-    let r = match which.as_str() {
-        "sphere" => {
-            let (s, t, b) = sphere();
-            build(&s, &t, &b)
+fn the_module_example_runs() {
+    use terrane::data::{Formation, Provenance};
+    use terrane::discretize::Rule;
+    let mut formations = FormationTable::new();
+    let top = formations.insert(Formation::new("Top")).unwrap();
+    let base = formations.insert(Formation::new("Base")).unwrap();
+    let mut sites = Vec::new();
+    let mut seed = 1u64;
+    for i in 0..5 {
+        for j in 0..5 {
+            for k in 0..5 {
+                seed = seed
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                let jit = ((seed >> 40) as f64 / (1u64 << 24) as f64 - 0.5) * 0.4;
+                let p = DVec3::new(i as f64 + 0.5 + jit, j as f64 + 0.5, k as f64 + 0.5 - jit);
+                let f = if p.z + 0.3 * p.x > 3.0 { top } else { base };
+                sites.push(Site {
+                    position: p,
+                    formation: f,
+                    rule: Rule::Point,
+                    observation: Provenance::line("s.csv", 1),
+                    side: None,
+                });
+            }
         }
-        "layers" => {
-            let (s, t) = layers(20.0, 40.0, 6.0);
-            build(&s, &t, &BOX)
-        }
-        "thin" => {
-            let (s, t) = layers(29.0, 31.0, 6.0);
-            build(&s, &t, &BOX)
-        }
-        _ => {
-            let (s, t) = fault_model();
-            build(&s, &t, &BOX)
-        }
-    };
-    let cfg = SmoothConfig {
-        max_sweeps: sweeps,
-        ..SmoothConfig::default()
-    };
-    let (m, rep) = smooth(&r, &cfg).unwrap();
-    eprintln!(
-        "shortened {} untangle {}",
-        rep.shortened, rep.untangle_rounds
-    );
-    eprintln!(
-        "disp {:?}",
-        rep.displacement
-            .iter()
-            .step_by(10)
-            .map(|x| *x as i64)
-            .collect::<Vec<_>>()
-    );
-    eprintln!("sweeps {} conv {} tol {} first {:?} last {:?} clamped {} split {} tested {} honoured {} selfx {} vol {}",
-        rep.sweeps, rep.converged, rep.tolerance, rep.displacement.first(), rep.displacement.last(), rep.clamped,
-        rep.split_vertices, rep.sites_tested, rep.sites_honoured, rep.self_intersections, rep.max_volume_change());
-    eprintln!("signature same: {}", signature(&m) == signature(&r.model));
-    if std::env::var("REPRO").is_ok() {
-        let (m2, rep2) = smooth(&r, &cfg).unwrap();
-        eprintln!(
-            "topology same {} positions same {} planes same {} report same {} disp same {}",
-            m.topology == m2.topology,
-            m.geometry.positions == m2.geometry.positions,
-            m.geometry.planes == m2.geometry.planes,
-            rep == rep2,
-            rep.displacement == rep2.displacement
-        );
     }
+    let bounds = Aabb {
+        min: DVec3::ZERO,
+        max: DVec3::splat(5.0),
+    };
+    let r = reconstruct(&sites, &formations, &bounds, &Config::default()).unwrap();
+    let (model, report) = smooth(&r, &SmoothConfig::default()).unwrap();
+    model.validate().unwrap();
+    eprintln!("example: {report:?}");
+    assert_eq!(report.sites_honoured, report.sites_tested);
+    assert_eq!(report.self_intersections, 0);
 }

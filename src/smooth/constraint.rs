@@ -37,6 +37,17 @@
 //! point; the result is still checked exactly ([`measure`](super::measure)).
 //! Self-intersection is not implied by the rule and is checked apart.
 //!
+//! Every position the smoothing produces obeys the rule: the split halves
+//! are placed apart through [`apply`]; a sweep's move goes through
+//! [`apply`] and is then only halved toward the current position (the ball
+//! is convex and both ends are in it, on the same box planes); the
+//! untangling's umbrella steps go through [`apply`] and its pull-backs are
+//! convex combinations of the current and start positions. So the proof
+//! above holds for the final positions, whatever the orientation guard
+//! and the untangling did. The topology is unchanged because smoothing
+//! only moves vertices; the split and the triangulation are Euler
+//! operators that keep regions, face adjacency and Euler numbers.
+//!
 //! Box vertices are projected on their box planes before the clamp (the
 //! ball is centred on the plane, so the clamp keeps them there: the
 //! coordinate on the plane is copied bit for bit); line vertices take a

@@ -170,70 +170,6 @@ fn inside(
     false
 }
 
-#[allow(clippy::too_many_arguments)]
-fn inside_dbg(
-    s: DVec3,
-    region: RegionId,
-    pts: &[DVec3],
-    tris: &[[u32; 3]],
-    regions: &[RegionId],
-    tree: &RTree<Boxed>,
-    reach: f64,
-    seed: u64,
-) -> String {
-    let mut rng = SplitMix64(seed);
-    let mut why = String::new();
-    'ray: for _ in 0..16 {
-        let mut u = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0;
-        let dir = DVec3::new(u(), u(), u());
-        let Some(dir) = dir.try_normalize() else {
-            continue;
-        };
-        let q = s + dir * reach;
-        let env = AABB::from_corners(s.min(q).to_array(), s.max(q).to_array());
-        let mut winding = 0i64;
-        for c in tree.locate_in_envelope_intersecting(&env) {
-            let k = c.data;
-            if regions[k] != region {
-                continue;
-            }
-            let [a, b, cc] = tris[k].map(|v| pts[v as usize]);
-            let (os, oq) = (orient3d(a, b, cc, s), orient3d(a, b, cc, q));
-            if oq == Sign::Zero {
-                {
-                    why.push(if oq == Sign::Zero { 'Z' } else { 'E' });
-                    continue 'ray;
-                }
-            }
-            if os == oq {
-                continue;
-            }
-            let e = [
-                orient3d(s, q, a, b),
-                orient3d(s, q, b, cc),
-                orient3d(s, q, cc, a),
-            ];
-            let pos = e.iter().filter(|&&x| x == Sign::Positive).count();
-            let neg = e.iter().filter(|&&x| x == Sign::Negative).count();
-            if pos > 0 && neg > 0 {
-                continue; // the line misses the triangle
-            }
-            if os == Sign::Zero {
-                return format!("on {why}"); // s on the triangle (or its edge)
-            }
-            if pos + neg < 3 {
-                {
-                    why.push(if oq == Sign::Zero { 'Z' } else { 'E' });
-                    continue 'ray;
-                } // through an edge or a vertex
-            }
-            winding += if oq == Sign::Positive { 1 } else { -1 };
-        }
-        return format!("w={winding} {why}");
-    }
-    format!("gaveup {why}")
-}
-
 /// Whether three points are exactly collinear (or coincide): the three
 /// coordinate projections of the triangle all have zero exact area.
 pub fn collinear(a: DVec3, b: DVec3, c: DVec3) -> bool {
@@ -281,60 +217,6 @@ pub fn measure(r: &Reconstruction, model: &Model, raw: &[DVec3], report: &mut Sm
             )
         })
         .count();
-    if std::env::var("SMOOTH_DEBUG").is_ok() {
-        let mut bal: std::collections::HashMap<(RegionId, u32, u32), i64> = Default::default();
-        for (t, g) in tris.iter().zip(&regions) {
-            for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                if a < b {
-                    *bal.entry((*g, a, b)).or_default() += 1;
-                } else {
-                    *bal.entry((*g, b, a)).or_default() -= 1;
-                }
-            }
-        }
-        let open = bal.values().filter(|&&x| x != 0).count();
-        eprintln!("unbalanced region edges: {open}");
-        let mut fails = 0;
-        let rt2 = tree(raw, &tris);
-        for &(p, g) in &tested {
-            let s = super::mesh::point_position(r, p);
-            let a: Vec<bool> = (0..6)
-                .map(|k| inside(s, g, &pts, &tris, &regions, &rt, reach, p as u64 * 7 + k))
-                .collect();
-            let b: Vec<bool> = (0..6)
-                .map(|k| inside(s, g, raw, &tris, &regions, &rt2, reach, p as u64 * 7 + k))
-                .collect();
-            if a.iter().any(|x| !x) && fails < 10 {
-                fails += 1;
-                eprintln!(
-                    "site {p}: smoothed {a:?} raw {b:?} {}",
-                    inside_dbg(s, g, &pts, &tris, &regions, &rt, reach, p as u64 * 7)
-                );
-            }
-        }
-        for &(p, g) in &tested {
-            let s = super::mesh::point_position(r, p);
-            if !inside(s, g, &pts, &tris, &regions, &rt, reach, p as u64) {
-                let mut best = (f64::INFINITY, 0usize);
-                for (k, t) in tris.iter().enumerate() {
-                    let [a, b, c] = t.map(|v| pts[v as usize]);
-                    let d = super::mesh::point_triangle_distance(s, a, b, c);
-                    if d < best.0 {
-                        best = (d, k);
-                    }
-                }
-                let raw_d = tris
-                    .iter()
-                    .map(|t| {
-                        let [a, b, c] = t.map(|v| raw[v as usize]);
-                        super::mesh::point_triangle_distance(s, a, b, c)
-                    })
-                    .fold(f64::INFINITY, f64::min);
-                eprintln!("OUT site {p} {g:?} at {s:?}: nearest smoothed tri {} at {:.4} (region {:?}), raw min dist {:.4}", best.1, best.0, regions[best.1], raw_d);
-            }
-        }
-    }
     report.self_intersections =
         self_intersections(&pts, &all.iter().map(|x| x.1).collect::<Vec<_>>());
     report.volumes = r

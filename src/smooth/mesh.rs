@@ -308,7 +308,6 @@ impl BoundaryMesh {
         let mut normal = vec![DVec3::ZERO; n];
         let mut pair = vec![(RegionId::EXTERIOR, RegionId::EXTERIOR); n];
         let mut spacing = (0.0, 0usize);
-        let mut face_reach = Vec::new();
         for f in t.faces() {
             let vs: Vec<usize> = t.face_vertices(f).iter().map(|v| index[v]).collect();
             let d = match pairs.get(&f) {
@@ -334,7 +333,6 @@ impl BoundaryMesh {
                 .or_else(|| Plane::newell(&pts))
                 .map_or(DVec3::ZERO, |p| p.normal);
             let towards_larger = if front > back { nf } else { -nf };
-            face_reach.push(d);
             for &i in &vs {
                 reach[i] = reach[i].min(d);
                 normal[i] += towards_larger;
@@ -342,10 +340,6 @@ impl BoundaryMesh {
             }
         }
         let balls = ball_radii(r);
-        if std::env::var("SMOOTH_DEBUG").is_ok() {
-            let zero = face_reach.iter().filter(|&&d| d <= 0.0).count();
-            eprintln!("faces with zero reach: {zero} of {}", face_reach.len());
-        }
         let budget = (0..n)
             .map(|i| {
                 let ball = balls.get(&vid[i]).copied().unwrap_or(f64::INFINITY);
@@ -548,9 +542,6 @@ impl BoundaryMesh {
         loop {
             let (pts, tris, face) = self.implied_triangles();
             let pairs = super::measure::self_intersection_pairs(&pts, &tris);
-            if std::env::var("SMOOTH_DEBUG").is_ok() {
-                eprintln!("untangle round {rounds}: {} pairs", pairs.len());
-            }
             if pairs.is_empty() || rounds >= smooth_rounds + back_rounds {
                 return (rounds, pairs.len());
             }

@@ -6,8 +6,11 @@
 //!    the model's edge graph. A vertex where four manifold faces of one
 //!    interface meet (a saddle of the Voronoi surface) is split into two
 //!    vertices of degree three (paper, Fig. 4) by `split_edge`,
-//!    `split_face`, `merge_faces` and `join_edges`; the two halves start
-//!    at the old position (a zero-length edge) and are nudged apart.
+//!    `split_face` and `merge_faces`; the two halves start at the old
+//!    position (a zero-length edge) and are then placed apart, each a
+//!    quarter of the way toward the centroid of the face it alone keeps
+//!    (the two faces lie on opposite sides of the saddle), within half
+//!    its allowed ball.
 //! 2. **Moves** ([`curvature`]): the §3.3.1 curvature step, or a
 //!    Laplacian / Taubin step for comparison, on every movable vertex in
 //!    a seeded random order, sweep after sweep until the total
@@ -18,7 +21,12 @@
 //!    line (an edge with other than two faces, or where the face kind
 //!    changes) move as a curve along the line; junctions and box corners
 //!    are fixed. The rule and why it keeps every site inside its own
-//!    region are in [`constraint`].
+//!    region are in [`constraint`]. A move that would turn over a triangle
+//!    of the final triangulation (about its raw face's normal) is halved,
+//!    up to four times, and else not made. After the sweeps, faces whose
+//!    triangles still meet another improperly (exact test) get extra
+//!    constrained umbrella steps, then are pulled back toward their start
+//!    ([`mesh::BoundaryMesh::untangle`]).
 //! 4. **Triangulation** ([`mesh::triangulate`]): the faces, no longer
 //!    planar, are fanned from a new centroid vertex with `split_face`, so
 //!    every region is bounded by a watertight triangulated surface and
@@ -28,10 +36,7 @@
 //!    an exact point-in-polyhedron test, exact self-intersection test
 //!    (`rstar` candidates), region volume changes.
 //!
-//! (Not run as a test yet: the smoothing still leaves self-intersections on
-//! this model, see the ignored tests in `tests/smooth.rs` and issue 6.)
-//!
-//! ```no_run
+//! ```
 //! use glam::DVec3;
 //! use terrane::data::{Formation, FormationTable, Provenance};
 //! use terrane::discretize::{Rule, Site};
@@ -241,29 +246,7 @@ pub fn smooth(
     let mut report = SmoothReport::default();
     let mut pairs = mesh::face_pairs(r);
     report.split_vertices = mesh::split_degree_four(&mut model, &mut pairs)?;
-    let dbg_hash = |s: String| {
-        use std::hash::{Hash, Hasher};
-        let mut h = std::collections::hash_map::DefaultHasher::new();
-        s.hash(&mut h);
-        h.finish()
-    };
-    if std::env::var("SMOOTH_DEBUG").is_ok() {
-        eprintln!(
-            "hash after split: topo {} pos {}",
-            dbg_hash(format!("{:?}", model.topology)),
-            dbg_hash(format!("{:?}", model.geometry.positions))
-        );
-    }
     let mut bm = mesh::BoundaryMesh::extract(&model, r, &pairs, cfg.shrink)?;
-    if std::env::var("SMOOTH_DEBUG").is_ok() {
-        eprintln!(
-            "hash after extract: budget {} nbrs {} faces {} normal {}",
-            dbg_hash(format!("{:?}", bm.budget)),
-            dbg_hash(format!("{:?}", bm.nbrs)),
-            dbg_hash(format!("{:?}", bm.faces)),
-            dbg_hash(format!("{:?}", bm.normal))
-        );
-    }
     report.surface_vertices = bm.count(mesh::Role::Surface);
     report.line_vertices = bm.count(mesh::Role::Line);
     report.fixed_vertices = bm.count(mesh::Role::Fixed);
@@ -276,61 +259,6 @@ pub fn smooth(
     let mut rng = crate::delaunay::pure::order::SplitMix64(cfg.seed);
     let mut order = movable;
     bm.separate_split_pairs();
-    if std::env::var("SMOOTH_DEBUG").is_ok() {
-        let (pts, tris, face) = bm.implied_triangles();
-        let pairs = measure::self_intersection_pairs(&pts, &tris);
-        let bad: usize = (0..bm.faces.len())
-            .map(|f| bm.fan_signs(f, None).0.count_ones() as usize)
-            .sum();
-        let degen = tris
-            .iter()
-            .filter(|t| {
-                let [a, b, c] = t.map(|v| pts[v as usize]);
-                measure::collinear(a, b, c)
-            })
-            .count();
-        let coinc = bm
-            .splits
-            .iter()
-            .filter(|s| bm.pos[s.0] == bm.pos[s.1])
-            .count();
-        eprintln!("start: {} selfx pairs, {bad} non-positive fan tris, {degen} collinear tris, {coinc} coincident split pairs of {}", pairs.len(), bm.splits.len());
-        for s in bm
-            .splits
-            .iter()
-            .filter(|s| bm.pos[s.0] == bm.pos[s.1])
-            .take(5)
-        {
-            eprintln!(
-                "  coincident {:?}: budget {} {} role {:?} {:?} planes {:?} {:?} nbrs {:?} {:?}",
-                s,
-                bm.budget[s.0],
-                bm.budget[s.1],
-                bm.role[s.0],
-                bm.role[s.1],
-                bm.planes[s.0],
-                bm.planes[s.1],
-                bm.nbrs[s.0],
-                bm.nbrs[s.1]
-            );
-        }
-        for &(a, b) in pairs.iter().take(5) {
-            let sp = |t: usize| {
-                bm.faces[face[t]]
-                    .iter()
-                    .any(|&v| bm.splits.iter().any(|s| s.0 == v || s.1 == v))
-            };
-            eprintln!(
-                "  pair faces {} {} (len {} {}), near split {} {}",
-                face[a],
-                face[b],
-                bm.faces[face[a]].len(),
-                bm.faces[face[b]].len(),
-                sp(a),
-                sp(b)
-            );
-        }
-    }
     let mut stats = curvature::MoveStats::default();
     for _ in 0..cfg.max_sweeps {
         // Fisher–Yates with the seeded generator: the paper visits vertices
@@ -352,17 +280,6 @@ pub fn smooth(
     let (rounds, _left) = bm.untangle(UNTANGLE_SMOOTH, UNTANGLE_BACK);
     report.untangle_rounds = rounds;
     report.after.curvature_deviation = curvature::curvature_deviation(&bm);
-    if std::env::var("SMOOTH_DEBUG").is_ok() {
-        let mut worst = 0.0f64;
-        for i in 0..bm.pos.len() {
-            let d = (bm.pos[i] - bm.raw[i]).length();
-            if d > bm.budget[i] * (1.0 + 1e-9) {
-                eprintln!("BUDGET violated {i}: {d} > {}", bm.budget[i]);
-            }
-            worst = worst.max(d / bm.budget[i].max(1e-300));
-        }
-        eprintln!("worst budget ratio {worst}");
-    }
     bm.write_positions(&mut model);
     let raw = mesh::triangulate(&mut model, &bm)?;
     model.validate().map_err(SmoothError::Invalid)?;
