@@ -38,6 +38,7 @@ mod cli {
     pub mod gravity;
     pub mod info;
     pub mod locate;
+    pub mod mesh;
     // The API for the long-running subcommands (build, smooth, mesh,
     // gravity); not every helper has a caller yet.
     #[allow(dead_code)]
@@ -64,6 +65,7 @@ Examples:
   terrane export run1/ --format vtu -o m.vtu    open it in ParaView
   terrane gravity run1/ --stations grid:41,25   gravity anomaly map (gravity/gz.png)
   terrane locate run1/ wells.csv                formation at each point
+  terrane mesh run1/ --quality 1.4 -o mesh/     tetrahedral mesh (mesh.vtu, mesh.so)
 
 Exit codes: 0 success, 1 user error (message names the file and line),
 2 internal error (please report it)."
@@ -104,6 +106,10 @@ enum Command {
     /// Give the formation and region at points read from a CSV (x,y,z),
     /// with the distance to and the provenance of the nearest site.
     Locate(cli::locate::Args),
+    /// Mesh every region of a saved model with conforming tetrahedra
+    /// (TetGen or the pure-Rust mesher), report their quality, and write
+    /// VTU, GOCAD TSolid and the model with the mesh attached.
+    Mesh(cli::mesh::Args),
 }
 
 fn dispatch(command: Command, ctx: &Context) -> Result<(), CliError> {
@@ -116,6 +122,7 @@ fn dispatch(command: Command, ctx: &Context) -> Result<(), CliError> {
         Command::Export(a) => cli::export::run(a, ctx),
         Command::Gravity(a) => cli::gravity::run(a, ctx),
         Command::Locate(a) => cli::locate::run(a, ctx),
+        Command::Mesh(a) => cli::mesh::run(a, ctx),
     }
 }
 

@@ -68,6 +68,18 @@ pub struct Plc {
     pub seeds: Vec<RegionSeed>,
 }
 
+/// Points of a model closer than this fraction of the PLC's bounding-box
+/// diagonal are merged before meshing ([`Plc::weld`]): 6 cm on a 60 km
+/// model, far below any geological resolution, far above the rounding of
+/// Voronoi vertices.
+pub const WELD_TOLERANCE: f64 = 1e-6;
+
+/// Facets narrower than this fraction of the diagonal are needles and
+/// collapsed ([`Plc::collapse_needles`]): 50 cm on a 50 km model. Larger
+/// than [`WELD_TOLERANCE`] because collapsing moves no point; it only
+/// lets the needle's two sides meet.
+pub const NEEDLE_TOLERANCE: f64 = 1e-5;
+
 /// Directions tried by the ray-parity test; irrational-looking ratios make
 /// a ray through a PLC edge or vertex unlikely, and the test moves to the
 /// next one when the exact predicates report such a degenerate ray.
@@ -138,6 +150,13 @@ impl Plc {
         if plc.facets.is_empty() {
             return Err(MeshError::Empty);
         }
+        let tol = WELD_TOLERANCE * plc.diagonal();
+        plc.weld(tol);
+        plc.collapse_needles(NEEDLE_TOLERANCE * plc.diagonal());
+        if plc.facets.is_empty() {
+            return Err(MeshError::Empty);
+        }
+        plc.split_non_planar_facets();
         let regions = plc.regions();
         let tris = plc.triangulate_facets()?;
         for r in regions {
@@ -149,6 +168,266 @@ impl Plc {
             });
         }
         Ok(plc)
+    }
+
+    /// Merges points closer than `tol` (the first of each cluster keeps its
+    /// position), removes repeated consecutive vertices from the polygons,
+    /// drops facets left with fewer than three vertices, and drops points
+    /// no facet uses. Returns the number of points merged away.
+    ///
+    /// A Voronoi reconstruction has Voronoi vertices from nearly
+    /// co-spherical Delaunay cells a few millimetres apart, and faces of a
+    /// few square millimetres between them: real, but no mesh should
+    /// resolve them. Welding is consistent across facets (every facet sees
+    /// the same merged point), so a watertight PLC stays watertight; a
+    /// facet that folds onto itself is reported by [`Plc::validate`].
+    ///
+    /// ```
+    /// use glam::DVec3;
+    /// use terrane::mesh::Plc;
+    /// use terrane::mesh::testing::unit_cube;
+    /// let (model, _) = unit_cube();
+    /// let mut plc = Plc::from_model(&model).unwrap();
+    /// assert_eq!(plc.weld(1e-3), 0);
+    /// plc.points[1] = plc.points[0] + DVec3::splat(1e-4); // collapse an edge
+    /// assert_eq!(plc.weld(1e-3), 1);
+    /// assert_eq!(plc.points.len(), 7);
+    /// assert!(plc.facets.iter().all(|f| f.polygon.len() >= 3));
+    /// ```
+    pub fn weld(&mut self, tol: f64) -> usize {
+        if tol.is_nan() || tol <= 0.0 || self.points.is_empty() {
+            return 0;
+        }
+        // Points binned on a grid of cell `tol`: neighbours within `tol`
+        // are in the 27 cells around; union–find keeps the smallest index.
+        let cell = |p: DVec3| (p / tol).floor().to_array().map(|c| c as i64);
+        let mut bins: HashMap<[i64; 3], Vec<u32>> = HashMap::new();
+        for (i, &p) in self.points.iter().enumerate() {
+            bins.entry(cell(p)).or_default().push(i as u32);
+        }
+        let mut parent: Vec<u32> = (0..self.points.len() as u32).collect();
+        fn root(parent: &mut [u32], mut i: u32) -> u32 {
+            while parent[i as usize] != i {
+                let up = parent[parent[i as usize] as usize];
+                parent[i as usize] = up;
+                i = up;
+            }
+            i
+        }
+        for (i, &p) in self.points.iter().enumerate() {
+            let c = cell(p);
+            for dx in -1..=1 {
+                for dy in -1..=1 {
+                    for dz in -1..=1 {
+                        let Some(b) = bins.get(&[c[0] + dx, c[1] + dy, c[2] + dz]) else {
+                            continue;
+                        };
+                        for &j in b {
+                            if (j as usize) < i && self.points[j as usize].distance(p) < tol {
+                                let (a, b) = (root(&mut parent, i as u32), root(&mut parent, j));
+                                let (lo, hi) = (a.min(b), a.max(b));
+                                parent[hi as usize] = lo;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let rep: Vec<u32> = (0..parent.len() as u32)
+            .map(|i| root(&mut parent, i))
+            .collect();
+        let merged = rep
+            .iter()
+            .enumerate()
+            .filter(|&(i, &r)| r as usize != i)
+            .count();
+        if merged == 0 {
+            return 0;
+        }
+        for f in &mut self.facets {
+            let mut poly: Vec<u32> = Vec::with_capacity(f.polygon.len());
+            for &v in &f.polygon {
+                let r = rep[v as usize];
+                if poly.last() != Some(&r) {
+                    poly.push(r);
+                }
+            }
+            while poly.len() > 1 && poly.first() == poly.last() {
+                poly.pop();
+            }
+            f.polygon = poly;
+        }
+        self.facets.retain(|f| f.polygon.len() >= 3);
+        self.compact_points();
+        merged
+    }
+
+    /// Drops the points no facet uses, keeping the others in order.
+    fn compact_points(&mut self) {
+        let mut used = vec![false; self.points.len()];
+        for f in &self.facets {
+            for &v in &f.polygon {
+                used[v as usize] = true;
+            }
+        }
+        let mut new_of = vec![u32::MAX; self.points.len()];
+        let mut points = Vec::new();
+        for (i, p) in self.points.iter().enumerate() {
+            if used[i] {
+                new_of[i] = points.len() as u32;
+                points.push(*p);
+            }
+        }
+        self.points = points;
+        for f in &mut self.facets {
+            for v in &mut f.polygon {
+                *v = new_of[*v as usize];
+            }
+        }
+    }
+
+    /// Removes needle facets: a facet whose vertices all lie within `tol`
+    /// of the line through its two farthest vertices has (next to) no
+    /// area — a Voronoi face of a nearly flat Delaunay cell, common where
+    /// data are sampled on regular sections. It is dropped, and every
+    /// other facet's edge between two of its vertices gets the needle's
+    /// vertices in between inserted, in order along the line, so the two
+    /// sides of the needle now meet edge to edge and every region stays
+    /// watertight. Returns the number of facets removed.
+    ///
+    /// ```
+    /// use glam::DVec3;
+    /// use terrane::mesh::{Facet, Plc};
+    /// use terrane::topology::RegionId;
+    /// let r = RegionId(1);
+    /// let mut plc = Plc {
+    ///     points: vec![DVec3::ZERO, DVec3::new(1.0, 1e-9, 0.0), DVec3::new(2.0, 0.0, 0.0), DVec3::new(1.0, 1.0, 0.0)],
+    ///     facets: vec![
+    ///         Facet { polygon: vec![0, 1, 2], face: None, front: r, back: RegionId::EXTERIOR },
+    ///         Facet { polygon: vec![0, 2, 3], face: None, front: r, back: RegionId::EXTERIOR },
+    ///     ],
+    ///     ..Plc::default()
+    /// };
+    /// assert_eq!(plc.collapse_needles(1e-6), 1);
+    /// assert_eq!(plc.facets.len(), 1);
+    /// assert_eq!(plc.facets[0].polygon, vec![0, 1, 2, 3]);
+    /// ```
+    pub fn collapse_needles(&mut self, tol: f64) -> usize {
+        let mut removed = 0;
+        let mut i = 0;
+        while i < self.facets.len() {
+            let Some(line) = self.needle(i, tol) else {
+                i += 1;
+                continue;
+            };
+            self.facets.remove(i);
+            removed += 1;
+            let t = |v: u32| line.iter().find(|(u, _)| *u == v).map(|(_, t)| *t);
+            for f in &mut self.facets {
+                let n = f.polygon.len();
+                let mut poly = Vec::with_capacity(n + line.len());
+                for k in 0..n {
+                    let (u, v) = (f.polygon[k], f.polygon[(k + 1) % n]);
+                    poly.push(u);
+                    if let (Some(tu), Some(tv)) = (t(u), t(v)) {
+                        let mut mid: Vec<(u32, f64)> = line
+                            .iter()
+                            .copied()
+                            .filter(|&(_, tw)| tw > tu.min(tv) && tw < tu.max(tv))
+                            .collect();
+                        mid.sort_by(|a, b| a.1.total_cmp(&b.1));
+                        if tu > tv {
+                            mid.reverse();
+                        }
+                        poly.extend(mid.into_iter().map(|(w, _)| w));
+                    }
+                }
+                f.polygon = poly;
+            }
+            // Facets after the removed one moved down: look at `i` again.
+        }
+        if removed > 0 {
+            self.compact_points();
+        }
+        removed
+    }
+
+    /// The vertices of facet `i` with their parameter along its long axis
+    /// when it is a needle of width below `tol`.
+    fn needle(&self, i: usize, tol: f64) -> Option<Vec<(u32, f64)>> {
+        let poly = &self.facets[i].polygon;
+        let p: Vec<DVec3> = poly.iter().map(|&v| self.points[v as usize]).collect();
+        let (mut a, mut b, mut far) = (0, 0, -1.0);
+        for x in 0..p.len() {
+            for y in x + 1..p.len() {
+                let d = p[x].distance_squared(p[y]);
+                if d > far {
+                    (a, b, far) = (x, y, d);
+                }
+            }
+        }
+        let axis = (p[b] - p[a]).normalize_or_zero();
+        if axis == DVec3::ZERO {
+            return None;
+        }
+        let mut line = Vec::with_capacity(p.len());
+        for (k, q) in p.iter().enumerate() {
+            let r = *q - p[a];
+            let t = r.dot(axis);
+            if (r - axis * t).length() >= tol {
+                return None;
+            }
+            line.push((poly[k], t));
+        }
+        Some(line)
+    }
+
+    /// Largest distance of a vertex of facet `i` from the plane through its
+    /// first vertex with the facet's Newell normal (0 for a degenerate
+    /// facet, which [`Plc::validate`] reports on its own).
+    pub fn facet_off_plane(&self, i: usize) -> f64 {
+        let f = &self.facets[i];
+        let n = self.facet_normal(i);
+        if n.length().is_nan() || n.length() <= 0.0 {
+            return 0.0;
+        }
+        let unit = n.normalize();
+        let p0 = self.points[f.polygon[0] as usize];
+        f.polygon
+            .iter()
+            .map(|&v| (self.points[v as usize] - p0).dot(unit).abs())
+            .fold(0.0, f64::max)
+    }
+
+    /// Replaces every facet that is not planar to
+    /// [`PLANARITY_TOLERANCE`](super::validate::PLANARITY_TOLERANCE) by the
+    /// triangles of its ear clipping (same face, same regions). A Voronoi
+    /// face is planar in exact arithmetic, but its vertices are rounded
+    /// circumcentres, and nearly co-spherical Delaunay cells put them off
+    /// the plane by more than the tolerance; a triangle is always planar,
+    /// and both regions of the face see the same triangles, so the mesh
+    /// still conforms to the face and its interfaces still match. Facets
+    /// whose ear clipping fails are left for [`Plc::validate`] to report.
+    pub fn split_non_planar_facets(&mut self) {
+        let diag = self.diagonal();
+        let tol = super::validate::PLANARITY_TOLERANCE * diag;
+        let mut out = Vec::with_capacity(self.facets.len());
+        for i in 0..self.facets.len() {
+            let f = &self.facets[i];
+            if f.polygon.len() > 3 && self.facet_off_plane(i) > tol {
+                if let Ok(tris) = self.triangulate_facet(i) {
+                    for t in tris {
+                        out.push(Facet {
+                            polygon: t.to_vec(),
+                            ..f.clone()
+                        });
+                    }
+                    continue;
+                }
+            }
+            out.push(f.clone());
+        }
+        self.facets = out;
     }
 
     /// Regions of the PLC other than the exterior, in id order.
@@ -190,7 +469,17 @@ impl Plc {
             .collect()
     }
 
-    /// Ear clipping of facet `i` (see [`Plc::triangulate_facets`]).
+    /// The triangles of facet `i`: for polygons of up to 64 vertices the
+    /// triangulation maximising the worst triangle shape (dynamic
+    /// programming over the polygon's diagonals, every triangle exactly
+    /// counter-clockwise in the facet's projection, which for a simple
+    /// polygon makes the triangles tile it), else — or when no such
+    /// triangulation exists — ear clipping, fattest ear first.
+    ///
+    /// Maximising the worst shape matters for Voronoi faces: their
+    /// vertices include points at nearly straight angles (where the edges
+    /// of other faces end on theirs), and a triangle of three such points
+    /// is a needle that overlaps its neighbour's.
     pub fn triangulate_facet(&self, i: usize) -> Result<Vec<[u32; 3]>, MeshError> {
         let poly = &self.facets[i].polygon;
         let n = self.facet_normal(i);
@@ -205,11 +494,17 @@ impl Plc {
             .iter()
             .map(|&v| proj.apply(self.points[v as usize]))
             .collect();
+        if poly.len() <= MAXMIN_VERTICES {
+            let p: Vec<DVec3> = poly.iter().map(|&v| self.points[v as usize]).collect();
+            if let Some(t) = maxmin_triangulation(&q, &p) {
+                return Ok(t.into_iter().map(|t| t.map(|k| poly[k])).collect());
+            }
+        }
         let mut ring: Vec<usize> = (0..poly.len()).collect();
         let mut out = Vec::with_capacity(poly.len().saturating_sub(2));
         while ring.len() > 3 {
             let m = ring.len();
-            let ear = (0..m).find(|&k| {
+            let is_ear = |k: usize| {
                 let (a, b, c) = (ring[(k + m - 1) % m], ring[k], ring[(k + 1) % m]);
                 if orient2d(q[a], q[b], q[c]) != Sign::Positive {
                     return false;
@@ -224,7 +519,21 @@ impl Plc {
                         || q[o] == q[c]
                         || !in_closed_triangle(q[a], q[b], q[c], q[o])
                 })
-            });
+            };
+            // The fattest ear, not the first: Voronoi faces have vertices
+            // at (nearly) straight angles where other faces meet their
+            // edges, and cutting such a vertex off first leaves a needle
+            // triangle that the neighbouring face's needle then overlaps.
+            let shape = |k: usize| {
+                let [a, b, c] = [ring[(k + m - 1) % m], ring[k], ring[(k + 1) % m]]
+                    .map(|j| self.points[poly[j] as usize]);
+                triangle_shape(a, b, c)
+            };
+            let ear = (0..m)
+                .filter(|&k| is_ear(k))
+                .map(|k| (k, shape(k)))
+                .max_by(|x, y| x.1.total_cmp(&y.1))
+                .map(|(k, _)| k);
             let Some(k) = ear else {
                 return Err(MeshError::SelfIntersectingFacet {
                     facet: i,
@@ -440,4 +749,76 @@ pub(crate) fn orient2d(a: DVec2, b: DVec2, c: DVec2) -> Sign {
 pub(crate) fn in_closed_triangle(a: DVec2, b: DVec2, c: DVec2, p: DVec2) -> bool {
     let s = [orient2d(a, b, p), orient2d(b, c, p), orient2d(c, a, p)];
     !(s.contains(&Sign::Positive) && s.contains(&Sign::Negative))
+}
+
+/// Shape quality of a triangle in 3D: `4√3 · area / Σ edge²`, 1 for an
+/// equilateral triangle, 0 for a degenerate one (vertices relative to the
+/// first, so large offsets cancel first).
+fn triangle_shape(a: DVec3, b: DVec3, c: DVec3) -> f64 {
+    let (u, v) = (b - a, c - a);
+    let sum = u.length_squared() + v.length_squared() + (c - b).length_squared();
+    if sum > 0.0 {
+        2.0 * 3f64.sqrt() * u.cross(v).length() / sum
+    } else {
+        0.0
+    }
+}
+
+/// Facets up to this size are triangulated by [`maxmin_triangulation`]
+/// (O(n³)); larger ones by ear clipping.
+const MAXMIN_VERTICES: usize = 64;
+
+/// The triangulation of the simple polygon `q` (projected, counter-
+/// clockwise; `p` the same vertices in 3D) that maximises the smallest
+/// [`triangle_shape`], with every triangle exactly counter-clockwise in
+/// `q`; `None` when no triangulation has only such triangles. Indices are
+/// positions in the polygon.
+///
+/// Why positive triangles suffice: every point of the plane is covered by
+/// as many positive triangles as the boundary winds around it (the
+/// triangles' boundaries sum to the polygon's), which is 1 inside a simple
+/// counter-clockwise polygon and 0 outside, so the triangles tile it.
+fn maxmin_triangulation(q: &[DVec2], p: &[DVec3]) -> Option<Vec<[usize; 3]>> {
+    let n = q.len();
+    if n < 3 {
+        return None;
+    }
+    // best[i][j]: the best worst shape of the sub-polygon i..=j, and the
+    // apex k of the triangle on the chord i–j.
+    let mut best = vec![vec![(f64::INFINITY, usize::MAX); n]; n];
+    for len in 2..n {
+        for i in 0..n - len {
+            let j = i + len;
+            let mut cell = (f64::NEG_INFINITY, usize::MAX);
+            for k in i + 1..j {
+                let (l, r) = (best[i][k].0, best[k][j].0);
+                if l == f64::NEG_INFINITY || r == f64::NEG_INFINITY {
+                    continue;
+                }
+                if orient2d(q[i], q[k], q[j]) != Sign::Positive {
+                    continue;
+                }
+                let worst = triangle_shape(p[i], p[k], p[j]).min(l).min(r);
+                if worst > cell.0 || cell.1 == usize::MAX {
+                    cell = (worst, k);
+                }
+            }
+            best[i][j] = cell;
+        }
+    }
+    if best[0][n - 1].1 == usize::MAX {
+        return None;
+    }
+    let mut out = Vec::with_capacity(n - 2);
+    let mut stack = vec![(0, n - 1)];
+    while let Some((i, j)) = stack.pop() {
+        if j - i < 2 {
+            continue;
+        }
+        let k = best[i][j].1;
+        out.push([i, k, j]);
+        stack.push((i, k));
+        stack.push((k, j));
+    }
+    Some(out)
 }

@@ -106,13 +106,7 @@ impl Plc {
                     reason: format!("zero area ({area:e})"),
                 });
             }
-            let unit = n.normalize();
-            let p0 = self.points[f.polygon[0] as usize];
-            let off = f
-                .polygon
-                .iter()
-                .map(|&v| (self.points[v as usize] - p0).dot(unit).abs())
-                .fold(0.0, f64::max);
+            let off = self.facet_off_plane(i);
             if off > PLANARITY_TOLERANCE * diag {
                 return Err(MeshError::NonPlanarFacet {
                     facet: i,

@@ -1,0 +1,115 @@
+//! `terrane mesh` end to end on the layered box: every back end of the
+//! build writes the VTU, the TSolid and the model with the mesh attached;
+//! region volumes of the mesh equal the model's; bad flags exit 1.
+
+mod export_fixtures;
+
+use export_fixtures::{model_file, temp_dir};
+use std::path::Path;
+use std::process::{Command, Output};
+use terrane::io::native::{load_model_dir, save_model_dir, NativeFormat};
+use terrane::topology::RegionId;
+
+fn terrane(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_terrane"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .unwrap()
+}
+
+fn backends() -> Vec<&'static str> {
+    if terrane::NATIVE {
+        vec!["native", "pure"]
+    } else {
+        vec!["pure"]
+    }
+}
+
+#[test]
+fn mesh_writes_vtu_tsolid_and_the_model_with_its_mesh() {
+    let dir = temp_dir("cli-mesh");
+    save_model_dir(&dir.join("run1"), &model_file(false), NativeFormat::Json).unwrap();
+    for b in backends() {
+        let out = format!("m-{b}");
+        let o = terrane(
+            &[
+                "mesh",
+                "run1",
+                "--quality",
+                "2",
+                "--max-volume",
+                "0.5",
+                "--backend",
+                b,
+                "-o",
+                &out,
+            ],
+            &dir,
+        );
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            o.status.success(),
+            "{b}: {stdout}{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(stdout.contains("minimum dihedral"), "{stdout}");
+        assert!(stdout.contains("bandwidth"), "{stdout}");
+        let out = dir.join(&out);
+        // The model comes back with the mesh as an attribute of both regions.
+        let f = load_model_dir(&out).unwrap();
+        let e = f.meshes.get("mesh").expect("mesh registered");
+        assert_eq!(e.regions.len(), 2, "{b}");
+        let mesh = &e.mesh;
+        for r in e.regions.iter().map(|&r| RegionId(r)) {
+            let v = mesh.region_volume(r);
+            assert!(
+                (v - 16.0).abs() < 1e-9 * 16.0,
+                "{b}: region {r:?} volume {v}"
+            );
+        }
+        // Every tetrahedron is written, with its cell data.
+        let vtu = std::fs::read(out.join("mesh.vtu")).unwrap();
+        let text = String::from_utf8_lossy(&vtu);
+        let cells = format!("NumberOfCells=\"{}\"", mesh.tets.len());
+        assert!(text.contains(&cells), "{b}: {cells} missing");
+        for a in ["\"region\"", "\"formation\"", "\"quality\""] {
+            assert!(text.contains(a), "{b}: {a}");
+        }
+        let so = std::fs::read_to_string(out.join("mesh.so")).unwrap();
+        assert!(so.starts_with("GOCAD TSolid"), "{b}");
+        assert_eq!(
+            so.lines().filter(|l| l.starts_with("TETRA ")).count(),
+            mesh.tets.len(),
+            "{b}"
+        );
+        let v = terrane(&["validate", out.to_str().unwrap()], &dir);
+        assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stderr));
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn mesh_rejects_bad_flags_with_one_line() {
+    let dir = temp_dir("cli-mesh-bad");
+    save_model_dir(&dir.join("run1"), &model_file(false), NativeFormat::Json).unwrap();
+    for (args, needle) in [
+        (
+            vec!["mesh", "run1", "--backend", "magic"],
+            "unknown mesher `magic`",
+        ),
+        (
+            vec!["mesh", "run1", "--order", "random"],
+            "unknown numbering `random`",
+        ),
+        (vec!["mesh", "missing"], "missing"),
+    ] {
+        let o = terrane(&args, &dir);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {e}");
+        assert_eq!(e.trim().lines().count(), 1, "{e}");
+        assert!(e.contains(needle), "{e}");
+    }
+    assert!(!dir.join("mesh").exists(), "nothing written on failure");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
