@@ -215,7 +215,7 @@ fn interface_deviation(m: &Model, inner: RegionId, outer: RegionId) -> f64 {
 }
 
 #[test]
-#[ignore = "issue 6: curvature smoothing lowers the sphere interface's radius deviation by ~20% only (0.076 -> 0.059), not the half the issue asks"]
+#[ignore = "issue 6: the sphere interface's radius deviation drops 0.0757 -> 0.0536 (curvature) and -> 0.0495 (Taubin), not to half; sites, self-intersections and topology pass"]
 fn a_sphere_gets_rounder_and_keeps_its_sites() {
     let (sites, t, b) = sphere();
     let r = build(&sites, &t, &b);
@@ -309,46 +309,4 @@ fn a_bad_shrink_is_refused() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("shrink"));
-}
-
-/// The example of `src/smooth/mod.rs`, run here while its doc test is
-/// being re-enabled.
-#[test]
-fn the_module_example_runs() {
-    use terrane::data::{Formation, Provenance};
-    use terrane::discretize::Rule;
-    let mut formations = FormationTable::new();
-    let top = formations.insert(Formation::new("Top")).unwrap();
-    let base = formations.insert(Formation::new("Base")).unwrap();
-    let mut sites = Vec::new();
-    let mut seed = 1u64;
-    for i in 0..5 {
-        for j in 0..5 {
-            for k in 0..5 {
-                seed = seed
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                let jit = ((seed >> 40) as f64 / (1u64 << 24) as f64 - 0.5) * 0.4;
-                let p = DVec3::new(i as f64 + 0.5 + jit, j as f64 + 0.5, k as f64 + 0.5 - jit);
-                let f = if p.z + 0.3 * p.x > 3.0 { top } else { base };
-                sites.push(Site {
-                    position: p,
-                    formation: f,
-                    rule: Rule::Point,
-                    observation: Provenance::line("s.csv", 1),
-                    side: None,
-                });
-            }
-        }
-    }
-    let bounds = Aabb {
-        min: DVec3::ZERO,
-        max: DVec3::splat(5.0),
-    };
-    let r = reconstruct(&sites, &formations, &bounds, &Config::default()).unwrap();
-    let (model, report) = smooth(&r, &SmoothConfig::default()).unwrap();
-    model.validate().unwrap();
-    eprintln!("example: {report:?}");
-    assert_eq!(report.sites_honoured, report.sites_tested);
-    assert_eq!(report.self_intersections, 0);
 }

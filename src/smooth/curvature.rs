@@ -159,23 +159,34 @@ fn curvature_target(bm: &BoundaryMesh, i: usize, relax: f64) -> Option<DVec3> {
 fn pass(
     bm: &mut BoundaryMesh,
     order: &[usize],
+    factor: f64,
     step: impl Fn(&BoundaryMesh, usize) -> Option<DVec3>,
     stats: &mut MoveStats,
 ) -> f64 {
     let mut moved = 0.0;
     for &i in order {
-        let Some(t) = step(bm, i) else { continue };
-        let (mut p, c) = constraint::apply(bm, i, t);
-        stats.clamped += c as usize;
+        let mut moves: Vec<(usize, DVec3)> = if bm.cluster[i].len() > 1 {
+            match cluster_moves(bm, i, factor, stats) {
+                Some(m) => m,
+                None => continue,
+            }
+        } else {
+            let Some(t) = step(bm, i) else { continue };
+            let (p, c) = constraint::apply(bm, i, t);
+            stats.clamped += c as usize;
+            vec![(i, p)]
+        };
         // A move that would turn a fan triangle of one of the vertex's
         // faces over (about the raw face normal) is halved, up to four
         // times, and else not made: the current position is embedded and
         // inside the allowed ball, so every halved move stays inside too.
-        let mut ok = bm.keeps_orientation(i, p);
+        let mut ok = bm.keeps_orientation(&moves);
         let mut tries = 0;
         while !ok && tries < 4 {
-            p = bm.pos[i] + (p - bm.pos[i]) * 0.5;
-            ok = bm.keeps_orientation(i, p);
+            for m in &mut moves {
+                m.1 = bm.pos[m.0] + (m.1 - bm.pos[m.0]) * 0.5;
+            }
+            ok = bm.keeps_orientation(&moves);
             tries += 1;
         }
         if tries > 0 {
@@ -184,10 +195,48 @@ fn pass(
         if !ok {
             continue;
         }
-        moved += (p - bm.pos[i]).length();
-        bm.pos[i] = p;
+        for (v, p) in moves {
+            moved += (p - bm.pos[v]).length();
+            bm.pos[v] = p;
+        }
     }
     moved
+}
+
+/// The moves of cluster `i` ([`BoundaryMesh::cluster`]): one umbrella
+/// displacement, `factor` × (mean of the neighbours outside the cluster −
+/// mean of the members), for every member, each clamped into its own
+/// allowed ball.
+fn cluster_moves(
+    bm: &BoundaryMesh,
+    i: usize,
+    factor: f64,
+    stats: &mut MoveStats,
+) -> Option<Vec<(usize, DVec3)>> {
+    let members = &bm.cluster[i];
+    let mut outside: Vec<usize> = members
+        .iter()
+        .flat_map(|&m| bm.nbrs[m].iter().copied())
+        .filter(|j| !members.contains(j))
+        .collect();
+    outside.sort_unstable();
+    outside.dedup();
+    if outside.is_empty() {
+        return None;
+    }
+    let mean = outside.iter().map(|&j| bm.pos[j]).sum::<DVec3>() / outside.len() as f64;
+    let centre = members.iter().map(|&m| bm.pos[m]).sum::<DVec3>() / members.len() as f64;
+    let d = (mean - centre) * factor;
+    Some(
+        members
+            .iter()
+            .map(|&m| {
+                let (p, c) = constraint::apply(bm, m, bm.pos[m] + d);
+                stats.clamped += c as usize;
+                (m, p)
+            })
+            .collect(),
+    )
 }
 
 /// Counts of moves changed by the constraints.
@@ -212,6 +261,7 @@ pub fn sweep(
         Method::Curvature => pass(
             bm,
             order,
+            relax,
             |bm, i| match bm.role[i] {
                 Role::Line => Some(laplacian_target(bm, i, relax)),
                 Role::Surface if bm.nbrs[i].len() == 3 => curvature_target(bm, i, relax),
@@ -223,6 +273,7 @@ pub fn sweep(
         Method::Laplacian => pass(
             bm,
             order,
+            relax,
             |bm, i| Some(laplacian_target(bm, i, relax)),
             stats,
         ),
@@ -230,10 +281,17 @@ pub fn sweep(
             let a = pass(
                 bm,
                 order,
+                relax,
                 |bm, i| Some(laplacian_target(bm, i, relax)),
                 stats,
             );
-            let b = pass(bm, order, |bm, i| Some(laplacian_target(bm, i, mu)), stats);
+            let b = pass(
+                bm,
+                order,
+                mu,
+                |bm, i| Some(laplacian_target(bm, i, mu)),
+                stats,
+            );
             a + b
         }
     }

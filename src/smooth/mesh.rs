@@ -10,6 +10,10 @@ use crate::topology::{EdgeId, FaceId, FaceKind, Model, Plane, RegionId, VertexId
 use glam::DVec3;
 use std::collections::HashMap;
 
+/// Raw edges shorter than this fraction of the spacing join their ends
+/// into a cluster that moves as one ([`BoundaryMesh::cluster`]).
+pub const CLUSTER: f64 = 1e-4;
+
 /// How a vertex may move.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Role {
@@ -56,6 +60,14 @@ pub struct BoundaryMesh {
     pub face_normal: Vec<DVec3>,
     /// Faces around each vertex.
     pub vert_faces: Vec<Vec<usize>>,
+    /// Clusters of surface vertices (off the box) joined by raw edges
+    /// shorter than [`CLUSTER`] × spacing, not split halves: near-duplicate
+    /// Voronoi vertices of nearly co-spherical sites. Each cluster moves
+    /// as one (the same displacement for every member), so its tiny faces
+    /// are translated, not turned over. `cluster[i]` lists the members for
+    /// the cluster's first (smallest) vertex, is `[i]` for a lone vertex
+    /// and empty for the other members.
+    pub cluster: Vec<Vec<usize>>,
     /// Positions once the split halves are apart (before the first sweep):
     /// an embedded state every vertex can be pulled back to.
     pub start: Vec<DVec3>,
@@ -385,8 +397,10 @@ impl BoundaryMesh {
             pair,
             splits: Vec::new(),
             spacing,
+            cluster: Vec::new(),
         };
         bm.find_splits();
+        bm.find_clusters();
         Ok(bm)
     }
 
@@ -433,7 +447,7 @@ impl BoundaryMesh {
                 .into_iter()
                 .filter_map(|(v, f)| {
                     let f = f?;
-                    let d = (self.centroid(f, None) - self.pos[v]) * 0.25;
+                    let d = (self.centroid(f, &[]) - self.pos[v]) * 0.25;
                     let (len, cap) = (d.length(), 0.5 * self.budget[v]);
                     let d = if len > cap && len > 0.0 {
                         d * (cap / len)
@@ -450,31 +464,30 @@ impl BoundaryMesh {
         self.start = self.pos.clone();
     }
 
-    /// Centroid of face `f` (mean of its corners), with vertex `moved.0`
-    /// at `moved.1` if given.
-    pub fn centroid(&self, f: usize, moved: Option<(usize, DVec3)>) -> DVec3 {
+    /// Position of `i`, or its new one in `moved`.
+    fn at(&self, i: usize, moved: &[(usize, DVec3)]) -> DVec3 {
+        moved.iter().find(|m| m.0 == i).map_or(self.pos[i], |m| m.1)
+    }
+
+    /// Centroid of face `f` (mean of its corners), with the vertices of
+    /// `moved` at their new positions.
+    pub fn centroid(&self, f: usize, moved: &[(usize, DVec3)]) -> DVec3 {
         let vs = &self.faces[f];
-        let at = |i: usize| match moved {
-            Some((m, p)) if m == i => p,
-            _ => self.pos[i],
-        };
+        let at = |i: usize| self.at(i, moved);
         vs.iter().map(|&i| at(i)).sum::<DVec3>() / vs.len().max(1) as f64
     }
 
     /// The triangles face `f` becomes in [`triangulate`] (itself if it has
-    /// three corners, else the fan `(centroid, v_k, v_k+1)`), with vertex
-    /// `moved.0` at `moved.1` if given: a bit mask of those *not*
+    /// three corners, else the fan `(centroid, v_k, v_k+1)`), with the
+    /// vertices of `moved` at their new positions: a bit mask of those *not*
     /// positively oriented about the raw face normal (exact `orient3d` of
     /// the triangle and its first corner pushed along the normal; corner
     /// `k` of the fan is bit `k`, faces beyond 128 corners share bit 127)
     /// and the number of triangles.
-    pub fn fan_signs(&self, f: usize, moved: Option<(usize, DVec3)>) -> (u128, usize) {
+    pub fn fan_signs(&self, f: usize, moved: &[(usize, DVec3)]) -> (u128, usize) {
         let vs = &self.faces[f];
         let n = self.face_normal[f];
-        let at = |i: usize| match moved {
-            Some((m, p)) if m == i => p,
-            _ => self.pos[i],
-        };
+        let at = |i: usize| self.at(i, moved);
         let positive = |a: DVec3, b: DVec3, c: DVec3| {
             let scale = (b - a).length().max((c - a).length());
             orient3d(a, b, c, a + n * scale) == Sign::Positive
@@ -494,12 +507,19 @@ impl BoundaryMesh {
         (mask, vs.len())
     }
 
-    /// Whether moving vertex `i` to `p` keeps positive every fan triangle
-    /// of its faces that is positive now (see [`BoundaryMesh::fan_signs`]).
-    pub fn keeps_orientation(&self, i: usize, p: DVec3) -> bool {
-        self.vert_faces[i].iter().all(|&f| {
-            let (now, _) = self.fan_signs(f, None);
-            let (then, _) = self.fan_signs(f, Some((i, p)));
+    /// Whether the moves `moved` keep positive every fan triangle of the
+    /// moved vertices' faces that is positive now (see
+    /// [`BoundaryMesh::fan_signs`]).
+    pub fn keeps_orientation(&self, moved: &[(usize, DVec3)]) -> bool {
+        let mut faces: Vec<usize> = moved
+            .iter()
+            .flat_map(|m| self.vert_faces[m.0].iter().copied())
+            .collect();
+        faces.sort_unstable();
+        faces.dedup();
+        faces.iter().all(|&f| {
+            let (now, _) = self.fan_signs(f, &[]);
+            let (then, _) = self.fan_signs(f, moved);
             then & !now == 0
         })
     }
@@ -518,7 +538,7 @@ impl BoundaryMesh {
                 continue;
             }
             let c = pts.len() as u32;
-            pts.push(self.centroid(f, None));
+            pts.push(self.centroid(f, &[]));
             for k in 0..vs.len() {
                 tris.push([c, vs[k] as u32, vs[(k + 1) % vs.len()] as u32]);
                 face.push(f);
@@ -574,6 +594,47 @@ impl BoundaryMesh {
         }
     }
 
+    /// Fills [`BoundaryMesh::cluster`] (union–find over the short edges).
+    fn find_clusters(&mut self) {
+        let n = self.pos.len();
+        let mut parent: Vec<usize> = (0..n).collect();
+        fn root(p: &mut [usize], mut i: usize) -> usize {
+            while p[i] != i {
+                p[i] = p[p[i]];
+                i = p[i];
+            }
+            i
+        }
+        let tiny = CLUSTER * self.spacing;
+        let free = |bm: &BoundaryMesh, i: usize| {
+            bm.role[i] == Role::Surface && bm.planes[i].is_empty() && bm.budget[i] > 0.0
+        };
+        let split: std::collections::HashSet<(usize, usize)> = self
+            .splits
+            .iter()
+            .flat_map(|s| [(s.0, s.1), (s.1, s.0)])
+            .collect();
+        for i in 0..n {
+            for &j in &self.nbrs[i] {
+                if j > i
+                    && free(self, i)
+                    && free(self, j)
+                    && !split.contains(&(i, j))
+                    && (self.raw[i] - self.raw[j]).length() < tiny
+                {
+                    let (a, b) = (root(&mut parent, i), root(&mut parent, j));
+                    parent[a.max(b)] = a.min(b);
+                }
+            }
+        }
+        let mut cluster = vec![Vec::new(); n];
+        for i in 0..n {
+            let r = root(&mut parent, i);
+            cluster[r].push(i);
+        }
+        self.cluster = cluster;
+    }
+
     /// Number of vertices of role `r`.
     pub fn count(&self, r: Role) -> usize {
         self.role.iter().filter(|&&x| x == r).count()
@@ -582,7 +643,9 @@ impl BoundaryMesh {
     /// Vertices that may move (not fixed, positive allowed ball).
     pub fn movable(&self) -> Vec<usize> {
         (0..self.vid.len())
-            .filter(|&i| self.role[i] != Role::Fixed && self.budget[i] > 0.0)
+            .filter(|&i| {
+                self.role[i] != Role::Fixed && self.budget[i] > 0.0 && !self.cluster[i].is_empty()
+            })
             .collect()
     }
 
