@@ -39,7 +39,8 @@
 //!
 //! Every position the smoothing produces obeys the rule: the split halves
 //! are placed apart through [`apply`]; a sweep's move goes through
-//! [`apply`] and is then only halved toward the current position (the ball
+//! [`apply`] (for a cluster, every member through its own) and is then
+//! only halved toward the current position (the ball
 //! is convex and both ends are in it, on the same box planes); the
 //! untangling's umbrella steps go through [`apply`] and its pull-backs are
 //! convex combinations of the current and start positions. So the proof

@@ -15,6 +15,10 @@
 //!    Laplacian / Taubin step for comparison, on every movable vertex in
 //!    a seeded random order, sweep after sweep until the total
 //!    displacement of a sweep is below ε or the sweep limit is reached.
+//!    Near-duplicate Voronoi vertices (raw edges shorter than
+//!    [`mesh::CLUSTER`] × spacing, from nearly co-spherical sites) move
+//!    as one cluster by an umbrella step, so their tiny faces are
+//!    translated rather than turned over.
 //! 3. **Constraint** ([`constraint`], §3.3.2): every move is clamped into
 //!    the vertex's allowed ball, a shrunk part of its own empty Delaunay
 //!    ball; box vertices stay on their box planes; vertices on a triple
