@@ -215,7 +215,7 @@ fn interface_deviation(m: &Model, inner: RegionId, outer: RegionId) -> f64 {
 }
 
 #[test]
-#[ignore = "issue 6: the sphere interface's radius deviation drops 0.0757 -> 0.0536 (curvature) and -> 0.0495 (Taubin), not to half; sites, self-intersections and topology pass"]
+#[ignore = "issue 6: sites, self-intersections and topology pass, but the radius deviation only drops 0.0757 -> 0.0493 (curvature) / 0.0495 (Taubin), not to half (0.0379), and the max dihedral rises to ~pi at near-degenerate triangles"]
 fn a_sphere_gets_rounder_and_keeps_its_sites() {
     let (sites, t, b) = sphere();
     let r = build(&sites, &t, &b);

@@ -73,11 +73,30 @@ fn height_for(k: f64, d: f64, r0: f64) -> f64 {
     k.signum() * (z0 - s).abs()
 }
 
+/// The three neighbours of a surface vertex of degree 3, unless the
+/// four points are too close to degenerate for the sphere through them to
+/// mean anything (two of them nearer than [`WELL_SHAPED`] × the largest
+/// distance among them, as next to a cluster of near-duplicate vertices).
 fn three(bm: &BoundaryMesh, i: usize) -> Option<[DVec3; 3]> {
     let n = &bm.nbrs[i];
-    (bm.role[i] == Role::Surface && n.len() == 3)
-        .then(|| [bm.pos[n[0]], bm.pos[n[1]], bm.pos[n[2]]])
+    if bm.role[i] != Role::Surface || n.len() != 3 {
+        return None;
+    }
+    let q = [bm.pos[n[0]], bm.pos[n[1]], bm.pos[n[2]]];
+    let all = [bm.pos[i], q[0], q[1], q[2]];
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    for a in 0..4 {
+        for b in a + 1..4 {
+            let d = (all[a] - all[b]).length();
+            lo = lo.min(d);
+            hi = hi.max(d);
+        }
+    }
+    (lo > WELL_SHAPED * hi).then_some(q)
 }
+
+/// See [`three`].
+const WELL_SHAPED: f64 = 1e-3;
 
 /// Discrete curvature 1/R of vertex `i` (signed along its reference
 /// normal), for surface vertices of degree 3.
@@ -264,7 +283,11 @@ pub fn sweep(
             relax,
             |bm, i| match bm.role[i] {
                 Role::Line => Some(laplacian_target(bm, i, relax)),
-                Role::Surface if bm.nbrs[i].len() == 3 => curvature_target(bm, i, relax),
+                // Ill-shaped neighbourhoods (see `three`) take the umbrella
+                // step.
+                Role::Surface if bm.nbrs[i].len() == 3 => {
+                    curvature_target(bm, i, relax).or_else(|| Some(laplacian_target(bm, i, relax)))
+                }
                 Role::Surface => Some(laplacian_target(bm, i, relax)),
                 Role::Fixed => None,
             },

@@ -254,7 +254,6 @@ pub fn smooth(
     report.surface_vertices = bm.count(mesh::Role::Surface);
     report.line_vertices = bm.count(mesh::Role::Line);
     report.fixed_vertices = bm.count(mesh::Role::Fixed);
-    report.before.curvature_deviation = curvature::curvature_deviation(&bm);
     let movable = bm.movable();
     let eps = cfg
         .tolerance
@@ -263,6 +262,9 @@ pub fn smooth(
     let mut rng = crate::delaunay::pure::order::SplitMix64(cfg.seed);
     let mut order = movable;
     bm.separate_split_pairs();
+    // The raw curvature deviation is measured once the split halves are
+    // apart (at one point they make every neighbouring sphere degenerate).
+    report.before.curvature_deviation = curvature::curvature_deviation(&bm);
     let mut stats = curvature::MoveStats::default();
     for _ in 0..cfg.max_sweeps {
         // Fisher–Yates with the seeded generator: the paper visits vertices
