@@ -41,7 +41,9 @@ pub mod mesh;
 /// Safe wrappers around TetGen and OpenMesh (default `native` build only).
 #[cfg(all(feature = "native", not(feature = "pure-rust")))]
 pub mod native;
+pub mod picture;
 pub mod reconstruct;
+pub mod section;
 /// Topology-preserving smoothing of formation boundaries inside the Delaunay balls (§3.3).
 pub mod smooth;
 /// Radial Edge topology of the model: handles, Euler operators, validator.

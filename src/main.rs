@@ -39,6 +39,7 @@ mod cli {
     pub mod info;
     pub mod locate;
     pub mod mesh;
+    pub mod section;
     // The API for the long-running subcommands (build, smooth, mesh,
     // gravity); not every helper has a caller yet.
     #[allow(dead_code)]
@@ -66,6 +67,7 @@ Examples:
   terrane gravity run1/ --stations grid:41,25   gravity anomaly map (gravity/gz.png)
   terrane locate run1/ wells.csv                formation at each point
   terrane mesh run1/ --quality 1.4 -o mesh/     tetrahedral mesh (mesh.vtu, mesh.so)
+  terrane section run1/ --plane y=5410000       cross-section PNG (section.png)
 
 Exit codes: 0 success, 1 user error (message names the file and line),
 2 internal error (please report it)."
@@ -110,6 +112,9 @@ enum Command {
     /// (TetGen or the pure-Rust mesher), report their quality, and write
     /// VTU, GOCAD TSolid and the model with the mesh attached.
     Mesh(cli::mesh::Args),
+    /// Draw a cross-section, a horizontal slice or the geological map of a
+    /// saved model as a PNG, coloured by formation, with legend and axes.
+    Section(cli::section::Args),
 }
 
 fn dispatch(command: Command, ctx: &Context) -> Result<(), CliError> {
@@ -123,6 +128,7 @@ fn dispatch(command: Command, ctx: &Context) -> Result<(), CliError> {
         Command::Gravity(a) => cli::gravity::run(a, ctx),
         Command::Locate(a) => cli::locate::run(a, ctx),
         Command::Mesh(a) => cli::mesh::run(a, ctx),
+        Command::Section(a) => cli::section::run(a, ctx),
     }
 }
 

@@ -151,3 +151,71 @@ fn locate_gives_each_site_its_own_formation() {
     assert!(err.contains("points.csv:3"), "{err}");
     std::fs::remove_dir_all(&out).unwrap();
 }
+
+/// `terrane section`: a map and a vertical section of a built model are
+/// PNGs whose plot pixels carry the formations' colours; `build` draws the
+/// overview; a plane outside the box exits 1.
+#[test]
+fn section_draws_formation_colours() {
+    let out = scratch("section");
+    let o = terrane(&[
+        "build",
+        &data("project.toml"),
+        "-o",
+        &out.display().to_string(),
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        out.join("overview.png").is_file(),
+        "build draws the overview"
+    );
+    let file = terrane::io::native::load_model_dir(&out).unwrap();
+    let colours: Vec<[u8; 3]> = file.formations.iter().map(|(_, f)| f.color.0).collect();
+    let c = file.bounds.center();
+    // The project's layers are flat-lying: a horizontal slice may cut one.
+    for (plane, png, least) in [
+        ("map".to_string(), "map.png", 2),
+        (format!("y={}", c.y), "sec.png", 2),
+        (format!("z={}", c.z), "slice.png", 1),
+    ] {
+        let p = out.join(png);
+        let o = terrane(&[
+            "section",
+            &out.display().to_string(),
+            "--plane",
+            &plane,
+            "-o",
+            &p.display().to_string(),
+        ]);
+        assert!(
+            o.status.success(),
+            "{plane}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&p).unwrap()));
+        let mut reader = dec.read_info().unwrap();
+        let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        let px: Vec<[u8; 3]> = buf[..info.buffer_size()]
+            .chunks(3)
+            .map(|c| [c[0], c[1], c[2]])
+            .collect();
+        let shown = colours
+            .iter()
+            .filter(|c| px.iter().filter(|p| p == c).count() > 200)
+            .count();
+        assert!(shown >= least, "{plane}: {shown} formation colours drawn");
+    }
+    let o = terrane(&[
+        "section",
+        &out.display().to_string(),
+        "--plane",
+        &format!("x={}", file.bounds.max.x + 1e5),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("misses the model box"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    std::fs::remove_dir_all(&out).unwrap();
+}

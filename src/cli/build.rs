@@ -18,8 +18,9 @@ use super::progress::Progress;
 #[derive(clap::Args, Debug)]
 #[command(after_help = "\
 Writes <out>/model.json (or model.bin with --binary: the whole model, loadable
-by `terrane validate`, `terrane export`, ...) and <out>/boundary.vtu (every face
-with cell data region, formation and kind; open it in ParaView).
+by `terrane validate`, `terrane export`, ...), <out>/boundary.vtu (every face
+with cell data region, formation and kind; open it in ParaView) and
+<out>/overview.png (the geological map above a section through the box).
 
 Examples:
   terrane build project.toml -o model/
@@ -36,6 +37,9 @@ pub struct Args {
     /// Write the compact binary model file instead of JSON.
     #[arg(long)]
     pub binary: bool,
+    /// Do not draw overview.png (the geological map above a section).
+    #[arg(long)]
+    pub no_overview: bool,
 }
 
 /// The back end named on the command line, or a user error listing the
@@ -102,6 +106,16 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     let surfaces = SurfaceExport::from_model(&r.model, &r.formations)?;
     let vtu = terrane::io::vtk_xml::write_vtu_surfaces(&args.out.join("boundary.vtu"), &surfaces)?;
     let t_write = spin.finish("written");
+    let overview = if args.no_overview {
+        None
+    } else {
+        let spin = Progress::spinner(ctx, "drawing the overview (map and section)");
+        let img = terrane::section::overview(&r, 640).map_err(CliError::user)?;
+        let p = args.out.join("overview.png");
+        terrane::section::write_png(&p, &img).map_err(CliError::user)?;
+        spin.finish("overview drawn");
+        Some(p)
+    };
     if !ctx.quiet {
         print!("{}", summary(&r, status.as_str()));
         println!(
@@ -112,6 +126,9 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
             t0.elapsed().as_secs_f64()
         );
         println!("wrote {} and {}", written.display(), vtu.display());
+        if let Some(p) = &overview {
+            println!("wrote {}", p.display());
+        }
     }
     Ok(())
 }

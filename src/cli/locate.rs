@@ -1,12 +1,13 @@
 //! `terrane locate`: the formation and region at points read from a CSV.
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
+use terrane::delaunay::Backend;
 use terrane::io::atomic::write_bytes;
-use terrane::io::native;
+use terrane::io::native::{self, ModelFile};
 use terrane::io::points::read_points;
-use terrane::reconstruct::{reconstruct, Config};
+use terrane::reconstruct::{reconstruct, Config, Reconstruction};
 
 use super::build::backend;
 use super::common::{CliError, Context};
@@ -54,34 +55,7 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
         file.name,
         pts.points.len()
     ));
-    if file.sites.is_empty() {
-        return Err(CliError::user(format!(
-            "{}: the model file holds no sites, so points cannot be located; rebuild it with `terrane build`",
-            args.model.display()
-        )));
-    }
-    let spin = Progress::spinner(ctx, &format!("triangulating {} sites", file.sites.len()));
-    let r = reconstruct(
-        &file.sites,
-        &file.formations,
-        &file.bounds,
-        &Config { backend },
-    )
-    .map_err(|e| CliError::user(format!("{}: {e}", args.model.display())))?;
-    // The rebuilt partition must be the saved one for its region numbers
-    // to mean anything (a hand-edited or smoothed model would differ).
-    let same = r.model.topology.num_regions() == file.model.topology.num_regions()
-        && r.model
-            .topology
-            .regions()
-            .all(|g| r.model.formation(g) == file.model.formation(g));
-    if !same {
-        return Err(CliError::user(format!(
-            "{}: the model's regions are not those of its sites' Voronoi reconstruction (edited model?); rebuild it with `terrane build`",
-            args.model.display()
-        )));
-    }
-    spin.finish("triangulated");
+    let r = rebuild(&file, &args.model, backend, ctx)?;
     let spin = Progress::spinner(ctx, "locating");
     let found = r.locate_many(&pts.points);
     spin.finish(format!("{} points located", found.len()));
@@ -130,6 +104,46 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
         );
     }
     Ok(())
+}
+
+/// The reconstruction of a saved model, rebuilt from its sites (for
+/// point location); fails when the model holds no sites or when the
+/// rebuilt regions are not the saved ones.
+pub fn rebuild(
+    file: &ModelFile,
+    path: &Path,
+    backend: Backend,
+    ctx: &Context,
+) -> Result<Reconstruction, CliError> {
+    if file.sites.is_empty() {
+        return Err(CliError::user(format!(
+            "{}: the model file holds no sites, so points cannot be located; rebuild it with `terrane build`",
+            path.display()
+        )));
+    }
+    let spin = Progress::spinner(ctx, &format!("triangulating {} sites", file.sites.len()));
+    let r = reconstruct(
+        &file.sites,
+        &file.formations,
+        &file.bounds,
+        &Config { backend },
+    )
+    .map_err(|e| CliError::user(format!("{}: {e}", path.display())))?;
+    // The rebuilt partition must be the saved one for its region numbers
+    // to mean anything (a hand-edited or smoothed model would differ).
+    let same = r.model.topology.num_regions() == file.model.topology.num_regions()
+        && r.model
+            .topology
+            .regions()
+            .all(|g| r.model.formation(g) == file.model.formation(g));
+    if !same {
+        return Err(CliError::user(format!(
+            "{}: the model's regions are not those of its sites' Voronoi reconstruction (edited model?); rebuild it with `terrane build`",
+            path.display()
+        )));
+    }
+    spin.finish("triangulated");
+    Ok(r)
 }
 
 /// A CSV field, quoted when it holds a separator or a quote.

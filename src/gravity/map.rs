@@ -3,8 +3,8 @@
 //!
 //! A geophysicist reads anomalies on maps, not in columns: the computed,
 //! observed and residual anomalies are each drawn with [`write_png`].
-//! Text uses a built-in 5×7 bitmap font (upper case), so no font file or
-//! system library is needed in either feature set.
+//! Drawing uses [`crate::picture`] (a built-in bitmap font, no font file
+//! or system library in either feature set).
 
 use glam::DVec3;
 use std::path::Path;
@@ -12,6 +12,7 @@ use std::path::Path;
 use super::stations::StationGrid;
 use super::table::write_atomic;
 use super::GravityError;
+use crate::picture::{label, text_width, tick_step, ticks, Image, TEXT};
 
 /// Colour scale of a map.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -103,17 +104,6 @@ impl MapGrid {
     }
 }
 
-/// An RGB image, 8 bits per channel, rows from the top.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Image {
-    /// Width, pixels.
-    pub width: u32,
-    /// Height, pixels.
-    pub height: u32,
-    /// `width × height × 3` bytes.
-    pub rgb: Vec<u8>,
-}
-
 // Layout, pixels. Fixed margins keep the image size a function of the grid
 // alone (see `map_size`).
 const LEFT: u32 = 136;
@@ -121,7 +111,6 @@ const RIGHT: u32 = 160;
 const TOP: u32 = 44;
 const BOTTOM: u32 = 64;
 const PLOT: f64 = 480.0;
-const TEXT: u32 = 2; // font scale
 const BAR: u32 = 22;
 
 /// Pixel size of the plot area: the longer side of the grid's extent is
@@ -154,11 +143,7 @@ pub fn map_size(grid: &StationGrid) -> (u32, u32) {
 pub fn render(map: &MapGrid, title: &str, unit: &str, palette: Palette) -> Image {
     let (width, height) = map_size(&map.grid);
     let (pw, ph) = plot_size(&map.grid);
-    let mut img = Image {
-        width,
-        height,
-        rgb: vec![255; (width * height * 3) as usize],
-    };
+    let mut img = Image::new(width, height);
     let g = &map.grid;
     let finite = map.values.iter().copied().filter(|v| v.is_finite());
     let (mut lo, mut hi) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
@@ -269,15 +254,7 @@ pub fn write_png(
     palette: Palette,
 ) -> Result<(u32, u32), GravityError> {
     let img = render(map, title, unit, palette);
-    let mut bytes = Vec::new();
-    {
-        let mut enc = png::Encoder::new(&mut bytes, img.width, img.height);
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
-        let mut w = enc.write_header().map_err(|e| GravityError::io(path, e))?;
-        w.write_image_data(&img.rgb)
-            .map_err(|e| GravityError::io(path, e))?;
-    }
+    let bytes = img.png().map_err(|e| GravityError::io(path, e))?;
     write_atomic(path, &bytes)?;
     Ok((img.width, img.height))
 }
@@ -327,150 +304,4 @@ fn ramp(p: Palette, u: f64) -> [u8; 3] {
     let t = x - k as f64;
     let c = |i: usize| (stops[k][i] + t * (stops[k + 1][i] - stops[k][i])).round() as u8;
     [c(0), c(1), c(2)]
-}
-
-/// A "nice" tick step (1, 2 or 5 × 10^k) giving about five ticks.
-fn tick_step(lo: f64, hi: f64) -> f64 {
-    let raw = (hi - lo).abs().max(f64::MIN_POSITIVE) / 5.0;
-    let p = 10f64.powf(raw.log10().floor());
-    let m = raw / p;
-    p * if m < 1.5 {
-        1.0
-    } else if m < 3.5 {
-        2.0
-    } else if m < 7.5 {
-        5.0
-    } else {
-        10.0
-    }
-}
-
-/// Tick positions inside `[lo, hi]`.
-fn ticks(lo: f64, hi: f64) -> Vec<f64> {
-    let s = tick_step(lo, hi);
-    let mut t = (lo / s).ceil() * s;
-    let mut out = Vec::new();
-    while t <= hi + 1e-9 * s && out.len() < 20 {
-        out.push(if t.abs() < 1e-9 * s { 0.0 } else { t });
-        t += s;
-    }
-    out
-}
-
-/// A tick label with as many decimals as the step needs.
-fn label(t: f64, step: f64) -> String {
-    let decimals = if step >= 1.0 {
-        0
-    } else {
-        (-step.log10()).ceil() as usize
-    };
-    format!("{t:.decimals$}")
-}
-
-fn text_width(s: &str) -> u32 {
-    s.chars().count() as u32 * 6 * TEXT
-}
-
-impl Image {
-    fn put(&mut self, x: u32, y: u32, c: [u8; 3]) {
-        if x < self.width && y < self.height {
-            let i = ((y * self.width + x) * 3) as usize;
-            self.rgb[i..i + 3].copy_from_slice(&c);
-        }
-    }
-
-    fn rect(&mut self, x: u32, y: u32, w: u32, h: u32, c: [u8; 3]) {
-        for yy in y..y + h {
-            for xx in x..x + w {
-                self.put(xx, yy, c);
-            }
-        }
-    }
-
-    fn text(&mut self, x: u32, y: u32, s: &str, c: [u8; 3]) {
-        for (k, ch) in s.chars().enumerate() {
-            let rows = glyph(ch);
-            let gx = x + k as u32 * 6 * TEXT;
-            for (r, bits) in rows.iter().enumerate() {
-                for col in 0..5 {
-                    if bits & (0b10000 >> col) != 0 {
-                        self.rect(gx + col * TEXT, y + r as u32 * TEXT, TEXT, TEXT, c);
-                    }
-                }
-            }
-        }
-    }
-
-    fn text_centered(&mut self, cx: u32, y: u32, s: &str, c: [u8; 3]) {
-        let w = text_width(s);
-        self.text(cx.saturating_sub(w / 2), y, s, c);
-    }
-}
-
-/// 5×7 bitmap glyphs, one row per byte (bit 4 is the left column); lower
-/// case is drawn as upper case, unknown characters as a blank.
-fn glyph(c: char) -> [u8; 7] {
-    match c.to_ascii_uppercase() {
-        '0' => [0x0E, 0x11, 0x13, 0x15, 0x19, 0x11, 0x0E],
-        '1' => [0x04, 0x0C, 0x04, 0x04, 0x04, 0x04, 0x0E],
-        '2' => [0x0E, 0x11, 0x01, 0x02, 0x04, 0x08, 0x1F],
-        '3' => [0x1F, 0x02, 0x04, 0x02, 0x01, 0x11, 0x0E],
-        '4' => [0x02, 0x06, 0x0A, 0x12, 0x1F, 0x02, 0x02],
-        '5' => [0x1F, 0x10, 0x1E, 0x01, 0x01, 0x11, 0x0E],
-        '6' => [0x06, 0x08, 0x10, 0x1E, 0x11, 0x11, 0x0E],
-        '7' => [0x1F, 0x01, 0x02, 0x04, 0x08, 0x08, 0x08],
-        '8' => [0x0E, 0x11, 0x11, 0x0E, 0x11, 0x11, 0x0E],
-        '9' => [0x0E, 0x11, 0x11, 0x0F, 0x01, 0x02, 0x0C],
-        '-' => [0x00, 0x00, 0x00, 0x1F, 0x00, 0x00, 0x00],
-        '+' => [0x00, 0x04, 0x04, 0x1F, 0x04, 0x04, 0x00],
-        '.' => [0x00, 0x00, 0x00, 0x00, 0x00, 0x0C, 0x0C],
-        ',' => [0x00, 0x00, 0x00, 0x00, 0x0C, 0x04, 0x08],
-        ':' => [0x00, 0x0C, 0x0C, 0x00, 0x0C, 0x0C, 0x00],
-        '(' => [0x02, 0x04, 0x08, 0x08, 0x08, 0x04, 0x02],
-        ')' => [0x08, 0x04, 0x02, 0x02, 0x02, 0x04, 0x08],
-        '/' => [0x00, 0x01, 0x02, 0x04, 0x08, 0x10, 0x00],
-        '=' => [0x00, 0x00, 0x1F, 0x00, 0x1F, 0x00, 0x00],
-        '_' => [0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x1F],
-        'A' => [0x0E, 0x11, 0x11, 0x1F, 0x11, 0x11, 0x11],
-        'B' => [0x1E, 0x11, 0x11, 0x1E, 0x11, 0x11, 0x1E],
-        'C' => [0x0E, 0x11, 0x10, 0x10, 0x10, 0x11, 0x0E],
-        'D' => [0x1C, 0x12, 0x11, 0x11, 0x11, 0x12, 0x1C],
-        'E' => [0x1F, 0x10, 0x10, 0x1E, 0x10, 0x10, 0x1F],
-        'F' => [0x1F, 0x10, 0x10, 0x1E, 0x10, 0x10, 0x10],
-        'G' => [0x0E, 0x11, 0x10, 0x17, 0x11, 0x11, 0x0F],
-        'H' => [0x11, 0x11, 0x11, 0x1F, 0x11, 0x11, 0x11],
-        'I' => [0x0E, 0x04, 0x04, 0x04, 0x04, 0x04, 0x0E],
-        'J' => [0x07, 0x02, 0x02, 0x02, 0x02, 0x12, 0x0C],
-        'K' => [0x11, 0x12, 0x14, 0x18, 0x14, 0x12, 0x11],
-        'L' => [0x10, 0x10, 0x10, 0x10, 0x10, 0x10, 0x1F],
-        'M' => [0x11, 0x1B, 0x15, 0x15, 0x11, 0x11, 0x11],
-        'N' => [0x11, 0x11, 0x19, 0x15, 0x13, 0x11, 0x11],
-        'O' => [0x0E, 0x11, 0x11, 0x11, 0x11, 0x11, 0x0E],
-        'P' => [0x1E, 0x11, 0x11, 0x1E, 0x10, 0x10, 0x10],
-        'Q' => [0x0E, 0x11, 0x11, 0x11, 0x15, 0x12, 0x0D],
-        'R' => [0x1E, 0x11, 0x11, 0x1E, 0x14, 0x12, 0x11],
-        'S' => [0x0F, 0x10, 0x10, 0x0E, 0x01, 0x01, 0x1E],
-        'T' => [0x1F, 0x04, 0x04, 0x04, 0x04, 0x04, 0x04],
-        'U' => [0x11, 0x11, 0x11, 0x11, 0x11, 0x11, 0x0E],
-        'V' => [0x11, 0x11, 0x11, 0x11, 0x11, 0x0A, 0x04],
-        'W' => [0x11, 0x11, 0x11, 0x15, 0x15, 0x15, 0x0A],
-        'X' => [0x11, 0x11, 0x0A, 0x04, 0x0A, 0x11, 0x11],
-        'Y' => [0x11, 0x11, 0x11, 0x0A, 0x04, 0x04, 0x04],
-        'Z' => [0x1F, 0x01, 0x02, 0x04, 0x08, 0x10, 0x1F],
-        _ => [0; 7],
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn ticks_are_nice_and_inside() {
-        assert_eq!(ticks(0.0, 10.0), vec![0.0, 2.0, 4.0, 6.0, 8.0, 10.0]);
-        assert_eq!(label(0.25, 0.05), "0.25");
-        assert_eq!(label(512_000.0, 500.0), "512000");
-        let t = ticks(-1.3, 0.7);
-        assert!(t.iter().all(|&x| (-1.3..=0.7).contains(&x)));
-    }
 }

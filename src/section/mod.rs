@@ -1,0 +1,668 @@
+//! Pictures of a model: vertical cross-sections, horizontal slices and the
+//! geological map at the top surface, coloured by formation, with contacts
+//! drawn, a legend, axes in world coordinates and a title.
+//!
+//! Every pixel is the formation at its centre by point location in the
+//! reconstruction ([`Reconstruction::locate_many`], parallel): a picture
+//! shows exactly the model, with no interpolation.
+//!
+//! ```
+//! use glam::DVec3;
+//! use terrane::data::{Formation, FormationTable, Provenance, Rgb};
+//! use terrane::discretize::{Rule, Site};
+//! use terrane::geom::Aabb;
+//! use terrane::reconstruct::{reconstruct, Config};
+//! use terrane::section::{render, SectionOptions, SectionSpec};
+//! let mut t = FormationTable::new();
+//! let base = t.insert(Formation::new("Base").with_color(Rgb([200, 60, 40]))).unwrap();
+//! let top = t.insert(Formation::new("Top").with_color(Rgb([40, 90, 200]))).unwrap();
+//! let mut sites = Vec::new();
+//! for i in 0..4 {
+//!     for j in 0..4 {
+//!         for k in 0..4 {
+//!             let p = DVec3::new(i as f64 + 0.5, j as f64 + 0.5, k as f64 + 0.5) * 25.0;
+//!             let f = if k < 2 { base } else { top };
+//!             sites.push(Site { position: p, formation: f, rule: Rule::Point,
+//!                               observation: Provenance::line("s.csv", 1), side: None });
+//!         }
+//!     }
+//! }
+//! let b = Aabb { min: DVec3::ZERO, max: DVec3::splat(100.0) };
+//! let r = reconstruct(&sites, &t, &b, &Config::default()).unwrap();
+//! let plane = "x=50".parse::<SectionSpec>().unwrap().plane(&b).unwrap();
+//! let img = render(&r, &plane, &SectionOptions::default()).unwrap();
+//! assert!(img.width > 400 && img.height > 100);
+//! ```
+
+use glam::{DVec2, DVec3};
+use std::path::Path;
+use thiserror::Error;
+
+use crate::data::{FormationId, FormationKind};
+use crate::geom::Aabb;
+use crate::picture::{label, text_width, tick_step, ticks, Image, TEXT_HEIGHT};
+use crate::reconstruct::{Located, Reconstruction};
+
+/// Why a picture could not be made.
+#[derive(Debug, Error)]
+pub enum SectionError {
+    /// A bad plane or option.
+    #[error("{0}")]
+    Parameter(String),
+    /// The file could not be written (nothing is left behind).
+    #[error("{file}: cannot write: {source}")]
+    Io {
+        /// The file.
+        file: String,
+        /// Why.
+        source: std::io::Error,
+    },
+}
+
+/// A section as written on the command line (`terrane section --plane`):
+/// `x=VALUE` or `y=VALUE` (a vertical section at constant easting or
+/// northing across the box), `z=VALUE` (a horizontal slice at an
+/// elevation), or `line:X1,Y1,X2,Y2` (a vertical section along a line in
+/// plan).
+///
+/// ```
+/// use terrane::section::SectionSpec;
+/// assert_eq!("y=5410000".parse::<SectionSpec>().unwrap(), SectionSpec::Y(5_410_000.0));
+/// assert!("w=3".parse::<SectionSpec>().is_err());
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SectionSpec {
+    /// Vertical, constant easting.
+    X(f64),
+    /// Vertical, constant northing.
+    Y(f64),
+    /// Horizontal, at an elevation.
+    Z(f64),
+    /// Vertical, along `[x1, y1, x2, y2]`.
+    Line([f64; 4]),
+}
+
+const FORMS: &str = "x=VALUE | y=VALUE | z=VALUE | line:X1,Y1,X2,Y2";
+
+impl std::str::FromStr for SectionSpec {
+    type Err = SectionError;
+
+    fn from_str(s: &str) -> Result<SectionSpec, SectionError> {
+        let bad = |why: String| {
+            SectionError::Parameter(format!("--plane `{s}`: {why}; expected {FORMS}"))
+        };
+        let num = |t: &str| {
+            t.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| bad(format!("`{t}` is not a finite number")))
+        };
+        if let Some(rest) = s.strip_prefix("line:") {
+            let v: Vec<&str> = rest.split(',').collect();
+            if v.len() != 4 {
+                return Err(bad(format!("a line takes 4 numbers, not {}", v.len())));
+            }
+            let l = [num(v[0])?, num(v[1])?, num(v[2])?, num(v[3])?];
+            if l[0] == l[2] && l[1] == l[3] {
+                return Err(bad("the line's ends coincide".into()));
+            }
+            return Ok(SectionSpec::Line(l));
+        }
+        match s.split_once('=') {
+            Some((axis, v)) => match axis.trim().to_ascii_lowercase().as_str() {
+                "x" => Ok(SectionSpec::X(num(v)?)),
+                "y" => Ok(SectionSpec::Y(num(v)?)),
+                "z" => Ok(SectionSpec::Z(num(v)?)),
+                other => Err(bad(format!("unknown axis `{other}`"))),
+            },
+            None => Err(bad("no `=` or `line:`".into())),
+        }
+    }
+}
+
+impl SectionSpec {
+    /// The section plane over the model box `b`; fails when the plane
+    /// misses the box.
+    pub fn plane(&self, b: &Aabb) -> Result<SectionPlane, SectionError> {
+        let outside = |axis: &str, v: f64, lo: f64, hi: f64| {
+            SectionError::Parameter(format!(
+                "--plane {axis}={v} misses the model box ({axis} from {lo} to {hi})"
+            ))
+        };
+        match *self {
+            SectionSpec::X(x) if x < b.min.x || x > b.max.x => {
+                Err(outside("x", x, b.min.x, b.max.x))
+            }
+            SectionSpec::Y(y) if y < b.min.y || y > b.max.y => {
+                Err(outside("y", y, b.min.y, b.max.y))
+            }
+            SectionSpec::Z(z) if z < b.min.z || z > b.max.z => {
+                Err(outside("z", z, b.min.z, b.max.z))
+            }
+            SectionSpec::X(x) => Ok(SectionPlane::Vertical {
+                from: DVec2::new(x, b.min.y),
+                to: DVec2::new(x, b.max.y),
+                z: [b.min.z, b.max.z],
+                name: format!("X = {}", trim(x)),
+            }),
+            SectionSpec::Y(y) => Ok(SectionPlane::Vertical {
+                from: DVec2::new(b.min.x, y),
+                to: DVec2::new(b.max.x, y),
+                z: [b.min.z, b.max.z],
+                name: format!("Y = {}", trim(y)),
+            }),
+            SectionSpec::Z(z) => Ok(SectionPlane::Horizontal { bounds: *b, z }),
+            SectionSpec::Line(l) => Ok(SectionPlane::Vertical {
+                from: DVec2::new(l[0], l[1]),
+                to: DVec2::new(l[2], l[3]),
+                z: [b.min.z, b.max.z],
+                name: format!(
+                    "({}, {}) TO ({}, {})",
+                    trim(l[0]),
+                    trim(l[1]),
+                    trim(l[2]),
+                    trim(l[3])
+                ),
+            }),
+        }
+    }
+}
+
+fn trim(v: f64) -> String {
+    format!("{v}")
+}
+
+/// Where a picture samples the model.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SectionPlane {
+    /// A vertical section from `from` to `to` (plan), elevations `z`.
+    Vertical {
+        /// Start of the section line (x, y).
+        from: DVec2,
+        /// End of the section line.
+        to: DVec2,
+        /// Lowest and highest elevation shown.
+        z: [f64; 2],
+        /// For the title.
+        name: String,
+    },
+    /// A horizontal slice of the box at elevation `z`.
+    Horizontal {
+        /// The box (its plan extent is shown).
+        bounds: Aabb,
+        /// The elevation.
+        z: f64,
+    },
+}
+
+/// Options of [`render`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct SectionOptions {
+    /// Width of the plot area, pixels.
+    pub width: u32,
+    /// Vertical exaggeration of vertical sections; `None`: the smallest of
+    /// 1, 2, 5, 10, … that makes the plot at least a quarter as high as wide.
+    pub exaggeration: Option<f64>,
+    /// Title; `None`: one naming the plane.
+    pub title: Option<String>,
+}
+
+impl Default for SectionOptions {
+    fn default() -> SectionOptions {
+        SectionOptions {
+            width: 720,
+            exaggeration: None,
+            title: None,
+        }
+    }
+}
+
+// Layout, pixels.
+const LEFT: u32 = 120;
+const TOP: u32 = 44;
+const BOTTOM: u32 = 64;
+const LEGEND: u32 = 24;
+const SWATCH: u32 = 18;
+const CONTACT: [u8; 3] = [20, 20, 20];
+const AIR: [u8; 3] = [236, 244, 252];
+const OUTSIDE: [u8; 3] = [210, 210, 210];
+
+/// The formation at each pixel centre of a `pw × ph` plot, rows from the
+/// top, with `world(px, py)` the world point of a pixel centre.
+fn sample(
+    r: &Reconstruction,
+    pw: u32,
+    ph: u32,
+    world: impl Fn(f64, f64) -> DVec3,
+) -> Vec<Option<Located>> {
+    let pts: Vec<DVec3> = (0..ph)
+        .flat_map(|py| (0..pw).map(move |px| (px, py)))
+        .map(|(px, py)| world(px as f64 + 0.5, py as f64 + 0.5))
+        .collect();
+    r.locate_many(&pts)
+}
+
+/// Picture colour of a location: the formation's colour, pale blue for
+/// the exterior (air), grey outside the box.
+fn colour(r: &Reconstruction, l: Option<Located>) -> [u8; 3] {
+    match l {
+        None => OUTSIDE,
+        Some(l) => match r.formations.get(l.formation) {
+            Some(f) if f.kind == FormationKind::Exterior => AIR,
+            Some(f) => f.color.0,
+            None => OUTSIDE,
+        },
+    }
+}
+
+/// A region key per pixel for contact drawing (u32::MAX outside).
+fn key(l: Option<Located>) -> u32 {
+    l.map_or(u32::MAX, |l| l.region.0)
+}
+
+/// Draws the raster of `cells` at the plot origin with black pixels where
+/// the region changes (contacts and faults between blocks).
+fn raster(img: &mut Image, r: &Reconstruction, cells: &[Option<Located>], pw: u32, ph: u32) {
+    for py in 0..ph {
+        for px in 0..pw {
+            let i = (py * pw + px) as usize;
+            let here = key(cells[i]);
+            let right = px + 1 < pw && key(cells[i + 1]) != here;
+            let below = py + 1 < ph && key(cells[i + pw as usize]) != here;
+            let c = if right || below {
+                CONTACT
+            } else {
+                colour(r, cells[i])
+            };
+            img.put(LEFT + px, TOP + py, c);
+        }
+    }
+    img.frame(LEFT, TOP, pw, ph);
+}
+
+/// Formations present in `cells`, in table order.
+fn present(r: &Reconstruction, cells: &[Option<Located>]) -> Vec<FormationId> {
+    let mut seen = vec![false; r.formations.len()];
+    for l in cells.iter().flatten() {
+        if let Some(s) = seen.get_mut(l.formation.0 as usize) {
+            *s = true;
+        }
+    }
+    r.formations
+        .iter()
+        .filter(|(id, _)| seen[id.0 as usize])
+        .map(|(id, _)| id)
+        .collect()
+}
+
+fn legend_width(r: &Reconstruction, ids: &[FormationId]) -> u32 {
+    let w = ids
+        .iter()
+        .filter_map(|&id| r.formations.get(id))
+        .map(|f| text_width(&f.name))
+        .max()
+        .unwrap_or(0);
+    LEGEND + SWATCH + 8 + w.max(text_width("FORMATIONS")) + 16
+}
+
+fn legend(img: &mut Image, r: &Reconstruction, ids: &[FormationId], x: u32) {
+    let black = [0, 0, 0];
+    img.text(x, TOP, "FORMATIONS", black);
+    for (k, &id) in ids.iter().enumerate() {
+        let Some(f) = r.formations.get(id) else {
+            continue;
+        };
+        let y = TOP + 28 + k as u32 * (SWATCH + 8);
+        let c = if f.kind == FormationKind::Exterior {
+            AIR
+        } else {
+            f.color.0
+        };
+        img.rect(x, y, SWATCH, SWATCH, c);
+        img.frame(x, y, SWATCH, SWATCH);
+        img.text(
+            x + SWATCH + 8,
+            y + (SWATCH - TEXT_HEIGHT) / 2,
+            &f.name,
+            black,
+        );
+    }
+}
+
+/// Axis ticks and labels along the bottom (`lo..hi` over `pw` pixels) and
+/// the left side (`vlo..vhi` over `ph` pixels, upwards).
+fn axes(img: &mut Image, pw: u32, ph: u32, h: [f64; 2], v: [f64; 2], names: [&str; 2]) {
+    let black = [0, 0, 0];
+    let step = tick_step(h[0], h[1]);
+    for t in ticks(h[0], h[1]) {
+        let px = LEFT + ((t - h[0]) / (h[1] - h[0]) * pw as f64).round() as u32;
+        img.rect(px, TOP + ph, 1, 6, black);
+        img.text_centered(px, TOP + ph + 10, &label(t, step), black);
+    }
+    img.text_centered(LEFT + pw / 2, TOP + ph + 36, names[0], black);
+    let step = tick_step(v[0], v[1]);
+    for t in ticks(v[0], v[1]) {
+        let py = TOP + ph
+            - ((t - v[0]) / (v[1] - v[0]) * ph as f64)
+                .round()
+                .min(ph as f64) as u32;
+        img.rect(LEFT - 7, py, 6, 1, black);
+        let s = label(t, step);
+        img.text(
+            LEFT.saturating_sub(10 + text_width(&s)),
+            py.saturating_sub(TEXT_HEIGHT / 2),
+            &s,
+            black,
+        );
+    }
+    img.text(4, 10, names[1], black);
+}
+
+/// The smallest of 1, 2, 5, 10, 20, … making `height · ve ≥ length / 4`.
+fn auto_exaggeration(length: f64, height: f64) -> f64 {
+    let mut ve = 1.0;
+    for k in 0..12 {
+        ve = [1.0, 2.0, 5.0][k % 3] * 10f64.powi((k / 3) as i32);
+        if height * ve >= length / 4.0 {
+            break;
+        }
+    }
+    ve
+}
+
+/// Renders a section or slice of `r` (see the [module docs](self)).
+pub fn render(
+    r: &Reconstruction,
+    plane: &SectionPlane,
+    opts: &SectionOptions,
+) -> Result<Image, SectionError> {
+    let pw = opts.width.clamp(64, 4000);
+    match plane {
+        SectionPlane::Vertical { from, to, z, name } => {
+            let length = from.distance(*to);
+            let height = z[1] - z[0];
+            if !(length > 0.0 && height > 0.0) {
+                return Err(SectionError::Parameter(format!(
+                    "section {name}: empty extent ({length} m long, {height} m high)"
+                )));
+            }
+            let ve = match opts.exaggeration {
+                Some(v) if v > 0.0 && v.is_finite() => v,
+                Some(v) => {
+                    return Err(SectionError::Parameter(format!(
+                        "vertical exaggeration {v} must be a positive number"
+                    )))
+                }
+                None => auto_exaggeration(length, height),
+            };
+            let ph = ((pw as f64 * height * ve / length).round() as u32).clamp(32, 4000);
+            let dir = (*to - *from) / length;
+            let cells = sample(r, pw, ph, |x, y| {
+                let s = x / pw as f64 * length;
+                let p = *from + dir * s;
+                p.extend(z[1] - y / ph as f64 * height)
+            });
+            let ids = present(r, &cells);
+            let lw = legend_width(r, &ids);
+            let mut img = Image::new(LEFT + pw + lw, TOP + ph.max(legend_height(&ids)) + BOTTOM);
+            raster(&mut img, r, &cells, pw, ph);
+            axes(
+                &mut img,
+                pw,
+                ph,
+                [0.0, length],
+                *z,
+                ["DISTANCE ALONG SECTION (M)", "ELEVATION (M)"],
+            );
+            legend(&mut img, r, &ids, LEFT + pw + LEGEND);
+            let ve_text = if ve == 1.0 {
+                String::new()
+            } else {
+                format!(" (V.E. X{ve})")
+            };
+            let title = opts
+                .title
+                .clone()
+                .unwrap_or_else(|| format!("SECTION {name}{ve_text}"));
+            img.text_centered(LEFT + pw / 2, 12, &title, [0, 0, 0]);
+            Ok(img)
+        }
+        SectionPlane::Horizontal { bounds, z } => {
+            let title = opts
+                .title
+                .clone()
+                .unwrap_or_else(|| format!("SLICE AT Z = {z} M"));
+            let z = *z;
+            plan_view(r, bounds, pw, &title, |cells_of| cells_of(z))
+        }
+    }
+}
+
+fn legend_height(ids: &[FormationId]) -> u32 {
+    28 + ids.len() as u32 * (SWATCH + 8)
+}
+
+/// A plan view of `bounds`: `locate` gives the cells for the plan points.
+fn plan_view(
+    r: &Reconstruction,
+    bounds: &Aabb,
+    width: u32,
+    title: &str,
+    locate: impl FnOnce(&dyn Fn(f64) -> Vec<Option<Located>>) -> Vec<Option<Located>>,
+) -> Result<Image, SectionError> {
+    let size = bounds.size();
+    if !(size.x > 0.0 && size.y > 0.0) {
+        return Err(SectionError::Parameter(
+            "the model box has no plan extent".into(),
+        ));
+    }
+    let scale = width as f64 / size.x.max(size.y);
+    let pw = ((size.x * scale).round() as u32).max(16);
+    let ph = ((size.y * scale).round() as u32).max(16);
+    let at = |x: f64, y: f64| {
+        DVec2::new(
+            bounds.min.x + x / pw as f64 * size.x,
+            bounds.max.y - y / ph as f64 * size.y,
+        )
+    };
+    let level = |z: f64| sample(r, pw, ph, |x, y| at(x, y).extend(z));
+    let cells = locate(&level);
+    let ids = present(r, &cells);
+    let lw = legend_width(r, &ids);
+    let mut img = Image::new(LEFT + pw + lw, TOP + ph.max(legend_height(&ids)) + BOTTOM);
+    raster(&mut img, r, &cells, pw, ph);
+    axes(
+        &mut img,
+        pw,
+        ph,
+        [bounds.min.x, bounds.max.x],
+        [bounds.min.y, bounds.max.y],
+        ["X EASTING (M)", "Y NORTHING (M)"],
+    );
+    legend(&mut img, r, &ids, LEFT + pw + LEGEND);
+    img.text_centered(LEFT + pw / 2, 12, title, [0, 0, 0]);
+    Ok(img)
+}
+
+/// Number of elevations scanned down each column by [`geological_map`]
+/// before bisection.
+const MAP_LEVELS: usize = 48;
+/// Bisection steps refining the top of the rock in each column.
+const MAP_BISECTIONS: usize = 12;
+
+/// The geological map: the formation at the top of the rock (the first
+/// formation that is not air, scanning each column down from the top of
+/// the box, the air–rock transition refined by bisection).
+pub fn geological_map(r: &Reconstruction, opts: &SectionOptions) -> Result<Image, SectionError> {
+    let b = r.bounds;
+    let title = opts
+        .title
+        .clone()
+        .unwrap_or_else(|| "GEOLOGICAL MAP (TOP OF ROCK)".into());
+    let rock = |l: &Option<Located>| {
+        l.is_some_and(|l| {
+            r.formations
+                .get(l.formation)
+                .is_some_and(|f| f.kind != FormationKind::Exterior)
+        })
+    };
+    plan_view(r, &b, opts.width.clamp(64, 4000), &title, |level| {
+        let dz = (b.max.z - b.min.z) / MAP_LEVELS as f64;
+        // Scan down: the first level with rock bounds the top of the rock
+        // in each column from below; the level above it from above.
+        let mut found: Vec<Option<(f64, Option<Located>)>> = Vec::new();
+        for k in 0..=MAP_LEVELS {
+            let z = b.max.z - k as f64 * dz;
+            let cells = level(z);
+            if found.is_empty() {
+                found = vec![None; cells.len()];
+            }
+            for (f, c) in found.iter_mut().zip(&cells) {
+                if f.is_none() && rock(c) {
+                    *f = Some((z, *c));
+                }
+            }
+            if found.iter().all(Option::is_some) {
+                break;
+            }
+        }
+        // Bisection between the first rock level and the one above it,
+        // for every column at once; columns with rock at the very top or
+        // none at all keep what they have.
+        let mut lo: Vec<f64> = found
+            .iter()
+            .map(|f| f.map_or(b.min.z, |(z, _)| z))
+            .collect();
+        let mut hi: Vec<f64> = lo.iter().map(|&z| (z + dz).min(b.max.z)).collect();
+        let mut best: Vec<Option<Located>> = found.iter().map(|f| f.and_then(|(_, c)| c)).collect();
+        for _ in 0..MAP_BISECTIONS {
+            let mids: Vec<f64> = lo.iter().zip(&hi).map(|(a, b)| 0.5 * (a + b)).collect();
+            // One locate per column at its own mid elevation.
+            let cells = column_locate(r, &b, &mids, level_dims(&b, opts.width.clamp(64, 4000)));
+            for i in 0..mids.len() {
+                if found[i].is_none() {
+                    continue;
+                }
+                if rock(&cells[i]) {
+                    lo[i] = mids[i];
+                    best[i] = cells[i];
+                } else {
+                    hi[i] = mids[i];
+                }
+            }
+        }
+        best
+    })
+}
+
+/// Plot size of a plan view of `b` at `width` (as [`plan_view`] lays it out).
+fn level_dims(b: &Aabb, width: u32) -> (u32, u32) {
+    let size = b.size();
+    let scale = width as f64 / size.x.max(size.y);
+    (
+        ((size.x * scale).round() as u32).max(16),
+        ((size.y * scale).round() as u32).max(16),
+    )
+}
+
+/// Locates each plan pixel of a plan view at its own elevation `z[i]`.
+fn column_locate(
+    r: &Reconstruction,
+    b: &Aabb,
+    z: &[f64],
+    (pw, ph): (u32, u32),
+) -> Vec<Option<Located>> {
+    let size = b.size();
+    let pts: Vec<DVec3> = (0..ph)
+        .flat_map(|py| (0..pw).map(move |px| (px, py)))
+        .zip(z)
+        .map(|((px, py), &z)| {
+            DVec3::new(
+                b.min.x + (px as f64 + 0.5) / pw as f64 * size.x,
+                b.max.y - (py as f64 + 0.5) / ph as f64 * size.y,
+                z,
+            )
+        })
+        .collect();
+    r.locate_many(&pts)
+}
+
+/// The overview picture `terrane build` writes: the geological map above
+/// a vertical section through the centre of the box along its longer plan
+/// axis.
+pub fn overview(r: &Reconstruction, width: u32) -> Result<Image, SectionError> {
+    let b = r.bounds;
+    let opts = SectionOptions {
+        width,
+        ..SectionOptions::default()
+    };
+    let map = geological_map(r, &opts)?;
+    let c = b.center();
+    let spec = if b.size().x >= b.size().y {
+        SectionSpec::Y(c.y)
+    } else {
+        SectionSpec::X(c.x)
+    };
+    let section = render(r, &spec.plane(&b)?, &opts)?;
+    let mut img = Image::new(map.width.max(section.width), map.height + section.height);
+    img.blit(&map, 0, 0);
+    img.blit(&section, 0, map.height);
+    Ok(img)
+}
+
+/// Writes `img` as a PNG file, atomically.
+pub fn write_png(path: &Path, img: &Image) -> Result<(), SectionError> {
+    let io = |source| SectionError::Io {
+        file: path.display().to_string(),
+        source,
+    };
+    let bytes = img
+        .png()
+        .map_err(|e| io(std::io::Error::other(e.to_string())))?;
+    crate::io::atomic::write_bytes(path, &bytes).map_err(io)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn specs_parse_and_resolve_against_the_box() {
+        let b = Aabb {
+            min: DVec3::new(0.0, 10.0, -5.0),
+            max: DVec3::new(100.0, 60.0, 5.0),
+        };
+        let p = "x=50".parse::<SectionSpec>().unwrap().plane(&b).unwrap();
+        match p {
+            SectionPlane::Vertical { from, to, z, .. } => {
+                assert_eq!(
+                    (from, to, z),
+                    (DVec2::new(50.0, 10.0), DVec2::new(50.0, 60.0), [-5.0, 5.0])
+                );
+            }
+            _ => panic!("{p:?}"),
+        }
+        assert!(matches!(
+            "z=0".parse::<SectionSpec>().unwrap().plane(&b).unwrap(),
+            SectionPlane::Horizontal { z, .. } if z == 0.0
+        ));
+        let e = "x=500"
+            .parse::<SectionSpec>()
+            .unwrap()
+            .plane(&b)
+            .unwrap_err();
+        assert!(e.to_string().contains("misses the model box"), "{e}");
+        for bad in ["x", "x=abc", "q=1", "line:1,2,3", "line:1,2,1,2"] {
+            let e = bad.parse::<SectionSpec>().unwrap_err().to_string();
+            assert!(e.starts_with(&format!("--plane `{bad}`")), "{e}");
+        }
+    }
+
+    #[test]
+    fn exaggeration_is_a_nice_number() {
+        assert_eq!(auto_exaggeration(100.0, 50.0), 1.0);
+        assert_eq!(auto_exaggeration(40_000.0, 3_000.0), 5.0);
+        assert_eq!(auto_exaggeration(40_000.0, 900.0), 20.0);
+    }
+}
