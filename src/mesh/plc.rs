@@ -157,6 +157,11 @@ impl Plc {
             return Err(MeshError::Empty);
         }
         plc.split_non_planar_facets();
+        plc.cancel_coincident_facets();
+        plc.cancel_coincident_triangles();
+        if plc.facets.is_empty() {
+            return Err(MeshError::Empty);
+        }
         let regions = plc.regions();
         let tris = plc.triangulate_facets()?;
         for r in regions {
@@ -320,10 +325,13 @@ impl Plc {
                 i += 1;
                 continue;
             };
-            self.facets.remove(i);
-            removed += 1;
             let t = |v: u32| line.iter().find(|(u, _)| *u == v).map(|(_, t)| *t);
-            for f in &mut self.facets {
+            // The neighbours' polygons with the needle's vertices inserted.
+            let mut changed: Vec<(usize, Vec<u32>)> = Vec::new();
+            for (j, f) in self.facets.iter().enumerate() {
+                if j == i {
+                    continue;
+                }
                 let n = f.polygon.len();
                 let mut poly = Vec::with_capacity(n + line.len());
                 for k in 0..n {
@@ -342,8 +350,33 @@ impl Plc {
                         poly.extend(mid.into_iter().map(|(w, _)| w));
                     }
                 }
-                f.polygon = poly;
+                if poly.len() != n {
+                    changed.push((j, poly));
+                }
             }
+            // Try it: every changed neighbour must stay a simple polygon
+            // that triangulates (exact orient2d in its projection), and a
+            // vertex must not repeat; otherwise the needle stays.
+            let old: Vec<Vec<u32>> = changed
+                .iter()
+                .map(|(j, poly)| std::mem::replace(&mut self.facets[*j].polygon, poly.clone()))
+                .collect();
+            let ok = changed.iter().all(|(j, poly)| {
+                let mut sorted = poly.clone();
+                sorted.sort_unstable();
+                !sorted.windows(2).any(|w| w[0] == w[1])
+                    && self.check_simple(*j).is_ok()
+                    && self.triangulate_facet(*j).is_ok()
+            });
+            if !ok {
+                for ((j, _), poly) in changed.iter().zip(old) {
+                    self.facets[*j].polygon = poly;
+                }
+                i += 1;
+                continue;
+            }
+            self.facets.remove(i);
+            removed += 1;
             // Facets after the removed one moved down: look at `i` again.
         }
         if removed > 0 {
@@ -428,6 +461,168 @@ impl Plc {
             out.push(f.clone());
         }
         self.facets = out;
+    }
+
+    /// Removes pairs of facets that cancel: the same polygon (same
+    /// vertices, same or reversed cyclic order) with contributions to every
+    /// region's boundary that sum to zero — `(P, front X, back Y)` with
+    /// `(reverse P, front X, back Y)` or with `(P, front Y, back X)`. Such
+    /// a pair is a pocket of zero thickness: two faces of the model that
+    /// were closer than the needle tolerance and met after
+    /// [`Plc::collapse_needles`] and [`Plc::split_non_planar_facets`]. Every
+    /// region's boundary (as a chain of oriented polygons) and volume is
+    /// unchanged, so watertightness is kept. The test is combinatorial
+    /// (vertex indices), no coordinates are read. Returns the number of
+    /// facets removed.
+    ///
+    /// ```
+    /// use terrane::mesh::{Facet, Plc};
+    /// use terrane::mesh::testing::unit_cube;
+    /// use terrane::topology::RegionId;
+    /// let (model, r) = unit_cube();
+    /// let mut plc = Plc::from_model(&model).unwrap();
+    /// let mut twin = plc.facets[0].clone();
+    /// twin.polygon.reverse();
+    /// plc.facets.push(plc.facets[0].clone());
+    /// plc.facets.push(twin);
+    /// assert_eq!(plc.cancel_coincident_facets(), 2);
+    /// assert_eq!(plc.facets.len(), 6);
+    /// plc.validate().unwrap();
+    /// ```
+    pub fn cancel_coincident_facets(&mut self) -> usize {
+        let mut groups: HashMap<Vec<u32>, Vec<usize>> = HashMap::new();
+        for (i, f) in self.facets.iter().enumerate() {
+            let mut key = f.polygon.clone();
+            key.sort_unstable();
+            groups.entry(key).or_default().push(i);
+        }
+        // Orientation of polygon `b` relative to `a` (same vertex set):
+        // Some(true) same cyclic order, Some(false) reversed.
+        let same_order = |a: &[u32], b: &[u32]| -> Option<bool> {
+            let n = a.len();
+            let k = b.iter().position(|&v| v == a[0])?;
+            if (0..n).all(|j| a[j] == b[(k + j) % n]) {
+                Some(true)
+            } else if (0..n).all(|j| a[j] == b[(k + n - j) % n]) {
+                Some(false)
+            } else {
+                None
+            }
+        };
+        let mut dead = vec![false; self.facets.len()];
+        let mut removed = 0;
+        let mut keys: Vec<_> = groups.into_iter().filter(|(_, g)| g.len() > 1).collect();
+        keys.sort();
+        for (_, g) in keys {
+            for x in 0..g.len() {
+                if dead[g[x]] {
+                    continue;
+                }
+                for y in x + 1..g.len() {
+                    if dead[g[y]] {
+                        continue;
+                    }
+                    let (a, b) = (&self.facets[g[x]], &self.facets[g[y]]);
+                    let Some(same) = same_order(&a.polygon, &b.polygon) else {
+                        continue;
+                    };
+                    let (bf, bb) = if same {
+                        (b.front, b.back)
+                    } else {
+                        (b.back, b.front)
+                    };
+                    if a.front == bb && a.back == bf {
+                        dead[g[x]] = true;
+                        dead[g[y]] = true;
+                        removed += 2;
+                        break;
+                    }
+                }
+            }
+        }
+        if removed > 0 {
+            let mut k = 0;
+            self.facets.retain(|_| {
+                k += 1;
+                !dead[k - 1]
+            });
+            self.compact_points();
+        }
+        removed
+    }
+
+    /// Removes the parts of facets that cancel triangle by triangle: every
+    /// facet is triangulated ([`Plc::triangulate_facet`]); where a
+    /// triangle of one facet and a triangle of another have the same three
+    /// vertices and cancelling contributions (the rule of
+    /// [`Plc::cancel_coincident_facets`]), both are dropped and the two
+    /// facets are replaced by their remaining triangles (same face, same
+    /// regions). This removes the zero-thickness pockets where a small
+    /// face came to lie on (a part of) a larger one. Combinatorial, like
+    /// the polygon rule; boundaries and volumes are unchanged. Returns the
+    /// number of triangles removed.
+    pub fn cancel_coincident_triangles(&mut self) -> usize {
+        let tris: Vec<Vec<[u32; 3]>> = (0..self.facets.len())
+            .map(|i| self.triangulate_facet(i).unwrap_or_default())
+            .collect();
+        let mut occ: HashMap<[u32; 3], Vec<(usize, usize)>> = HashMap::new();
+        for (f, ts) in tris.iter().enumerate() {
+            for (k, t) in ts.iter().enumerate() {
+                let mut key = *t;
+                key.sort_unstable();
+                occ.entry(key).or_default().push((f, k));
+            }
+        }
+        let mut groups: Vec<_> = occ.into_values().filter(|g| g.len() > 1).collect();
+        groups.sort();
+        let mut dead: std::collections::HashSet<(usize, usize)> = Default::default();
+        for g in groups {
+            for x in 0..g.len() {
+                if dead.contains(&g[x]) {
+                    continue;
+                }
+                for y in x + 1..g.len() {
+                    if dead.contains(&g[y]) || g[x].0 == g[y].0 {
+                        continue;
+                    }
+                    let (ta, tb) = (tris[g[x].0][g[x].1], tris[g[y].0][g[y].1]);
+                    let k = tb.iter().position(|&v| v == ta[0]).expect("same vertices");
+                    let same = ta[1] == tb[(k + 1) % 3];
+                    let (a, b) = (&self.facets[g[x].0], &self.facets[g[y].0]);
+                    let (bf, bb) = if same {
+                        (b.front, b.back)
+                    } else {
+                        (b.back, b.front)
+                    };
+                    if a.front == bb && a.back == bf {
+                        dead.insert(g[x]);
+                        dead.insert(g[y]);
+                        break;
+                    }
+                }
+            }
+        }
+        if dead.is_empty() {
+            return 0;
+        }
+        let mut out = Vec::with_capacity(self.facets.len() + dead.len());
+        for (f, facet) in self.facets.iter().enumerate() {
+            if !(0..tris[f].len()).any(|k| dead.contains(&(f, k))) {
+                out.push(facet.clone());
+                continue;
+            }
+            for (k, t) in tris[f].iter().enumerate() {
+                if !dead.contains(&(f, k)) {
+                    out.push(Facet {
+                        polygon: t.to_vec(),
+                        ..facet.clone()
+                    });
+                }
+            }
+        }
+        self.facets = out;
+        self.compact_points();
+        dead.len()
     }
 
     /// Regions of the PLC other than the exterior, in id order.

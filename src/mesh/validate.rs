@@ -122,7 +122,7 @@ impl Plc {
     /// A polygon is simple when no two non-adjacent edges meet and no two
     /// adjacent edges overlap, decided exactly in the projection along the
     /// dominant normal axis.
-    fn check_simple(&self, i: usize) -> Result<(), MeshError> {
+    pub(crate) fn check_simple(&self, i: usize) -> Result<(), MeshError> {
         let poly = &self.facets[i].polygon;
         let proj = Projection::dominant(self.facet_normal(i));
         let q: Vec<DVec2> = poly
@@ -228,7 +228,8 @@ impl Plc {
         Ok(())
     }
 
-    pub(crate) fn diagonal(&self) -> f64 {
+    /// Length of the diagonal of the points' bounding box (at least the smallest positive normal float).
+    pub fn diagonal(&self) -> f64 {
         let (lo, hi) = self.points.iter().fold(
             (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
             |(lo, hi), &q| (lo.min(q), hi.max(q)),
