@@ -554,10 +554,15 @@ impl Plc {
     /// Removes the parts of facets that cancel triangle by triangle: every
     /// facet is triangulated ([`Plc::triangulate_facet`]); where a
     /// triangle of one facet and a triangle of another have the same three
-    /// vertices and cancelling contributions (the rule of
-    /// [`Plc::cancel_coincident_facets`]), both are dropped and the two
-    /// facets are replaced by their remaining triangles (same face, same
-    /// regions). This removes the zero-thickness pockets where a small
+    /// vertices, their net contribution to each region's boundary (+1 for
+    /// the back region, −1 for the front, in one orientation) is summed.
+    /// When it is zero for every region (the rule of
+    /// [`Plc::cancel_coincident_facets`]) both triangles are dropped; when
+    /// it is +1 for one region X and −1 for one region Y (a region of zero
+    /// thickness between two faces, e.g. `(X|Z)` and `(Z|Y)`), both are
+    /// replaced by one triangle between X and Y; otherwise they stay. The
+    /// two facets are replaced by their remaining triangles (same face,
+    /// same regions). This removes the zero-thickness pockets where a small
     /// face came to lie on (a part of) a larger one. Combinatorial, like
     /// the polygon rule; boundaries and volumes are unchanged. Returns the
     /// number of triangles removed.
@@ -576,6 +581,7 @@ impl Plc {
         let mut groups: Vec<_> = occ.into_values().filter(|g| g.len() > 1).collect();
         groups.sort();
         let mut dead: std::collections::HashSet<(usize, usize)> = Default::default();
+        let mut added = Vec::new();
         for g in groups {
             for x in 0..g.len() {
                 if dead.contains(&g[x]) {
@@ -594,11 +600,34 @@ impl Plc {
                     } else {
                         (b.back, b.front)
                     };
-                    if a.front == bb && a.back == bf {
-                        dead.insert(g[x]);
-                        dead.insert(g[y]);
-                        break;
+                    // Net contribution of the pair to each region's
+                    // boundary, in the orientation of `ta`.
+                    let mut net: Vec<(RegionId, i32)> = Vec::new();
+                    for (r, d) in [(a.back, 1), (a.front, -1), (bb, 1), (bf, -1)] {
+                        match net.iter_mut().find(|(q, _)| *q == r) {
+                            Some(e) => e.1 += d,
+                            None => net.push((r, d)),
+                        }
                     }
+                    net.retain(|&(_, d)| d != 0);
+                    let merged = match net[..] {
+                        [] => None,
+                        [(x, 1), (y, -1)] | [(y, -1), (x, 1)] => Some((x, y)),
+                        _ => continue,
+                    };
+                    dead.insert(g[x]);
+                    dead.insert(g[y]);
+                    if let Some((back, front)) = merged {
+                        // Two faces on one triangle with a region of zero
+                        // thickness between them: one facet remains.
+                        added.push(Facet {
+                            polygon: ta.to_vec(),
+                            face: a.face,
+                            front,
+                            back,
+                        });
+                    }
+                    break;
                 }
             }
         }
@@ -620,6 +649,7 @@ impl Plc {
                 }
             }
         }
+        out.extend(added);
         self.facets = out;
         self.compact_points();
         dead.len()
