@@ -58,6 +58,9 @@ fn check_mesh(plc: &Plc, mesh: &TetMesh) {
         let n = plc.facet_normal(i);
         let unit = n.normalize();
         let p0 = plc.points[facet.polygon[0] as usize];
+        // A facet's own vertices may be off its Newell plane by up to the
+        // planarity tolerance (reconstructed models): so may its faces.
+        let plane_tol = 1e-12 * diag + plc.facet_off_plane(i);
         let mut area = 0.0;
         for f in &faces {
             let p = f.vertices.map(|v| mesh.points[v as usize]);
@@ -65,7 +68,7 @@ fn check_mesh(plc: &Plc, mesh: &TetMesh) {
             // dyadic fixtures' own points; TetGen rounds on slanted ones).
             for q in p {
                 assert!(
-                    (q - p0).dot(unit).abs() <= 1e-12 * diag,
+                    (q - p0).dot(unit).abs() <= plane_tol,
                     "facet {i}: {q} off plane"
                 );
             }
@@ -447,4 +450,137 @@ fn meshes_are_saved_with_the_model_as_region_attributes() {
         let back = decode("boxes", &encode(&file, format).unwrap()).unwrap();
         assert_eq!(back.meshes, file.meshes);
     }
+}
+
+/// Sampling step (m) of the demo model meshed here: coarse enough for the
+/// pure mesher to finish in seconds (about 1 100 faces), fine enough to
+/// have every kind of Voronoi artefact the clean-up handles (welded
+/// points, needles, non-planar faces, cancelling pockets).
+const DEMO_RESOLUTION: f64 = 8_000.0;
+
+/// The built-in demo model, built exactly as `terrane demo` does.
+fn demo_model(resolution: f64) -> Model {
+    use terrane::demo::cadomian;
+    let data = cadomian::data(resolution);
+    let d = terrane::discretize::discretize(&data, &cadomian::config(resolution)).unwrap();
+    let r = terrane::reconstruct::reconstruct(
+        &d.sites,
+        &d.formations,
+        &cadomian::extent().bounds,
+        &terrane::reconstruct::Config {
+            backend: terrane::delaunay::Backend::Pure,
+        },
+    )
+    .unwrap();
+    r.model
+}
+
+/// Area of the boundary of region `r` in the PLC.
+fn plc_region_area(plc: &Plc, r: RegionId) -> f64 {
+    (0..plc.facets.len())
+        .filter(|&i| {
+            let f = &plc.facets[i];
+            !f.is_dangling() && (f.front == r || f.back == r)
+        })
+        .map(|i| plc.facet_normal(i).length() / 2.0)
+        .sum()
+}
+
+/// The cleaned PLC of the demo model validates, and each region's volume
+/// is within the documented bound of the model's: the clean-up moves the
+/// boundary by at most `δ = (WELD_TOLERANCE + NEEDLE_TOLERANCE)·diagonal`,
+/// so a region's volume changes by at most `δ·area` (asserted with a
+/// factor 2 for the second-order terms).
+#[test]
+fn demo_model_plc_is_valid_and_close_to_the_model() {
+    use terrane::mesh::plc::{NEEDLE_TOLERANCE, WELD_TOLERANCE};
+    let m = demo_model(DEMO_RESOLUTION);
+    let plc = Plc::from_model(&m).unwrap();
+    plc.validate().unwrap();
+    assert!(plc.seeds.len() >= 5, "{} regions", plc.seeds.len());
+    let delta = (WELD_TOLERANCE + NEEDLE_TOLERANCE) * plc.diagonal();
+    for s in &plc.seeds {
+        let model_v = m.region_volume(s.region).unwrap();
+        let plc_v = plc.region_volume(s.region);
+        let area = plc_region_area(&plc, s.region);
+        let bound = 2.0 * delta * area;
+        eprintln!(
+            "region {:?}: model {model_v:.6e} m³, PLC {plc_v:.6e} m³, |ΔV| {:.3e} m³ ({:.2e} relative), bound {bound:.3e} m³",
+            s.region,
+            (plc_v - model_v).abs(),
+            (plc_v - model_v).abs() / model_v
+        );
+        assert!((plc_v - model_v).abs() <= bound, "region {:?}", s.region);
+    }
+}
+
+fn demo_backends() -> Vec<MeshBackend> {
+    let mut b = vec![MeshBackend::Pure];
+    if terrane::NATIVE && !cfg!(feature = "pure-rust") {
+        b.insert(0, MeshBackend::Native);
+    }
+    b
+}
+
+/// The differential test on the demo model's regions: every
+/// available back end, boundary only, and TetGen also with the
+/// radius–edge bound 2, checked like the fixtures (positive tets,
+/// conformity to every facet, region volumes equal to the PLC's to 1e-9,
+/// shared interface nodes). The pure mesher's refinement to the bound 2
+/// does not finish within minutes on the demo (it refines down to the
+/// model's smallest features, a few decimetres), so it is not asked for.
+#[test]
+fn demo_model_meshes_on_every_back_end() {
+    let m = demo_model(DEMO_RESOLUTION);
+    for backend in demo_backends() {
+        let qualities: &[Option<f64>] = if backend == MeshBackend::Native {
+            &[None, Some(2.0)]
+        } else {
+            &[None]
+        };
+        for &quality in qualities {
+            let t = std::time::Instant::now();
+            let q = mesh_and_check("demo", &m, &cfg(backend, quality, None));
+            eprintln!(
+                "demo {:>6} quality {quality:?}: dihedral {:.2}–{:.2}°, max radius-edge {:.3}, {:.1} s",
+                backend.name(),
+                q.min_dihedral,
+                q.max_dihedral,
+                q.max_radius_edge,
+                t.elapsed().as_secs_f64()
+            );
+        }
+    }
+}
+
+/// Native and pure quality side by side on the demo model (boundary-only
+/// meshes: Delaunay tetrahedralisations conforming to the PLC).
+#[cfg(all(feature = "native", not(feature = "pure-rust")))]
+#[test]
+fn demo_model_quality_side_by_side() {
+    let m = demo_model(DEMO_RESOLUTION);
+    let plc = Plc::from_model(&m).unwrap();
+    let mut rows = Vec::new();
+    for backend in [MeshBackend::Native, MeshBackend::Pure] {
+        let (mesh, rep) = mesh_model(&m, &cfg(backend, None, None)).unwrap();
+        check_mesh(&plc, &mesh);
+        eprintln!(
+            "demo {:>6}: {:>7} tets, {:>6} points, dihedral {:6.2}–{:6.2}°, max radius-edge {:.3}, {:.2} s",
+            backend.name(),
+            rep.tets,
+            rep.points,
+            rep.quality.min_dihedral,
+            rep.quality.max_dihedral,
+            rep.quality.max_radius_edge,
+            rep.seconds
+        );
+        if let Some(p) = &rep.pure {
+            eprintln!("{:>12} {p:?}", "");
+        }
+        rows.push(rep.quality.min_dihedral);
+    }
+    eprintln!(
+        "demo min dihedral: pure {:.2}° vs TetGen {:.2}°",
+        rows[1], rows[0]
+    );
 }
