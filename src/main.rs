@@ -45,6 +45,7 @@ mod cli {
     #[allow(dead_code)]
     pub mod progress;
     pub mod sites;
+    pub mod smooth;
     pub mod validate;
 }
 
@@ -58,10 +59,11 @@ use cli::common::{init_threads, CliError, Context, GlobalArgs};
     about,
     after_help = "\
 Examples:
-  terrane demo                                  triangulate the built-in sites
+  terrane demo                                  the whole pipeline on the built-in data (demo-out/)
   terrane info project.toml                     formations and observations of a project
   terrane sites project.toml -o sites.csv       discretise observations into sites
   terrane build project.toml -o run1/           sites -> model (model.json, boundary.vtu)
+  terrane build project.toml -o run1/ --smooth  ... with smoothed boundaries
   terrane validate run1/                        check a saved model
   terrane export run1/ --format vtu -o m.vtu    open it in ParaView
   terrane gravity run1/ --stations grid:41,25   gravity anomaly map (gravity/gz.png)
@@ -88,8 +90,8 @@ enum Command {
     /// sites, write them as CSV (x,y,z,formation,rule,observation) and
     /// print the quality report (adjacency, conflicts, thin units).
     Sites(cli::sites::Args),
-    /// Triangulate the built-in demo sites with every back end (or one),
-    /// check the results exactly and print their statistics.
+    /// Run the whole pipeline on the built-in Cadomian-style data set
+    /// (sites, model, gravity, exports, pictures) into demo-out/.
     Demo(cli::demo::Args),
     /// Build the model of a project: discretise its observations into
     /// sites, reconstruct the formations (Voronoi cells merged into Radial
@@ -115,6 +117,9 @@ enum Command {
     /// Draw a cross-section, a horizontal slice or the geological map of a
     /// saved model as a PNG, coloured by formation, with legend and axes.
     Section(cli::section::Args),
+    /// Smooth the formation boundaries of a saved model inside the
+    /// Delaunay balls, keeping every site on its side and the topology.
+    Smooth(cli::smooth::Args),
 }
 
 fn dispatch(command: Command, ctx: &Context) -> Result<(), CliError> {
@@ -129,6 +134,7 @@ fn dispatch(command: Command, ctx: &Context) -> Result<(), CliError> {
         Command::Locate(a) => cli::locate::run(a, ctx),
         Command::Mesh(a) => cli::mesh::run(a, ctx),
         Command::Section(a) => cli::section::run(a, ctx),
+        Command::Smooth(a) => cli::smooth::run(a, ctx),
     }
 }
 

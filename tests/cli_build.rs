@@ -219,3 +219,59 @@ fn section_draws_formation_colours() {
     assert_eq!(err.trim().lines().count(), 1, "{err}");
     std::fs::remove_dir_all(&out).unwrap();
 }
+
+/// `terrane build --smooth` writes the smoothed model and its report;
+/// `terrane smooth` does the same for a saved raw model; a bad method is
+/// a one-line user error. On the demo's data at its small resolution (the
+/// tests/data project still leaves 3 self-intersections: issue 6).
+#[test]
+fn build_smooth_and_smooth_write_the_smoothed_model() {
+    let proj = scratch("smooth-project");
+    let res = terrane::demo::cadomian::SMALL_RESOLUTION.to_string();
+    let p = proj.display().to_string();
+    let o = terrane(&["demo", "--write-project", &p, "--resolution", &res]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let project = proj.join("project.toml").display().to_string();
+    let out = scratch("smooth");
+    let o_dir = out.display().to_string();
+    let o = terrane(&["build", &project, "-o", &o_dir, "--smooth", "--no-overview"]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        stdout.contains("(100.00%), self-intersections: 0"),
+        "{stdout}"
+    );
+    let file = terrane::io::native::load_model_dir(&out).unwrap();
+    let t = &file.model.topology;
+    assert!(
+        t.faces().all(|f| t.face_loops(f)[0].len() == 3),
+        "smoothed faces are triangles"
+    );
+    let raw = scratch("smooth-raw");
+    let r_dir = raw.display().to_string();
+    let o = terrane(&["build", &project, "-o", &r_dir, "-q", "--no-overview"]);
+    assert!(o.status.success());
+    let sm = raw.join("smoothed").display().to_string();
+    let o = terrane(&[
+        "smooth", &r_dir, "--method", "taubin", "--sweeps", "20", "-o", &sm,
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(stdout.contains("smoothing: "), "{stdout}");
+    assert!(raw.join("smoothed/model.json").is_file());
+    let o = terrane(&["smooth", &r_dir, "--method", "magic"]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("unknown smoothing `magic`"), "{err}");
+    for d in [&out, &raw, &proj] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}

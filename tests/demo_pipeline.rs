@@ -1,5 +1,6 @@
 //! The built-in demo end to end (issue 8): sites → model → gravity →
-//! files, at the small resolution, on every back end.
+//! files, at the small resolution, on every back end; and once with the
+//! boundaries smoothed.
 
 use terrane::delaunay::Backend;
 use terrane::demo::cadomian::SMALL_RESOLUTION;
@@ -23,6 +24,7 @@ fn the_demo_runs_end_to_end_on_every_back_end() {
             &Options {
                 resolution: SMALL_RESOLUTION,
                 backend,
+                smooth: false,
             },
         )
         .unwrap();
@@ -48,6 +50,7 @@ fn the_demo_runs_end_to_end_on_every_back_end() {
             "interfaces.ts",
             "gravity.csv",
             "gravity.png",
+            "overview.png",
         ] {
             let p = out.join(f);
             assert!(
@@ -81,4 +84,37 @@ fn the_demo_runs_end_to_end_on_every_back_end() {
             assert!((a.1 - b.1).abs() <= 1e-9 * b.1, "{a:?} vs {b:?}");
         }
     }
+}
+
+#[test]
+fn the_smoothed_demo_keeps_every_site_and_its_topology() {
+    let out = std::env::temp_dir().join(format!("terrane-demo-smooth-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let rep = run(
+        &out,
+        &Options {
+            resolution: SMALL_RESOLUTION,
+            backend: Backend::Pure,
+            smooth: true,
+        },
+    )
+    .unwrap();
+    let s = rep.smoothing.as_ref().expect("smoothed");
+    assert!(s.sites_tested > 0);
+    assert_eq!(
+        s.sites_honoured, s.sites_tested,
+        "every site inside its region"
+    );
+    assert_eq!(s.self_intersections, 0);
+    assert!(s.after.curvature_deviation < s.before.curvature_deviation);
+    // The saved model is the smoothed one: triangles only, same regions.
+    let loaded = terrane::io::native::load_model_dir(&out).unwrap();
+    loaded.model.validate().unwrap();
+    let t = &loaded.model.topology;
+    assert!(t.faces().all(|f| t.face_loops(f)[0].len() == 3));
+    assert_eq!(
+        t.num_regions(),
+        rep.reconstruction.model.topology.num_regions()
+    );
+    std::fs::remove_dir_all(&out).unwrap();
 }

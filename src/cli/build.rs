@@ -24,6 +24,7 @@ with cell data region, formation and kind; open it in ParaView) and
 
 Examples:
   terrane build project.toml -o model/
+  terrane build project.toml -o model/ --smooth
   terrane build project.toml -o model/ --backend cgal --binary")]
 pub struct Args {
     /// The project file (TOML; see docs/project-file.md).
@@ -40,6 +41,12 @@ pub struct Args {
     /// Do not draw overview.png (the geological map above a section).
     #[arg(long)]
     pub no_overview: bool,
+    /// Smooth the formation boundaries (Courrioux et al. 2001, §3.3;
+    /// see `terrane smooth --help`): model.json holds the smoothed model.
+    #[arg(long)]
+    pub smooth: bool,
+    #[command(flatten)]
+    pub smoothing: super::smooth::SmoothArgs,
 }
 
 /// The back end named on the command line, or a user error listing the
@@ -81,13 +88,18 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
         Ok(()) => "valid".to_string(),
         Err(e) => return Err(CliError::internal(format!("the model is invalid: {e}"))),
     };
+    let smoothed = if args.smooth {
+        let cfg = args.smoothing.config()?;
+        Some(super::smooth::apply(&r, &cfg, ctx)?)
+    } else {
+        None
+    };
     let spin = Progress::spinner(ctx, "writing the model");
-    let mut file = ModelFile::new(
-        project.name.clone(),
-        bounds,
-        r.formations.clone(),
-        r.model.clone(),
-    );
+    let model = match &smoothed {
+        Some((m, _)) => m.clone(),
+        None => r.model.clone(),
+    };
+    let mut file = ModelFile::new(project.name.clone(), bounds, r.formations.clone(), model);
     file.crs = project.crs.clone();
     file.units = project.units;
     file.sites = r.sites.clone();
@@ -103,7 +115,7 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
         ))
     })?;
     let written = save_model_dir(&args.out, &file, format)?;
-    let surfaces = SurfaceExport::from_model(&r.model, &r.formations)?;
+    let surfaces = SurfaceExport::from_model(&file.model, &r.formations)?;
     let vtu = terrane::io::vtk_xml::write_vtu_surfaces(&args.out.join("boundary.vtu"), &surfaces)?;
     let t_write = spin.finish("written");
     let overview = if args.no_overview {
@@ -118,6 +130,9 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     };
     if !ctx.quiet {
         print!("{}", summary(&r, status.as_str()));
+        if let Some((_, rep)) = &smoothed {
+            println!("{}", super::smooth::report_text(rep));
+        }
         println!(
             "timings: sites {:.2} s, model {:.2} s, write {:.2} s, total {:.2} s",
             t_sites.as_secs_f64(),

@@ -16,6 +16,7 @@ use super::progress::Progress;
 Examples:
   terrane demo                                   the pipeline, outputs in demo-out/
   terrane demo -o run1/ --resolution 2000 --backend cgal
+  terrane demo --smooth                          with smoothed formation boundaries
   terrane demo --write-project cadomian/         the demo's data as a project folder
   terrane demo --triangulation --sites 20000     compare the Delaunay back ends")]
 pub struct Args {
@@ -38,6 +39,10 @@ pub struct Args {
     /// exactly and print their statistics.
     #[arg(long)]
     pub triangulation: bool,
+    /// Smooth the formation boundaries (slower: a minute or two at the
+    /// default resolution).
+    #[arg(long)]
+    pub smooth: bool,
     /// Number of random sites for `--triangulation`.
     #[arg(long, default_value_t = 200_000)]
     pub sites: usize,
@@ -69,6 +74,7 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
         &Options {
             resolution: args.resolution,
             backend,
+            smooth: args.smooth,
         },
     )
     .map_err(|e| match e {

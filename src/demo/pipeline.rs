@@ -1,14 +1,16 @@
 //! The whole pipeline on the built-in Cadomian-style data set
 //! ([`cadomian`](super::cadomian)): observations → sites → Voronoi
-//! reconstruction → validated Radial Edge model → point-location check →
-//! gravity anomaly → files (native model, VTU boundary, GOCAD TSurfs,
-//! gravity CSV and PNG map).
+//! reconstruction → validated Radial Edge model → (optionally) smoothed
+//! boundaries → point-location check → gravity anomaly → files (native
+//! model, VTU boundary, GOCAD TSurfs, gravity CSV and PNG map, overview
+//! PNG of the geological map and a section).
 //!
 //! ```no_run
 //! use terrane::delaunay::Backend;
 //! use terrane::demo::pipeline::{run, Options};
 //! let out = std::env::temp_dir().join("terrane-demo");
-//! let report = run(&out, &Options { resolution: 4000.0, backend: Backend::Pure }).unwrap();
+//! let opts = Options { resolution: 4000.0, backend: Backend::Pure, smooth: false };
+//! let report = run(&out, &opts).unwrap();
 //! assert_eq!(report.sites_honoured, 1.0);
 //! println!("{report}");
 //! ```
@@ -40,6 +42,9 @@ pub struct Options {
     pub resolution: f64,
     /// Delaunay back end.
     pub backend: Backend,
+    /// Smooth the formation boundaries before gravity and exports
+    /// ([`crate::smooth`]; a minute or two at the default resolution).
+    pub smooth: bool,
 }
 
 impl Default for Options {
@@ -47,6 +52,7 @@ impl Default for Options {
         Options {
             resolution: cadomian::DEFAULT_RESOLUTION,
             backend: Backend::Pure,
+            smooth: false,
         }
     }
 }
@@ -72,6 +78,12 @@ pub enum PipelineError {
     /// Gravity.
     #[error(transparent)]
     Gravity(#[from] GravityError),
+    /// Smoothing.
+    #[error(transparent)]
+    Smooth(#[from] crate::smooth::SmoothError),
+    /// Pictures.
+    #[error(transparent)]
+    Picture(#[from] crate::section::SectionError),
     /// The output directory.
     #[error("{dir}: cannot create the output directory: {source}")]
     Dir {
@@ -105,6 +117,8 @@ pub struct PipelineReport {
     pub files: Vec<PathBuf>,
     /// (stage, seconds).
     pub timings: Vec<(&'static str, f64)>,
+    /// The smoothing report, when the boundaries were smoothed.
+    pub smoothing: Option<crate::smooth::SmoothReport>,
 }
 
 /// Runs the whole pipeline and writes its outputs into `out`.
@@ -150,25 +164,30 @@ pub fn run(out: &Path, opts: &Options) -> Result<PipelineReport, PipelineError> 
     };
     lap("locate", &mut timings);
 
+    // The model the outputs show: the raw reconstruction, or its
+    // smoothed boundaries (point location above stays on the raw cells).
+    let (model, smoothing) = if opts.smooth {
+        let (m, rep) = crate::smooth::smooth(&r, &crate::smooth::SmoothConfig::default())?;
+        lap("smooth", &mut timings);
+        (m, Some(rep))
+    } else {
+        (r.model.clone(), None)
+    };
+
     // Gravity on a grid 100 m above the highest point of the box.
     let b = &bounds;
     let grid = StationGrid::spanning([b.min.x, b.min.y], [b.max.x, b.max.y], [41, 25])?;
     let stations = grid.at_height(b.max.z + 100.0);
-    let g = ModelGravity::new(&r.model, &r.formations, REFERENCE_DENSITY, &stations)?;
+    let g = ModelGravity::new(&model, &r.formations, REFERENCE_DENSITY, &stations)?;
     let gz = g.gz();
     lap("gravity", &mut timings);
 
     let mut files = Vec::new();
-    let mut file = ModelFile::new(
-        "Cadomian demo",
-        bounds,
-        r.formations.clone(),
-        r.model.clone(),
-    );
+    let mut file = ModelFile::new("Cadomian demo", bounds, r.formations.clone(), model);
     file.crs = Some("EPSG:32630".into());
     file.sites = r.sites.clone();
     files.push(save_model_dir(out, &file, NativeFormat::Json)?);
-    let surfaces = SurfaceExport::from_model(&r.model, &r.formations)?;
+    let surfaces = SurfaceExport::from_model(&file.model, &r.formations)?;
     files.push(crate::io::vtk_xml::write_vtu_surfaces(
         &out.join("boundary.vtu"),
         &surfaces,
@@ -191,6 +210,9 @@ pub fn run(out: &Path, opts: &Options) -> Result<PipelineReport, PipelineError> 
         Palette::Sequential,
     )?;
     files.push(png);
+    let overview = out.join("overview.png");
+    crate::section::write_png(&overview, &crate::section::overview(&r, 640)?)?;
+    files.push(overview);
     lap("write", &mut timings);
     let lo = gz.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = gz.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -202,6 +224,7 @@ pub fn run(out: &Path, opts: &Options) -> Result<PipelineReport, PipelineError> 
         gz_range: [lo, hi],
         files,
         timings,
+        smoothing,
     })
 }
 
@@ -254,6 +277,18 @@ impl fmt::Display for PipelineReport {
             "sites honoured by point location: {:.2}%",
             100.0 * self.sites_honoured
         )?;
+        if let Some(s) = &self.smoothing {
+            writeln!(
+                f,
+                "smoothed: {} sweeps, sites inside their smoothed region {}/{}, {} self-intersections, curvature deviation {:.3e} -> {:.3e}",
+                s.sweeps,
+                s.sites_honoured,
+                s.sites_tested,
+                s.self_intersections,
+                s.before.curvature_deviation,
+                s.after.curvature_deviation
+            )?;
+        }
         writeln!(
             f,
             "gravity: {} stations, g_z from {:.3} to {:.3} mGal (reference {REFERENCE_DENSITY} kg/m³)",

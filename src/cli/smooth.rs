@@ -1,0 +1,182 @@
+//! `terrane smooth` and `terrane build --smooth`: topology-preserving
+//! smoothing of the formation boundaries inside the Delaunay balls
+//! (Courrioux et al. 2001, §3.3), with its report.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use terrane::io::export::SurfaceExport;
+use terrane::io::native::{self, save_model_dir, NativeFormat};
+use terrane::reconstruct::Reconstruction;
+use terrane::smooth::{smooth, Method, SmoothConfig, SmoothError, SmoothReport};
+use terrane::topology::Model;
+
+use super::build::backend;
+use super::common::{CliError, Context};
+use super::locate::rebuild;
+use super::progress::Progress;
+
+/// The smoothing options shared by `terrane smooth` and `terrane build`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct SmoothArgs {
+    /// Move rule: `curvature` (the paper's §3.3.1), `taubin` or
+    /// `laplacian` (for comparison; all within the same ball constraint).
+    #[arg(long, default_value = "curvature", value_name = "METHOD")]
+    pub method: String,
+    /// Largest number of sweeps.
+    #[arg(long, default_value_t = 200, value_name = "N")]
+    pub sweeps: usize,
+    /// Seed of the random visiting order.
+    #[arg(long, default_value_t = 0x5EED)]
+    pub seed: u64,
+}
+
+impl SmoothArgs {
+    /// The library configuration.
+    pub fn config(&self) -> Result<SmoothConfig, CliError> {
+        let method = match self.method.as_str() {
+            "curvature" => Method::Curvature,
+            "laplacian" => Method::Laplacian,
+            "taubin" => Method::Taubin { mu: -0.53 },
+            other => {
+                return Err(CliError::user(format!(
+                    "--method: unknown smoothing `{other}`; use curvature, taubin or laplacian"
+                )))
+            }
+        };
+        if self.sweeps == 0 {
+            return Err(CliError::user("--sweeps: must be at least 1"));
+        }
+        Ok(SmoothConfig {
+            method,
+            max_sweeps: self.sweeps,
+            seed: self.seed,
+            ..SmoothConfig::default()
+        })
+    }
+}
+
+/// Arguments of `terrane smooth`.
+#[derive(clap::Args, Debug)]
+#[command(after_help = "\
+Moves the vertices of every contact and fault face, each within a shrunk
+copy of its own empty Delaunay ball, so that every site stays strictly on its
+own formation's side and the topology does not change; the faces become
+triangles. Prints roughness before and after, the sites honoured (exact
+point-in-polyhedron), self-intersections and volume changes.
+
+Writes into -o: model.json (or .bin like the input; the smoothed model) and
+boundary.vtu.
+
+Examples:
+  terrane smooth run1/ -o run1-smooth/
+  terrane smooth run1/ --method taubin --sweeps 50 -o taubin/")]
+pub struct Args {
+    /// The model: a model directory or a model file (.json or .bin), as
+    /// written by `terrane build` (raw, with its sites).
+    pub model: PathBuf,
+    #[command(flatten)]
+    pub smooth: SmoothArgs,
+    /// Output directory.
+    #[arg(short, long, default_value = "smoothed")]
+    pub out: PathBuf,
+    /// Delaunay back end for the rebuilt triangulation.
+    #[arg(long, default_value = "pure")]
+    pub backend: String,
+}
+
+/// Runs `terrane smooth`.
+pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
+    let backend = backend(&args.backend)?;
+    let cfg = args.smooth.config()?;
+    let spin = Progress::spinner(ctx, "loading");
+    let mut file = native::load_model_dir(&args.model)?;
+    spin.finish(format!("model `{}`", file.name));
+    let format = if NativeFormat::from_path(&args.model) == Some(NativeFormat::Binary)
+        || native::model_path(&args.model, NativeFormat::Binary).is_file()
+    {
+        NativeFormat::Binary
+    } else {
+        NativeFormat::Json
+    };
+    let r = rebuild(&file, &args.model, backend, ctx)?;
+    let (model, report) = apply(&r, &cfg, ctx)?;
+    std::fs::create_dir_all(&args.out).map_err(|e| {
+        CliError::user(format!(
+            "{}: cannot create the output directory: {e}",
+            args.out.display()
+        ))
+    })?;
+    file.model = model;
+    let surfaces = SurfaceExport::from_model(&file.model, &file.formations)?;
+    let written = [
+        save_model_dir(&args.out, &file, format)?,
+        terrane::io::vtk_xml::write_vtu_surfaces(&args.out.join("boundary.vtu"), &surfaces)?,
+    ];
+    ctx.say(report_text(&report));
+    for p in &written {
+        ctx.say(format!("wrote {}", p.display()));
+    }
+    Ok(())
+}
+
+/// Smooths `r` with a progress spinner; a smoothing that does not honour
+/// every site or leaves self-intersections is refused (exit 2: the ball
+/// rule guarantees both, so it is a bug).
+pub fn apply(
+    r: &Reconstruction,
+    cfg: &SmoothConfig,
+    ctx: &Context,
+) -> Result<(Model, SmoothReport), CliError> {
+    let spin = Progress::spinner(ctx, "smoothing formation boundaries");
+    let (model, report) = smooth(r, cfg).map_err(|e| match e {
+        SmoothError::Config(_) => CliError::user(e),
+        e => CliError::internal(e),
+    })?;
+    spin.finish(format!("{} sweeps", report.sweeps));
+    if report.sites_honoured != report.sites_tested || report.self_intersections > 0 {
+        return Err(CliError::internal(format!(
+            "smoothing honoured {} of {} sites and left {} self-intersections",
+            report.sites_honoured, report.sites_tested, report.self_intersections
+        )));
+    }
+    Ok((model, report))
+}
+
+/// The smoothing report as printed.
+pub fn report_text(r: &SmoothReport) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "smoothing: {} sweeps ({}), {} vertices split, {} surface / {} line / {} fixed vertices, {} moves clamped to their ball",
+        r.sweeps,
+        if r.converged { "converged" } else { "sweep limit" },
+        r.split_vertices,
+        r.surface_vertices,
+        r.line_vertices,
+        r.fixed_vertices,
+        r.clamped
+    );
+    let deg = |x: f64| x.to_degrees();
+    let _ = writeln!(
+        s,
+        "roughness: mean dihedral {:.2}° -> {:.2}°, max {:.2}° -> {:.2}°, curvature deviation {:.3e} -> {:.3e}",
+        deg(r.before.mean_dihedral),
+        deg(r.after.mean_dihedral),
+        deg(r.before.max_dihedral),
+        deg(r.after.max_dihedral),
+        r.before.curvature_deviation,
+        r.after.curvature_deviation
+    );
+    let _ = writeln!(
+        s,
+        "sites honoured: {} of {} ({:.2}%), self-intersections: {}, {} triangles, largest region volume change {:.3}%",
+        r.sites_honoured,
+        r.sites_tested,
+        100.0 * r.honoured_fraction(),
+        r.self_intersections,
+        r.triangles,
+        100.0 * r.max_volume_change()
+    );
+    s.trim_end().to_string()
+}
