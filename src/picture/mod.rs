@@ -239,6 +239,7 @@ mod tests {
         assert!(!dark.is_empty());
         assert!(dark
             .iter()
-            .all(|&(x, y)| x >= 1 && x < 1 + text_width("A") && y >= 1 && y < 1 + TEXT_HEIGHT));
+            .all(|&(x, y)| (1..1 + text_width("A")).contains(&x)
+                && (1..1 + TEXT_HEIGHT).contains(&y)));
     }
 }
