@@ -5,6 +5,45 @@
 //! Orientation follows the topology: a facet's polygon is listed so that
 //! its right-hand normal points into `front`; `back` lies behind it
 //! ([`crate::topology::Topology::face_regions`]).
+//!
+//! # Clean-up of reconstructed models
+//!
+//! A Voronoi reconstruction's faces have rounded circumcentres as
+//! vertices, and nearly co-spherical sites (regular sections and maps)
+//! give faces that are non-planar by ~1e-4 m, needles, millimetre faces,
+//! and pairs of faces closer than the rounding. [`Plc::from_model`] runs,
+//! in this order (δ_w = [`WELD_TOLERANCE`]·d, δ_n = [`NEEDLE_TOLERANCE`]·d,
+//! d the bounding-box diagonal):
+//!
+//! 1. [`Plc::weld`]: points closer than δ_w merged (a point moves ≤ δ_w).
+//! 2. [`Plc::collapse_needles`]: a facet within δ_n of a line is dropped
+//!    and its vertices inserted into the neighbours' edges between two of
+//!    them — *only if* every changed neighbour stays a simple polygon with
+//!    no repeated vertex that triangulates (exact `orient2d` in its
+//!    projection); otherwise the needle is kept as it is (it is a valid
+//!    facet of positive area). No point moves.
+//! 3. [`Plc::split_non_planar_facets`]: facets off their plane by more
+//!    than the planarity tolerance become triangles. No point moves.
+//! 4. [`Plc::cancel_coincident_facets`], then
+//!    [`Plc::cancel_coincident_triangles`]: two facets (or two triangles
+//!    of facets) on the same vertices are summed as oriented chains; a
+//!    zero sum (a pocket of zero thickness) removes both, a sum `+X −Y`
+//!    (a region of zero thickness between them) leaves one triangle
+//!    between X and Y. Combinatorial; no point moves.
+//!
+//! Error bound: only step 1 moves points (by ≤ δ_w), and step 2 replaces
+//! a needle by a chain of its own vertices, all within δ_n of its axis;
+//! steps 3–4 leave every region's boundary chain unchanged. So every
+//! point of a region's cleaned boundary is within δ = δ_w + δ_n of its
+//! model boundary and conversely, and the region's volume changes by at
+//! most about δ·A (A its boundary area; the tests assert 2δ·A). On the
+//! demo model (47 km diagonal: δ_w = 4.7 cm, δ_n = 47 cm) the measured
+//! change is ≤ 7e-7 relative, far below the bound.
+//!
+//! Every decision that matters (simplicity, triangulation, intersection,
+//! ray parity) stays on exact predicates; the tolerances only choose
+//! *which* edits to try, and [`Plc::validate`] decides, exactly, whether
+//! the result can be meshed.
 
 use super::MeshError;
 use crate::geom::predicates::{orient3d_raw, Sign};
@@ -1046,4 +1085,119 @@ fn maxmin_triangulation(q: &[DVec2], p: &[DVec3]) -> Option<Vec<[usize; 3]>> {
         stack.push((k, j));
     }
     Some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square(r: RegionId) -> Plc {
+        Plc {
+            points: vec![
+                DVec3::ZERO,
+                DVec3::new(1.0, 0.0, 0.0),
+                DVec3::new(1.0, 1.0, 0.0),
+                DVec3::new(0.0, 1.0, 0.0),
+            ],
+            facets: vec![Facet {
+                polygon: vec![0, 1, 2, 3],
+                face: None,
+                front: r,
+                back: RegionId::EXTERIOR,
+            }],
+            ..Plc::default()
+        }
+    }
+
+    #[test]
+    fn coincident_triangles_cancel_or_merge() {
+        let (x, y, z) = (RegionId(1), RegionId(2), RegionId(3));
+        // A triangle on the square's ear, reversed, same regions: cancels.
+        let mut plc = square(x);
+        let ear = plc.triangulate_facet(0).unwrap()[0];
+        plc.facets.push(Facet {
+            polygon: vec![ear[0], ear[2], ear[1]],
+            face: None,
+            front: x,
+            back: RegionId::EXTERIOR,
+        });
+        assert_eq!(plc.cancel_coincident_triangles(), 2);
+        assert_eq!(plc.facets.len(), 1);
+        assert_eq!(plc.facets[0].polygon.len(), 3);
+        // The same triangle between (X|Z) and (Z|Y): one facet (X|Y) left.
+        let mut plc = square(x);
+        plc.facets[0].back = z;
+        plc.facets.push(Facet {
+            polygon: ear.to_vec(),
+            face: None,
+            front: z,
+            back: y,
+        });
+        assert_eq!(plc.cancel_coincident_triangles(), 2);
+        assert_eq!(plc.facets.len(), 2);
+        let merged = plc.facets.last().unwrap();
+        assert_eq!((merged.front, merged.back), (x, y));
+        // Same regions, same orientation: nothing cancels.
+        let mut plc = square(x);
+        plc.facets.push(Facet {
+            polygon: ear.to_vec(),
+            face: None,
+            front: x,
+            back: RegionId::EXTERIOR,
+        });
+        assert_eq!(plc.cancel_coincident_triangles(), 0);
+        assert_eq!(plc.facets.len(), 2);
+    }
+
+    #[test]
+    fn coincident_facets_cancel_only_with_opposite_contributions() {
+        let r = RegionId(1);
+        let mut plc = square(r);
+        let mut twin = plc.facets[0].clone();
+        std::mem::swap(&mut twin.front, &mut twin.back);
+        plc.facets.push(twin);
+        assert_eq!(plc.cancel_coincident_facets(), 2);
+        assert!(plc.facets.is_empty());
+        let mut plc = square(r);
+        plc.facets.push(plc.facets[0].clone());
+        assert_eq!(plc.cancel_coincident_facets(), 0);
+    }
+
+    #[test]
+    fn needle_is_kept_when_collapsing_it_would_fold_a_neighbour() {
+        let r = RegionId(1);
+        let p = |x: f64, y: f64| DVec3::new(x, y, 0.0);
+        // Needle 0–2–1 (1 just below the line 0–2); its neighbour on edge
+        // 2–0 is a W whose middle spike 4 reaches above vertex 1, so
+        // inserting 1 into the neighbour's edge would cross the spike.
+        let facet = |polygon: Vec<u32>| Facet {
+            polygon,
+            face: None,
+            front: r,
+            back: RegionId::EXTERIOR,
+        };
+        let mut plc = Plc {
+            points: vec![
+                p(0.0, 0.0),
+                p(1.0, -1e-7),
+                p(2.0, 0.0),
+                p(0.5, -1.0),
+                p(1.0, -5e-8),
+                p(1.5, -1.0),
+            ],
+            facets: vec![facet(vec![0, 2, 1]), facet(vec![2, 0, 3, 4, 5])],
+            ..Plc::default()
+        };
+        plc.check_simple(1).unwrap();
+        let before = plc.clone();
+        assert_eq!(plc.collapse_needles(1e-3), 0);
+        assert_eq!(plc, before);
+        // Without the spike the same needle goes, and the neighbour takes
+        // its vertex.
+        plc.points[4] = p(1.0, -0.5);
+        assert_eq!(plc.collapse_needles(1e-3), 1);
+        assert_eq!(plc.facets.len(), 1);
+        assert_eq!(plc.facets[0].polygon, vec![2, 1, 0, 3, 4, 5]);
+        plc.check_simple(0).unwrap();
+    }
 }
