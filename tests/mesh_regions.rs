@@ -12,6 +12,16 @@ use terrane::mesh::{
 };
 use terrane::topology::{Model, RegionId};
 
+/// Serialises the meshing calls of this file: with the demo model's
+/// TetGen runs in parallel with the fixtures' ones, a run was seen to
+/// grow without bound (not reproduced with either alone or serially;
+/// not diagnosed yet), so every successful `mesh_model` here holds it.
+static MESHING: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    MESHING.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 fn key3(mut t: [u32; 3]) -> [u32; 3] {
     t.sort_unstable();
     t
@@ -139,7 +149,10 @@ fn fixtures() -> Vec<(&'static str, Model)> {
 
 fn mesh_and_check(name: &str, model: &Model, c: &MeshConfig) -> MeshQuality {
     let plc = Plc::from_model(model).unwrap();
-    let (mesh, report) = mesh_model(model, c).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let (mesh, report) = {
+        let _guard = serial();
+        mesh_model(model, c).unwrap_or_else(|e| panic!("{name}: {e}"))
+    };
     check_mesh(&plc, &mesh);
     if let Some(q) = c.quality {
         if report.pure.as_ref().is_none_or(|p| !p.capped) {
@@ -345,7 +358,10 @@ fn differential_quality_side_by_side() {
         let plc = Plc::from_model(&m).unwrap();
         let mut rows = Vec::new();
         for backend in [MeshBackend::Native, MeshBackend::Pure] {
-            let (mut mesh, rep) = mesh_model(&m, &cfg(backend, Some(2.0), Some(0.02))).unwrap();
+            let (mut mesh, rep) = {
+                let _guard = serial();
+                mesh_model(&m, &cfg(backend, Some(2.0), Some(0.02))).unwrap()
+            };
             check_mesh(&plc, &mesh);
             let sm = smooth(&mut mesh, &SmoothConfig::default());
             check_mesh(&plc, &mesh);
@@ -388,7 +404,10 @@ fn pure_sliver_removal_meets_its_bound_on_the_fixtures() {
                 min_dihedral: bound,
                 ..PureConfig::default()
             };
-            let (mesh, rep) = mesh_pure(&plc, &pc).unwrap();
+            let (mesh, rep) = {
+                let _guard = serial();
+                mesh_pure(&plc, &pc).unwrap()
+            };
             check_mesh(&plc, &mesh);
             let q = MeshQuality::of(&mesh);
             eprintln!(
@@ -428,10 +447,16 @@ fn meshes_are_saved_with_the_model_as_region_attributes() {
     use terrane::mesh::MeshSet;
     let (model, [lower, upper]) = stacked_boxes();
     let c = cfg(MeshBackend::Pure, Some(2.0), Some(0.05));
-    let (mesh, _) = mesh_model(&model, &c).unwrap();
+    let (mesh, _) = {
+        let _guard = serial();
+        mesh_model(&model, &c).unwrap()
+    };
     let mut set = MeshSet::default();
     set.insert("fine", c, mesh.clone());
-    let (coarse, _) = mesh_model(&model, &cfg(MeshBackend::Pure, None, None)).unwrap();
+    let (coarse, _) = {
+        let _guard = serial();
+        mesh_model(&model, &cfg(MeshBackend::Pure, None, None)).unwrap()
+    };
     set.insert("coarse", cfg(MeshBackend::Pure, None, None), coarse);
     assert_eq!(set.for_region(lower).count(), 2);
     assert_eq!(set.get("fine").unwrap().regions, vec![lower.0, upper.0]);
@@ -562,7 +587,10 @@ fn demo_model_quality_side_by_side() {
     let plc = Plc::from_model(&m).unwrap();
     let mut rows = Vec::new();
     for backend in [MeshBackend::Native, MeshBackend::Pure] {
-        let (mesh, rep) = mesh_model(&m, &cfg(backend, None, None)).unwrap();
+        let (mesh, rep) = {
+            let _guard = serial();
+            mesh_model(&m, &cfg(backend, None, None)).unwrap()
+        };
         check_mesh(&plc, &mesh);
         eprintln!(
             "demo {:>6}: {:>7} tets, {:>6} points, dihedral {:6.2}–{:6.2}°, max radius-edge {:.3}, {:.2} s",
