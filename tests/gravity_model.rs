@@ -298,3 +298,84 @@ fn missing_formations_and_densities_are_errors() {
         .field(&stations());
     assert_close(&vectors(&g.field()), &vectors(&expected), 1e-11);
 }
+
+/// A model built by the pipeline (sites → Voronoi reconstruction, UTM
+/// coordinates): the per-face field equals the regions evaluated one by one
+/// as closed bodies, and the regions fill the box.
+#[test]
+fn a_reconstructed_model_equals_its_regions_one_by_one() {
+    use terrane::data::Provenance;
+    use terrane::discretize::{Rule, Site};
+    use terrane::geom::Aabb;
+    use terrane::reconstruct::{reconstruct, Config};
+    let (t, [cover, gneiss, gabbro]) = table();
+    let size = DVec3::new(8_000.0, 8_000.0, 3_000.0);
+    let bounds = Aabb {
+        min: ORIGIN - DVec3::new(0.0, 0.0, 3_000.0),
+        max: ORIGIN + DVec3::new(size.x, size.y, 0.0),
+    };
+    let mut seed = 7u64;
+    let mut u = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut sites = Vec::new();
+    for i in 0..10 {
+        for j in 0..10 {
+            for k in 0..8 {
+                let q = DVec3::new(
+                    (i as f64 + 0.2 + 0.6 * u()) / 10.0,
+                    (j as f64 + 0.2 + 0.6 * u()) / 10.0,
+                    (k as f64 + 0.2 + 0.6 * u()) / 8.0,
+                );
+                let p = bounds.min + q * size;
+                // A folded contact and a gabbro body at depth.
+                let fold = 0.45 + 0.1 * (q.x * 6.0).sin();
+                let f = if (q - DVec3::new(0.5, 0.5, 0.2)).length() < 0.2 {
+                    gabbro
+                } else if q.z > fold {
+                    cover
+                } else {
+                    gneiss
+                };
+                sites.push(Site {
+                    position: p,
+                    formation: f,
+                    rule: Rule::Point,
+                    observation: Provenance::line("sites.csv", 1),
+                    side: None,
+                });
+            }
+        }
+    }
+    let r = reconstruct(&sites, &t, &bounds, &Config::default()).unwrap();
+    r.model.validate().unwrap();
+    let st: Vec<DVec3> = (0..25)
+        .map(|i| {
+            ORIGIN
+                + DVec3::new(
+                    size.x * (i % 5) as f64 / 4.0,
+                    size.y * (i / 5) as f64 / 4.0,
+                    50.0 + 10.0 * i as f64,
+                )
+        })
+        .collect();
+    let g = ModelGravity::new(&r.model, &t, REFERENCE, &st).unwrap();
+    let bodies = region_bodies(&r.model, &t, REFERENCE).unwrap();
+    assert_eq!(bodies.len(), r.report.regions.len());
+    let volume: f64 = bodies.iter().map(|(_, b)| b.volume()).sum();
+    let box_volume = size.x * size.y * size.z;
+    assert!(
+        (volume - box_volume).abs() < 1e-9 * box_volume,
+        "{volume} vs {box_volume}"
+    );
+    let bodies: Vec<Body> = bodies.into_iter().map(|(_, b)| b).collect();
+    let via_bodies = PolyhedralModel::new(&bodies).unwrap().field(&st);
+    assert_close(&vectors(&g.field()), &vectors(&via_bodies), 1e-10);
+    assert!(
+        g.gz().iter().any(|&v| v.abs() > 0.01),
+        "a measurable anomaly"
+    );
+}
