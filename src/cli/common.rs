@@ -43,6 +43,20 @@ impl Context {
     }
 }
 
+/// The native format a command writing a model next to `model` keeps:
+/// binary when the input is a `.bin` file or a directory holding
+/// `model.bin`, JSON otherwise.
+pub fn input_format(model: &std::path::Path) -> terrane::io::native::NativeFormat {
+    use terrane::io::native::{model_path, NativeFormat};
+    if NativeFormat::from_path(model) == Some(NativeFormat::Binary)
+        || model_path(model, NativeFormat::Binary).is_file()
+    {
+        NativeFormat::Binary
+    } else {
+        NativeFormat::Json
+    }
+}
+
 /// Sets up the global rayon pool for `--threads`.
 pub fn init_threads(threads: Option<usize>) -> Result<(), CliError> {
     if let Some(n) = threads {

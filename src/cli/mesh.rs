@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use terrane::io::export::VolumeExport;
-use terrane::io::native::{self, save_model_dir, NativeFormat};
+use terrane::io::native::{self, save_model_dir};
 use terrane::io::{gocad, vtk_xml};
 use terrane::mesh::order::{renumber, Ordering};
 use terrane::mesh::smooth::{smooth, SmoothConfig};
@@ -94,13 +94,7 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     let spin = Progress::spinner(ctx, "loading");
     let mut file = native::load_model_dir(&args.model)?;
     spin.finish(format!("model `{}`", file.name));
-    let format = if native::model_path(&args.model, NativeFormat::Binary).is_file()
-        || NativeFormat::from_path(&args.model) == Some(NativeFormat::Binary)
-    {
-        NativeFormat::Binary
-    } else {
-        NativeFormat::Json
-    };
+    let format = super::common::input_format(&args.model);
 
     let spin = Progress::spinner(ctx, &format!("meshing with {}", backend.name()));
     let (mut mesh, report) = mesh_model(&file.model, &cfg).map_err(mesh_error)?;

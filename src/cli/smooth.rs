@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use terrane::io::export::SurfaceExport;
-use terrane::io::native::{self, save_model_dir, NativeFormat};
+use terrane::io::native::{self, save_model_dir};
 use terrane::reconstruct::Reconstruction;
 use terrane::smooth::{smooth, Method, SmoothConfig, SmoothError, SmoothReport};
 use terrane::topology::Model;
@@ -92,13 +92,7 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     let spin = Progress::spinner(ctx, "loading");
     let mut file = native::load_model_dir(&args.model)?;
     spin.finish(format!("model `{}`", file.name));
-    let format = if NativeFormat::from_path(&args.model) == Some(NativeFormat::Binary)
-        || native::model_path(&args.model, NativeFormat::Binary).is_file()
-    {
-        NativeFormat::Binary
-    } else {
-        NativeFormat::Json
-    };
+    let format = super::common::input_format(&args.model);
     let r = rebuild(&file, &args.model, backend, ctx)?;
     let (model, report) = apply(&r, &cfg, ctx)?;
     std::fs::create_dir_all(&args.out).map_err(|e| {

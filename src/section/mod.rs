@@ -403,19 +403,13 @@ pub fn render(
                 let p = *from + dir * s;
                 p.extend(z[1] - y / ph as f64 * height)
             });
-            let ids = present(r, &cells);
-            let lw = legend_width(r, &ids);
-            let mut img = Image::new(LEFT + pw + lw, TOP + ph.max(legend_height(&ids)) + BOTTOM);
-            raster(&mut img, r, &cells, pw, ph);
-            axes(
-                &mut img,
-                pw,
-                ph,
-                [0.0, length],
-                *z,
+            let mut img = picture(
+                r,
+                &cells,
+                (pw, ph),
+                [[0.0, length], *z],
                 ["DISTANCE ALONG SECTION (M)", "ELEVATION (M)"],
             );
-            legend(&mut img, r, &ids, LEFT + pw + LEGEND);
             let ve_text = if ve == 1.0 {
                 String::new()
             } else {
@@ -439,6 +433,24 @@ pub fn render(
     }
 }
 
+/// The raster of `cells` with its axes (`extent`: horizontal then vertical
+/// world range) and the legend of the formations it shows.
+fn picture(
+    r: &Reconstruction,
+    cells: &[Option<Located>],
+    (pw, ph): (u32, u32),
+    extent: [[f64; 2]; 2],
+    names: [&str; 2],
+) -> Image {
+    let ids = present(r, cells);
+    let lw = legend_width(r, &ids);
+    let mut img = Image::new(LEFT + pw + lw, TOP + ph.max(legend_height(&ids)) + BOTTOM);
+    raster(&mut img, r, cells, pw, ph);
+    axes(&mut img, pw, ph, extent[0], extent[1], names);
+    legend(&mut img, r, &ids, LEFT + pw + LEGEND);
+    img
+}
+
 fn legend_height(ids: &[FormationId]) -> u32 {
     28 + ids.len() as u32 * (SWATCH + 8)
 }
@@ -457,9 +469,7 @@ fn plan_view(
             "the model box has no plan extent".into(),
         ));
     }
-    let scale = width as f64 / size.x.max(size.y);
-    let pw = ((size.x * scale).round() as u32).max(16);
-    let ph = ((size.y * scale).round() as u32).max(16);
+    let (pw, ph) = level_dims(bounds, width);
     let at = |x: f64, y: f64| {
         DVec2::new(
             bounds.min.x + x / pw as f64 * size.x,
@@ -468,19 +478,13 @@ fn plan_view(
     };
     let level = |z: f64| sample(r, pw, ph, |x, y| at(x, y).extend(z));
     let cells = locate(&level);
-    let ids = present(r, &cells);
-    let lw = legend_width(r, &ids);
-    let mut img = Image::new(LEFT + pw + lw, TOP + ph.max(legend_height(&ids)) + BOTTOM);
-    raster(&mut img, r, &cells, pw, ph);
-    axes(
-        &mut img,
-        pw,
-        ph,
-        [bounds.min.x, bounds.max.x],
-        [bounds.min.y, bounds.max.y],
+    let mut img = picture(
+        r,
+        &cells,
+        (pw, ph),
+        [[bounds.min.x, bounds.max.x], [bounds.min.y, bounds.max.y]],
         ["X EASTING (M)", "Y NORTHING (M)"],
     );
-    legend(&mut img, r, &ids, LEFT + pw + LEGEND);
     img.text_centered(LEFT + pw / 2, 12, title, [0, 0, 0]);
     Ok(img)
 }
