@@ -1,13 +1,27 @@
 //! Region meshing time and tetrahedra per second, both back ends on the
-//! same model (a 4 × 4 × 3 block of four layers with tilted contacts) at
-//! two resolutions (volume bounds 0.05 and 0.005, radius–edge 2.0), with
-//! the pure / native time ratio printed. Before timing, each back end's
-//! mesh is checked for region volumes, so a fast wrong answer cannot pass.
+//! same models, with the pure / native time ratio printed:
+//!
+//! * `mesh_demo`: the reconstructed Cadomian demo model (built exactly as
+//!   `terrane demo` does, pure Delaunay back end) at two sampling steps,
+//!   16 000 m and 8 000 m. Timed as conforming Delaunay meshes of the PLC
+//!   (no quality bound): refinement of the demo to a radius–edge bound
+//!   ends at the pure mesher's small-feature floor and Steiner cap
+//!   (`mesh::conform`, step 6), so its time measures where those rules
+//!   stop rather than the mesher's speed. One untimed-by-criterion run
+//!   with the bound 2.0 per back end and resolution is printed beside it
+//!   (time, tets/s, cells left above the bound).
+//! * `mesh_model`: a 4 × 4 × 3 block of four layers with tilted contacts
+//!   at two volume bounds (0.05 and 0.005, radius–edge 2.0).
+//!
+//! Before timing, each back end's mesh is checked for region volumes
+//! (against the PLC's, to 1e-9 relative), so a fast wrong answer cannot
+//! pass. Criterion runs 10 samples of each.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use std::time::{Duration, Instant};
 use terrane::mesh::testing::layered_block;
-use terrane::mesh::{mesh_model, MeshBackend, MeshConfig};
+use terrane::mesh::{mesh_model, MeshBackend, MeshConfig, Plc};
+use terrane::topology::Model;
 
 fn backends() -> Vec<MeshBackend> {
     if terrane::NATIVE {
@@ -17,47 +31,127 @@ fn backends() -> Vec<MeshBackend> {
     }
 }
 
-fn bench_mesh(c: &mut Criterion) {
-    let (model, regions) = layered_block(4);
+fn cfg(backend: MeshBackend, quality: Option<f64>, max_volume: Option<f64>) -> MeshConfig {
+    MeshConfig {
+        quality,
+        max_volume,
+        backend,
+        preserve_boundary: false,
+    }
+}
+
+/// The built-in demo model at sampling step `resolution` (m), built as
+/// `terrane demo` builds it.
+fn demo_model(resolution: f64) -> Model {
+    use terrane::demo::cadomian;
+    let data = cadomian::data(resolution);
+    let d = terrane::discretize::discretize(&data, &cadomian::config(resolution)).unwrap();
+    terrane::reconstruct::reconstruct(
+        &d.sites,
+        &d.formations,
+        &cadomian::extent().bounds,
+        &terrane::reconstruct::Config {
+            backend: terrane::delaunay::Backend::Pure,
+        },
+    )
+    .unwrap()
+    .model
+}
+
+/// One meshing run, checked against the PLC's region volumes; prints a
+/// row and returns the seconds and the number of tetrahedra.
+fn timed_run(label: &str, model: &Model, plc: &Plc, c: &MeshConfig) -> (f64, usize) {
+    let t0 = Instant::now();
+    let (mesh, report) = mesh_model(model, c).unwrap();
+    let secs = t0.elapsed().as_secs_f64();
+    for s in &plc.seeds {
+        let want = plc.region_volume(s.region);
+        let got = mesh.region_volume(s.region);
+        assert!(
+            (got - want).abs() <= 1e-9 * want,
+            "{label}: region {:?} {got} vs {want}",
+            s.region
+        );
+    }
+    let left = report
+        .pure
+        .as_ref()
+        .map(|p| format!(", {} cells above the bounds left", p.bad_cells_left))
+        .unwrap_or_default();
+    eprintln!(
+        "{label} {:>6} quality {:?}: {:.3} s, {} tets, {} points, {:.0} tets/s, min dihedral {:.2}°, max radius-edge {:.2}{left}",
+        c.backend.name(),
+        c.quality,
+        secs,
+        mesh.tets.len(),
+        mesh.points.len(),
+        mesh.tets.len() as f64 / secs,
+        report.quality.min_dihedral,
+        report.quality.max_radius_edge
+    );
+    (secs, mesh.tets.len())
+}
+
+fn bench_demo(c: &mut Criterion) {
+    let mut group = c.benchmark_group("mesh_demo");
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(5));
+    for resolution in [16_000.0, 8_000.0] {
+        let model = demo_model(resolution);
+        let plc = Plc::from_model(&model).unwrap();
+        let label = format!("demo {resolution} m");
+        eprintln!(
+            "{label}: {} PLC points, {} facets, {} regions",
+            plc.points.len(),
+            plc.facets.len(),
+            plc.seeds.len()
+        );
+        for quality in [None, Some(2.0)] {
+            let mut seconds = Vec::new();
+            for backend in backends() {
+                let c = cfg(backend, quality, None);
+                let (secs, tets) = timed_run(&label, &model, &plc, &c);
+                seconds.push(secs);
+                if quality.is_none() {
+                    group.throughput(Throughput::Elements(tets as u64));
+                    group.bench_with_input(
+                        BenchmarkId::new(backend.name(), resolution),
+                        &c,
+                        |b, c| b.iter(|| mesh_model(&model, c).unwrap()),
+                    );
+                }
+            }
+            if seconds.len() == 2 {
+                eprintln!(
+                    "{label} quality {quality:?}: pure / native time ratio {:.1} (single run)",
+                    seconds[1] / seconds[0]
+                );
+            }
+        }
+    }
+    group.finish();
+}
+
+fn bench_block(c: &mut Criterion) {
+    let (model, _) = layered_block(4);
+    let plc = Plc::from_model(&model).unwrap();
     let mut group = c.benchmark_group("mesh_model");
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(10));
     for max_volume in [0.05, 0.005] {
         let mut seconds = Vec::new();
         for backend in backends() {
-            let cfg = MeshConfig {
-                quality: Some(2.0),
-                max_volume: Some(max_volume),
-                backend,
-                preserve_boundary: false,
-            };
-            let t0 = Instant::now();
-            let (mesh, report) = mesh_model(&model, &cfg).unwrap();
-            let secs = t0.elapsed().as_secs_f64();
-            for &r in &regions {
-                let want = model.region_volume(r).unwrap();
-                assert!((mesh.region_volume(r) - want).abs() <= 1e-9 * want);
-            }
-            eprintln!(
-                "{:>6} a={max_volume}: {} tets, {} points, {:.0} tets/s, min dihedral {:.2}°, max radius-edge {:.2}",
-                backend.name(),
-                mesh.tets.len(),
-                mesh.points.len(),
-                mesh.tets.len() as f64 / secs,
-                report.quality.min_dihedral,
-                report.quality.max_radius_edge
-            );
+            let c = cfg(backend, Some(2.0), Some(max_volume));
+            let (secs, tets) = timed_run(&format!("block a={max_volume}"), &model, &plc, &c);
             seconds.push(secs);
-            group.throughput(Throughput::Elements(mesh.tets.len() as u64));
-            group.bench_with_input(
-                BenchmarkId::new(backend.name(), max_volume),
-                &cfg,
-                |b, cfg| b.iter(|| mesh_model(&model, cfg).unwrap()),
-            );
+            group.throughput(Throughput::Elements(tets as u64));
+            group.bench_with_input(BenchmarkId::new(backend.name(), max_volume), &c, |b, c| {
+                b.iter(|| mesh_model(&model, c).unwrap())
+            });
         }
         if seconds.len() == 2 {
             eprintln!(
-                "a={max_volume}: pure / native time ratio {:.1}",
+                "block a={max_volume}: pure / native time ratio {:.1} (single run)",
                 seconds[1] / seconds[0]
             );
         }
@@ -65,5 +159,5 @@ fn bench_mesh(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_mesh);
+criterion_group!(benches, bench_demo, bench_block);
 criterion_main!(benches);

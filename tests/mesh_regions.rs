@@ -155,9 +155,15 @@ fn mesh_and_check(name: &str, model: &Model, c: &MeshConfig) -> MeshQuality {
     };
     check_mesh(&plc, &mesh);
     if let Some(q) = c.quality {
-        if report.pure.as_ref().is_none_or(|p| !p.capped) {
+        if let Some(p) = &report.pure {
+            // The fixtures meet the bound without a cap and without the
+            // small-feature rules (they have no small input features).
             assert!(
-                report.quality.max_radius_edge <= q * (1.0 + 1e-9) || report.backend == "native",
+                !p.capped && !p.small_feature_rules && p.bad_cells_left == 0,
+                "{name}: {p:?}"
+            );
+            assert!(
+                report.quality.max_radius_edge <= q * (1.0 + 1e-9),
                 "{name}: ratio {}",
                 report.quality.max_radius_edge
             );
@@ -547,13 +553,64 @@ fn demo_backends() -> Vec<MeshBackend> {
     b
 }
 
+/// The pure mesher's quality refinement terminates on the demo model
+/// (16 000 m) with the radius–edge bound 2 and the default sliver bound:
+/// the mesh is checked like the fixtures (exact orientation, conformity,
+/// region volumes to 1e-9 relative, shared interface nodes); refinement
+/// ran, the small-feature rules of `mesh::conform` step 6 were needed
+/// (the demo has input edges of centimetres), and the report's count of
+/// cells left above the bound is exactly the output's.
+#[test]
+fn demo_model_pure_quality_refinement_terminates() {
+    let m = demo_model(16_000.0);
+    let plc = Plc::from_model(&m).unwrap();
+    let q = 2.0;
+    let t = std::time::Instant::now();
+    let (mesh, rep) = {
+        let _guard = serial();
+        mesh_model(&m, &cfg(MeshBackend::Pure, Some(q), None)).unwrap()
+    };
+    check_mesh(&plc, &mesh);
+    let p = rep.pure.clone().unwrap();
+    eprintln!("{rep}\n{p:?}\n{:.1} s", t.elapsed().as_secs_f64());
+    assert!(p.refinement_rounds > 0 && p.volume_points > 0, "{p:?}");
+    assert!(p.small_feature_rules, "{p:?}");
+    let above = mesh
+        .tets
+        .iter()
+        .filter(|t| terrane::mesh::quality::radius_edge(t.map(|v| mesh.points[v as usize])) > q)
+        .count();
+    assert_eq!(above, p.bad_cells_left);
+    assert!(p.rejected_cells <= p.bad_cells_left);
+    // Refinement improved the mesh: fewer cells above the bound than the
+    // boundary-only conforming mesh has.
+    let (plain, _) = {
+        let _guard = serial();
+        mesh_model(&m, &cfg(MeshBackend::Pure, None, None)).unwrap()
+    };
+    let plain_above = plain
+        .tets
+        .iter()
+        .filter(|t| terrane::mesh::quality::radius_edge(t.map(|v| plain.points[v as usize])) > q)
+        .count();
+    assert!(
+        (above as f64) < 0.9 * plain_above as f64,
+        "{above} cells above the bound vs {plain_above} before refinement"
+    );
+    let text = rep.to_string();
+    assert!(
+        text.contains(&format!("{} tets still above the bounds", p.bad_cells_left)),
+        "{text}"
+    );
+}
+
 /// The differential test on the demo model's regions: every
 /// available back end, boundary only, and TetGen also with the
 /// radius–edge bound 2, checked like the fixtures (positive tets,
 /// conformity to every facet, region volumes equal to the PLC's to 1e-9,
 /// shared interface nodes). The pure mesher's refinement to the bound 2
-/// does not finish within minutes on the demo (it refines down to the
-/// model's smallest features, a few decimetres), so it is not asked for.
+/// on the demo is `demo_model_pure_quality_refinement_terminates` (at
+/// 16 000 m: it ends by the small-feature rules, about a minute).
 #[test]
 fn demo_model_meshes_on_every_back_end() {
     let m = demo_model(DEMO_RESOLUTION);

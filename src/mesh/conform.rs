@@ -44,9 +44,49 @@
 //!    rules); circumcentres outside every region are skipped. Each round
 //!    inserts at most one point per neighbourhood of the snapshot, then
 //!    boundary recovery runs again. Shewchuk's analysis guarantees
-//!    termination for bounds above 2 and input angles of at least 90°;
-//!    for smaller bounds (TetGen's default 1.414) it usually terminates
-//!    too, and the round cap is reported in [`PureReport`].
+//!    termination for bounds above 2 and input angles of at least 90°.
+//!    Inputs with small angles or tiny features (reconstructed models
+//!    have Voronoi edges of centimetres in kilometre-sized regions) make
+//!    these rules cascade: each split near a small angle encroaches upon
+//!    the next piece, and the shortest edge shrinks without end. So:
+//!
+//!    * **Small-feature rules.** While the mesh has at most
+//!      [`PureConfig::soft_steiner_per_input`] Steiner points per input
+//!      point (and per 1024 more, plus twice the points a volume bound
+//!      asks for), the rules
+//!      above run unrestricted — inputs without small features (every
+//!      fixture of `mesh::testing`) meet the bound there. Past that
+//!      budget ([`PureReport::small_feature_rules`]), for a cell bad by
+//!      its radius–edge ratio only (volume-bad cells are always refined)
+//!      and for a sliver of step 7: (a) a cell whose shortest edge is
+//!      shorter than the floor `h₀` = [`PureConfig::feature_fraction`] ×
+//!      the median input segment length is not refined — its shape is a
+//!      feature of the input, or of recovery around one; (b) an
+//!      encroached subsegment or subfacet is split only if the split
+//!      point is at least the cell's shortest edge `l` from the ends of
+//!      the edge it splits (Shewchuk's *Terminator* rule for small
+//!      angles, carried to 3D): refinement never creates an edge shorter
+//!      than the edge of the cell that asked for it. A cell left by (a)
+//!      or (b) counts in [`PureReport::rejected_cells`].
+//!    * **Guarantee.** Under the rules, a circumcentre is inserted only
+//!      for cells with `l ≥ h₀`, at distance `R > q·l ≥ q·h₀` from every
+//!      vertex (its circumsphere is empty), and a split of (b) creates
+//!      edges of length at least `l ≥ h₀` along its piece; so refinement
+//!      points are spaced at least `h₀` apart where they are placed, and
+//!      the number the rules allow is bounded by packing. Boundary
+//!      recovery after an insertion has no such bound, so a hard cap
+//!      ends it: [`PureConfig::max_steiner_per_input`] Steiner points per
+//!      input point (counted likewise), and the round cap
+//!      [`PureConfig::max_refinement_rounds`]. Refinement therefore
+//!      always ends, and says how: no cell above the bounds
+//!      ([`PureReport::bad_cells_left`] = 0, the bound holds everywhere),
+//!      stopped by the rules ([`PureReport::rejected_cells`] of the
+//!      `bad_cells_left` cells kept by them), or at a cap
+//!      ([`PureReport::capped`]); the report prints "refinement stopped:
+//!      N tets still above the bounds". Conformity, regions and volumes
+//!      hold in every case (steps 1–5 run after every round). On the
+//!      demo model at 16 000 m the bound 2 stops by the rules, with the
+//!      cells left above it at the model's small features.
 //! 7. **Sliver removal.** Radius–edge refinement does not remove slivers
 //!    (four nearly co-circular vertices: small radius–edge ratio, dihedral
 //!    angles near 0° and 180°). Once step 6 has no bad cell left, every
@@ -103,6 +143,12 @@ use rstar::primitives::{GeomWithData, Rectangle};
 use rstar::RTree;
 use std::collections::{HashMap, HashSet};
 
+/// The Steiner budgets of [`PureConfig::max_steiner_per_input`] and
+/// [`PureConfig::soft_steiner_per_input`] also allow this many points per
+/// unit of `per_input`, so that small inputs (a cube has 8 points) can
+/// reach the bounds.
+const MIN_STEINER_PER_BUDGET_UNIT: usize = 1024;
+
 /// Default sliver bound of [`PureConfig::min_dihedral`], degrees.
 pub const DEFAULT_MIN_DIHEDRAL: f64 = 20.0;
 
@@ -119,6 +165,23 @@ pub struct PureConfig {
     pub max_refinement_rounds: usize,
     /// Total number of points before refinement stops (reported).
     pub max_points: usize,
+    /// Hard Steiner-point cap of refinement and sliver removal, relative
+    /// to the input size `n`: refinement stops (reported as
+    /// [`PureReport::capped`]) once the mesh has more than
+    /// `(n + 1024) × max_steiner_per_input + n` points plus, when a
+    /// volume bound is set, twice the number of points that bound asks
+    /// for (region volume / bound). See step 6 of the module docs.
+    pub max_steiner_per_input: usize,
+    /// The soft Steiner budget, in points per input point, counted like
+    /// [`PureConfig::max_steiner_per_input`]: once the mesh has more
+    /// points, the small-feature rules of step 6 are switched on.
+    pub soft_steiner_per_input: usize,
+    /// The small-feature floor of refinement, as a fraction of the median
+    /// input segment length: a cell bad by its radius–edge ratio (or a
+    /// sliver) whose shortest edge is shorter than this floor is not
+    /// refined (it is a feature of the input, or of boundary recovery
+    /// around it, not of the mesh). See step 6 of the module docs.
+    pub feature_fraction: f64,
     /// Sliver removal (step 7): cells whose smallest dihedral angle is
     /// below this many degrees are removed by a point of their picking
     /// region (`None`: no sliver removal). Runs only after radius–edge or
@@ -136,6 +199,9 @@ impl Default for PureConfig {
             max_recovery_rounds: 200,
             max_refinement_rounds: 100,
             max_points: 2_000_000,
+            max_steiner_per_input: 10,
+            soft_steiner_per_input: 2,
+            feature_fraction: 1.0 / 16.0,
             min_dihedral: Some(DEFAULT_MIN_DIHEDRAL),
             max_sliver_rounds: 40,
         }
@@ -157,6 +223,17 @@ pub struct PureReport {
     pub capped: bool,
     /// Cells still above the radius–edge or volume bound at the end.
     pub bad_cells_left: usize,
+    /// Of the cells above the radius–edge bound in the last refinement
+    /// round, those left by the small-feature rule (step 6): their
+    /// circumcentre encroaches upon a subsegment or subfacet whose split
+    /// would create an edge shorter than the cell's own shortest edge.
+    #[serde(default)]
+    pub rejected_cells: usize,
+    /// True when the Steiner count passed the soft budget
+    /// ([`PureConfig::soft_steiner_per_input`]) and the small-feature
+    /// rules of step 6 were switched on.
+    #[serde(default)]
+    pub small_feature_rules: bool,
     /// Sliver removal rounds run (step 7).
     #[serde(default)]
     pub sliver_rounds: usize,
@@ -293,6 +370,8 @@ struct State<'a> {
     seg_facets: Vec<Vec<u32>>,
     facets: Vec<FacetMesh>,
     tri: Box<dyn Triangulation>,
+    /// Median length of the input segments (the scale of the input).
+    median_segment: f64,
     report: PureReport,
 }
 
@@ -364,39 +443,49 @@ pub fn mesh_pure(plc: &Plc, cfg: &PureConfig) -> Result<(TetMesh, PureReport), M
     let refining = cfg.radius_edge.is_some()
         || cfg.max_volume.is_some()
         || plc.seeds.iter().any(|s| s.max_volume.is_some());
+    let cap = st.point_cap(cfg, cfg.max_steiner_per_input);
+    let soft = st.point_cap(cfg, cfg.soft_steiner_per_input);
     loop {
         snap = st.recover(cfg.max_recovery_rounds)?;
         region = st.flood(&snap)?;
         if !refining {
             break;
         }
-        let bad = st.bad_cells(&snap, &region, cfg);
-        st.report.bad_cells_left = bad.len();
+        if !st.report.small_feature_rules && st.pts.len() >= soft {
+            st.report.small_feature_rules = true;
+        }
+        let (bad, kept) = st.bad_cells(&snap, &region, cfg);
+        st.report.bad_cells_left = bad.len() + kept;
+        st.report.rejected_cells = kept;
         if !bad.is_empty() {
-            if st.report.refinement_rounds >= cfg.max_refinement_rounds
-                || st.pts.len() >= cfg.max_points
-            {
+            if st.report.refinement_rounds >= cfg.max_refinement_rounds || st.pts.len() >= cap {
                 st.report.capped = true;
                 break;
             }
             st.report.refinement_rounds += 1;
-            let inserted = st.refine(&snap, &region, &bad)?;
-            if inserted == 0 {
+            let (inserted, rejected) = st.refine(&snap, &region, &bad)?;
+            st.report.rejected_cells = kept + rejected;
+            if inserted > 0 {
+                continue;
+            }
+            if rejected == 0 {
                 st.report.capped = true;
                 break;
             }
-            continue;
+            // Every bad cell left is one the small-feature rules keep:
+            // refinement is over; go on to sliver removal.
         }
-        // Step 7: radius–edge and volume bounds hold; remove slivers.
+        // Step 7: radius–edge and volume bounds hold (but for cells the
+        // small-feature rule keeps); remove slivers.
         let Some(bound) = cfg.min_dihedral else {
             break;
         };
-        let slivers = st.slivers(&snap, &region, bound);
-        st.report.slivers_left = slivers.len();
+        let (slivers, kept) = st.slivers(&snap, &region, bound, cfg);
+        st.report.slivers_left = slivers.len() + kept;
         if slivers.is_empty() {
             break;
         }
-        if st.report.sliver_rounds >= cfg.max_sliver_rounds || st.pts.len() >= cfg.max_points {
+        if st.report.sliver_rounds >= cfg.max_sliver_rounds || st.pts.len() >= cap {
             st.report.sliver_capped = true;
             break;
         }
@@ -436,6 +525,16 @@ impl<'a> State<'a> {
             facets.push(fm);
         }
         let tri = Backend::Pure.build(&plc.points)?;
+        let mut lengths: Vec<f64> = subsegs
+            .keys()
+            .map(|&(a, b)| (plc.points[a as usize] - plc.points[b as usize]).length())
+            .collect();
+        let median_segment = if lengths.is_empty() {
+            0.0
+        } else {
+            let k = lengths.len() / 2;
+            *lengths.select_nth_unstable_by(k, f64::total_cmp).1
+        };
         let mut st = State {
             plc,
             pts: plc.points.clone(),
@@ -444,12 +543,31 @@ impl<'a> State<'a> {
             seg_facets,
             facets,
             tri,
+            median_segment,
             report: PureReport::default(),
         };
         for f in 0..st.facets.len() {
             st.make_delaunay(f);
         }
         Ok(st)
+    }
+
+    /// A point cap of refinement: `per_input` Steiner points per input
+    /// point plus twice what the volume bounds ask for (see
+    /// [`PureConfig::max_steiner_per_input`]), never above
+    /// [`PureConfig::max_points`].
+    fn point_cap(&self, cfg: &PureConfig, per_input: usize) -> usize {
+        let n = self.plc.points.len();
+        let mut cap = n
+            .saturating_mul(1 + per_input)
+            .saturating_add(per_input.saturating_mul(MIN_STEINER_PER_BUDGET_UNIT));
+        for s in &self.plc.seeds {
+            if let Some(a) = self.max_volume(s.region, cfg) {
+                let asked = self.plc.region_volume(s.region) / a;
+                cap = cap.saturating_add((2.0 * asked.min(1e12)).ceil() as usize);
+            }
+        }
+        cap.min(cfg.max_points)
     }
 
     fn uv(&self, f: usize, v: u32) -> DVec2 {
@@ -617,6 +735,17 @@ impl<'a> State<'a> {
 
     /// Split `t`'s longest edge (a segment split when it is a segment).
     fn split_longest(&mut self, f: usize, t: [u32; 3]) -> Result<(), MeshError> {
+        let (a, b) = self.longest_edge(t);
+        if self.subsegs.contains_key(&key2(a, b)) {
+            self.split_segment(a, b)?;
+        } else {
+            self.split_facet_edge(f, a, b)?;
+        }
+        Ok(())
+    }
+
+    /// The longest edge of triangle `t` (the first of equal ones).
+    fn longest_edge(&self, t: [u32; 3]) -> (u32, u32) {
         let len = |a: u32, b: u32| (self.pts[a as usize] - self.pts[b as usize]).length_squared();
         let (mut a, mut b) = (t[0], t[1]);
         for k in 1..3 {
@@ -625,12 +754,26 @@ impl<'a> State<'a> {
                 (a, b) = (x, y);
             }
         }
+        (a, b)
+    }
+
+    /// Distance from the point splitting `what` would insert to the
+    /// nearer end of the edge it splits: the length of the shortest edge
+    /// that split creates along the piece (its insertion radius when the
+    /// piece's protecting ball is empty, and an upper bound of it
+    /// otherwise).
+    fn split_radius(&self, what: Protected) -> f64 {
+        let (a, b) = match what {
+            Protected::Segment(a, b) => (a, b),
+            Protected::Facet(_, t) => self.longest_edge(t),
+        };
+        let (pa, pb) = (self.pts[a as usize], self.pts[b as usize]);
         if self.subsegs.contains_key(&key2(a, b)) {
-            self.split_segment(a, b)?;
+            let p = self.segment_split_point(a, b);
+            (p - pa).length().min((p - pb).length())
         } else {
-            self.split_facet_edge(f, a, b)?;
+            (pb - pa).length() * 0.5
         }
-        Ok(())
     }
 
     fn is_live(&self, f: usize, t: [u32; 3]) -> bool {
@@ -790,9 +933,30 @@ impl<'a> State<'a> {
         }
     }
 
-    /// Cells above a bound, worst radius–edge ratio first.
-    fn bad_cells(&self, snap: &Snapshot, region: &[RegionId], cfg: &PureConfig) -> Vec<usize> {
-        let mut bad: Vec<(f64, usize)> = Vec::new();
+    /// The small-feature floor: [`PureConfig::feature_fraction`] of the
+    /// median input segment length once the rules are on, 0 before.
+    fn feature_floor(&self, cfg: &PureConfig) -> f64 {
+        if self.report.small_feature_rules {
+            cfg.feature_fraction * self.median_segment
+        } else {
+            0.0
+        }
+    }
+
+    /// Cells above a bound, worst radius–edge ratio first, each with the
+    /// length of its shortest edge when it is bad by its radius–edge ratio
+    /// only (the cells the encroachment rule of step 6 applies to); and
+    /// the number of cells bad by their ratio only that the small-feature
+    /// floor keeps (not in the list).
+    fn bad_cells(
+        &self,
+        snap: &Snapshot,
+        region: &[RegionId],
+        cfg: &PureConfig,
+    ) -> (Vec<(usize, Option<f64>)>, usize) {
+        let floor = self.feature_floor(cfg);
+        let mut bad: Vec<(f64, usize, Option<f64>)> = Vec::new();
+        let mut kept = 0;
         for (c, t) in snap.mesh.tetrahedra.iter().enumerate() {
             let r = region[c];
             if r == RegionId::EXTERIOR {
@@ -804,12 +968,19 @@ impl<'a> State<'a> {
                 .max_volume(r, cfg)
                 .is_some_and(|m| crate::geom::tet_volume(p[0], p[1], p[2], p[3]) > m);
             let too_bad = cfg.radius_edge.is_some_and(|q| ratio > q);
-            if too_big || too_bad {
-                bad.push((ratio, c));
+            if too_big {
+                bad.push((ratio, c, None));
+            } else if too_bad {
+                let l = shortest_edge(p);
+                if l < floor {
+                    kept += 1;
+                } else {
+                    bad.push((ratio, c, Some(l)));
+                }
             }
         }
-        bad.sort_by(|a, b| b.0.total_cmp(&a.0));
-        bad.into_iter().map(|(_, c)| c).collect()
+        bad.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+        (bad.into_iter().map(|(_, c, g)| (c, g)).collect(), kept)
     }
 
     /// Diametral balls of subsegments and equatorial balls of subfacets.
@@ -841,44 +1012,58 @@ impl<'a> State<'a> {
         RTree::bulk_load(balls)
     }
 
-    /// One refinement round (step 6); returns the number of points added.
+    /// One refinement round (step 6); returns the number of points added
+    /// and the number of cells the small-feature rule kept.
     fn refine(
         &mut self,
         snap: &Snapshot,
         region: &[RegionId],
-        bad: &[usize],
-    ) -> Result<usize, MeshError> {
+        bad: &[(usize, Option<f64>)],
+    ) -> Result<(usize, usize), MeshError> {
         let balls = self.protecting_balls();
         let mesh = &snap.mesh;
         // Locate every candidate against the unmodified triangulation.
-        let mut plans: Vec<(usize, DVec3, Option<usize>)> = Vec::with_capacity(bad.len());
-        for &c in bad {
+        let mut plans: Vec<(usize, DVec3, Option<usize>, Option<f64>)> =
+            Vec::with_capacity(bad.len());
+        for &(c, guard) in bad {
             let p = mesh.tetrahedra[c].map(|v| self.pts[v as usize]);
-            let Some(cc) = circumcenter(p[0], p[1], p[2], p[3]) else {
+            let Some(cc) = circumcenter(p[0], p[1], p[2], p[3]).or_else(|| flat_centre(p)) else {
                 continue;
             };
             let target = snap.cell_of(self.tri.locate(cc));
-            plans.push((c, cc, target));
+            plans.push((c, cc, target, guard));
         }
         let mut touched = vec![false; mesh.tetrahedra.len()];
+        let mark = |cell: usize, touched: &mut Vec<bool>| {
+            touched[cell] = true;
+            for &n in &mesh.neighbors[cell] {
+                if n != NO_NEIGHBOR {
+                    touched[n as usize] = true;
+                }
+            }
+        };
         let mut added = 0;
-        for (c, cc, target) in plans {
+        let mut rejected = 0;
+        for (c, cc, target, guard) in plans {
             if touched[c] || target.is_some_and(|t| touched[t]) {
                 continue;
             }
-            let mark = |cell: usize, touched: &mut Vec<bool>| {
-                touched[cell] = true;
-                for &n in &mesh.neighbors[cell] {
-                    if n != NO_NEIGHBOR {
-                        touched[n as usize] = true;
-                    }
+            let hit = self.encroached(&balls, cc);
+            // The small-feature rule (b): a cell bad by its shape only
+            // does not split a piece when that would create an edge
+            // shorter than the cell's shortest edge. Such a cell changes
+            // nothing, so it does not hold its neighbourhood.
+            if let (Ok(Some(what)), Some(l)) = (hit, guard) {
+                if self.report.small_feature_rules && self.split_radius(what) < l {
+                    rejected += 1;
+                    continue;
                 }
-            };
+            }
             mark(c, &mut touched);
             if let Some(t) = target {
                 mark(t, &mut touched);
             }
-            let Ok(hit) = self.encroached(&balls, cc) else {
+            let Ok(hit) = hit else {
                 continue;
             };
             match hit {
@@ -897,7 +1082,7 @@ impl<'a> State<'a> {
                 }
             }
         }
-        Ok(added)
+        Ok((added, rejected))
     }
 
     /// The live subsegment or subfacet whose protecting ball holds `p`
@@ -946,19 +1131,35 @@ impl<'a> State<'a> {
     }
 
     /// In-region cells whose smallest dihedral angle is below `bound`
-    /// degrees, worst first.
-    fn slivers(&self, snap: &Snapshot, region: &[RegionId], bound: f64) -> Vec<(f64, usize)> {
-        let mut out: Vec<(f64, usize)> = snap
-            .mesh
-            .tetrahedra
-            .iter()
-            .enumerate()
-            .filter(|&(c, _)| region[c] != RegionId::EXTERIOR)
-            .map(|(c, t)| (min_dihedral(t.map(|v| self.pts[v as usize])), c))
-            .filter(|&(a, _)| a < bound)
-            .collect();
+    /// degrees, worst first, and the number of such cells the
+    /// small-feature floor keeps (shortest edge below it; not listed).
+    fn slivers(
+        &self,
+        snap: &Snapshot,
+        region: &[RegionId],
+        bound: f64,
+        cfg: &PureConfig,
+    ) -> (Vec<(f64, usize)>, usize) {
+        let floor = self.feature_floor(cfg);
+        let mut kept = 0;
+        let mut out: Vec<(f64, usize)> = Vec::new();
+        for (c, t) in snap.mesh.tetrahedra.iter().enumerate() {
+            if region[c] == RegionId::EXTERIOR {
+                continue;
+            }
+            let p = t.map(|v| self.pts[v as usize]);
+            let a = min_dihedral(p);
+            if a >= bound {
+                continue;
+            }
+            if shortest_edge(p) < floor {
+                kept += 1;
+            } else {
+                out.push((a, c));
+            }
+        }
         out.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        out
+        (out, kept)
     }
 
     /// The Bowyer–Watson cavity of `q` in the snapshot, grown from `start`
@@ -1060,6 +1261,11 @@ impl<'a> State<'a> {
                 continue;
             };
             if let Some(what) = hit {
+                // The encroachment rule of step 6: no split creating an
+                // edge shorter than the sliver's shortest edge.
+                if self.report.small_feature_rules && self.split_radius(what) < shortest_edge(p) {
+                    continue;
+                }
                 mark(c, &mut touched);
                 if self.split_protected(what)? {
                     self.report.sliver_splits += 1;
@@ -1204,6 +1410,30 @@ fn picking_region(c: DVec3, r: f64) -> impl Iterator<Item = DVec3> {
 enum Protected {
     Segment(u32, u32),
     Facet(u32, [u32; 3]),
+}
+
+/// The point refinement inserts for a flat cell (no circumcentre: four
+/// co-planar, co-circular vertices): the centre of the circle through its
+/// largest face, which every sphere through the four vertices contains.
+fn flat_centre(p: [DVec3; 4]) -> Option<DVec3> {
+    let area = |t: [usize; 3]| (p[t[1]] - p[t[0]]).cross(p[t[2]] - p[t[0]]).length();
+    let t = FACET_VERTICES
+        .into_iter()
+        .max_by(|a, b| area(*a).total_cmp(&area(*b)))?;
+    triangle_circumsphere(p[t[0]], p[t[1]], p[t[2]])
+        .map(|(c, _)| c)
+        .filter(|c| c.is_finite())
+}
+
+/// Length of the shortest edge of a tetrahedron.
+fn shortest_edge(p: [DVec3; 4]) -> f64 {
+    let mut l = f64::INFINITY;
+    for i in 0..4 {
+        for j in i + 1..4 {
+            l = l.min((p[i] - p[j]).length());
+        }
+    }
+    l
 }
 
 /// Centre and radius of the smallest sphere through a triangle whose

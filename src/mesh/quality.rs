@@ -275,10 +275,18 @@ impl fmt::Display for QualityReport {
                 p.facet_points,
                 p.volume_points,
                 p.refinement_rounds,
-                if p.capped {
-                    format!(" (stopped at the cap, {} cells above the bounds)", p.bad_cells_left)
-                } else {
+                if p.bad_cells_left == 0 {
                     String::new()
+                } else if p.capped {
+                    format!(
+                        "; refinement stopped at the Steiner or round cap: {} tets still above the bounds",
+                        p.bad_cells_left
+                    )
+                } else {
+                    format!(
+                        "; refinement stopped by the small-feature rules: {} tets still above the bounds ({} kept by the rules)",
+                        p.bad_cells_left, p.rejected_cells
+                    )
                 }
             )?;
             if p.sliver_rounds > 0 {
