@@ -24,7 +24,7 @@ fn the_demo_runs_end_to_end_on_every_back_end() {
             &Options {
                 resolution: SMALL_RESOLUTION,
                 backend,
-                smooth: false,
+                smooth: None,
             },
         )
         .unwrap();
@@ -95,7 +95,7 @@ fn the_smoothed_demo_keeps_every_site_and_its_topology() {
         &Options {
             resolution: SMALL_RESOLUTION,
             backend: Backend::Pure,
-            smooth: true,
+            smooth: Some(terrane::smooth::SmoothConfig::default().max_sweeps),
         },
     )
     .unwrap();

@@ -43,6 +43,9 @@ pub struct Args {
     /// default resolution).
     #[arg(long)]
     pub smooth: bool,
+    /// Sweep limit of `--smooth`.
+    #[arg(long, value_name = "N", default_value_t = terrane::smooth::SmoothConfig::default().max_sweeps)]
+    pub sweeps: usize,
     /// Number of random sites for `--triangulation`.
     #[arg(long, default_value_t = 200_000)]
     pub sites: usize,
@@ -74,7 +77,7 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
         &Options {
             resolution: args.resolution,
             backend,
-            smooth: args.smooth,
+            smooth: args.smooth.then_some(args.sweeps),
         },
     )
     .map_err(|e| match e {

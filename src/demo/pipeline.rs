@@ -1,7 +1,7 @@
 //! The whole pipeline on the built-in Cadomian-style data set
 //! ([`cadomian`](super::cadomian)): observations → sites → Voronoi
-//! reconstruction → validated Radial Edge model → (optionally) smoothed
-//! boundaries → point-location check → gravity anomaly → files (native
+//! reconstruction → validated Radial Edge model → point-location check →
+//! (optionally) smoothed boundaries → gravity anomaly → files (native
 //! model, VTU boundary, GOCAD TSurfs, gravity CSV and PNG map, overview
 //! PNG of the geological map and a section).
 //!
@@ -9,7 +9,7 @@
 //! use terrane::delaunay::Backend;
 //! use terrane::demo::pipeline::{run, Options};
 //! let out = std::env::temp_dir().join("terrane-demo");
-//! let opts = Options { resolution: 4000.0, backend: Backend::Pure, smooth: false };
+//! let opts = Options { resolution: 4000.0, backend: Backend::Pure, smooth: Some(20) };
 //! let report = run(&out, &opts).unwrap();
 //! assert_eq!(report.sites_honoured, 1.0);
 //! println!("{report}");
@@ -43,8 +43,10 @@ pub struct Options {
     /// Delaunay back end.
     pub backend: Backend,
     /// Smooth the formation boundaries before gravity and exports
-    /// ([`crate::smooth`]; a minute or two at the default resolution).
-    pub smooth: bool,
+    /// ([`crate::smooth`]) with at most this many sweeps (a minute or two
+    /// at the default resolution with 200); `None` keeps the raw Voronoi
+    /// boundaries.
+    pub smooth: Option<usize>,
 }
 
 impl Default for Options {
@@ -52,7 +54,7 @@ impl Default for Options {
         Options {
             resolution: cadomian::DEFAULT_RESOLUTION,
             backend: Backend::Pure,
-            smooth: false,
+            smooth: None,
         }
     }
 }
@@ -166,8 +168,12 @@ pub fn run(out: &Path, opts: &Options) -> Result<PipelineReport, PipelineError> 
 
     // The model the outputs show: the raw reconstruction, or its
     // smoothed boundaries (point location above stays on the raw cells).
-    let (model, smoothing) = if opts.smooth {
-        let (m, rep) = crate::smooth::smooth(&r, &crate::smooth::SmoothConfig::default())?;
+    let (model, smoothing) = if let Some(sweeps) = opts.smooth {
+        let cfg = crate::smooth::SmoothConfig {
+            max_sweeps: sweeps,
+            ..crate::smooth::SmoothConfig::default()
+        };
+        let (m, rep) = crate::smooth::smooth(&r, &cfg)?;
         lap("smooth", &mut timings);
         (m, Some(rep))
     } else {

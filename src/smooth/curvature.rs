@@ -27,6 +27,7 @@ use super::constraint;
 use super::mesh::{BoundaryMesh, Role};
 use super::{Method, SmoothConfig};
 use glam::DVec3;
+use rayon::prelude::*;
 
 /// Plane frame of three points: circumcentre, unit normal (toward `up`),
 /// circumradius.
@@ -175,48 +176,76 @@ fn curvature_target(bm: &BoundaryMesh, i: usize, relax: f64) -> Option<DVec3> {
     Some(p + n * ((target - h) * relax))
 }
 
+/// A mover's constrained targets `(vertex, position)`, the number of
+/// targets the ball clamped, and whether the orientation guard shortened
+/// (or cancelled) it.
+type Move = (Vec<(usize, DVec3)>, usize, bool);
+
+/// The move of mover `i` (a lone vertex or a cluster's first vertex):
+/// its constrained target(s) after the orientation guard, the number of
+/// clamped targets and whether the guard shortened it; `None` when it
+/// does not move.
+fn one_move(
+    bm: &BoundaryMesh,
+    i: usize,
+    factor: f64,
+    step: &(impl Fn(&BoundaryMesh, usize) -> Option<DVec3> + Sync),
+) -> Option<Move> {
+    let mut clamped = 0;
+    let mut moves: Vec<(usize, DVec3)> = if bm.cluster[i].len() > 1 {
+        cluster_moves(bm, i, factor, &mut clamped)?
+    } else {
+        let (p, c) = constraint::apply(bm, i, step(bm, i)?);
+        clamped += c as usize;
+        vec![(i, p)]
+    };
+    // A move that would turn a fan triangle of one of the vertex's
+    // faces over (about the raw face normal) is halved, up to four
+    // times, and else not made: the current position is embedded and
+    // inside the allowed ball, so every halved move stays inside too.
+    let mut ok = bm.keeps_orientation(&moves);
+    let mut tries = 0;
+    while !ok && tries < 4 {
+        for m in &mut moves {
+            m.1 = bm.pos[m.0] + (m.1 - bm.pos[m.0]) * 0.5;
+        }
+        ok = bm.keeps_orientation(&moves);
+        tries += 1;
+    }
+    Some(if ok {
+        (moves, clamped, tries > 0)
+    } else {
+        (Vec::new(), clamped, true)
+    })
+}
+
+/// One pass of `step` over the movers of `order`, colour class by colour
+/// class ([`BoundaryMesh::colour_classes`]): the moves of a class are
+/// computed in parallel from the same state and then made, which is
+/// exactly a sequential visit of the class in any order, because no
+/// member reads a position another member writes. Returns the total
+/// displacement.
 fn pass(
     bm: &mut BoundaryMesh,
     order: &[usize],
     factor: f64,
-    step: impl Fn(&BoundaryMesh, usize) -> Option<DVec3>,
+    step: impl Fn(&BoundaryMesh, usize) -> Option<DVec3> + Sync,
     stats: &mut MoveStats,
 ) -> f64 {
     let mut moved = 0.0;
-    for &i in order {
-        let mut moves: Vec<(usize, DVec3)> = if bm.cluster[i].len() > 1 {
-            match cluster_moves(bm, i, factor, stats) {
-                Some(m) => m,
-                None => continue,
+    for class in bm.colour_classes(order) {
+        let shared: &BoundaryMesh = bm;
+        let moves: Vec<Option<Move>> = class
+            .par_iter()
+            .map(|&i| one_move(shared, i, factor, &step))
+            .collect();
+        for (m, c, short) in moves.into_iter().flatten() {
+            stats.clamped += c;
+            stats.shortened += short as usize;
+            for (v, p) in m {
+                moved += (p - bm.pos[v]).length();
+                bm.pos[v] = p;
             }
-        } else {
-            let Some(t) = step(bm, i) else { continue };
-            let (p, c) = constraint::apply(bm, i, t);
-            stats.clamped += c as usize;
-            vec![(i, p)]
-        };
-        // A move that would turn a fan triangle of one of the vertex's
-        // faces over (about the raw face normal) is halved, up to four
-        // times, and else not made: the current position is embedded and
-        // inside the allowed ball, so every halved move stays inside too.
-        let mut ok = bm.keeps_orientation(&moves);
-        let mut tries = 0;
-        while !ok && tries < 4 {
-            for m in &mut moves {
-                m.1 = bm.pos[m.0] + (m.1 - bm.pos[m.0]) * 0.5;
-            }
-            ok = bm.keeps_orientation(&moves);
-            tries += 1;
-        }
-        if tries > 0 {
-            stats.shortened += 1;
-        }
-        if !ok {
-            continue;
-        }
-        for (v, p) in moves {
-            moved += (p - bm.pos[v]).length();
-            bm.pos[v] = p;
         }
     }
     moved
@@ -230,7 +259,7 @@ fn cluster_moves(
     bm: &BoundaryMesh,
     i: usize,
     factor: f64,
-    stats: &mut MoveStats,
+    clamped: &mut usize,
 ) -> Option<Vec<(usize, DVec3)>> {
     let members = &bm.cluster[i];
     let mut outside: Vec<usize> = members
@@ -251,7 +280,7 @@ fn cluster_moves(
             .iter()
             .map(|&m| {
                 let (p, c) = constraint::apply(bm, m, bm.pos[m] + d);
-                stats.clamped += c as usize;
+                *clamped += c as usize;
                 (m, p)
             })
             .collect(),

@@ -240,23 +240,59 @@ pub fn self_intersections(pts: &[DVec3], tris: &[[u32; 3]]) -> usize {
 
 /// The pairs `(i, j)`, `i < j`, of [`self_intersections`], sorted.
 pub fn self_intersection_pairs(pts: &[DVec3], tris: &[[u32; 3]]) -> Vec<(usize, usize)> {
+    let all: Vec<usize> = (0..tris.len()).collect();
+    self_intersection_pairs_of(pts, tris, &all)
+}
+
+/// The pairs `(i, j)`, `i < j`, of triangles that meet improperly with at
+/// least one of them in `some`, sorted: what changes when only the
+/// triangles of `some` moved (the untangling retests those alone).
+///
+/// ```
+/// use glam::DVec3;
+/// use terrane::smooth::measure::self_intersection_pairs_of;
+/// // Two triangles crossing each other, and one far away.
+/// let pts = [
+///     DVec3::new(0.0, 0.0, 0.0), DVec3::new(2.0, 0.0, 0.0), DVec3::new(0.0, 2.0, 0.0),
+///     DVec3::new(0.5, 0.5, -1.0), DVec3::new(0.5, 0.5, 1.0), DVec3::new(3.0, 3.0, 0.0),
+///     DVec3::new(9.0, 9.0, 9.0), DVec3::new(9.5, 9.0, 9.0), DVec3::new(9.0, 9.5, 9.0),
+/// ];
+/// let tris = [[0, 1, 2], [3, 4, 5], [6, 7, 8]];
+/// assert_eq!(self_intersection_pairs_of(&pts, &tris, &[1]), vec![(0, 1)]);
+/// assert!(self_intersection_pairs_of(&pts, &tris, &[2]).is_empty());
+/// ```
+pub fn self_intersection_pairs_of(
+    pts: &[DVec3],
+    tris: &[[u32; 3]],
+    some: &[usize],
+) -> Vec<(usize, usize)> {
     let rt = tree(pts, tris);
-    let per: Vec<Vec<(usize, usize)>> = (0..tris.len())
-        .into_par_iter()
-        .map(|i| {
+    let mut mine = vec![false; tris.len()];
+    for &i in some {
+        mine[i] = true;
+    }
+    let per: Vec<Vec<(usize, usize)>> = some
+        .par_iter()
+        .map(|&i| {
             let p = tris[i].map(|v| pts[v as usize]);
             let env = AABB::from_corners(
                 p[0].min(p[1]).min(p[2]).to_array(),
                 p[0].max(p[1]).max(p[2]).to_array(),
             );
+            // A pair with both triangles in `some` is reported by the
+            // smaller one only.
             let mut out: Vec<(usize, usize)> = rt
                 .locate_in_envelope_intersecting(&env)
-                .filter(|c| c.data > i && triangles_meet_improperly(pts, tris[i], tris[c.data]))
-                .map(|c| (i, c.data))
+                .filter(|c| c.data != i && !(mine[c.data] && c.data < i))
+                .filter(|c| triangles_meet_improperly(pts, tris[i], tris[c.data]))
+                .map(|c| (i.min(c.data), i.max(c.data)))
                 .collect();
             out.sort_unstable();
             out
         })
         .collect();
-    per.into_iter().flatten().collect()
+    let mut out: Vec<(usize, usize)> = per.into_iter().flatten().collect();
+    out.sort_unstable();
+    out.dedup();
+    out
 }

@@ -58,6 +58,11 @@ pub struct BoundaryMesh {
     pub faces: Vec<Vec<usize>>,
     /// Unit Newell normal of each face's raw polygon.
     pub face_normal: Vec<DVec3>,
+    /// Model face of each entry of `faces`.
+    pub face_id: Vec<FaceId>,
+    /// Raw fan point of each face (see [`BoundaryMesh::fan_point`]): the
+    /// centroid of its raw polygon.
+    pub anchor: Vec<DVec3>,
     /// Faces around each vertex.
     pub vert_faces: Vec<Vec<usize>>,
     /// Clusters of surface vertices (off the box) joined by raw edges
@@ -74,6 +79,9 @@ pub struct BoundaryMesh {
     /// Mean length of the Delaunay edges dual to the faces (the site
     /// spacing across boundaries).
     pub spacing: f64,
+    /// For every mover (see [`BoundaryMesh::movable`]), the movers it
+    /// conflicts with: one writes a position the other's move reads.
+    pub conflicts: Vec<Vec<u32>>,
 }
 
 /// The Delaunay edge (pair of triangulation points) of every model face.
@@ -369,6 +377,8 @@ impl BoundaryMesh {
             .collect();
         let mut faces = Vec::new();
         let mut face_normal = Vec::new();
+        let mut face_id = Vec::new();
+        let mut anchor = Vec::new();
         let mut vert_faces = vec![Vec::new(); n];
         for f in t.faces() {
             let vs: Vec<usize> = t.face_vertices(f).iter().map(|v| index[v]).collect();
@@ -377,14 +387,19 @@ impl BoundaryMesh {
             for &i in &vs {
                 vert_faces[i].push(faces.len());
             }
+            // The raw centroid: the fan of a convex polygon from it is valid.
+            anchor.push(pts.iter().sum::<DVec3>() / pts.len().max(1) as f64);
             faces.push(vs);
             face_normal.push(nf);
+            face_id.push(f);
         }
         let mut bm = BoundaryMesh {
             vid,
             start: raw.clone(),
             faces,
             face_normal,
+            face_id,
+            anchor,
             vert_faces,
             pos: raw.clone(),
             raw,
@@ -398,9 +413,11 @@ impl BoundaryMesh {
             splits: Vec::new(),
             spacing,
             cluster: Vec::new(),
+            conflicts: Vec::new(),
         };
         bm.find_splits();
         bm.find_clusters();
+        bm.find_conflicts();
         Ok(bm)
     }
 
@@ -447,7 +464,7 @@ impl BoundaryMesh {
                 .into_iter()
                 .filter_map(|(v, f)| {
                     let f = f?;
-                    let d = (self.centroid(f, &[]) - self.pos[v]) * 0.25;
+                    let d = (self.fan_point(f, &[]) - self.pos[v]) * 0.25;
                     let (len, cap) = (d.length(), 0.5 * self.budget[v]);
                     let d = if len > cap && len > 0.0 {
                         d * (cap / len)
@@ -469,12 +486,20 @@ impl BoundaryMesh {
         moved.iter().find(|m| m.0 == i).map_or(self.pos[i], |m| m.1)
     }
 
-    /// Centroid of face `f` (mean of its corners), with the vertices of
-    /// `moved` at their new positions.
-    pub fn centroid(&self, f: usize, moved: &[(usize, DVec3)]) -> DVec3 {
+    /// Fan point of face `f` with the vertices of `moved` at their new
+    /// positions: its raw [`anchor`](BoundaryMesh::anchor) displaced by the
+    /// mean displacement of the face's corners. It is a fixed affine
+    /// combination of the corners' displacements, so it moves by no more
+    /// than the largest of them and the ball rule ([`constraint`]) holds
+    /// for every point of its fan.
+    pub fn fan_point(&self, f: usize, moved: &[(usize, DVec3)]) -> DVec3 {
         let vs = &self.faces[f];
-        let at = |i: usize| self.at(i, moved);
-        vs.iter().map(|&i| at(i)).sum::<DVec3>() / vs.len().max(1) as f64
+        let shift = vs
+            .iter()
+            .map(|&i| self.at(i, moved) - self.raw[i])
+            .sum::<DVec3>()
+            / vs.len().max(1) as f64;
+        self.anchor[f] + shift
     }
 
     /// The triangles face `f` becomes in [`triangulate`] (itself if it has
@@ -496,7 +521,7 @@ impl BoundaryMesh {
             let bad = !positive(at(vs[0]), at(vs[1]), at(vs[2]));
             return (bad as u128, 1);
         }
-        let c = self.centroid(f, moved);
+        let c = self.fan_point(f, moved);
         let mut mask = 0u128;
         for k in 0..vs.len() {
             let (a, b) = (at(vs[k]), at(vs[(k + 1) % vs.len()]));
@@ -538,7 +563,7 @@ impl BoundaryMesh {
                 continue;
             }
             let c = pts.len() as u32;
-            pts.push(self.centroid(f, &[]));
+            pts.push(self.fan_point(f, &[]));
             for k in 0..vs.len() {
                 tris.push([c, vs[k] as u32, vs[(k + 1) % vs.len()] as u32]);
                 face.push(f);
@@ -559,23 +584,50 @@ impl BoundaryMesh {
     /// box planes. Returns the rounds made and the contacts left.
     pub fn untangle(&mut self, smooth_rounds: usize, back_rounds: usize) -> (usize, usize) {
         let mut rounds = 0;
+        // The implied triangulation keeps its triangle numbering while
+        // vertices move, so after the first full test only the triangles
+        // of faces with a moved corner are retested; contacts between two
+        // unmoved triangles carry over.
+        let (_, _, face) = self.implied_triangles();
+        let mut moved_faces: Vec<usize> = (0..self.faces.len()).collect();
+        let mut pairs: Vec<(usize, usize)> = Vec::new();
+        let mut back = 0;
         loop {
-            let (pts, tris, face) = self.implied_triangles();
-            let pairs = super::measure::self_intersection_pairs(&pts, &tris);
-            if pairs.is_empty() || rounds >= smooth_rounds + back_rounds {
+            let (pts, tris, _) = self.implied_triangles();
+            let mut changed = vec![false; self.faces.len()];
+            for &f in &moved_faces {
+                changed[f] = true;
+            }
+            let some: Vec<usize> = (0..tris.len()).filter(|&t| changed[face[t]]).collect();
+            pairs.retain(|&(a, b)| !changed[face[a]] && !changed[face[b]]);
+            pairs.extend(super::measure::self_intersection_pairs_of(
+                &pts, &tris, &some,
+            ));
+            pairs.sort_unstable();
+            pairs.dedup();
+            if pairs.is_empty() || back >= back_rounds {
                 return (rounds, pairs.len());
             }
+            let umbrella = rounds < smooth_rounds;
+            let movable = |v: usize| self.role[v] != Role::Fixed && self.budget[v] > 0.0;
             let mut mark = vec![false; self.pos.len()];
-            for (a, b) in pairs {
+            for &(a, b) in &pairs {
                 for t in [a, b] {
                     for &v in &self.faces[face[t]] {
-                        mark[v] = self.role[v] != Role::Fixed && self.budget[v] > 0.0;
+                        mark[v] = movable(v);
                     }
                 }
             }
+            let mut touched: Vec<usize> = (0..self.pos.len())
+                .filter(|&v| mark[v])
+                .flat_map(|v| self.vert_faces[v].iter().copied())
+                .collect();
+            touched.sort_unstable();
+            touched.dedup();
+            moved_faces = touched;
             rounds += 1;
             for v in (0..self.pos.len()).filter(|&v| mark[v]) {
-                let p = if rounds <= smooth_rounds {
+                let p = if umbrella {
                     let mean = match self.role[v] {
                         Role::Line => (self.pos[self.line[v][0]] + self.pos[self.line[v][1]]) / 2.0,
                         _ => {
@@ -584,14 +636,98 @@ impl BoundaryMesh {
                         }
                     };
                     constraint::apply(self, v, (self.pos[v] + mean) / 2.0).0
-                } else if rounds == smooth_rounds + back_rounds {
+                } else if back + 1 >= back_rounds {
                     self.start[v]
                 } else {
                     self.start[v] + (self.pos[v] - self.start[v]) * 0.5
                 };
                 self.pos[v] = p;
             }
+            if !umbrella {
+                back += 1;
+            }
         }
+    }
+
+    /// Fills [`BoundaryMesh::conflicts`]. A mover writes the positions of
+    /// its cluster (itself when alone) and reads those within two edges
+    /// of them (its neighbours' curvatures) and every corner of their
+    /// faces (the orientation guard and fan points); two movers conflict
+    /// when one writes what the other reads.
+    fn find_conflicts(&mut self) {
+        let n = self.pos.len();
+        let movers = self.movable();
+        let mut owner = vec![u32::MAX; n];
+        for &m in &movers {
+            for &w in &self.cluster[m] {
+                owner[w] = m as u32;
+            }
+        }
+        let reads = |bm: &BoundaryMesh, m: usize| -> Vec<usize> {
+            let mut r: Vec<usize> = Vec::new();
+            for &w in &bm.cluster[m] {
+                r.push(w);
+                for &a in &bm.nbrs[w] {
+                    r.push(a);
+                    r.extend(bm.nbrs[a].iter().copied());
+                }
+                for &f in &bm.vert_faces[w] {
+                    r.extend(bm.faces[f].iter().copied());
+                }
+            }
+            r.sort_unstable();
+            r.dedup();
+            r
+        };
+        let read: Vec<Vec<usize>> = movers.iter().map(|&m| reads(self, m)).collect();
+        let mut readers: Vec<Vec<u32>> = vec![Vec::new(); n];
+        for (k, &m) in movers.iter().enumerate() {
+            for &v in &read[k] {
+                readers[v].push(m as u32);
+            }
+        }
+        let mut conflicts = vec![Vec::new(); n];
+        for (k, &m) in movers.iter().enumerate() {
+            let mut c: Vec<u32> = self.cluster[m]
+                .iter()
+                .flat_map(|&w| readers[w].iter().copied())
+                .chain(read[k].iter().map(|&v| owner[v]))
+                .filter(|&o| o != u32::MAX && o != m as u32)
+                .collect();
+            c.sort_unstable();
+            c.dedup();
+            conflicts[m] = c;
+        }
+        self.conflicts = conflicts;
+    }
+
+    /// The movers of `order` in colour classes: a greedy colouring in
+    /// that order (each takes the least colour none of its already
+    /// coloured [`conflicts`](BoundaryMesh::conflicts) has), so members of
+    /// a class read nothing another member writes; classes by colour, each
+    /// in `order`. Deterministic for a given order.
+    pub fn colour_classes(&self, order: &[usize]) -> Vec<Vec<usize>> {
+        let mut colour = vec![u32::MAX; self.pos.len()];
+        let mut taken: Vec<usize> = Vec::new();
+        let mut classes: Vec<Vec<usize>> = Vec::new();
+        for (stamp, &i) in order.iter().enumerate() {
+            for &j in &self.conflicts[i] {
+                let c = colour[j as usize];
+                if c != u32::MAX {
+                    taken[c as usize] = stamp;
+                }
+            }
+            let c = (0..taken.len())
+                .find(|&c| taken[c] != stamp)
+                .unwrap_or(taken.len());
+            if c == taken.len() {
+                taken.push(usize::MAX);
+                classes.push(Vec::new());
+            }
+            colour[i] = c as u32;
+            classes[c].push(i);
+        }
+        classes
     }
 
     /// Fills [`BoundaryMesh::cluster`] (union–find over the short edges).
@@ -657,27 +793,22 @@ impl BoundaryMesh {
     }
 }
 
-/// Fans every face of more than three vertices from a new centroid vertex
-/// (`split_face` on a diagonal, `split_edge` at the centroid, then
-/// `split_face` from it to every other corner), refits the planes, and
-/// returns the raw position of every vertex (indexed by vertex slot), the
-/// centroid's being the mean of its face's raw corners.
+/// Fans every face of more than three vertices from a new vertex at its
+/// [`fan point`](BoundaryMesh::fan_point) (`split_face` on a diagonal,
+/// `split_edge` at the fan point, then `split_face` from it to every other
+/// corner), refits the planes, and returns the raw position of every
+/// vertex (indexed by vertex slot), the fan point's being its face's
+/// [`anchor`](BoundaryMesh::anchor).
 pub fn triangulate(model: &mut Model, bm: &BoundaryMesh) -> Result<Vec<DVec3>, SmoothError> {
     let mut raw: HashMap<VertexId, DVec3> =
         bm.vid.iter().copied().zip(bm.raw.iter().copied()).collect();
-    let faces: Vec<FaceId> = model.topology.faces().collect();
-    for f in faces {
+    for (k, &f) in bm.face_id.iter().enumerate() {
         let vs = model.topology.face_vertices(f);
         if vs.len() <= 3 {
             continue;
         }
-        let k = vs.len() as f64;
-        let centre = vs
-            .iter()
-            .map(|&v| model.position(v).unwrap())
-            .sum::<DVec3>()
-            / k;
-        let raw_centre = vs.iter().map(|v| raw[v]).sum::<DVec3>() / k;
+        let centre = bm.fan_point(k, &[]);
+        let raw_centre = bm.anchor[k];
         let (diag, g) = model.split_face(f, vs[0], vs[2])?;
         let (c, _) = model.split_edge(diag, centre)?;
         raw.insert(c, raw_centre);

@@ -15,6 +15,12 @@
 //!    Laplacian / Taubin step for comparison, on every movable vertex in
 //!    a seeded random order, sweep after sweep until the total
 //!    displacement of a sweep is below ε or the sweep limit is reached.
+//!    A sweep runs in parallel (rayon) by colour classes: a greedy
+//!    colouring in the sweep's random order puts in one class only movers
+//!    that read no position another member writes (within two edges, or
+//!    on a shared face), so a class's moves computed from one state equal
+//!    a sequential visit of it, and the result does not depend on the
+//!    number of threads.
 //!    Near-duplicate Voronoi vertices (raw edges shorter than
 //!    [`mesh::CLUSTER`] × spacing, from nearly co-spherical sites) move
 //!    as one cluster by an umbrella step, so their tiny faces are
