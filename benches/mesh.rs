@@ -7,9 +7,10 @@
 //!   (no quality bound): refinement of the demo to a radius–edge bound
 //!   ends at the pure mesher's small-feature floor and Steiner cap
 //!   (`mesh::conform`, step 6), so its time measures where those rules
-//!   stop rather than the mesher's speed. One untimed-by-criterion run
-//!   with the bound 2.0 per back end and resolution is printed beside it
-//!   (time, tets/s, cells left above the bound).
+//!   stop rather than the mesher's speed. One run outside criterion with
+//!   the bound 2.0 per back end and resolution is printed beside it
+//!   (time, tets/s, cells left above the bound); the pure ones take one
+//!   to two minutes each, so the whole bench takes about six minutes.
 //! * `mesh_model`: a 4 × 4 × 3 block of four layers with tilted contacts
 //!   at two volume bounds (0.05 and 0.005, radius–edge 2.0).
 //!
