@@ -320,6 +320,14 @@ fn a_fixed_seed_is_reproducible() {
     let (m2, r2) = smooth(&r, &cfg).unwrap();
     assert_eq!(m1, m2);
     assert_eq!(r1, r2);
+    // The parallel sweep does not depend on the number of threads.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let (m4, r4) = pool.install(|| smooth(&r, &cfg).unwrap());
+    assert_eq!(m1, m4);
+    assert_eq!(r1, r4);
     let (m3, _) = smooth(&r, &SmoothConfig { seed: 99, ..cfg }).unwrap();
     assert_ne!(m1.geometry.positions, m3.geometry.positions);
 }
