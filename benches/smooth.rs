@@ -1,9 +1,11 @@
-//! Smoothing (issue 6) at ~10⁴ boundary vertices: a ball of one formation
-//! in another, its surface sampled by site pairs. Before timing, one full
-//! run is checked (every site honoured, no self-intersection, converged or
-//! at the sweep limit) and prints the sweeps to convergence; criterion then
-//! times one sweep (extraction, split, one sweep, triangulation and
-//! measures) and a full run.
+//! Smoothing (issue 6) at ~10⁴ and ~10⁵ boundary vertices: a ball of one
+//! formation in another, its surface sampled by site pairs. For each size
+//! one full run is checked (every site honoured, no self-intersection,
+//! converged or at the sweep limit) and prints the sweeps to convergence;
+//! the time per sweep (10 sweeps alone, after extraction) is measured on
+//! one thread and on all (the parallel colour-class sweep), with the
+//! speed-up;
+//! criterion times one sweep with extraction and measures at ~10⁴.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use glam::DVec3;
@@ -12,9 +14,12 @@ use terrane::data::{Formation, FormationTable, Provenance};
 use terrane::discretize::{Rule, Site};
 use terrane::geom::Aabb;
 use terrane::reconstruct::{reconstruct, Config, Reconstruction};
-use terrane::smooth::{smooth, SmoothConfig};
+use terrane::smooth::{curvature, mesh, smooth, SmoothConfig};
 
-fn model() -> Reconstruction {
+/// A ball of radius `r` (centre at `r + 6` on every axis) of B in A: a
+/// grid of spacing 4 away from the surface, pairs ±0.5 on a Fibonacci
+/// lattice of 2.2 area units per pair on it.
+fn model(r: f64) -> Reconstruction {
     let mut t = FormationTable::new();
     let a = t.insert(Formation::new("A")).unwrap();
     let b = t.insert(Formation::new("B")).unwrap();
@@ -25,12 +30,14 @@ fn model() -> Reconstruction {
         observation: Provenance::line("bench.csv", 1),
         side: None,
     };
-    let (c, r) = (DVec3::splat(30.0), 24.0);
+    let side = 2.0 * r + 12.0;
+    let c = DVec3::splat(side / 2.0);
     let mut sites = Vec::new();
     let h = 4.0;
-    for i in 0..15 {
-        for j in 0..15 {
-            for k in 0..15 {
+    let n = (side / h) as usize;
+    for i in 0..n {
+        for j in 0..n {
+            for k in 0..n {
                 let p = DVec3::new(i as f64, j as f64, k as f64) * h + 2.0;
                 if ((p - c).length() - r).abs() > 2.0 {
                     sites.push(s(p, if (p - c).length() < r { b } else { a }));
@@ -53,40 +60,76 @@ fn model() -> Reconstruction {
     }
     let bounds = Aabb {
         min: DVec3::ZERO,
-        max: DVec3::splat(60.0),
+        max: DVec3::splat(side),
     };
     reconstruct(&sites, &t, &bounds, &Config::default()).unwrap()
 }
 
+/// Mean seconds per sweep of `sweeps` curvature sweeps on `threads`
+/// threads, the boundary mesh extracted and its split halves placed
+/// apart as `smooth` does, so only the sweeps are timed.
+fn per_sweep(r: &Reconstruction, sweeps: usize, threads: usize) -> f64 {
+    let cfg = SmoothConfig::default();
+    let mut model = r.model.clone();
+    let mut pairs = mesh::face_pairs(r);
+    mesh::split_degree_four(&mut model, &mut pairs).unwrap();
+    let mut bm = mesh::BoundaryMesh::extract(&model, r, &pairs, cfg.shrink).unwrap();
+    bm.separate_split_pairs();
+    let order = bm.movable();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    let mut stats = curvature::MoveStats::default();
+    pool.install(|| {
+        let t0 = Instant::now();
+        for _ in 0..sweeps {
+            curvature::sweep(&mut bm, &order, &cfg, &mut stats);
+        }
+        t0.elapsed().as_secs_f64() / sweeps as f64
+    })
+}
+
 fn bench(c: &mut Criterion) {
-    let r = model();
-    let vertices = r.model.topology.num_vertices();
-    let t0 = Instant::now();
-    let (_, rep) = smooth(&r, &SmoothConfig::default()).unwrap();
-    let full = t0.elapsed();
-    assert_eq!(rep.sites_honoured, rep.sites_tested);
-    assert_eq!(rep.self_intersections, 0);
-    println!(
-        "smooth: {vertices} boundary vertices, {} sweeps to convergence (converged: {}), full run {:.2?}, {} triangles",
-        rep.sweeps, rep.converged, full, rep.triangles
-    );
-    let one = SmoothConfig {
-        max_sweeps: 1,
-        ..SmoothConfig::default()
-    };
+    // Ball radii for ~10^4 and ~10^5 boundary vertices; override with
+    // TERRANE_BENCH_SMOOTH_RADII=15,48.
+    let radii: Vec<f64> = std::env::var("TERRANE_BENCH_SMOOTH_RADII")
+        .ok()
+        .map(|v| v.split(',').filter_map(|x| x.trim().parse().ok()).collect())
+        .unwrap_or_else(|| vec![15.0, 48.0]);
+    let threads = rayon::current_num_threads();
     let mut g = c.benchmark_group("smooth");
     g.sample_size(10);
-    g.bench_function("one_sweep_with_measures", |b| {
-        b.iter(|| smooth(&r, &one).unwrap())
-    });
-    let ten = SmoothConfig {
-        max_sweeps: 11,
-        tolerance: Some(0.0),
-        ..SmoothConfig::default()
-    };
-    g.bench_function("eleven_sweeps_with_measures", |b| {
-        b.iter(|| smooth(&r, &ten).unwrap())
-    });
+    for r_ball in radii {
+        let r = model(r_ball);
+        let vertices = r.model.topology.num_vertices();
+        let t0 = Instant::now();
+        let (_, rep) = smooth(&r, &SmoothConfig::default()).unwrap();
+        let full = t0.elapsed();
+        assert_eq!(rep.sites_honoured, rep.sites_tested);
+        assert_eq!(rep.self_intersections, 0);
+        println!(
+            "smooth: {vertices} boundary vertices, {} sweeps to convergence (converged: {}), full run {:.2?}, {} triangles, {} untangle rounds",
+            rep.sweeps, rep.converged, full, rep.triangles, rep.untangle_rounds
+        );
+        // Time per sweep alone, on one thread and on all.
+        let (serial, parallel) = (per_sweep(&r, 10, 1), per_sweep(&r, 10, threads));
+        println!(
+            "smooth: {vertices} boundary vertices, {:.1} ms per sweep on 1 thread, {:.1} ms on {threads} (speed-up {:.2})",
+            serial * 1e3,
+            parallel * 1e3,
+            serial / parallel
+        );
+        if vertices < 50_000 {
+            let one = SmoothConfig {
+                max_sweeps: 1,
+                ..SmoothConfig::default()
+            };
+            g.bench_function(format!("one_sweep_with_measures/{vertices}"), |b| {
+                b.iter(|| smooth(&r, &one).unwrap())
+            });
+        }
+    }
     g.finish();
 }
 
