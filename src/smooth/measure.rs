@@ -103,10 +103,14 @@ fn region_triangles(model: &Model, tris: &[(FaceId, [u32; 3])]) -> (Vec<[u32; 3]
 }
 
 /// Whether `s` is strictly inside the closed oriented surface made of the
-/// triangles of `region`: the signed count of crossings of a ray from `s`
-/// (exact `orient3d`), retried in another direction when the ray meets an
-/// edge or a vertex; `false` when `s` lies on the surface or every ray was
-/// degenerate.
+/// triangles of `region`: the signed count of crossings of a segment from
+/// `s` to a point beyond `bounds` (the box of every triangle; exact
+/// `orient3d`), retried in another direction when it meets an edge or a
+/// vertex; `false` when `s` lies on the surface or every ray was
+/// degenerate. The segment runs nearly along an axis (a random tilt of at
+/// most 1/64) toward the nearest box side first, so its bounding box, and
+/// the `rstar` candidates, stay a thin column rather than a large part of
+/// the model.
 #[allow(clippy::too_many_arguments)] // the surface's parts, borrowed as built
 fn inside(
     s: DVec3,
@@ -115,17 +119,29 @@ fn inside(
     tris: &[[u32; 3]],
     regions: &[RegionId],
     tree: &RTree<Boxed>,
-    reach: f64,
+    bounds: (DVec3, DVec3),
     seed: u64,
 ) -> bool {
     let mut rng = SplitMix64(seed);
-    'ray: for _ in 0..16 {
+    let (lo, hi) = bounds;
+    let margin = 0.01 * (hi - lo).length() + 1.0;
+    // The six axis directions, nearest box side first.
+    let mut sides: Vec<(f64, usize, f64)> = (0..3)
+        .flat_map(|k| [(s[k] - lo[k], k, -1.0), (hi[k] - s[k], k, 1.0)])
+        .collect();
+    sides.sort_by(|a, b| a.0.total_cmp(&b.0));
+    'ray: for attempt in 0..16 {
         let mut u = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0;
-        let dir = DVec3::new(u(), u(), u());
-        let Some(dir) = dir.try_normalize() else {
-            continue;
+        let (_, axis, sign) = sides[attempt % 6];
+        let mut dir = DVec3::new(u(), u(), u()) / 64.0;
+        dir[axis] = sign;
+        // Far enough along the axis to leave the box by the margin.
+        let along = if sign > 0.0 {
+            hi[axis] - s[axis]
+        } else {
+            s[axis] - lo[axis]
         };
-        let q = s + dir * reach;
+        let q = s + dir * (along.max(0.0) + margin);
         let env = AABB::from_corners(s.min(q).to_array(), s.max(q).to_array());
         let mut winding = 0i64;
         for c in tree.locate_in_envelope_intersecting(&env) {
@@ -196,7 +212,10 @@ pub fn measure(r: &Reconstruction, model: &Model, raw: &[DVec3], report: &mut Sm
     report.triangles = all.len();
     let (tris, regions) = region_triangles(model, &all);
     let rt = tree(&pts, &tris);
-    let reach = 4.0 * (r.frame.bounds.max - r.frame.bounds.min).length();
+    let bounds = tris.iter().flatten().fold(
+        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+        |(lo, hi), &v| (lo.min(pts[v as usize]), hi.max(pts[v as usize])),
+    );
     let tested: Vec<(u32, RegionId)> = super::mesh::site_points(r)
         .into_iter()
         .filter(|&(_, g)| g != RegionId::EXTERIOR)
@@ -212,7 +231,7 @@ pub fn measure(r: &Reconstruction, model: &Model, raw: &[DVec3], report: &mut Sm
                 &tris,
                 &regions,
                 &rt,
-                reach,
+                bounds,
                 p as u64,
             )
         })
@@ -295,4 +314,60 @@ pub fn self_intersection_pairs_of(
     out.sort_unstable();
     out.dedup();
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The unit cube as 12 outward triangles of region 1 (`region_triangles`
+    /// orientation: region on the back side).
+    fn cube() -> (Vec<DVec3>, Vec<[u32; 3]>, Vec<RegionId>) {
+        let pts: Vec<DVec3> = (0..8)
+            .map(|i| DVec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64))
+            .collect();
+        // Each side as two triangles, counter-clockwise seen from outside.
+        let quads = [
+            [0, 2, 3, 1], // z = 0
+            [4, 5, 7, 6], // z = 1
+            [0, 1, 5, 4], // y = 0
+            [2, 6, 7, 3], // y = 1
+            [0, 4, 6, 2], // x = 0
+            [1, 3, 7, 5], // x = 1
+        ];
+        let mut tris = Vec::new();
+        for q in quads {
+            tris.push([q[0], q[1], q[2]]);
+            tris.push([q[0], q[2], q[3]]);
+        }
+        let regions = vec![RegionId(1); tris.len()];
+        (pts, tris, regions)
+    }
+
+    #[test]
+    fn point_in_polyhedron_inside_outside_and_on_the_surface() {
+        let (pts, tris, regions) = cube();
+        let rt = tree(&pts, &tris);
+        let b = (DVec3::ZERO, DVec3::ONE);
+        let at = |p: DVec3, seed| inside(p, RegionId(1), &pts, &tris, &regions, &rt, b, seed);
+        for seed in 0..20 {
+            assert!(at(DVec3::splat(0.5), seed));
+            assert!(at(DVec3::new(0.01, 0.99, 0.5), seed));
+            assert!(!at(DVec3::new(1.5, 0.5, 0.5), seed));
+            assert!(!at(DVec3::new(-0.2, 0.5, 0.5), seed));
+            // On a side: not strictly inside.
+            assert!(!at(DVec3::new(0.5, 0.5, 1.0), seed));
+        }
+        // Another region's triangles do not count.
+        assert!(!inside(
+            DVec3::splat(0.5),
+            RegionId(2),
+            &pts,
+            &tris,
+            &regions,
+            &rt,
+            b,
+            1
+        ));
+    }
 }
