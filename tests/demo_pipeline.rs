@@ -1,10 +1,10 @@
 //! The built-in demo end to end (issue 8): sites → model → gravity →
 //! files, at the small resolution, on every back end; and once with the
-//! boundaries smoothed.
+//! boundaries smoothed as the default demo does.
 
 use terrane::delaunay::Backend;
 use terrane::demo::cadomian::SMALL_RESOLUTION;
-use terrane::demo::pipeline::{run, Options};
+use terrane::demo::pipeline::{run, Options, DEMO_SWEEPS};
 
 #[test]
 fn the_demo_runs_end_to_end_on_every_back_end() {
@@ -95,11 +95,15 @@ fn the_smoothed_demo_keeps_every_site_and_its_topology() {
         &Options {
             resolution: SMALL_RESOLUTION,
             backend: Backend::Pure,
-            smooth: Some(terrane::smooth::SmoothConfig::default().max_sweeps),
+            ..Options::default()
         },
     )
     .unwrap();
+    // The default demo smooths, with the demo's sweep limit.
+    assert_eq!(Options::default().smooth, Some(DEMO_SWEEPS));
+    assert!(rep.smoothed, "the smoothed model is the one written");
     let s = rep.smoothing.as_ref().expect("smoothed");
+    assert!(s.sweeps >= 1 && s.sweeps <= DEMO_SWEEPS);
     assert!(s.sites_tested > 0);
     assert_eq!(
         s.sites_honoured, s.sites_tested,

@@ -16,7 +16,8 @@ use super::progress::Progress;
 Examples:
   terrane demo                                   the pipeline, outputs in demo-out/
   terrane demo -o run1/ --resolution 2000 --backend cgal
-  terrane demo --smooth                          with smoothed formation boundaries
+  terrane demo --no-smooth                       raw Voronoi boundaries (faster)
+  terrane demo --sweeps 200                      smoother boundaries (slower)
   terrane demo --write-project cadomian/         the demo's data as a project folder
   terrane demo --triangulation --sites 20000     compare the Delaunay back ends")]
 pub struct Args {
@@ -39,12 +40,12 @@ pub struct Args {
     /// exactly and print their statistics.
     #[arg(long)]
     pub triangulation: bool,
-    /// Smooth the formation boundaries (slower: a minute or two at the
-    /// default resolution).
+    /// Keep the raw Voronoi boundaries: no smoothing.
     #[arg(long)]
-    pub smooth: bool,
-    /// Sweep limit of `--smooth`.
-    #[arg(long, value_name = "N", default_value_t = terrane::smooth::SmoothConfig::default().max_sweeps)]
+    pub no_smooth: bool,
+    /// Sweep limit of the smoothing (200 takes a minute or more at the
+    /// default resolution).
+    #[arg(long, value_name = "N", default_value_t = pipeline::DEMO_SWEEPS)]
     pub sweeps: usize,
     /// Number of random sites for `--triangulation`.
     #[arg(long, default_value_t = 200_000)]
@@ -71,13 +72,18 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
             args.resolution
         )));
     }
-    let spin = Progress::spinner(ctx, "demo: sites, model, gravity, exports");
+    if args.sweeps == 0 {
+        return Err(CliError::user(
+            "--sweeps: must be at least 1 (use --no-smooth for the raw boundaries)",
+        ));
+    }
+    let spin = Progress::spinner(ctx, "demo: sites, model, smoothing, gravity, exports");
     let report = pipeline::run(
         &args.out,
         &Options {
             resolution: args.resolution,
             backend,
-            smooth: args.smooth.then_some(args.sweeps),
+            smooth: (!args.no_smooth).then_some(args.sweeps),
         },
     )
     .map_err(|e| match e {

@@ -1,7 +1,7 @@
 //! The whole pipeline on the built-in Cadomian-style data set
 //! ([`cadomian`](super::cadomian)): observations → sites → Voronoi
 //! reconstruction → validated Radial Edge model → point-location check →
-//! (optionally) smoothed boundaries → gravity anomaly → files (native
+//! smoothed boundaries (unless switched off) → gravity anomaly → files (native
 //! model, VTU boundary, GOCAD TSurfs, gravity CSV and PNG map, overview
 //! PNG of the geological map and a section).
 //!
@@ -43,18 +43,24 @@ pub struct Options {
     /// Delaunay back end.
     pub backend: Backend,
     /// Smooth the formation boundaries before gravity and exports
-    /// ([`crate::smooth`]) with at most this many sweeps (a minute or two
-    /// at the default resolution with 200); `None` keeps the raw Voronoi
-    /// boundaries.
+    /// ([`crate::smooth`]) with at most this many sweeps (default
+    /// [`DEMO_SWEEPS`]); `None` keeps the raw Voronoi boundaries.
     pub smooth: Option<usize>,
 }
+
+/// The demo's sweep limit. The total displacement of a sweep falls about
+/// tenfold within the first ten sweeps and then decays slowly (long-wave
+/// diffusion), so 30 sweeps give most of the smoothing in about ten
+/// seconds at the default resolution, where the library default (200)
+/// takes a minute or more.
+pub const DEMO_SWEEPS: usize = 30;
 
 impl Default for Options {
     fn default() -> Options {
         Options {
             resolution: cadomian::DEFAULT_RESOLUTION,
             backend: Backend::Pure,
-            smooth: None,
+            smooth: Some(DEMO_SWEEPS),
         }
     }
 }
@@ -119,8 +125,13 @@ pub struct PipelineReport {
     pub files: Vec<PathBuf>,
     /// (stage, seconds).
     pub timings: Vec<(&'static str, f64)>,
-    /// The smoothing report, when the boundaries were smoothed.
+    /// The smoothing report, when smoothing ran.
     pub smoothing: Option<crate::smooth::SmoothReport>,
+    /// Whether the written model is the smoothed one. A smoothing that
+    /// leaves a self-intersection or a site outside its region (which the
+    /// untangling is meant to prevent) is not used: the raw boundaries,
+    /// which are valid, are written instead and the report says why.
+    pub smoothed: bool,
 }
 
 /// Runs the whole pipeline and writes its outputs into `out`.
@@ -168,16 +179,20 @@ pub fn run(out: &Path, opts: &Options) -> Result<PipelineReport, PipelineError> 
 
     // The model the outputs show: the raw reconstruction, or its
     // smoothed boundaries (point location above stays on the raw cells).
-    let (model, smoothing) = if let Some(sweeps) = opts.smooth {
+    let (model, smoothing, smoothed) = if let Some(sweeps) = opts.smooth {
         let cfg = crate::smooth::SmoothConfig {
             max_sweeps: sweeps,
             ..crate::smooth::SmoothConfig::default()
         };
         let (m, rep) = crate::smooth::smooth(&r, &cfg)?;
         lap("smooth", &mut timings);
-        (m, Some(rep))
+        if rep.self_intersections == 0 && rep.sites_honoured == rep.sites_tested {
+            (m, Some(rep), true)
+        } else {
+            (r.model.clone(), Some(rep), false)
+        }
     } else {
-        (r.model.clone(), None)
+        (r.model.clone(), None, false)
     };
 
     // Gravity on a grid 100 m above the highest point of the box.
@@ -231,6 +246,7 @@ pub fn run(out: &Path, opts: &Options) -> Result<PipelineReport, PipelineError> 
         files,
         timings,
         smoothing,
+        smoothed,
     })
 }
 
@@ -294,6 +310,19 @@ impl fmt::Display for PipelineReport {
                 s.before.curvature_deviation,
                 s.after.curvature_deviation
             )?;
+            writeln!(
+                f,
+                "roughness: mean dihedral {:.2}° -> {:.2}°, largest region volume change {:.2}%",
+                s.before.mean_dihedral.to_degrees(),
+                s.after.mean_dihedral.to_degrees(),
+                100.0 * s.max_volume_change()
+            )?;
+            if !self.smoothed {
+                writeln!(
+                    f,
+                    "the smoothed boundaries are not used (self-intersections or sites outside): the files hold the raw ones"
+                )?;
+            }
         }
         writeln!(
             f,

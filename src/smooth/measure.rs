@@ -7,7 +7,7 @@ use crate::delaunay::pure::order::SplitMix64;
 use crate::geom::predicates::{orient3d, Sign};
 use crate::mesh::validate::triangles_meet_improperly;
 use crate::reconstruct::Reconstruction;
-use crate::topology::{FaceId, FaceKind, Model, RegionId};
+use crate::topology::{FaceId, FaceKind, Model, RegionId, VertexId};
 use glam::DVec3;
 use rayon::prelude::*;
 use rstar::primitives::{GeomWithData, Rectangle};
@@ -43,15 +43,26 @@ fn tree(pts: &[DVec3], tris: &[[u32; 3]]) -> RTree<Boxed> {
 
 /// Dihedral angles between adjacent triangles of one interface (edges with
 /// two faces, neither a box face), with positions `pts` (by vertex slot).
+///
+/// A face between two regions is oriented toward the larger region id, so
+/// both faces of an interface edge agree. A dangling face (a fault ending
+/// inside one region) has the same region on both sides and no such
+/// orientation; an edge with a dangling face takes the second face's
+/// normal consistent with the first one's through the edge (their loops
+/// run along the edge in opposite directions), as for any orientable
+/// sheet, so the angle is the bend of the fault and not an artefact of
+/// how its loops happen to be stored.
 pub fn roughness(model: &Model, pts: &[DVec3]) -> Roughness {
     let t = &model.topology;
-    let normal = |f: FaceId| {
+    // Normal along the face's stored loop, and whether that loop runs
+    // from `a` to `b`.
+    let loop_normal = |f: FaceId, a: VertexId, b: VertexId| {
         let v = t.face_vertices(f);
         let p = |k: usize| pts[v[k].index()];
         let n = (p(1) - p(0)).cross(p(2) - p(0));
-        let (front, back) = t.face_regions(f);
-        let n = if front > back { n } else { -n };
-        n.try_normalize()
+        let k = v.iter().position(|&x| x == a);
+        let forward = k.is_some_and(|k| v[(k + 1) % v.len()] == b);
+        (n, forward)
     };
     let (mut sum, mut max, mut n) = (0.0f64, 0.0f64, 0usize);
     for e in t.edges() {
@@ -65,7 +76,24 @@ pub fn roughness(model: &Model, pts: &[DVec3]) -> Roughness {
         {
             continue;
         }
-        if let (Some(a), Some(b)) = (normal(fs[0]), normal(fs[1])) {
+        let [a, b] = t.edge_vertices(e);
+        let regions = [t.face_regions(fs[0]), t.face_regions(fs[1])];
+        let dangling = regions.iter().any(|(front, back)| front == back);
+        let (n0, fw0) = loop_normal(fs[0], a, b);
+        let (n1, fw1) = loop_normal(fs[1], a, b);
+        let (n0, n1) = if dangling {
+            (n0, if fw0 == fw1 { -n1 } else { n1 })
+        } else {
+            let toward_larger = |n: DVec3, (front, back): (RegionId, RegionId)| {
+                if front > back {
+                    n
+                } else {
+                    -n
+                }
+            };
+            (toward_larger(n0, regions[0]), toward_larger(n1, regions[1]))
+        };
+        if let (Some(a), Some(b)) = (n0.try_normalize(), n1.try_normalize()) {
             let angle = a.dot(b).clamp(-1.0, 1.0).acos();
             sum += angle;
             max = max.max(angle);
@@ -369,5 +397,53 @@ mod tests {
             b,
             1
         ));
+    }
+
+    /// Two triangles of a flat fault sheet dangling in one region, folded
+    /// by `fold` radians about their shared edge, with the second one's
+    /// loop stored either way round.
+    fn dangling_pair(fold: f64, flip: bool) -> (Model, Vec<DVec3>) {
+        let mut m = Model::new();
+        let g = m.topology.make_region();
+        let v: Vec<VertexId> = [
+            DVec3::ZERO,
+            DVec3::X,
+            DVec3::new(0.5, 1.0, 0.0),
+            DVec3::new(0.5, -fold.cos(), fold.sin()),
+        ]
+        .into_iter()
+        .map(|p| m.add_vertex(p))
+        .collect();
+        m.add_face_of_kind(&[v[0], v[1], v[2]], g, g, FaceKind::Fault)
+            .unwrap();
+        let second = if flip {
+            [v[0], v[1], v[3]]
+        } else {
+            [v[1], v[0], v[3]]
+        };
+        m.add_face_of_kind(&second, g, g, FaceKind::Fault).unwrap();
+        let mut pts = vec![DVec3::ZERO; m.topology.vertex_slots()];
+        for x in m.topology.vertices() {
+            pts[x.index()] = m.position(x).unwrap();
+        }
+        (m, pts)
+    }
+
+    #[test]
+    fn a_dangling_sheet_is_measured_by_its_bend_whatever_its_loops() {
+        for flip in [false, true] {
+            let (m, pts) = dangling_pair(0.0, flip);
+            let r = roughness(&m, &pts);
+            assert!(
+                r.mean_dihedral.abs() < 1e-12,
+                "flat sheet, flip {flip}: {r:?}"
+            );
+            let (m, pts) = dangling_pair(0.3, flip);
+            let r = roughness(&m, &pts);
+            assert!(
+                (r.max_dihedral - 0.3).abs() < 1e-9,
+                "folded, flip {flip}: {r:?}"
+            );
+        }
     }
 }
