@@ -15,7 +15,13 @@
 //! in this order (δ_w = [`WELD_TOLERANCE`]·d, δ_n = [`NEEDLE_TOLERANCE`]·d,
 //! d the bounding-box diagonal):
 //!
-//! 1. [`Plc::weld`]: points closer than δ_w merged (a point moves ≤ δ_w).
+//! 1. [`Plc::weld`]: the endpoints of facet edges shorter than δ_w
+//!    merged, into clusters whose every point is within δ_w of the
+//!    cluster's kept point (a point moves < δ_w). Points that are merely
+//!    close without an edge between them are *not* merged: that removes
+//!    no small feature, it pinches two sheets of faces together, and on
+//!    the smoothed demo model (whose triangles are exactly free of
+//!    self-intersections) it made 94 pairs of triangles cross.
 //! 2. [`Plc::collapse_needles`]: a facet within δ_n of a line is dropped
 //!    and its vertices inserted into the neighbours' edges between two of
 //!    them — *only if* every changed neighbour stays a simple polygon with
@@ -30,15 +36,31 @@
 //!    zero sum (a pocket of zero thickness) removes both, a sum `+X −Y`
 //!    (a region of zero thickness between them) leaves one triangle
 //!    between X and Y. Combinatorial; no point moves.
+//! 5. Refused edits ([`Plc::cleaned`]): the result is tested exactly for
+//!    facets that intersect other than in shared vertices and edges (the
+//!    test of [`Plc::validate`]). The raw model's faces do not intersect,
+//!    so such a pair was made by an edit: on the raw demo model at
+//!    1000 m, collapsing needles inserted vertices ~0.6 m apart into a
+//!    neighbour, whose new triangles crossed an adjacent non-planar face
+//!    (153 pairs after step 2). Each face of such a pair gets one level
+//!    more of refusal and the clean-up runs again from the raw PLC —
+//!    level 1: no needle collapse changes its facets (the needle stays);
+//!    level 2: its points are not welded either; level 3: its neighbours
+//!    (faces sharing a point) get level 2 — until no pair is left, no
+//!    level can rise, or after 8 rounds (then [`Plc::validate`] reports
+//!    the pair). Refusing an edit only keeps a part of the model as it
+//!    was, so the error bound below still holds.
 //!
-//! Error bound: only step 1 moves points (by ≤ δ_w), and step 2 replaces
-//! a needle by a chain of its own vertices, all within δ_n of its axis;
-//! steps 3–4 leave every region's boundary chain unchanged. So every
-//! point of a region's cleaned boundary is within δ = δ_w + δ_n of its
-//! model boundary and conversely, and the region's volume changes by at
-//! most about δ·A (A its boundary area; the tests assert 2δ·A). On the
-//! demo model (47 km diagonal: δ_w = 4.7 cm, δ_n = 47 cm) the measured
-//! change is ≤ 7e-7 relative, far below the bound.
+//! Error bound: only step 1 moves points (each by < δ_w), and step 2
+//! replaces a needle by a chain of its own vertices, all within δ_n of its
+//! axis; steps 3–4 leave every region's boundary chain unchanged, and
+//! step 5 only leaves edits out. So every point of a region's cleaned
+//! boundary is within δ = δ_w + δ_n of its model boundary and conversely,
+//! and the region's volume changes by at most about δ·A (A its boundary
+//! area; the tests assert 2δ·A). On the demo model (47 km diagonal:
+//! δ_w = 4.7 cm, δ_n = 47 cm) the measured change is ≤ 7e-7 relative, far
+//! below the bound. (Before the weld kept clusters within δ_w of their
+//! point, a chain of close points could move a point by more than δ_w.)
 //!
 //! Every decision that matters (simplicity, triangulation, intersection,
 //! ray parity) stays on exact predicates; the tolerances only choose
@@ -49,7 +71,7 @@ use super::MeshError;
 use crate::geom::predicates::{orient3d_raw, Sign};
 use crate::topology::{FaceId, Model, RegionId, VertexId};
 use glam::{DVec2, DVec3};
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 /// One planar polygon of the PLC.
 #[derive(Clone, Debug, PartialEq)]
@@ -189,15 +211,7 @@ impl Plc {
         if plc.facets.is_empty() {
             return Err(MeshError::Empty);
         }
-        let tol = WELD_TOLERANCE * plc.diagonal();
-        plc.weld(tol);
-        plc.collapse_needles(NEEDLE_TOLERANCE * plc.diagonal());
-        if plc.facets.is_empty() {
-            return Err(MeshError::Empty);
-        }
-        plc.split_non_planar_facets();
-        plc.cancel_coincident_facets();
-        plc.cancel_coincident_triangles();
+        let mut plc = plc.cleaned();
         if plc.facets.is_empty() {
             return Err(MeshError::Empty);
         }
@@ -214,8 +228,58 @@ impl Plc {
         Ok(plc)
     }
 
-    /// Merges points closer than `tol` (the first of each cluster keeps its
-    /// position), removes repeated consecutive vertices from the polygons,
+    /// The clean-up of a raw PLC (one facet per model face, points not yet
+    /// merged; see the module documentation): [`Plc::weld`],
+    /// [`Plc::collapse_needles`], [`Plc::split_non_planar_facets`],
+    /// [`Plc::cancel_coincident_facets`] and
+    /// [`Plc::cancel_coincident_triangles`], then the exact facet–facet
+    /// intersection test; while two facets intersect, the edits that
+    /// touched their faces are refused and the clean-up is run again from
+    /// the raw PLC (see "Refused edits" in the module documentation). The
+    /// points and facets are those of the last run; a PLC that still has
+    /// intersecting facets is reported by [`Plc::validate`].
+    pub fn cleaned(&self) -> Plc {
+        let raw = self;
+        let mut kept = Kept::new(raw);
+        let mut round = 0;
+        loop {
+            let mut plc = raw.clone();
+            plc.clean_once(&kept);
+            if plc.facets.is_empty() || round == MAX_REPAIR_ROUNDS {
+                return plc;
+            }
+            let Ok(tris) = plc.triangulate_facets() else {
+                return plc;
+            };
+            let pairs = plc.intersecting_pairs(&tris, None, false);
+            if pairs.is_empty() || !kept.refuse(raw, &plc, &pairs) {
+                return plc;
+            }
+            round += 1;
+        }
+    }
+
+    /// One run of the clean-up steps, with the edits `kept` refuses left
+    /// out.
+    fn clean_once(&mut self, kept: &Kept) {
+        let diag = self.diagonal();
+        self.weld_except(WELD_TOLERANCE * diag, &kept.frozen);
+        if self.facets.is_empty() {
+            return;
+        }
+        self.collapse_needles_except(NEEDLE_TOLERANCE * self.diagonal(), &kept.faces);
+        if self.facets.is_empty() {
+            return;
+        }
+        self.split_non_planar_facets();
+        self.cancel_coincident_facets();
+        self.cancel_coincident_triangles();
+    }
+
+    /// Merges the endpoints of facet edges shorter than `tol` (the first
+    /// of each cluster keeps its position, and no point of a cluster is
+    /// `tol` or more away from it; points not joined by a short edge stay
+    /// apart), removes repeated consecutive vertices from the polygons,
     /// drops facets left with fewer than three vertices, and drops points
     /// no facet uses. Returns the number of points merged away.
     ///
@@ -239,17 +303,28 @@ impl Plc {
     /// assert!(plc.facets.iter().all(|f| f.polygon.len() >= 3));
     /// ```
     pub fn weld(&mut self, tol: f64) -> usize {
+        self.weld_except(tol, &[])
+    }
+
+    /// [`Plc::weld`] leaving the points `frozen[i]` where they are: they
+    /// merge with no other point.
+    fn weld_except(&mut self, tol: f64, frozen: &[bool]) -> usize {
+        let frozen = |i: usize| frozen.get(i).copied().unwrap_or(false);
         if tol.is_nan() || tol <= 0.0 || self.points.is_empty() {
             return 0;
         }
-        // Points binned on a grid of cell `tol`: neighbours within `tol`
-        // are in the 27 cells around; union–find keeps the smallest index.
-        let cell = |p: DVec3| (p / tol).floor().to_array().map(|c| c as i64);
-        let mut bins: HashMap<[i64; 3], Vec<u32>> = HashMap::new();
-        for (i, &p) in self.points.iter().enumerate() {
-            bins.entry(cell(p)).or_default().push(i as u32);
-        }
-        let mut parent: Vec<u32> = (0..self.points.len() as u32).collect();
+        // Only the endpoints of facet edges shorter than `tol` merge: that
+        // removes every edge, needle side and face below the tolerance,
+        // while two points that are merely close (two sheets of faces
+        // that pass near each other, e.g. the split halves of a smoothed
+        // saddle) stay apart — merging them would pinch the sheets
+        // together and can make their faces cross. Union–find keeps the
+        // smallest index as the cluster's point, and two clusters join
+        // only if every member stays within `tol` of that point, so no
+        // point moves by `tol` or more.
+        let n = self.points.len();
+        let mut parent: Vec<u32> = (0..n as u32).collect();
+        let mut members: Vec<Vec<u32>> = (0..n as u32).map(|i| vec![i]).collect();
         fn root(parent: &mut [u32], mut i: u32) -> u32 {
             while parent[i as usize] != i {
                 let up = parent[parent[i as usize] as usize];
@@ -258,23 +333,35 @@ impl Plc {
             }
             i
         }
-        for (i, &p) in self.points.iter().enumerate() {
-            let c = cell(p);
-            for dx in -1..=1 {
-                for dy in -1..=1 {
-                    for dz in -1..=1 {
-                        let Some(b) = bins.get(&[c[0] + dx, c[1] + dy, c[2] + dz]) else {
-                            continue;
-                        };
-                        for &j in b {
-                            if (j as usize) < i && self.points[j as usize].distance(p) < tol {
-                                let (a, b) = (root(&mut parent, i as u32), root(&mut parent, j));
-                                let (lo, hi) = (a.min(b), a.max(b));
-                                parent[hi as usize] = lo;
-                            }
-                        }
-                    }
+        let mut edges: Vec<(u32, u32)> = Vec::new();
+        for f in &self.facets {
+            let m = f.polygon.len();
+            for k in 0..m {
+                let (u, v) = (f.polygon[k], f.polygon[(k + 1) % m]);
+                let (u, v) = (u.min(v), u.max(v));
+                if u != v
+                    && !frozen(u as usize)
+                    && !frozen(v as usize)
+                    && self.points[u as usize].distance(self.points[v as usize]) < tol
+                {
+                    edges.push((u, v));
                 }
+            }
+        }
+        edges.sort_unstable();
+        edges.dedup();
+        for (u, v) in edges {
+            let (a, b) = (root(&mut parent, u), root(&mut parent, v));
+            if a == b {
+                continue;
+            }
+            let (lo, hi) = (a.min(b), a.max(b));
+            let centre = self.points[lo as usize];
+            let near = |w: &u32| self.points[*w as usize].distance(centre) < tol;
+            if members[lo as usize].iter().all(near) && members[hi as usize].iter().all(near) {
+                parent[hi as usize] = lo;
+                let moved = std::mem::take(&mut members[hi as usize]);
+                members[lo as usize].extend(moved);
             }
         }
         let rep: Vec<u32> = (0..parent.len() as u32)
@@ -357,20 +444,44 @@ impl Plc {
     /// assert_eq!(plc.facets[0].polygon, vec![0, 1, 2, 3]);
     /// ```
     pub fn collapse_needles(&mut self, tol: f64) -> usize {
+        self.collapse_needles_except(tol, &HashSet::new())
+    }
+
+    /// [`Plc::collapse_needles`] leaving the facets of the faces `kept`
+    /// as they are: a needle of such a face stays, and so does a needle
+    /// whose collapse would change such a facet.
+    fn collapse_needles_except(&mut self, tol: f64, kept: &HashSet<FaceId>) -> usize {
+        let is_kept = |f: &Facet| f.face.is_some_and(|x| kept.contains(&x));
+        // Facets around each point (polygons only gain vertices here, so
+        // an entry is never stale; removed facets are marked dead).
+        let mut at: Vec<Vec<usize>> = vec![Vec::new(); self.points.len()];
+        for (j, f) in self.facets.iter().enumerate() {
+            for &v in &f.polygon {
+                at[v as usize].push(j);
+            }
+        }
+        let mut dead = vec![false; self.facets.len()];
         let mut removed = 0;
-        let mut i = 0;
-        while i < self.facets.len() {
+        for i in 0..self.facets.len() {
+            if dead[i] || is_kept(&self.facets[i]) {
+                continue;
+            }
             let Some(line) = self.needle(i, tol) else {
-                i += 1;
                 continue;
             };
             let t = |v: u32| line.iter().find(|(u, _)| *u == v).map(|(_, t)| *t);
-            // The neighbours' polygons with the needle's vertices inserted.
+            // The neighbours' polygons with the needle's vertices inserted
+            // (only a facet with two of its vertices can change).
+            let mut near: Vec<usize> = line
+                .iter()
+                .flat_map(|&(v, _)| at[v as usize].iter().copied())
+                .filter(|&j| j != i && !dead[j])
+                .collect();
+            near.sort_unstable();
+            near.dedup();
             let mut changed: Vec<(usize, Vec<u32>)> = Vec::new();
-            for (j, f) in self.facets.iter().enumerate() {
-                if j == i {
-                    continue;
-                }
+            for j in near {
+                let f = &self.facets[j];
                 let n = f.polygon.len();
                 let mut poly = Vec::with_capacity(n + line.len());
                 for k in 0..n {
@@ -401,6 +512,9 @@ impl Plc {
                 .map(|(j, poly)| std::mem::replace(&mut self.facets[*j].polygon, poly.clone()))
                 .collect();
             let ok = changed.iter().all(|(j, poly)| {
+                if is_kept(&self.facets[*j]) {
+                    return false;
+                }
                 let mut sorted = poly.clone();
                 sorted.sort_unstable();
                 !sorted.windows(2).any(|w| w[0] == w[1])
@@ -411,14 +525,24 @@ impl Plc {
                 for ((j, _), poly) in changed.iter().zip(old) {
                     self.facets[*j].polygon = poly;
                 }
-                i += 1;
                 continue;
             }
-            self.facets.remove(i);
+            dead[i] = true;
             removed += 1;
-            // Facets after the removed one moved down: look at `i` again.
+            for (j, poly) in &changed {
+                for &v in poly {
+                    if !at[v as usize].contains(j) {
+                        at[v as usize].push(*j);
+                    }
+                }
+            }
         }
         if removed > 0 {
+            let mut k = 0;
+            self.facets.retain(|_| {
+                k += 1;
+                !dead[k - 1]
+            });
             self.compact_points();
         }
         removed
@@ -956,6 +1080,99 @@ impl Plc {
             }
         }
         Err(MeshError::NoSeed { region: r })
+    }
+}
+
+/// Rounds of refused edits [`Plc::cleaned`] tries before it leaves the
+/// remaining intersections to [`Plc::validate`].
+const MAX_REPAIR_ROUNDS: usize = 8;
+
+/// The clean-up edits refused so far, by model face: a face's level
+/// rises each time one of its facets intersects another after the
+/// clean-up. Level 1: no needle collapse changes its facets; level 2:
+/// its points are not welded either; level 3: its neighbours (faces
+/// sharing a raw point) get level 2.
+struct Kept {
+    /// Raw points that merge with no other.
+    frozen: Vec<bool>,
+    /// Faces whose facets no needle collapse changes.
+    faces: HashSet<FaceId>,
+    level: HashMap<FaceId, u8>,
+    /// Raw facet of each face.
+    facet_of: HashMap<FaceId, usize>,
+    /// Faces around each raw point.
+    faces_at: Vec<Vec<FaceId>>,
+}
+
+impl Kept {
+    fn new(raw: &Plc) -> Kept {
+        let mut faces_at = vec![Vec::new(); raw.points.len()];
+        let mut facet_of = HashMap::new();
+        for (i, f) in raw.facets.iter().enumerate() {
+            if let Some(face) = f.face {
+                facet_of.insert(face, i);
+                for &v in &f.polygon {
+                    faces_at[v as usize].push(face);
+                }
+            }
+        }
+        Kept {
+            frozen: vec![false; raw.points.len()],
+            faces: HashSet::new(),
+            level: HashMap::new(),
+            facet_of,
+            faces_at,
+        }
+    }
+
+    /// Raises the level of the faces to at least `level`; true if it rose.
+    fn raise(&mut self, raw: &Plc, face: FaceId, level: u8) -> bool {
+        let old = self.level.get(&face).copied().unwrap_or(0);
+        if old >= level {
+            return false;
+        }
+        self.level.insert(face, level);
+        self.faces.insert(face);
+        if level >= 2 {
+            if let Some(&i) = self.facet_of.get(&face) {
+                for &v in &raw.facets[i].polygon {
+                    self.frozen[v as usize] = true;
+                }
+            }
+        }
+        if level >= 3 {
+            if let Some(&i) = self.facet_of.get(&face) {
+                let around: Vec<FaceId> = raw.facets[i]
+                    .polygon
+                    .iter()
+                    .flat_map(|&v| self.faces_at[v as usize].iter().copied())
+                    .collect();
+                for g in around {
+                    self.raise(raw, g, 2);
+                }
+            }
+        }
+        true
+    }
+
+    /// Refuses the edits on the faces of the intersecting facet pairs of
+    /// `plc` (one level more); false when nothing more can be refused.
+    fn refuse(&mut self, raw: &Plc, plc: &Plc, pairs: &[(usize, usize)]) -> bool {
+        let mut faces: Vec<FaceId> = pairs
+            .iter()
+            .flat_map(|&(a, b)| [plc.facets[a].face, plc.facets[b].face])
+            .flatten()
+            .collect();
+        faces.sort();
+        faces.dedup();
+        let mut changed = false;
+        for f in faces {
+            let next = self.level.get(&f).copied().unwrap_or(0) + 1;
+            if next <= 3 {
+                changed |= self.raise(raw, f, next);
+            }
+        }
+        changed
     }
 }
 

@@ -192,6 +192,23 @@ impl Plc {
     }
 
     fn check_intersections(&self, tris: &[Vec<[u32; 3]>]) -> Result<(), MeshError> {
+        match self.intersecting_pairs(tris, None, true).first() {
+            Some(&(first, second)) => Err(MeshError::IntersectingFacets { first, second }),
+            None => Ok(()),
+        }
+    }
+
+    /// Every pair of facets `(a, b)`, `a < b`, whose triangles `tris`
+    /// (one list per facet, e.g. [`Plc::triangulate_facets`]) meet other
+    /// than in shared vertices and edges (exact; see
+    /// [`Plc::validate`]), sorted. With `only`, just the pairs with at
+    /// least one facet in it; with `first_only`, at most one pair.
+    pub fn intersecting_pairs(
+        &self,
+        tris: &[Vec<[u32; 3]>],
+        only: Option<&[usize]>,
+        first_only: bool,
+    ) -> Vec<(usize, usize)> {
         let mut all: Vec<(usize, [u32; 3])> = Vec::new();
         for (f, ts) in tris.iter().enumerate() {
             all.extend(ts.iter().map(|&t| (f, t)));
@@ -205,27 +222,47 @@ impl Plc {
                 GeomWithData::new(Rectangle::from_corners(lo.to_array(), hi.to_array()), k)
             })
             .collect();
+        let wanted = only.map(|o| {
+            let mut w = vec![false; tris.len()];
+            for &f in o {
+                w[f] = true;
+            }
+            w
+        });
         let tree = RTree::bulk_load(boxes.clone());
+        let mut out = Vec::new();
         for g in &boxes {
             let k = g.data;
+            if wanted.as_ref().is_some_and(|w| !w[all[k].0]) {
+                continue;
+            }
             let env = AABB::from_corners(g.geom().lower(), g.geom().upper());
             for h in tree.locate_in_envelope_intersecting(&env) {
                 let j = h.data;
-                // Each pair once; triangles of one facet tile a simple
-                // polygon and cannot overlap.
-                if j <= k || all[j].0 == all[k].0 {
+                // Triangles of one facet tile a simple polygon and cannot
+                // overlap. Each pair once (both directions when only one
+                // side is wanted).
+                if all[j].0 == all[k].0 {
+                    continue;
+                }
+                let both = wanted.as_ref().is_none_or(|w| w[all[j].0]);
+                if both && j <= k {
                     continue;
                 }
                 if triangles_meet_improperly(&self.points, all[k].1, all[j].1) {
-                    let (a, b) = (all[k].0.min(all[j].0), all[k].0.max(all[j].0));
-                    return Err(MeshError::IntersectingFacets {
-                        first: a,
-                        second: b,
-                    });
+                    out.push((all[k].0.min(all[j].0), all[k].0.max(all[j].0)));
+                    if first_only {
+                        break;
+                    }
                 }
             }
+            if first_only && !out.is_empty() {
+                break;
+            }
         }
-        Ok(())
+        out.sort_unstable();
+        out.dedup();
+        out
     }
 
     /// Length of the diagonal of the points' bounding box (at least the smallest positive normal float).
