@@ -4,7 +4,7 @@
 
 use terrane::delaunay::Backend;
 use terrane::demo::cadomian::SMALL_RESOLUTION;
-use terrane::demo::pipeline::{run, Options, DEMO_SWEEPS};
+use terrane::demo::pipeline::{run, run_with_progress, Options, DEMO_SWEEPS};
 
 #[test]
 fn the_demo_runs_end_to_end_on_every_back_end() {
@@ -90,15 +90,29 @@ fn the_demo_runs_end_to_end_on_every_back_end() {
 fn the_smoothed_demo_keeps_every_site_and_its_topology() {
     let out = std::env::temp_dir().join(format!("terrane-demo-smooth-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
-    let rep = run(
+    let mut steps = Vec::new();
+    let rep = run_with_progress(
         &out,
         &Options {
             resolution: SMALL_RESOLUTION,
             backend: Backend::Pure,
             ..Options::default()
         },
+        &mut |s| steps.push(s),
     )
     .unwrap();
+    // Every stage is announced, in the order of the timings, and the long
+    // ones count up to their length (sweeps done, every face's gravity).
+    let mut stages: Vec<&str> = steps.iter().map(|s| s.stage).collect();
+    stages.dedup();
+    let timed: Vec<&str> = rep.timings.iter().map(|t| t.0).collect();
+    assert_eq!(stages, timed);
+    let last = |name: &str| *steps.iter().rev().find(|s| s.stage == name).unwrap();
+    let smooth = last("smooth");
+    assert_eq!(smooth.total, DEMO_SWEEPS as u64);
+    assert_eq!(smooth.done, rep.smoothing.as_ref().unwrap().sweeps as u64);
+    let gravity = last("gravity");
+    assert!(gravity.total > 0 && gravity.done == gravity.total);
     // The default demo smooths, with the demo's sweep limit.
     assert_eq!(Options::default().smooth, Some(DEMO_SWEEPS));
     assert!(rep.smoothed, "the smoothed model is the one written");

@@ -378,4 +378,15 @@ fn a_reconstructed_model_equals_its_regions_one_by_one() {
         g.gz().iter().any(|&v| v.abs() > 0.01),
         "a measurable anomaly"
     );
+    // The uncached evaluation is the same sum in the same order, reporting
+    // its progress batch by batch up to every face.
+    let mut seen = Vec::new();
+    let direct = terrane::gravity::model::model_field(&r.model, &t, REFERENCE, &st, &mut |d, n| {
+        seen.push((d, n))
+    })
+    .unwrap();
+    assert_eq!(vectors(&direct), vectors(&g.field()));
+    let faces = r.model.topology.num_faces();
+    assert!(seen.windows(2).all(|w| w[0].0 < w[1].0));
+    assert_eq!(seen.last(), Some(&(faces, faces)));
 }

@@ -77,22 +77,42 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
             "--sweeps: must be at least 1 (use --no-smooth for the raw boundaries)",
         ));
     }
-    let spin = Progress::spinner(ctx, "demo: sites, model, smoothing, gravity, exports");
-    let report = pipeline::run(
+    // One bar per stage: a spinner for the short ones, a bar of sweeps or
+    // faces for smoothing and gravity.
+    let mut current: Option<(&'static str, Progress)> = None;
+    let result = pipeline::run_with_progress(
         &args.out,
         &Options {
             resolution: args.resolution,
             backend,
             smooth: (!args.no_smooth).then_some(args.sweeps),
         },
-    )
-    .map_err(|e| match e {
+        &mut |step| {
+            if current.as_ref().map(|c| c.0) != Some(step.stage) {
+                if let Some((_, p)) = current.take() {
+                    p.finish("done");
+                }
+                let p = if step.total > 0 {
+                    Progress::bar(ctx, step.stage, step.total)
+                } else {
+                    Progress::spinner(ctx, step.stage)
+                };
+                current = Some((step.stage, p));
+            }
+            if let Some((_, p)) = &current {
+                p.set_position(step.done);
+            }
+        },
+    );
+    if let Some((_, p)) = current.take() {
+        p.finish("done");
+    }
+    let report = result.map_err(|e| match e {
         PipelineError::Dir { .. } | PipelineError::Save(_) | PipelineError::Export(_) => {
             CliError::user(e)
         }
         other => CliError::internal(other),
     })?;
-    spin.finish("demo done");
     if !ctx.quiet {
         print!("{report}");
     }

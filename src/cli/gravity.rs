@@ -5,10 +5,10 @@ use std::path::{Path, PathBuf};
 
 use glam::DVec3;
 use terrane::gravity::map::{write_png, MapGrid, Palette};
-use terrane::gravity::model::ModelGravity;
+use terrane::gravity::model::model_field;
 use terrane::gravity::observed::{read_observed, write_table, Misfit};
 use terrane::gravity::stations::StationSpec;
-use terrane::gravity::DEFAULT_REFERENCE_DENSITY;
+use terrane::gravity::{Field, DEFAULT_REFERENCE_DENSITY};
 use terrane::io::native;
 
 use super::common::{CliError, Context};
@@ -90,26 +90,20 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     if let Some(o) = &observed {
         stations.extend_from_slice(&o.stations);
     }
-    let spin = Progress::spinner(
-        ctx,
-        &format!(
-            "gravity of {} faces at {} stations",
-            file.model.topology.num_faces(),
-            stations.len()
-        ),
-    );
-    let g = ModelGravity::new(
+    let faces = file.model.topology.num_faces();
+    let bar = Progress::bar(ctx, "gravity", faces as u64);
+    bar.set_message(format!("faces at {} stations", stations.len()));
+    let gz: Vec<f64> = model_field(
         &file.model,
         &file.formations,
         args.reference_density,
         &stations,
-    )?;
-    let gz = g.gz();
-    spin.finish(format!(
-        "{} faces × {} stations",
-        g.num_faces(),
-        stations.len()
-    ));
+        &mut |done, _| bar.set_position(done as u64),
+    )?
+    .iter()
+    .map(Field::gz)
+    .collect();
+    bar.finish(format!("{faces} faces × {} stations", stations.len()));
     let (gz_layout, gz_obs_at) = gz.split_at(layout.len());
 
     std::fs::create_dir_all(&args.out).map_err(|e| {

@@ -8,7 +8,9 @@ use std::path::PathBuf;
 use terrane::io::export::SurfaceExport;
 use terrane::io::native::{self, save_model_dir};
 use terrane::reconstruct::Reconstruction;
-use terrane::smooth::{smooth, Method, SmoothConfig, SmoothError, SmoothReport};
+use terrane::smooth::{
+    smooth_with_progress, Method, SmoothConfig, SmoothError, SmoothReport, SmoothStep,
+};
 use terrane::topology::Model;
 
 use super::build::backend;
@@ -122,12 +124,20 @@ pub fn apply(
     cfg: &SmoothConfig,
     ctx: &Context,
 ) -> Result<(Model, SmoothReport), CliError> {
-    let spin = Progress::spinner(ctx, "smoothing formation boundaries");
-    let (model, report) = smooth(r, cfg).map_err(|e| match e {
+    let bar = Progress::bar(ctx, "smoothing", cfg.max_sweeps as u64);
+    let (model, report) = smooth_with_progress(r, cfg, &mut |step| match step {
+        SmoothStep::Sweep { done, moved, .. } => {
+            bar.set_position(done as u64);
+            bar.set_message(format!("sweep moved {moved:.3e}"));
+        }
+        SmoothStep::Untangling => bar.set_message("untangling"),
+        SmoothStep::Measuring => bar.set_message("checking sites and self-intersections"),
+    })
+    .map_err(|e| match e {
         SmoothError::Config(_) => CliError::user(e),
         e => CliError::internal(e),
     })?;
-    spin.finish(format!("{} sweeps", report.sweeps));
+    bar.finish(format!("{} sweeps", report.sweeps));
     if report.sites_honoured != report.sites_tested || report.self_intersections > 0 {
         return Err(CliError::internal(format!(
             "smoothing honoured {} of {} sites and left {} self-intersections",

@@ -19,7 +19,7 @@ use super::cadomian;
 use crate::delaunay::Backend;
 use crate::discretize::{discretize, DiscretizeError};
 use crate::gravity::map::{write_png, MapGrid, Palette};
-use crate::gravity::model::ModelGravity;
+use crate::gravity::model::model_field;
 use crate::gravity::observed::write_table;
 use crate::gravity::stations::StationGrid;
 use crate::gravity::GravityError;
@@ -134,8 +134,34 @@ pub struct PipelineReport {
     pub smoothed: bool,
 }
 
+/// Where a demo run is, for a progress display: the stage (`"sites"`,
+/// `"model"`, `"locate"`, `"smooth"`, `"gravity"`, `"write"`, as in
+/// [`PipelineReport::timings`]) and, for stages of known length, the steps
+/// done of `total` (sweeps, faces); `total == 0` for the others.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Step {
+    /// The stage.
+    pub stage: &'static str,
+    /// Steps done.
+    pub done: u64,
+    /// Steps in the stage, 0 when unknown.
+    pub total: u64,
+}
+
 /// Runs the whole pipeline and writes its outputs into `out`.
 pub fn run(out: &Path, opts: &Options) -> Result<PipelineReport, PipelineError> {
+    run_with_progress(out, opts, &mut |_| {})
+}
+
+/// [`run`], telling `progress` when each stage starts and how far the
+/// long ones (smoothing sweeps, gravity faces) are.
+pub fn run_with_progress(
+    out: &Path,
+    opts: &Options,
+    progress: &mut dyn FnMut(Step),
+) -> Result<PipelineReport, PipelineError> {
+    let mut stage =
+        |stage: &'static str, done: u64, total: u64| progress(Step { stage, done, total });
     let mut timings = Vec::new();
     let mut clock = Instant::now();
     let mut lap = |name: &'static str, timings: &mut Vec<(&'static str, f64)>| {
@@ -146,10 +172,12 @@ pub fn run(out: &Path, opts: &Options) -> Result<PipelineReport, PipelineError> 
         dir: out.display().to_string(),
         source,
     })?;
+    stage("sites", 0, 0);
     let data = cadomian::data(opts.resolution);
     let d = discretize(&data, &cadomian::config(opts.resolution))?;
     lap("sites", &mut timings);
     let bounds = cadomian::extent().bounds;
+    stage("model", 0, 0);
     let r = reconstruct(
         &d.sites,
         &d.formations,
@@ -160,6 +188,7 @@ pub fn run(out: &Path, opts: &Options) -> Result<PipelineReport, PipelineError> 
     )?;
     r.model.validate()?;
     lap("model", &mut timings);
+    stage("locate", 0, 0);
     let used: Vec<usize> = (0..r.sites.len())
         .filter(|&i| r.site_region[i].is_some())
         .collect();
@@ -184,7 +213,12 @@ pub fn run(out: &Path, opts: &Options) -> Result<PipelineReport, PipelineError> 
             max_sweeps: sweeps,
             ..crate::smooth::SmoothConfig::default()
         };
-        let (m, rep) = crate::smooth::smooth(&r, &cfg)?;
+        stage("smooth", 0, sweeps as u64);
+        let (m, rep) = crate::smooth::smooth_with_progress(&r, &cfg, &mut |step| {
+            if let crate::smooth::SmoothStep::Sweep { done, limit, .. } = step {
+                stage("smooth", done as u64, limit as u64);
+            }
+        })?;
         lap("smooth", &mut timings);
         if rep.self_intersections == 0 && rep.sites_honoured == rep.sites_tested {
             (m, Some(rep), true)
@@ -199,10 +233,23 @@ pub fn run(out: &Path, opts: &Options) -> Result<PipelineReport, PipelineError> 
     let b = &bounds;
     let grid = StationGrid::spanning([b.min.x, b.min.y], [b.max.x, b.max.y], [41, 25])?;
     let stations = grid.at_height(b.max.z + 100.0);
-    let g = ModelGravity::new(&model, &r.formations, REFERENCE_DENSITY, &stations)?;
-    let gz = g.gz();
+    // Direct evaluation: the per-face cache of `ModelGravity` (for edits)
+    // would hold one vector per face and station, gigabytes once smoothed.
+    let faces = model.topology.num_faces() as u64;
+    stage("gravity", 0, faces);
+    let gz: Vec<f64> = model_field(
+        &model,
+        &r.formations,
+        REFERENCE_DENSITY,
+        &stations,
+        &mut |done, _| stage("gravity", done as u64, faces),
+    )?
+    .iter()
+    .map(crate::gravity::Field::gz)
+    .collect();
     lap("gravity", &mut timings);
 
+    stage("write", 0, 0);
     let mut files = Vec::new();
     let mut file = ModelFile::new("Cadomian demo", bounds, r.formations.clone(), model);
     file.crs = Some("EPSG:32630".into());

@@ -352,16 +352,7 @@ impl ModelGravity {
         reference: f64,
         stations: &[DVec3],
     ) -> Result<ModelGravity, GravityError> {
-        if !reference.is_finite() {
-            return Err(GravityError::Parameter {
-                what: format!("reference density {reference} is not a finite number of kg/m³"),
-            });
-        }
-        if let Some(p) = stations.iter().find(|p| !p.is_finite()) {
-            return Err(GravityError::Parameter {
-                what: format!("station {p} is not finite"),
-            });
-        }
+        check_parameters(reference, stations)?;
         let origin = model.geometry.origin;
         let mut g = ModelGravity {
             table: table.clone(),
@@ -534,4 +525,102 @@ impl ModelGravity {
                 .collect(),
         )
     }
+}
+
+/// A finite reference density and finite stations.
+fn check_parameters(reference: f64, stations: &[DVec3]) -> Result<(), GravityError> {
+    if !reference.is_finite() {
+        return Err(GravityError::Parameter {
+            what: format!("reference density {reference} is not a finite number of kg/m³"),
+        });
+    }
+    if let Some(p) = stations.iter().find(|p| !p.is_finite()) {
+        return Err(GravityError::Parameter {
+            what: format!("station {p} is not finite"),
+        });
+    }
+    Ok(())
+}
+
+/// Faces evaluated between two calls of the progress callback of
+/// [`model_field`].
+const FACE_BATCH: usize = 256;
+
+/// The attraction of `model` at `stations` (world coordinates, m; mGal,
+/// [`Field`] conventions), the same sum as [`ModelGravity::new`] but
+/// without its per-face cache: memory is one vector per station instead of
+/// one per face and station (3.4 GB for 1.4·10⁵ faces at 10³ stations).
+/// Use it when the model will not be edited. Faces are evaluated in
+/// batches, each in parallel over stations; `progress(done, total)` is
+/// called after each batch with the faces done so far.
+///
+/// ```
+/// use glam::DVec3;
+/// use terrane::data::{Formation, FormationTable};
+/// use terrane::gravity::model::{model_field, ModelGravity};
+/// use terrane::topology::{Model, RegionId};
+/// let mut table = FormationTable::new();
+/// let rock = table
+///     .insert(Formation { density: Some(3670.0), ..Formation::new("Rock") })
+///     .unwrap();
+/// // A unit tetrahedron of the rock.
+/// let mut m = Model::new();
+/// let r = m.add_region(Some(rock));
+/// let v: Vec<_> = [DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z]
+///     .into_iter()
+///     .map(|p| m.add_vertex(p))
+///     .collect();
+/// for f in [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]] {
+///     m.add_face(&f.map(|k| v[k]), RegionId::EXTERIOR, r).unwrap();
+/// }
+/// let st = [DVec3::new(0.2, 0.2, 2.0)];
+/// let mut calls = 0;
+/// let direct = model_field(&m, &table, 2670.0, &st, &mut |_, _| calls += 1).unwrap();
+/// let cached = ModelGravity::new(&m, &table, 2670.0, &st).unwrap().field();
+/// assert!((direct[0].gz() - cached[0].gz()).abs() <= 1e-12 * cached[0].gz().abs());
+/// assert!(calls >= 1);
+/// ```
+pub fn model_field(
+    model: &Model,
+    table: &FormationTable,
+    reference: f64,
+    stations: &[DVec3],
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Vec<Field>, GravityError> {
+    check_parameters(reference, stations)?;
+    let origin = model.geometry.origin;
+    let local: Vec<DVec3> = stations.iter().map(|&p| p - origin).collect();
+    let faces: Vec<FaceId> = model.topology.faces().collect();
+    let mut total = vec![DVec3::ZERO; local.len()];
+    let n = faces.len();
+    for (b, batch) in faces.chunks(FACE_BATCH).enumerate() {
+        let mut slots = Vec::with_capacity(batch.len());
+        for &f in batch {
+            let (front, back) = model.topology.face_regions(f);
+            let weight = region_contrast(model, table, reference, back)?
+                - region_contrast(model, table, reference, front)?;
+            if weight == 0.0 {
+                continue;
+            }
+            let tris: Vec<Tri> = face_triangles(model, f)?
+                .into_iter()
+                .filter_map(Tri::new)
+                .collect();
+            slots.push((weight, tris));
+        }
+        total
+            .par_chunks_mut(CHUNK)
+            .zip(local.par_chunks(CHUNK))
+            .for_each(|(t, p)| {
+                for i in 0..p.len() {
+                    for (w, tris) in &slots {
+                        let c: DVec3 = tris.iter().map(|tr| tr.contribution(p[i])).sum();
+                        t[i] += c * *w;
+                    }
+                }
+            });
+        progress(((b + 1) * FACE_BATCH).min(n), n);
+    }
+    let s = -G / MGAL;
+    Ok(total.into_iter().map(|t| Field { g: t * s }).collect())
 }

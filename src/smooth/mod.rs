@@ -233,12 +233,71 @@ const UNTANGLE_SMOOTH: usize = 60;
 /// Pull-back rounds of the untangling, the last back to the start.
 const UNTANGLE_BACK: usize = 20;
 
+/// What [`smooth_with_progress`] is doing, for a progress bar.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SmoothStep {
+    /// A sweep ended: `done` of at most `limit`, with its total
+    /// displacement.
+    Sweep {
+        /// Sweeps done.
+        done: usize,
+        /// The sweep limit.
+        limit: usize,
+        /// Total displacement of this sweep.
+        moved: f64,
+    },
+    /// The sweeps are over; the exact untangling runs.
+    Untangling,
+    /// Triangulating and measuring (sites honoured, self-intersections).
+    Measuring,
+}
+
 /// Smooths the boundaries of `r`'s model on a copy and measures the
 /// result (see the [module docs](self)). The returned model is in the same
 /// local frame as `r.model`, with every face a triangle.
 pub fn smooth(
     r: &Reconstruction,
     cfg: &SmoothConfig,
+) -> Result<(Model, SmoothReport), SmoothError> {
+    smooth_with_progress(r, cfg, &mut |_| {})
+}
+
+/// [`smooth`], telling `progress` after every sweep and at each later
+/// stage.
+///
+/// ```
+/// # use glam::DVec3;
+/// # use terrane::data::{Formation, FormationTable, Provenance};
+/// # use terrane::discretize::{Rule, Site};
+/// # use terrane::geom::Aabb;
+/// # use terrane::reconstruct::{reconstruct, Config};
+/// use terrane::smooth::{smooth_with_progress, SmoothConfig, SmoothStep};
+/// # let mut formations = FormationTable::new();
+/// # let top = formations.insert(Formation::new("Top")).unwrap();
+/// # let base = formations.insert(Formation::new("Base")).unwrap();
+/// # let mut sites = Vec::new();
+/// # for i in 0..4 { for j in 0..4 { for k in 0..4 {
+/// #     let p = DVec3::new(i as f64 + 0.5 + 0.1 * (j as f64), j as f64 + 0.5, k as f64 + 0.5 + 0.07 * (i as f64));
+/// #     let f = if p.z > 2.0 { top } else { base };
+/// #     sites.push(Site { position: p, formation: f, rule: Rule::Point,
+/// #                       observation: Provenance::line("s.csv", 1), side: None });
+/// # } } }
+/// # let bounds = Aabb { min: DVec3::ZERO, max: DVec3::splat(4.0) };
+/// # let r = reconstruct(&sites, &formations, &bounds, &Config::default()).unwrap();
+/// let cfg = SmoothConfig { max_sweeps: 5, ..SmoothConfig::default() };
+/// let mut sweeps = 0;
+/// let (_model, report) = smooth_with_progress(&r, &cfg, &mut |step| {
+///     if let SmoothStep::Sweep { done, .. } = step {
+///         sweeps = done;
+///     }
+/// })
+/// .unwrap();
+/// assert_eq!(sweeps, report.sweeps);
+/// ```
+pub fn smooth_with_progress(
+    r: &Reconstruction,
+    cfg: &SmoothConfig,
+    progress: &mut dyn FnMut(SmoothStep),
 ) -> Result<(Model, SmoothReport), SmoothError> {
     if !(cfg.shrink > 0.0 && cfg.shrink < 1.0) {
         return Err(SmoothError::Config(format!(
@@ -282,6 +341,11 @@ pub fn smooth(
         let moved = curvature::sweep(&mut bm, &order, cfg, &mut stats);
         report.sweeps += 1;
         report.displacement.push(moved);
+        progress(SmoothStep::Sweep {
+            done: report.sweeps,
+            limit: cfg.max_sweeps,
+            moved,
+        });
         if moved < eps {
             report.converged = true;
             break;
@@ -289,9 +353,11 @@ pub fn smooth(
     }
     report.clamped = stats.clamped;
     report.shortened = stats.shortened;
+    progress(SmoothStep::Untangling);
     let (rounds, _left) = bm.untangle(UNTANGLE_SMOOTH, UNTANGLE_BACK);
     report.untangle_rounds = rounds;
     report.after.curvature_deviation = curvature::curvature_deviation(&bm);
+    progress(SmoothStep::Measuring);
     bm.write_positions(&mut model);
     let raw = mesh::triangulate(&mut model, &bm)?;
     model.validate().map_err(SmoothError::Invalid)?;
