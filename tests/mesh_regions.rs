@@ -491,10 +491,14 @@ const DEMO_RESOLUTION: f64 = 8_000.0;
 
 /// The built-in demo model, built exactly as `terrane demo` does.
 fn demo_model(resolution: f64) -> Model {
+    demo_reconstruction(resolution).model
+}
+
+fn demo_reconstruction(resolution: f64) -> terrane::reconstruct::Reconstruction {
     use terrane::demo::cadomian;
     let data = cadomian::data(resolution);
     let d = terrane::discretize::discretize(&data, &cadomian::config(resolution)).unwrap();
-    let r = terrane::reconstruct::reconstruct(
+    terrane::reconstruct::reconstruct(
         &d.sites,
         &d.formations,
         &cadomian::extent().bounds,
@@ -502,8 +506,106 @@ fn demo_model(resolution: f64) -> Model {
             backend: terrane::delaunay::Backend::Pure,
         },
     )
+    .unwrap()
+}
+
+/// Welding merges only the endpoints of short facet edges: two points of
+/// different sheets that are merely close stay apart (merging them
+/// pinched the smoothed demo model's faces into crossing, issue 9), a
+/// short edge still collapses.
+#[test]
+fn weld_merges_short_edges_not_close_sheets() {
+    let r = RegionId(1);
+    let tri = |polygon: Vec<u32>| Facet {
+        polygon,
+        face: None,
+        front: r,
+        back: RegionId::EXTERIOR,
+    };
+    let p = |x: f64, y: f64, z: f64| DVec3::new(x, y, z);
+    // Two triangles whose apexes 2 and 5 are 1e-4 apart, no edge between.
+    let mut plc = Plc {
+        points: vec![
+            p(0.0, 0.0, 0.0),
+            p(1.0, 0.0, 0.0),
+            p(0.5, 0.5, 0.0),
+            p(0.0, 1.0, 1e-4),
+            p(1.0, 1.0, 1e-4),
+            p(0.5, 0.5, 1e-4),
+        ],
+        facets: vec![tri(vec![0, 1, 2]), tri(vec![4, 3, 5])],
+        ..Plc::default()
+    };
+    let before = plc.clone();
+    assert_eq!(plc.weld(1e-3), 0);
+    assert_eq!(plc, before);
+    // A short edge 2–6 in a quadrilateral collapses.
+    plc.points.push(p(0.5 + 1e-4, 0.5, 0.0));
+    plc.facets[0].polygon = vec![0, 1, 6, 2];
+    assert_eq!(plc.weld(1e-3), 1);
+    assert_eq!(plc.facets[0].polygon, vec![0, 1, 2]);
+    assert_eq!(plc.points.len(), 6);
+}
+
+/// Sampling step (m) of the demo model of issue 9: at 1000 m and 2000 m
+/// `terrane mesh` failed on the raw model (needle collapse made facets
+/// cross) and on its smoothed model (the weld pinched close sheets).
+const ISSUE9_RESOLUTION: f64 = 2_000.0;
+
+/// Issue 9: the raw demo model and the same model smoothed (30 sweeps,
+/// as `terrane smooth --sweeps 30`) give PLCs that validate, within the
+/// documented volume bound of the model, and mesh on every back end
+/// (TetGen with the radius–edge bound 1.4, the pure mesher boundary
+/// only), checked like the fixtures (region volumes to 1e-9 of the PLC).
+#[test]
+fn issue9_demo_raw_and_smoothed_mesh_on_every_back_end() {
+    use terrane::mesh::plc::{NEEDLE_TOLERANCE, WELD_TOLERANCE};
+    use terrane::smooth::{smooth, SmoothConfig};
+    let r = demo_reconstruction(ISSUE9_RESOLUTION);
+    let (smoothed, _) = smooth(
+        &r,
+        &SmoothConfig {
+            max_sweeps: 30,
+            ..SmoothConfig::default()
+        },
+    )
     .unwrap();
-    r.model
+    for (name, m) in [("raw", &r.model), ("smoothed", &smoothed)] {
+        let t = std::time::Instant::now();
+        let plc = Plc::from_model(m).unwrap();
+        plc.validate()
+            .unwrap_or_else(|e| panic!("{name} demo at {ISSUE9_RESOLUTION} m: {e}"));
+        eprintln!(
+            "{name}: PLC {} points, {} facets in {:.1} s",
+            plc.points.len(),
+            plc.facets.len(),
+            t.elapsed().as_secs_f64()
+        );
+        let delta = (WELD_TOLERANCE + NEEDLE_TOLERANCE) * plc.diagonal();
+        for s in &plc.seeds {
+            let model_v = m.region_volume(s.region).unwrap();
+            let plc_v = plc.region_volume(s.region);
+            let bound = 2.0 * delta * plc_region_area(&plc, s.region);
+            assert!(
+                (plc_v - model_v).abs() <= bound,
+                "{name} region {:?}: {plc_v} vs {model_v}",
+                s.region
+            );
+        }
+        for backend in demo_backends() {
+            let quality = (backend == MeshBackend::Native).then_some(1.4);
+            let t = std::time::Instant::now();
+            let q = mesh_and_check(name, m, &cfg(backend, quality, None));
+            eprintln!(
+                "{name} {:>6} quality {quality:?}: dihedral {:.2}–{:.2}°, max radius-edge {:.3}, {:.1} s",
+                backend.name(),
+                q.min_dihedral,
+                q.max_dihedral,
+                q.max_radius_edge,
+                t.elapsed().as_secs_f64()
+            );
+        }
+    }
 }
 
 /// Area of the boundary of region `r` in the PLC.
