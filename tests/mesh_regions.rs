@@ -547,10 +547,11 @@ fn weld_merges_short_edges_not_close_sheets() {
     assert_eq!(plc.points.len(), 6);
 }
 
-/// Sampling step (m) of the demo model of issue 9: at 1000 m and 2000 m
-/// `terrane mesh` failed on the raw model (needle collapse made facets
-/// cross) and on its smoothed model (the weld pinched close sheets).
-const ISSUE9_RESOLUTION: f64 = 2_000.0;
+/// Sampling step (m) of the demo model of issue 9: at 1000 m the PLC of
+/// the raw model had crossing facets (made by needle collapse) and so
+/// had its smoothed model's (made by the weld pinching close sheets); at
+/// 2000 m both PLCs validated already.
+const ISSUE9_RESOLUTION: f64 = 1_000.0;
 
 /// Issue 9: the raw demo model and the same model smoothed (30 sweeps,
 /// as `terrane smooth --sweeps 30`) give PLCs that validate (before the
@@ -558,7 +559,7 @@ const ISSUE9_RESOLUTION: f64 = 2_000.0;
 /// and stay within the documented volume bound of the model. Meshing
 /// these PLCs is not asserted yet: TetGen crashes in its clean-up
 /// (`memorypool::~memorypool` after `tetrahedralize`) on them, and the
-/// pure mesher takes over 200 s boundary-only at 2000 m.
+/// pure mesher takes over 200 s boundary-only even at 2000 m.
 #[test]
 fn issue9_demo_raw_and_smoothed_plcs_validate() {
     use terrane::mesh::plc::{NEEDLE_TOLERANCE, WELD_TOLERANCE};
