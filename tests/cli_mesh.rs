@@ -113,3 +113,46 @@ fn mesh_rejects_bad_flags_with_one_line() {
     assert!(!dir.join("mesh").exists(), "nothing written on failure");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// TetGen runs in a child process: on the raw 2000 m demo model Debian's
+/// TetGen 1.5 crashed inside the library (segmentation fault in its memory
+/// pools) on a PLC that passes every check, and that must not kill
+/// `terrane`. Whatever TetGen does, the command exits 0 with the mesh or 2
+/// with one line naming the model, never by a signal, and writes nothing
+/// on failure.
+#[cfg(all(feature = "native", not(feature = "pure-rust")))]
+#[test]
+fn a_tetgen_crash_is_an_internal_error_not_a_dead_process() {
+    let dir = temp_dir("cli-mesh-crash");
+    let o = terrane(
+        &["demo", "--write-project", "proj", "--resolution", "2000"],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = terrane(&["build", "proj/project.toml", "-o", "raw", "-q"], &dir);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = terrane(
+        &[
+            "mesh",
+            "raw",
+            "--backend",
+            "native",
+            "--quality",
+            "1.4",
+            "-o",
+            "m",
+        ],
+        &dir,
+    );
+    let e = String::from_utf8_lossy(&o.stderr);
+    match o.status.code() {
+        Some(0) => assert!(dir.join("m").is_dir(), "a mesh was written"),
+        Some(2) => {
+            assert_eq!(e.trim().lines().count(), 1, "{e}");
+            assert!(e.contains("raw"), "{e}");
+            assert!(!dir.join("m").exists(), "nothing written on failure");
+        }
+        other => panic!("terrane mesh ended with {other:?} (a signal?): {e}"),
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -60,6 +60,45 @@ pub struct Args {
     pub out: PathBuf,
 }
 
+/// Set in the environment of the child `terrane mesh` that runs TetGen.
+const TETGEN_CHILD: &str = "TERRANE_MESH_TETGEN_CHILD";
+
+/// Runs this same command in a child process and passes its exit code on.
+/// Debian's TetGen can crash inside the library on a PLC that passes every
+/// check made before it is called (a segmentation fault in its memory
+/// pools was seen on the raw demo model): a crash kills only the child,
+/// and the parent reports it as an internal error. The child writes its
+/// outputs atomically, so a crash leaves no half-written file.
+fn run_in_child(model: &std::path::Path) -> Result<(), CliError> {
+    let exe = std::env::current_exe()
+        .map_err(|e| CliError::internal(format!("cannot find the terrane executable: {e}")))?;
+    let status = std::process::Command::new(exe)
+        .args(std::env::args_os().skip(1))
+        .env(TETGEN_CHILD, "1")
+        .status()
+        .map_err(|e| CliError::internal(format!("cannot start the TetGen process: {e}")))?;
+    if status.success() {
+        return Ok(());
+    }
+    if let Some(code) = status.code() {
+        // The child printed its own one-line message.
+        std::process::exit(code);
+    }
+    #[cfg(unix)]
+    let how = {
+        use std::os::unix::process::ExitStatusExt;
+        status
+            .signal()
+            .map_or_else(|| "abnormally".to_string(), |s| format!("with signal {s}"))
+    };
+    #[cfg(not(unix))]
+    let how = "abnormally".to_string();
+    Err(CliError::internal(format!(
+        "{}: TetGen crashed {how} while meshing this model; nothing was written (the pure mesher, --backend pure, may succeed)",
+        model.display()
+    )))
+}
+
 /// Runs `terrane mesh`.
 pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     let backend = match args.backend.as_deref() {
@@ -74,6 +113,9 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
         return Err(CliError::user(
             "--backend native: this build has no TetGen (built with the pure-rust feature); use --backend pure",
         ));
+    }
+    if backend == MeshBackend::Native && std::env::var_os(TETGEN_CHILD).is_none() {
+        return run_in_child(&args.model);
     }
     let ordering = match args.order.as_str() {
         "interior-first" => Some(Ordering::InteriorFirst),
