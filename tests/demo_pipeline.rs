@@ -1,5 +1,5 @@
-//! The built-in demo end to end (issue 8): sites → model → gravity →
-//! files, at the small resolution, on every back end; and once with the
+//! The built-in demo end to end (issue 8): sites → model → smoothing →
+//! gravity → files, at the small resolution, on every back end; and once with the
 //! boundaries smoothed as the default demo does.
 
 use terrane::delaunay::Backend;
@@ -24,12 +24,17 @@ fn the_demo_runs_end_to_end_on_every_back_end() {
             &Options {
                 resolution: SMALL_RESOLUTION,
                 backend,
-                smooth: None,
+                ..Options::default()
             },
         )
         .unwrap();
         let r = &rep.reconstruction;
         r.model.validate().unwrap();
+        // The default pipeline smooths, and uses the smoothed model.
+        let s = rep.smoothing.as_ref().expect("smoothed by default");
+        assert!(rep.smoothed, "{}", backend.name());
+        assert_eq!(s.sites_honoured, s.sites_tested);
+        assert_eq!(s.self_intersections, 0);
         assert_eq!(rep.sites_honoured, 1.0);
         assert!(r.report.regions.len() >= 5, "{:?}", r.report.regions);
         assert!(
@@ -58,10 +63,14 @@ fn the_demo_runs_end_to_end_on_every_back_end() {
                 "{f}"
             );
         }
+        // The saved model is the smoothed one: its faces are the smoothed
+        // triangles, its regions the raw model's.
         let loaded = terrane::io::native::load_model_dir(&out).unwrap();
+        loaded.model.validate().unwrap();
+        assert_eq!(loaded.model.topology.num_faces(), s.triangles);
         assert_eq!(
-            loaded.model.topology.num_faces(),
-            r.model.topology.num_faces()
+            loaded.model.topology.num_regions(),
+            r.model.topology.num_regions()
         );
         let mut v: Vec<(u32, f64)> = r
             .report
