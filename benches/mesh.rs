@@ -20,7 +20,7 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use std::time::{Duration, Instant};
-use terrane::mesh::testing::layered_block;
+use terrane::mesh::testing::{layered_block, region_volume_mismatch};
 use terrane::mesh::{mesh_model, MeshBackend, MeshConfig, Plc};
 use terrane::topology::Model;
 
@@ -65,14 +65,8 @@ fn timed_run(label: &str, model: &Model, plc: &Plc, c: &MeshConfig) -> (f64, usi
     let t0 = Instant::now();
     let (mesh, report) = mesh_model(model, c).unwrap();
     let secs = t0.elapsed().as_secs_f64();
-    for s in &plc.seeds {
-        let want = plc.region_volume(s.region);
-        let got = mesh.region_volume(s.region);
-        assert!(
-            (got - want).abs() <= 1e-9 * want,
-            "{label}: region {:?} {got} vs {want}",
-            s.region
-        );
+    if let Some(m) = region_volume_mismatch(plc, &mesh) {
+        panic!("{label}: {m}");
     }
     let left = report
         .pure

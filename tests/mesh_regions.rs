@@ -6,7 +6,9 @@ use glam::DVec3;
 use std::collections::{HashMap, HashSet};
 use terrane::geom::predicates::{orient3d_raw, Sign};
 use terrane::mesh::conform::{mesh_pure, PureConfig, DEFAULT_MIN_DIHEDRAL};
-use terrane::mesh::testing::{l_shape, layered_block, slanted_box, stacked_boxes, unit_cube};
+use terrane::mesh::testing::{
+    l_shape, layered_block, region_volume_mismatch, slanted_box, stacked_boxes, unit_cube,
+};
 use terrane::mesh::{
     mesh_model, mesh_plc, Facet, MeshBackend, MeshConfig, MeshError, MeshQuality, Plc, TetMesh,
 };
@@ -115,14 +117,8 @@ fn check_mesh(plc: &Plc, mesh: &TetMesh) {
         );
     }
     // 3. Region volumes.
-    for s in &plc.seeds {
-        let want = plc.region_volume(s.region);
-        let got = mesh.region_volume(s.region);
-        assert!(
-            (got - want).abs() <= 1e-9 * want,
-            "region {:?}: {got} vs {want}",
-            s.region
-        );
+    if let Some(m) = region_volume_mismatch(plc, mesh) {
+        panic!("{m}");
     }
     let total: f64 = plc.seeds.iter().map(|s| mesh.region_volume(s.region)).sum();
     assert!(mesh.regions().len() == plc.seeds.len(), "{total}");

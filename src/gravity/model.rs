@@ -313,6 +313,29 @@ struct Slot {
     tris: Vec<Tri>,
 }
 
+impl Slot {
+    /// Face `f`'s contrast (back minus front) and fan triangles.
+    fn of(
+        model: &Model,
+        table: &FormationTable,
+        reference: f64,
+        f: FaceId,
+    ) -> Result<Slot, GravityError> {
+        let (front, back) = model.topology.face_regions(f);
+        let weight = region_contrast(model, table, reference, back)?
+            - region_contrast(model, table, reference, front)?;
+        let tris = face_triangles(model, f)?
+            .into_iter()
+            .filter_map(Tri::new)
+            .collect();
+        Ok(Slot {
+            face: f,
+            weight,
+            tris,
+        })
+    }
+}
+
 /// What an [`ModelGravity::update`] did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct UpdateStats {
@@ -398,18 +421,7 @@ impl ModelGravity {
         // Read everything first so that an error leaves the cache as it was.
         let mut fresh = Vec::with_capacity(added.len());
         for &f in added {
-            let (front, back) = model.topology.face_regions(f);
-            let weight = region_contrast(model, &self.table, self.reference, back)?
-                - region_contrast(model, &self.table, self.reference, front)?;
-            let tris: Vec<Tri> = face_triangles(model, f)?
-                .into_iter()
-                .filter_map(Tri::new)
-                .collect();
-            fresh.push(Slot {
-                face: f,
-                weight,
-                tris,
-            });
+            fresh.push(Slot::of(model, &self.table, self.reference, f)?);
         }
         let mut stats = UpdateStats::default();
         for &f in removed.iter().chain(added) {
@@ -596,26 +608,19 @@ pub fn model_field(
     for (b, batch) in faces.chunks(FACE_BATCH).enumerate() {
         let mut slots = Vec::with_capacity(batch.len());
         for &f in batch {
-            let (front, back) = model.topology.face_regions(f);
-            let weight = region_contrast(model, table, reference, back)?
-                - region_contrast(model, table, reference, front)?;
-            if weight == 0.0 {
-                continue;
+            let slot = Slot::of(model, table, reference, f)?;
+            if slot.weight != 0.0 && !slot.tris.is_empty() {
+                slots.push(slot);
             }
-            let tris: Vec<Tri> = face_triangles(model, f)?
-                .into_iter()
-                .filter_map(Tri::new)
-                .collect();
-            slots.push((weight, tris));
         }
         total
             .par_chunks_mut(CHUNK)
             .zip(local.par_chunks(CHUNK))
             .for_each(|(t, p)| {
                 for i in 0..p.len() {
-                    for (w, tris) in &slots {
-                        let c: DVec3 = tris.iter().map(|tr| tr.contribution(p[i])).sum();
-                        t[i] += c * *w;
+                    for slot in &slots {
+                        let c: DVec3 = slot.tris.iter().map(|tr| tr.contribution(p[i])).sum();
+                        t[i] += c * slot.weight;
                     }
                 }
             });

@@ -154,3 +154,25 @@ pub fn layered_block(layers: usize) -> (Model, Vec<RegionId>) {
     surfaces.push(Surface::flat(3.0));
     prism_stack(&square(4.0), &surfaces)
 }
+
+/// The first region of `plc` whose volume in `mesh` differs from the
+/// PLC's by more than 1e-9 relative, as a message, or `None` when every
+/// region matches (the volume check of the mesh tests and benchmarks).
+///
+/// ```
+/// use terrane::mesh::testing::{region_volume_mismatch, unit_cube};
+/// use terrane::mesh::{mesh_model, MeshBackend, MeshConfig, Plc};
+/// let (model, _) = unit_cube();
+/// let plc = Plc::from_model(&model).unwrap();
+/// let cfg = MeshConfig { backend: MeshBackend::Pure, ..MeshConfig::default() };
+/// let (mesh, _) = mesh_model(&model, &cfg).unwrap();
+/// assert_eq!(region_volume_mismatch(&plc, &mesh), None);
+/// ```
+pub fn region_volume_mismatch(plc: &super::Plc, mesh: &super::TetMesh) -> Option<String> {
+    plc.seeds.iter().find_map(|s| {
+        let want = plc.region_volume(s.region);
+        let got = mesh.region_volume(s.region);
+        ((got - want).abs() > 1e-9 * want)
+            .then(|| format!("region {:?}: {got} vs {want}", s.region))
+    })
+}
