@@ -38,6 +38,7 @@ fn cfg(backend: MeshBackend, quality: Option<f64>, max_volume: Option<f64>) -> M
         max_volume,
         backend,
         preserve_boundary: false,
+        ..MeshConfig::default()
     }
 }
 

@@ -10,10 +10,18 @@
 #include "tetgen_codes.h"
 
 #include <climits>
+#include <cstdint>
+#include <functional>
+#include <cerrno>
+#include <csignal>
+#include <cstring>
 #include <exception>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include <sys/wait.h>
+#include <unistd.h>
 
 namespace terrane {
 namespace tetgen_plc {
@@ -27,14 +35,175 @@ void check_index(int v, std::size_t n, const char* what) {
   }
 }
 
+// TetGen's output as plain vectors: built in the child, sent through the
+// pipe, turned into the bridge's PlcMesh in the parent.
+struct Raw {
+  std::vector<double> points;
+  std::vector<std::uint32_t> tets;
+  std::vector<double> tet_attributes;
+  std::vector<std::uint32_t> faces;
+  std::vector<std::int32_t> face_markers;
+};
+
+void write_all(int fd, const void* data, std::size_t n) {
+  const char* p = static_cast<const char*>(data);
+  while (n > 0) {
+    const ssize_t k = ::write(fd, p, n);
+    if (k < 0 && errno == EINTR) continue;
+    if (k <= 0) ::_exit(3);  // the parent reports a short message
+    p += k;
+    n -= static_cast<std::size_t>(k);
+  }
+}
+
+template <typename T>
+void send(int fd, const std::vector<T>& v) {
+  const std::uint64_t n = v.size();
+  write_all(fd, &n, sizeof n);
+  if (n > 0) write_all(fd, v.data(), n * sizeof(T));
+}
+
+// Reads vectors back from the child's bytes, checking every length.
+struct Reader {
+  const std::vector<char>& buf;
+  std::size_t at = 0;
+  template <typename T>
+  std::vector<T> take() {
+    std::uint64_t n = 0;
+    if (buf.size() - at < sizeof n) throw std::logic_error("truncated TetGen output");
+    std::memcpy(&n, buf.data() + at, sizeof n);
+    at += sizeof n;
+    if (n > (buf.size() - at) / sizeof(T)) throw std::logic_error("truncated TetGen output");
+    std::vector<T> v(static_cast<std::size_t>(n));
+    if (n > 0) std::memcpy(v.data(), buf.data() + at, n * sizeof(T));
+    at += n * sizeof(T);
+    return v;
+  }
+};
+
+const char* signal_name(int sig) {
+  switch (sig) {
+    case SIGSEGV:
+      return "SIGSEGV, a segmentation fault";
+    case SIGABRT:
+      return "SIGABRT, a failed assertion or abort";
+    case SIGBUS:
+      return "SIGBUS";
+    case SIGFPE:
+      return "SIGFPE";
+    case SIGKILL:
+      return "SIGKILL, killed (out of memory?)";
+    default:
+      return "a signal";
+  }
+}
+
 }  // namespace
 
-PlcMesh tetrahedralize_plc(rust::Slice<const double> xyz,
+// Runs `work` in a forked child and returns its result. Debian's TetGen
+// keeps its assertions (abort()) and, on some inputs that pass every
+// check made before it is called, corrupts its memory pools (SIGSEGV
+// after tetrahedralize returns): in a child, that kills only the child,
+// and the caller gets an exception. The child touches nothing of the
+// parent's state: it computes, writes its bytes to the pipe and _exits
+// (no destructors, no atexit handlers, no flushed stdio of the parent).
+// The parent reads until end of file before waiting, so a result larger
+// than the pipe buffer cannot dead-lock.
+Raw run_guarded(const std::function<Raw()>& work) {
+  int fds[2];
+  if (::pipe(fds) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
+  }
+  if (pid == 0) {
+    ::close(fds[0]);
+    std::uint8_t ok = 1;
+    Raw r;
+    std::string err;
+    try {
+      r = work();
+    } catch (int code) {
+      ok = 0;
+      err = "TetGen error " + std::to_string(code) + ": " + terrane::describe_tetgen_code(code);
+    } catch (const std::exception& e) {
+      ok = 0;
+      err = std::string("TetGen: ") + e.what();
+    } catch (...) {
+      ok = 0;
+      err = "TetGen: unknown C++ exception";
+    }
+    write_all(fds[1], &ok, 1);
+    if (ok) {
+      send(fds[1], r.points);
+      send(fds[1], r.tets);
+      send(fds[1], r.tet_attributes);
+      send(fds[1], r.faces);
+      send(fds[1], r.face_markers);
+    } else {
+      send(fds[1], std::vector<char>(err.begin(), err.end()));
+    }
+    ::close(fds[1]);
+    ::_exit(0);
+  }
+  ::close(fds[1]);
+  std::vector<char> buf;
+  char chunk[1 << 16];
+  for (;;) {
+    const ssize_t k = ::read(fds[0], chunk, sizeof chunk);
+    if (k < 0 && errno == EINTR) continue;
+    if (k <= 0) break;
+    buf.insert(buf.end(), chunk, chunk + k);
+  }
+  ::close(fds[0]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) throw std::runtime_error(std::string("waitpid: ") + std::strerror(errno));
+  }
+  if (WIFSIGNALED(status)) {
+    const int sig = WTERMSIG(status);
+    throw std::runtime_error("TetGen crashed (signal " + std::to_string(sig) + ", " +
+                             signal_name(sig) + ") on this PLC; nothing was returned");
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || buf.empty()) {
+    throw std::runtime_error("TetGen's child process failed (exit status " +
+                             std::to_string(WEXITSTATUS(status)) + ")");
+  }
+  Reader rd{buf};
+  rd.at = 1;
+  if (buf[0] == 0) {
+    const std::vector<char> msg = rd.take<char>();
+    throw std::runtime_error(std::string(msg.begin(), msg.end()));
+  }
+  Raw r;
+  r.points = rd.take<double>();
+  r.tets = rd.take<std::uint32_t>();
+  r.tet_attributes = rd.take<double>();
+  r.faces = rd.take<std::uint32_t>();
+  r.face_markers = rd.take<std::int32_t>();
+  return r;
+}
+
+namespace {
+
+template <typename T>
+rust::Vec<T> to_rust(const std::vector<T>& v) {
+  rust::Vec<T> out;
+  out.reserve(v.size());
+  for (const T& x : v) out.push_back(x);
+  return out;
+}
+
+}  // namespace
+
+Raw mesh_in_child(rust::Slice<const double> xyz,
                            rust::Slice<const std::uint32_t> facet_offsets,
                            rust::Slice<const std::uint32_t> facet_vertices,
                            rust::Slice<const double> regions,
                            rust::Str switches) {
-  try {
+  {
     if (xyz.size() % 3 != 0 || regions.size() % 5 != 0 ||
         facet_offsets.empty()) {
       throw std::invalid_argument("malformed PLC arrays");
@@ -89,7 +258,7 @@ PlcMesh tetrahedralize_plc(rust::Slice<const double> xyz,
       throw std::logic_error("TetGen returned " + std::to_string(out.numberofcorners) +
                              "-node tetrahedra, expected 4");
     }
-    PlcMesh m;
+    Raw m;
     const std::size_t np = static_cast<std::size_t>(out.numberofpoints);
     m.points.reserve(3 * np);
     for (std::size_t k = 0; k < 3 * np; ++k) m.points.push_back(out.pointlist[k]);
@@ -118,13 +287,38 @@ PlcMesh tetrahedralize_plc(rust::Slice<const double> xyz,
       m.face_markers.push_back(out.trifacemarkerlist ? out.trifacemarkerlist[k] : 0);
     }
     return m;
-  } catch (int code) {
-    throw std::runtime_error("TetGen error " + std::to_string(code) + ": " + terrane::describe_tetgen_code(code));
-  } catch (const std::exception& e) {
-    throw std::runtime_error(std::string("TetGen: ") + e.what());
-  } catch (...) {
-    throw std::runtime_error("TetGen: unknown C++ exception");
   }
+}
+
+PlcMesh tetrahedralize_plc(rust::Slice<const double> xyz,
+                           rust::Slice<const std::uint32_t> facet_offsets,
+                           rust::Slice<const std::uint32_t> facet_vertices,
+                           rust::Slice<const double> regions,
+                           rust::Str switches) {
+  // The slices stay valid in the child: fork copies the address space.
+  const Raw r = run_guarded(
+      [&] { return mesh_in_child(xyz, facet_offsets, facet_vertices, regions, switches); });
+  PlcMesh m;
+  m.points = to_rust(r.points);
+  m.tets = to_rust(r.tets);
+  m.tet_attributes = to_rust(r.tet_attributes);
+  m.faces = to_rust(r.faces);
+  m.face_markers = to_rust(r.face_markers);
+  return m;
+}
+
+void crash_guarded_child_for_tests(std::int32_t kind) {
+  run_guarded([kind]() -> Raw {
+    if (kind == 0) {
+      // A real invalid write, like TetGen's: raise(SIGSEGV) would only
+      // run the Rust runtime's stack-overflow handler and return.
+      volatile int* volatile p = nullptr;
+      *p = 1;
+    }
+    if (kind == 1) std::abort();
+    if (kind == 2) throw 2;
+    return Raw{};
+  });
 }
 
 }  // namespace tetgen_plc

@@ -4,6 +4,8 @@
 //
 // TetGen reports failures by `throw int` (TETLIBRARY build); the shim turns
 // every exception into std::runtime_error, which cxx maps to a Rust Err.
+// TetGen runs in a forked child process: an assertion (abort) or a crash
+// inside it is an error too, never the end of the caller's process.
 #pragma once
 
 #include "rust/cxx.h"
@@ -29,6 +31,10 @@ PlcMesh tetrahedralize_plc(rust::Slice<const double> xyz,
                            rust::Slice<const std::uint32_t> facet_vertices,
                            rust::Slice<const double> regions,
                            rust::Str switches);
+
+// Runs the child-process guard on a child that ends by kind 0: SIGSEGV,
+// 1: abort(), 2: `throw 2` (as TetGen does); for the tests of the guard.
+void crash_guarded_child_for_tests(std::int32_t kind);
 
 }  // namespace tetgen_plc
 }  // namespace terrane

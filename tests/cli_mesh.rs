@@ -114,15 +114,16 @@ fn mesh_rejects_bad_flags_with_one_line() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// TetGen runs in a child process: on the raw 2000 m demo model Debian's
-/// TetGen 1.5 crashed inside the library (segmentation fault in its memory
-/// pools) on a PLC that passes every check, and that must not kill
-/// `terrane`. Whatever TetGen does, the command exits 0 with the mesh or 2
-/// with one line naming the model, never by a signal, and writes nothing
-/// on failure.
+/// The raw 2000 m demo model meshes with TetGen at the issue's bound
+/// 1.4: the command exits 0, reports that refinement stopped at the
+/// Steiner cap (TetGen 1.5 need not end on the model's small input angles
+/// without it) and writes the mesh. Before the PLC fixes of issue 9,
+/// TetGen crashed inside the library here (segmentation fault in its
+/// memory pools); TetGen still runs in a child process, so a crash could
+/// never end `terrane` by a signal.
 #[cfg(all(feature = "native", not(feature = "pure-rust")))]
 #[test]
-fn a_tetgen_crash_is_an_internal_error_not_a_dead_process() {
+fn the_raw_2000m_demo_meshes_at_quality_1_4_with_tetgen() {
     let dir = temp_dir("cli-mesh-crash");
     let o = terrane(
         &["demo", "--write-project", "proj", "--resolution", "2000"],
@@ -145,14 +146,15 @@ fn a_tetgen_crash_is_an_internal_error_not_a_dead_process() {
         &dir,
     );
     let e = String::from_utf8_lossy(&o.stderr);
-    match o.status.code() {
-        Some(0) => assert!(dir.join("m").is_dir(), "a mesh was written"),
-        Some(2) => {
-            assert_eq!(e.trim().lines().count(), 1, "{e}");
-            assert!(e.contains("raw"), "{e}");
-            assert!(!dir.join("m").exists(), "nothing written on failure");
-        }
-        other => panic!("terrane mesh ended with {other:?} (a signal?): {e}"),
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{e}");
+    assert!(out.contains("native mesher:"), "{out}");
+    assert!(
+        out.contains("refinement stopped at the Steiner cap"),
+        "{out}"
+    );
+    for f in ["mesh.vtu", "mesh.so", "model.json"] {
+        assert!(dir.join("m").join(f).is_file(), "{f}");
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -130,6 +130,7 @@ fn cfg(backend: MeshBackend, quality: Option<f64>, max_volume: Option<f64>) -> M
         max_volume,
         backend,
         preserve_boundary: false,
+        ..MeshConfig::default()
     }
 }
 
@@ -279,6 +280,23 @@ macro_rules! backend_suite {
                 let err = mesh_plc(&plc, &cfg($backend, None, None)).unwrap_err();
                 assert!(
                     matches!(err, MeshError::DuplicateVertices { first: 3, .. }),
+                    "{err}"
+                );
+                // Closer than POINT_SEPARATION (1e-12 of the diagonal):
+                // TetGen would merge the two.
+                let mut plc = Plc::from_model(&m).unwrap();
+                plc.points
+                    .push(plc.points[3] + glam::DVec3::new(1e-13, 0.0, 0.0));
+                let err = mesh_plc(&plc, &cfg($backend, None, None)).unwrap_err();
+                assert!(
+                    matches!(
+                        err,
+                        MeshError::ClosePoints {
+                            first: 3,
+                            second: 8,
+                            ..
+                        }
+                    ),
                     "{err}"
                 );
                 let mut plc = Plc::from_model(&m).unwrap();
@@ -552,10 +570,18 @@ const ISSUE9_RESOLUTION: f64 = 1_000.0;
 /// Issue 9: the raw demo model and the same model smoothed (30 sweeps,
 /// as `terrane smooth --sweeps 30`) give PLCs that validate (before the
 /// fix: intersecting facets made by needle collapse, resp. by the weld)
-/// and stay within the documented volume bound of the model. Meshing
-/// these PLCs is not asserted yet: TetGen crashes in its clean-up
-/// (`memorypool::~memorypool` after `tetrahedralize`) on them, and the
-/// pure mesher takes over 200 s boundary-only even at 2000 m.
+/// and stay within the documented volume bound of the model. The raw
+/// PLC is meshed, boundary only, by every back end and checked like the
+/// fixtures: before the weld tolerance was raised to the needle tolerance
+/// and covered corners were cut, TetGen crashed on it (a needle 500 m
+/// long at 0.02°; a triangle on a neighbour's corner) and the pure mesher
+/// did not finish in 200 s even at 2000 m. The smoothed PLC is not
+/// meshed here: TetGen 1.5 fails an assertion in its facet recovery
+/// (`fillcavity`) on it, after 257 057 Steiner points on segments (its
+/// fault faces are split into sheets 0.27 mm apart), and the pure mesher
+/// takes over ten minutes. The native back end runs TetGen in a child
+/// process, so the assertion comes back as `MeshError::Native` (asserted:
+/// an error or a checked mesh, never the end of the test process).
 #[test]
 fn issue9_demo_raw_and_smoothed_plcs_validate() {
     use terrane::mesh::plc::{NEEDLE_TOLERANCE, WELD_TOLERANCE};
@@ -589,6 +615,35 @@ fn issue9_demo_raw_and_smoothed_plcs_validate() {
                 (plc_v - model_v).abs() <= bound,
                 "{name} region {:?}: {plc_v} vs {model_v}",
                 s.region
+            );
+        }
+        if name != "raw" {
+            // TetGen fails an assertion on this PLC; it runs in a child
+            // process, so that is an error and this test lives on.
+            #[cfg(all(feature = "native", not(feature = "pure-rust")))]
+            match mesh_plc(&plc, &cfg(MeshBackend::Native, None, None)) {
+                Ok((mesh, _)) => check_mesh(&plc, &mesh),
+                Err(MeshError::Native(msg)) => {
+                    eprintln!("{name}: native: {msg}");
+                    assert!(msg.contains("TetGen"), "{msg}");
+                }
+                Err(e) => panic!("{name}: native: {e}"),
+            }
+            continue;
+        }
+        for backend in demo_backends() {
+            let t = std::time::Instant::now();
+            let (mesh, _) = {
+                let _guard = serial();
+                mesh_plc(&plc, &cfg(backend, None, None))
+                    .unwrap_or_else(|e| panic!("{name} on {}: {e}", backend.name()))
+            };
+            check_mesh(&plc, &mesh);
+            eprintln!(
+                "{name}: {} meshed ({} tets) in {:.1} s",
+                backend.name(),
+                mesh.tets.len(),
+                t.elapsed().as_secs_f64()
             );
         }
     }

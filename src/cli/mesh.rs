@@ -5,10 +5,11 @@ use std::path::PathBuf;
 
 use terrane::io::export::VolumeExport;
 use terrane::io::native::{self, save_model_dir};
+use terrane::io::poly::write_poly;
 use terrane::io::{gocad, vtk_xml};
 use terrane::mesh::order::{renumber, Ordering};
 use terrane::mesh::smooth::{smooth, SmoothConfig};
-use terrane::mesh::{mesh_model, MeshBackend, MeshConfig, MeshError};
+use terrane::mesh::{mesh_plc_reported, MeshBackend, MeshConfig, MeshError, Plc};
 
 use super::common::{CliError, Context};
 use super::progress::Progress;
@@ -27,7 +28,8 @@ their interface nodes and triangles. Writes into the directory -o:
 Examples:
   terrane mesh run1/ --quality 1.4 -o run1-mesh/
   terrane mesh run1/ --quality 2 --max-volume 1e9 --backend pure -o coarse/
-  terrane mesh run1/ --smooth 5 --order rcm -o sim/")]
+  terrane mesh run1/ --smooth 5 --order rcm -o sim/
+  terrane mesh run1/ --poly run1.poly -o m/ && tetgen -pq1.4A run1.poly")]
 pub struct Args {
     /// The model: a model directory or a model file (.json or .bin).
     pub model: PathBuf,
@@ -58,45 +60,15 @@ pub struct Args {
     /// Output directory.
     #[arg(short, long, default_value = "mesh")]
     pub out: PathBuf,
-}
-
-/// Set in the environment of the child `terrane mesh` that runs TetGen.
-const TETGEN_CHILD: &str = "TERRANE_MESH_TETGEN_CHILD";
-
-/// Runs this same command in a child process and passes its exit code on.
-/// Debian's TetGen can crash inside the library on a PLC that passes every
-/// check made before it is called (a segmentation fault in its memory
-/// pools was seen on the raw demo model): a crash kills only the child,
-/// and the parent reports it as an internal error. The child writes its
-/// outputs atomically, so a crash leaves no half-written file.
-fn run_in_child(model: &std::path::Path) -> Result<(), CliError> {
-    let exe = std::env::current_exe()
-        .map_err(|e| CliError::internal(format!("cannot find the terrane executable: {e}")))?;
-    let status = std::process::Command::new(exe)
-        .args(std::env::args_os().skip(1))
-        .env(TETGEN_CHILD, "1")
-        .status()
-        .map_err(|e| CliError::internal(format!("cannot start the TetGen process: {e}")))?;
-    if status.success() {
-        return Ok(());
-    }
-    if let Some(code) = status.code() {
-        // The child printed its own one-line message.
-        std::process::exit(code);
-    }
-    #[cfg(unix)]
-    let how = {
-        use std::os::unix::process::ExitStatusExt;
-        status
-            .signal()
-            .map_or_else(|| "abnormally".to_string(), |s| format!("with signal {s}"))
-    };
-    #[cfg(not(unix))]
-    let how = "abnormally".to_string();
-    Err(CliError::internal(format!(
-        "{}: TetGen crashed {how} while meshing this model; nothing was written (the pure mesher, --backend pure, may succeed)",
-        model.display()
-    )))
+    /// Steiner-point cap of quality refinement, per PLC point (both back
+    /// ends; TetGen's `S` is (points + 1024) times this). TetGen's
+    /// refinement need not end on inputs with small angles without it.
+    #[arg(long, default_value_t = 10, value_name = "PER_POINT")]
+    pub max_steiner: usize,
+    /// Also write the validated PLC that is meshed as TetGen `.poly`
+    /// (model coordinates), before meshing: `tetgen -pq1.4A FILE` meshes it.
+    #[arg(long, value_name = "FILE")]
+    pub poly: Option<PathBuf>,
 }
 
 /// Runs `terrane mesh`.
@@ -114,9 +86,6 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
             "--backend native: this build has no TetGen (built with the pure-rust feature); use --backend pure",
         ));
     }
-    if backend == MeshBackend::Native && std::env::var_os(TETGEN_CHILD).is_none() {
-        return run_in_child(&args.model);
-    }
     let ordering = match args.order.as_str() {
         "interior-first" => Some(Ordering::InteriorFirst),
         "rcm" => Some(Ordering::ReverseCuthillMcKee),
@@ -132,6 +101,7 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
         max_volume: args.max_volume,
         backend,
         preserve_boundary: args.preserve_boundary,
+        max_steiner_per_input: args.max_steiner,
     };
     let spin = Progress::spinner(ctx, "loading");
     let mut file = native::load_model_dir(&args.model)?;
@@ -139,7 +109,13 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     let format = super::common::input_format(&args.model);
 
     let spin = Progress::spinner(ctx, &format!("meshing with {}", backend.name()));
-    let (mut mesh, report) = mesh_model(&file.model, &cfg).map_err(mesh_error)?;
+    let mesh_error = |e| mesh_error(&args.model, e);
+    let plc = Plc::from_model(&file.model).map_err(mesh_error)?;
+    if let Some(path) = &args.poly {
+        plc.validate().map_err(mesh_error)?;
+        ctx.say(format!("wrote {}", write_poly(path, &plc, true)?.display()));
+    }
+    let (mut mesh, report) = mesh_plc_reported(&plc, &cfg).map_err(mesh_error)?;
     spin.finish(format!("{} tetrahedra", mesh.tets.len()));
     ctx.say(&report);
     if args.smooth > 0 {
@@ -191,11 +167,17 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     Ok(())
 }
 
-/// Meshing errors: a model the mesher cannot take is the user's to fix;
-/// an internal invariant is ours.
-fn mesh_error(e: MeshError) -> CliError {
+/// Meshing errors, naming the model: a model the mesher cannot take is the
+/// user's to fix; an internal invariant, or TetGen failing on a PLC that
+/// passed every check (it runs in a child process, so a crash is an error
+/// too), is ours.
+fn mesh_error(model: &std::path::Path, e: MeshError) -> CliError {
+    let m = model.display();
     match e {
-        MeshError::Internal(_) => CliError::internal(e),
-        e => CliError::user(e),
+        MeshError::Internal(_) => CliError::internal(format!("{m}: {e}")),
+        MeshError::Native(_) => CliError::internal(format!(
+            "{m}: {e}; nothing was written (the pure mesher, --backend pure, may succeed)"
+        )),
+        e => CliError::user(format!("{m}: {e}")),
     }
 }

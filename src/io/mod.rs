@@ -41,6 +41,7 @@ pub mod native;
 pub mod obj;
 pub mod plg;
 pub mod points;
+pub mod poly;
 pub mod project;
 pub mod stl;
 mod table;

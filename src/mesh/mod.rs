@@ -88,6 +88,17 @@ pub enum MeshError {
         /// The shared position.
         point: DVec3,
     },
+    /// Two points are closer than [`validate::POINT_SEPARATION`] times the
+    /// diagonal: TetGen would merge them and then find duplicated facets.
+    #[error("points {first} and {second} are {distance:e} apart, closer than the meshers can keep apart; merge them or move one")]
+    ClosePoints {
+        /// The first index.
+        first: usize,
+        /// The later index.
+        second: usize,
+        /// Their distance.
+        distance: f64,
+    },
     /// A facet names a point that does not exist.
     #[error("facet {facet} names point {index}, but there are {points} points")]
     BadIndex {
@@ -245,6 +256,18 @@ pub struct MeshConfig {
     /// `Y`). The pure mesher is conforming and always splits the boundary
     /// where needed, so it rejects this flag.
     pub preserve_boundary: bool,
+    /// Steiner-point cap of quality refinement, per input point (as in
+    /// [`PureConfig::max_steiner_per_input`]): TetGen gets
+    /// `S = (n + 1024) · max_steiner_per_input`. TetGen 1.5's refinement
+    /// need not terminate when the input has small angles between
+    /// facets and segments (a Voronoi model has many), so the cap is what
+    /// makes it end; [`QualityReport::capped`] tells when it was reached.
+    #[serde(default = "default_steiner_per_input")]
+    pub max_steiner_per_input: usize,
+}
+
+fn default_steiner_per_input() -> usize {
+    PureConfig::default().max_steiner_per_input
 }
 
 impl Default for MeshConfig {
@@ -254,6 +277,7 @@ impl Default for MeshConfig {
             max_volume: None,
             backend: MeshBackend::best(),
             preserve_boundary: false,
+            max_steiner_per_input: default_steiner_per_input(),
         }
     }
 }
@@ -414,6 +438,7 @@ pub fn mesh_plc(plc: &Plc, cfg: &MeshConfig) -> Result<(TetMesh, Option<PureRepo
             let pc = PureConfig {
                 radius_edge: cfg.quality,
                 max_volume: cfg.max_volume,
+                max_steiner_per_input: cfg.max_steiner_per_input,
                 ..PureConfig::default()
             };
             conform::mesh_pure(plc, &pc).map(|(m, r)| (m, Some(r)))
@@ -427,18 +452,40 @@ pub fn mesh_plc(plc: &Plc, cfg: &MeshConfig) -> Result<(TetMesh, Option<PureRepo
 /// # Errors
 /// See [`Plc::from_model`], [`Plc::validate`] and [`mesh_plc`].
 pub fn mesh_model(model: &Model, cfg: &MeshConfig) -> Result<(TetMesh, QualityReport), MeshError> {
-    let plc = Plc::from_model(model)?;
+    mesh_plc_reported(&Plc::from_model(model)?, cfg)
+}
+
+/// [`mesh_plc`] with the quality report of [`mesh_model`], for callers
+/// that keep the PLC (to write it as TetGen `.poly`, say).
+///
+/// # Errors
+/// See [`mesh_plc`].
+pub fn mesh_plc_reported(
+    plc: &Plc,
+    cfg: &MeshConfig,
+) -> Result<(TetMesh, QualityReport), MeshError> {
     let start = std::time::Instant::now();
-    let (mesh, pure) = mesh_plc(&plc, cfg)?;
+    let (mesh, pure) = mesh_plc(plc, cfg)?;
     let seconds = start.elapsed().as_secs_f64();
+    let steiner_points = mesh.points.len().saturating_sub(mesh.input_points);
+    let above_bound = cfg.quality.map_or(0, |q| {
+        mesh.tets
+            .iter()
+            .filter(|t| quality::radius_edge(t.map(|v| mesh.points[v as usize])) > q)
+            .count()
+    });
     let report = QualityReport {
         backend: cfg.backend.name().to_string(),
         seconds,
         points: mesh.points.len(),
-        steiner_points: mesh.points.len().saturating_sub(mesh.input_points),
+        steiner_points,
         tets: mesh.tets.len(),
         regions: mesh.regions().len(),
         quality: MeshQuality::of(&mesh),
+        capped: cfg.backend == MeshBackend::Native
+            && cfg.quality.is_some()
+            && steiner_points >= tetgen::steiner_cap(plc, cfg),
+        above_bound,
         pure,
     };
     Ok((mesh, report))

@@ -29,7 +29,9 @@
 //!    projection); otherwise the needle is kept as it is (it is a valid
 //!    facet of positive area). No point moves.
 //! 3. [`Plc::split_non_planar_facets`]: facets off their plane by more
-//!    than the planarity tolerance become triangles. No point moves.
+//!    than the planarity tolerance become triangles; then
+//!    [`Plc::split_covered_corners`]: a corner of a facet that a
+//!    triangular facet lies on becomes its own triangle. No point moves.
 //! 4. [`Plc::cancel_coincident_facets`], then
 //!    [`Plc::cancel_coincident_triangles`]: two facets (or two triangles
 //!    of facets) on the same vertices are summed as oriented chains; a
@@ -58,7 +60,7 @@
 //! boundary is within δ = δ_w + δ_n of its model boundary and conversely,
 //! and the region's volume changes by at most about δ·A (A its boundary
 //! area; the tests assert 2δ·A). On the demo model (47 km diagonal:
-//! δ_w = 4.7 cm, δ_n = 47 cm) the measured change is ≤ 7e-7 relative, far
+//! δ_w = δ_n = 47 cm) the measured change at 8000 m is ≤ 4e-8 relative, far
 //! below the bound. (Before the weld kept clusters within δ_w of their
 //! point, a chain of close points could move a point by more than δ_w.)
 //!
@@ -129,11 +131,16 @@ pub struct Plc {
     pub seeds: Vec<RegionSeed>,
 }
 
-/// Points of a model closer than this fraction of the PLC's bounding-box
-/// diagonal are merged before meshing ([`Plc::weld`]): 6 cm on a 60 km
-/// model, far below any geological resolution, far above the rounding of
-/// Voronoi vertices.
-pub const WELD_TOLERANCE: f64 = 1e-6;
+/// Ends of facet edges shorter than this fraction of the PLC's
+/// bounding-box diagonal are merged before meshing ([`Plc::weld`]): 47 cm
+/// on the 47 km demo, far below any geological resolution, far above the
+/// rounding of Voronoi vertices. The same as [`NEEDLE_TOLERANCE`]: with
+/// 1e-6 (4.7 cm), a non-planar face of the raw 1000 m demo with two
+/// corners 24 cm apart was split into triangles, one of them a needle
+/// 500 m long at 0.02°, and TetGen 1.5's segment recovery, splitting the
+/// two long sides again and again, failed ("Insert point" on an existing
+/// vertex, then a crash in its memory pools).
+pub const WELD_TOLERANCE: f64 = 1e-5;
 
 /// Facets narrower than this fraction of the diagonal are needles and
 /// collapsed ([`Plc::collapse_needles`]): 50 cm on a 50 km model. Larger
@@ -272,6 +279,7 @@ impl Plc {
             return;
         }
         self.split_non_planar_facets();
+        self.split_covered_corners();
         self.cancel_coincident_facets();
         self.cancel_coincident_triangles();
     }
@@ -624,6 +632,148 @@ impl Plc {
             out.push(f.clone());
         }
         self.facets = out;
+    }
+
+    /// Cuts covered corners off facets: where a triangular facet `T` has
+    /// for vertices three consecutive vertices `a, b, c` of a larger facet
+    /// `G`, and the triangle `abc` is a corner of `G` (counter-clockwise in
+    /// `G`'s projection, exact `orient2d`, with `G` minus `b` still simple
+    /// and of positive area), `G` is replaced by the triangle `abc` and `G`
+    /// minus `b` (same face, same regions). Returns the number of facets
+    /// cut.
+    ///
+    /// `T` lies on `G`'s corner: `G` is planar to rounding and `T`'s
+    /// vertices are `G`'s. Such a pair is a fold of zero thickness (on the
+    /// raw 1000 m demo model, 13 small faces lay on a corner of a
+    /// neighbour between the same two regions); the exact intersection test
+    /// misses it, since the two are only coplanar to rounding, but TetGen,
+    /// which triangulates `G` its own way and compares with tolerances,
+    /// finds "two duplicated facets" and gives up (or corrupts its memory
+    /// pools). Once the corner is its own facet,
+    /// [`Plc::cancel_coincident_facets`] and
+    /// [`Plc::cancel_coincident_triangles`] sum the two triangles as
+    /// oriented chains like any other coincident pair. The union of the two
+    /// new facets is `G`, so no boundary or volume changes.
+    ///
+    /// ```
+    /// use glam::DVec3;
+    /// use terrane::mesh::{Facet, Plc};
+    /// use terrane::topology::RegionId;
+    /// let mut plc = Plc::default();
+    /// plc.points = vec![DVec3::ZERO, DVec3::X, DVec3::new(1.0, 1.0, 0.0), DVec3::Y];
+    /// let f = |p: Vec<u32>| Facet { polygon: p, face: None, front: RegionId(1), back: RegionId(0) };
+    /// plc.facets = vec![f(vec![0, 1, 2, 3]), f(vec![2, 1, 0])];
+    /// assert_eq!(plc.split_covered_corners(), 1);
+    /// assert_eq!(plc.facets.len(), 3);
+    /// // The corner and the fold onto it now cancel as coincident facets.
+    /// assert_eq!(plc.cancel_coincident_facets(), 2);
+    /// assert_eq!(plc.facets[0].polygon, vec![0, 2, 3]);
+    /// ```
+    pub fn split_covered_corners(&mut self) -> usize {
+        let mut by_point: HashMap<u32, Vec<usize>> = HashMap::new();
+        for (i, f) in self.facets.iter().enumerate() {
+            for &v in &f.polygon {
+                by_point.entry(v).or_default().push(i);
+            }
+        }
+        // Cuts of each facet, as the position of `b` in its polygon.
+        let mut cuts: HashMap<usize, Vec<usize>> = HashMap::new();
+        for t in &self.facets {
+            if t.polygon.len() != 3 {
+                continue;
+            }
+            for &g in &by_point[&t.polygon[0]] {
+                let poly = &self.facets[g].polygon;
+                let m = poly.len();
+                if m <= 3 {
+                    continue;
+                }
+                // `b` at position k with its neighbours the other two.
+                let mid = (0..m).find(|&k| {
+                    let (a, b, c) = (poly[(k + m - 1) % m], poly[k], poly[(k + 1) % m]);
+                    t.polygon.contains(&b)
+                        && t.polygon.contains(&a)
+                        && t.polygon.contains(&c)
+                        && a != c
+                });
+                if let Some(k) = mid {
+                    cuts.entry(g).or_default().push(k);
+                }
+            }
+        }
+        let mut keys: Vec<usize> = cuts.keys().copied().collect();
+        keys.sort_unstable();
+        let mut replaced: HashMap<usize, Vec<Facet>> = HashMap::new();
+        for g in keys {
+            let mut ks = cuts.remove(&g).unwrap_or_default();
+            ks.sort_unstable();
+            ks.dedup();
+            let facet = self.facets[g].clone();
+            let proj = Projection::dominant(self.facet_normal(g));
+            let mut rest = facet.polygon.clone();
+            let mut pieces = Vec::new();
+            // From the last position down, so earlier positions stay valid;
+            // two cuts on adjacent corners are not both made.
+            let mut last_cut = usize::MAX;
+            for &k in ks.iter().rev() {
+                let m = rest.len();
+                if m <= 3 || k >= m || k + 1 == last_cut {
+                    continue;
+                }
+                let (a, b, c) = (rest[(k + m - 1) % m], rest[k], rest[(k + 1) % m]);
+                let q = |v: u32| proj.apply(self.points[v as usize]);
+                if orient2d(q(a), q(b), q(c)) != Sign::Positive {
+                    continue;
+                }
+                let mut candidate = rest.clone();
+                candidate.remove(k);
+                if !self.simple_ccw(&candidate, &proj) {
+                    continue;
+                }
+                pieces.push(Facet {
+                    polygon: vec![a, b, c],
+                    ..facet.clone()
+                });
+                rest = candidate;
+                last_cut = k;
+            }
+            if !pieces.is_empty() {
+                pieces.push(Facet {
+                    polygon: rest,
+                    ..facet
+                });
+                replaced.insert(g, pieces);
+            }
+        }
+        let cut = replaced.values().map(|p| p.len() - 1).sum();
+        if cut > 0 {
+            let mut out = Vec::with_capacity(self.facets.len() + cut);
+            for (i, f) in self.facets.iter().enumerate() {
+                match replaced.remove(&i) {
+                    Some(pieces) => out.extend(pieces),
+                    None => out.push(f.clone()),
+                }
+            }
+            self.facets = out;
+        }
+        cut
+    }
+
+    /// Is `poly` simple (exact, [`Plc::check_simple`]) and counter-clockwise
+    /// with positive area in the projection `proj`?
+    fn simple_ccw(&self, poly: &[u32], proj: &Projection) -> bool {
+        let q: Vec<DVec2> = poly
+            .iter()
+            .map(|&v| proj.apply(self.points[v as usize]))
+            .collect();
+        // Shoelace about the first vertex, so large offsets cancel first.
+        let area: f64 = (1..q.len().saturating_sub(1))
+            .map(|i| (q[i] - q[0]).perp_dot(q[i + 1] - q[0]))
+            .sum();
+        if area <= 0.0 {
+            return false;
+        }
+        super::validate::first_meeting_edges(&q).is_none()
     }
 
     /// Removes pairs of facets that cancel: the same polygon (same

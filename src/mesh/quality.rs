@@ -258,6 +258,14 @@ pub struct QualityReport {
     pub quality: MeshQuality,
     /// What the pure mesher did (pure back end only).
     pub pure: Option<PureReport>,
+    /// TetGen's refinement stopped at its Steiner cap (native back end:
+    /// [`super::MeshConfig::max_steiner_per_input`]); the pure mesher
+    /// reports its own caps in [`PureReport`].
+    #[serde(default)]
+    pub capped: bool,
+    /// Tetrahedra above the radius–edge bound, when one was set.
+    #[serde(default)]
+    pub above_bound: usize,
 }
 
 impl fmt::Display for QualityReport {
@@ -267,6 +275,13 @@ impl fmt::Display for QualityReport {
             "{} mesher: {} tetrahedra, {} points ({} Steiner), {} regions in {:.3} s",
             self.backend, self.tets, self.points, self.steiner_points, self.regions, self.seconds
         )?;
+        if self.capped {
+            writeln!(
+                f,
+                "refinement stopped at the Steiner cap (--max-steiner): {} tets still above the radius-edge bound",
+                self.above_bound
+            )?;
+        }
         if let Some(p) = &self.pure {
             writeln!(
                 f,

@@ -3,8 +3,20 @@
 
 use super::{MeshConfig, MeshError, Plc, TetMesh};
 
+/// The Steiner-point cap TetGen gets with a quality bound (its `S`):
+/// `(n + 1024) · cfg.max_steiner_per_input` for `n` PLC points.
+#[cfg_attr(
+    not(all(feature = "native", not(feature = "pure-rust"))),
+    allow(dead_code)
+)]
+pub(crate) fn steiner_cap(plc: &Plc, cfg: &MeshConfig) -> usize {
+    (plc.points.len() + 1024).saturating_mul(cfg.max_steiner_per_input.max(1))
+}
+
 /// TetGen's switches for `cfg`: `p` (PLC), `z` (number from 0), `Q`
-/// (quiet), `A` (region attributes), `q<ratio>`, `a<volume>` (global) and
+/// (quiet), `A` (region attributes), `T` (the point separation of
+/// [`super::validate::POINT_SEPARATION`]), `q<ratio>` with the Steiner cap
+/// `S` of [`steiner_cap`], `a<volume>` (global) and
 /// `a` (per-region bounds from the seeds), `Y` (no Steiner points on the
 /// boundary).
 #[cfg_attr(
@@ -12,9 +24,9 @@ use super::{MeshConfig, MeshError, Plc, TetMesh};
     allow(dead_code)
 )]
 pub(crate) fn switches(plc: &Plc, cfg: &MeshConfig) -> String {
-    let mut s = String::from("pzQA");
+    let mut s = format!("pzQAT{:e}", super::validate::POINT_SEPARATION);
     if let Some(q) = cfg.quality {
-        s.push_str(&format!("q{q}"));
+        s.push_str(&format!("q{q}S{}", steiner_cap(plc, cfg)));
     }
     if let Some(v) = cfg.max_volume {
         s.push_str(&format!("a{v:e}"));

@@ -4,7 +4,7 @@
 //! predicates, and reported as a [`MeshError`].
 //!
 //! Order: indices and finiteness, duplicate vertices (bitwise equal
-//! coordinates), facets (at least three distinct vertices, non-zero area,
+//! coordinates) and points closer than [`POINT_SEPARATION`], facets (at least three distinct vertices, non-zero area,
 //! planarity to a relative tolerance, a simple polygon), watertight
 //! regions (every edge of a region's outward boundary matched by the
 //! reverse edge), then pairs of facets that intersect other than along
@@ -25,6 +25,15 @@ use std::collections::HashMap;
 /// rounded circumcentres as vertices, so exact planarity is not required;
 /// TetGen's own coplanarity tolerance is 1e-8.
 pub const PLANARITY_TOLERANCE: f64 = 1e-9;
+
+/// Smallest distance between two points, relative to the diagonal, and the
+/// tolerance `T` the native back end gives TetGen. TetGen's default
+/// (1e-8: 0.47 mm on the 47 km demo) merges points that are that close
+/// without an edge between them — on the smoothed demo model, the split
+/// halves of fault faces 0.27 mm apart — and then aborts on "two
+/// duplicated facets". 1e-12 is 4.7e-8 m there, far below any feature a
+/// reconstruction keeps and far above the rounding of coordinates.
+pub const POINT_SEPARATION: f64 = 1e-12;
 
 impl Plc {
     /// Validate the PLC (see the module documentation for the checks).
@@ -69,6 +78,33 @@ impl Plc {
                 });
             }
             seen.insert(key, i);
+        }
+        // Points closer than TetGen's merge distance (its `T`, which the
+        // native back end sets to POINT_SEPARATION): TetGen would replace
+        // one by the other and then find two facets on the same vertices.
+        let tol = POINT_SEPARATION * self.diagonal();
+        let tree: RTree<GeomWithData<[f64; 3], usize>> = RTree::bulk_load(
+            self.points
+                .iter()
+                .enumerate()
+                .map(|(i, p)| GeomWithData::new(p.to_array(), i))
+                .collect(),
+        );
+        let mut close: Option<(usize, usize, f64)> = None;
+        for (i, p) in self.points.iter().enumerate() {
+            for q in tree.locate_within_distance(p.to_array(), tol * tol) {
+                let j = q.data;
+                if j > i && close.is_none_or(|(a, b, _)| (i, j) < (a, b)) {
+                    close = Some((i, j, p.distance(self.points[j])));
+                }
+            }
+        }
+        if let Some((first, second, distance)) = close {
+            return Err(MeshError::ClosePoints {
+                first,
+                second,
+                distance,
+            });
         }
         Ok(())
     }
@@ -129,33 +165,13 @@ impl Plc {
             .iter()
             .map(|&v| proj.apply(self.points[v as usize]))
             .collect();
-        let m = q.len();
-        for a in 0..m {
-            let (a0, a1) = (q[a], q[(a + 1) % m]);
-            for b in a + 1..m {
-                let (b0, b1) = (q[b], q[(b + 1) % m]);
-                let adjacent = b == a + 1 || (a == 0 && b == m - 1);
-                let hit = if adjacent {
-                    // Adjacent edges share one endpoint; they overlap only
-                    // when collinear and folding back.
-                    let (shared, pa, pb) = if b == a + 1 {
-                        (a1, a0, b1)
-                    } else {
-                        (a0, a1, b0)
-                    };
-                    orient2d(pa, shared, pb) == Sign::Zero && (pa - shared).dot(pb - shared) > 0.0
-                } else {
-                    segments_meet_2d(a0, a1, b0, b1)
-                };
-                if hit {
-                    return Err(MeshError::SelfIntersectingFacet {
-                        facet: i,
-                        reason: format!("edges {a} and {b} of the polygon meet"),
-                    });
-                }
-            }
+        match first_meeting_edges(&q) {
+            Some((a, b)) => Err(MeshError::SelfIntersectingFacet {
+                facet: i,
+                reason: format!("edges {a} and {b} of the polygon meet"),
+            }),
+            None => Ok(()),
         }
-        Ok(())
     }
 
     fn check_watertight(&self) -> Result<(), MeshError> {
@@ -273,6 +289,35 @@ impl Plc {
         );
         (hi - lo).length().max(f64::MIN_POSITIVE)
     }
+}
+
+/// The first two edges of the closed polygon `q` that meet improperly (non-
+/// adjacent edges touching, or adjacent ones folding back), exact.
+pub(crate) fn first_meeting_edges(q: &[DVec2]) -> Option<(usize, usize)> {
+    let m = q.len();
+    for a in 0..m {
+        let (a0, a1) = (q[a], q[(a + 1) % m]);
+        for b in a + 1..m {
+            let (b0, b1) = (q[b], q[(b + 1) % m]);
+            let adjacent = b == a + 1 || (a == 0 && b == m - 1);
+            let hit = if adjacent {
+                // Adjacent edges share one endpoint; they overlap only
+                // when collinear and folding back.
+                let (shared, pa, pb) = if b == a + 1 {
+                    (a1, a0, b1)
+                } else {
+                    (a0, a1, b0)
+                };
+                orient2d(pa, shared, pb) == Sign::Zero && (pa - shared).dot(pb - shared) > 0.0
+            } else {
+                segments_meet_2d(a0, a1, b0, b1)
+            };
+            if hit {
+                return Some((a, b));
+            }
+        }
+    }
+    None
 }
 
 /// Do the closed segments `ab` and `cd` of the plane meet? Exact.

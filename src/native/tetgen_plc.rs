@@ -44,10 +44,25 @@ mod ffi {
             regions: &[f64],
             switches: &str,
         ) -> Result<PlcMesh>;
+
+        /// The child-process guard on a child that ends by `kind` (0:
+        /// SIGSEGV, 1: abort, 2: TetGen's `throw 2`); tests only.
+        fn crash_guarded_child_for_tests(kind: i32) -> Result<()>;
     }
 }
 
 pub use ffi::PlcMesh;
+
+/// Runs the shim's child-process guard on a child that ends badly on
+/// purpose (`kind` 0: SIGSEGV, 1: abort, 2: TetGen's `throw 2`), to check
+/// that each is an error and the caller lives on. For tests.
+///
+/// # Errors
+/// Always: [`NativeError::Cxx`] naming the signal or TetGen's code.
+#[doc(hidden)]
+pub fn crash_guarded_child_for_tests(kind: i32) -> Result<(), NativeError> {
+    Ok(ffi::crash_guarded_child_for_tests(kind)?)
+}
 
 /// Run TetGen on a PLC given as flat arrays (see `cpp/tetgen_plc.h`):
 /// facet `f` is `facet_vertices[facet_offsets[f]..facet_offsets[f + 1]]`,
@@ -102,13 +117,10 @@ mod tests {
         assert!(err.what().contains("malformed"), "{}", err.what());
     }
 
+    /// The raw bridge on a PLC that `Plc::validate` would reject: some
+    /// Debian builds of TetGen abort() on it instead of throwing; either
+    /// way the caller gets an error, since TetGen runs in a child process.
     #[test]
-    // Ignored by default: this feeds the raw bridge a PLC that the Rust
-    // validation (`Plc::validate`, run by every public path before TetGen)
-    // would reject, and some Debian builds of TetGen abort() on it instead
-    // of throwing, which would take the whole test binary down. Run with
-    // `cargo test -- --ignored` to check a given TetGen.
-    #[ignore = "may abort inside TetGen; the public path validates first"]
     fn an_intersecting_plc_is_a_tetgen_error_not_an_abort() {
         // Two triangles piercing each other inside a tetrahedron's hull:
         // TetGen's `p` detects the self-intersection and throws 3.
@@ -122,6 +134,20 @@ mod tests {
         match super::tetrahedralize_plc(&xyz, &offsets, &facets, &[], "pzQ") {
             Err(super::NativeError::Cxx(msg)) => assert!(msg.contains("TetGen"), "{msg}"),
             other => panic!("expected a TetGen error, got {other:?}"),
+        }
+    }
+
+    /// A crash, an abort or a thrown code inside the guarded child is an
+    /// error naming what happened, and the test process lives on.
+    #[test]
+    fn a_crash_in_tetgen_is_an_error_not_the_end_of_the_process() {
+        for (kind, needle) in [(0, "SIGSEGV"), (1, "SIGABRT"), (2, "TetGen error 2")] {
+            match super::crash_guarded_child_for_tests(kind) {
+                Err(super::NativeError::Cxx(msg)) => {
+                    assert!(msg.contains(needle), "kind {kind}: {msg}")
+                }
+                other => panic!("kind {kind}: expected an error, got {other:?}"),
+            }
         }
     }
 }
