@@ -575,23 +575,37 @@ impl<'a> State<'a> {
     }
 
     fn add_point(&mut self, p: DVec3, kind: Kind) -> Result<u32, MeshError> {
+        self.try_add_point(p, kind)?
+            .ok_or_else(|| MeshError::Internal(format!("Steiner point {p} duplicates a vertex")))
+    }
+
+    /// Inserts `p`; `None` when it has exactly the coordinates of a vertex
+    /// (a subsegment or facet edge split so often that its midpoint rounds
+    /// onto a vertex: seen after minutes of refinement of the 2000 m demo
+    /// at 1.4). The triangulation numbers the duplicate anyway, so it is
+    /// kept as a point no cell uses, to keep the indices in step; the
+    /// mesh's unused points are dropped at the end.
+    fn try_add_point(&mut self, p: DVec3, kind: Kind) -> Result<Option<u32>, MeshError> {
         let ins = self.tri.insert(p)?;
         let i = self.pts.len() as u32;
-        if ins.index != i || ins.is_duplicate() {
+        if ins.index != i {
             return Err(MeshError::Internal(format!(
-                "Steiner point {p} duplicates vertex {}",
-                ins.vertex
+                "the triangulation numbered Steiner point {p} {}, expected {i}",
+                ins.index
             )));
         }
         self.pts.push(p);
         self.kind.push(kind);
+        if ins.is_duplicate() {
+            return Ok(None);
+        }
         match kind {
             Kind::Segment => self.report.segment_points += 1,
             Kind::Facet => self.report.facet_points += 1,
             Kind::Volume => self.report.volume_points += 1,
             Kind::Input => {}
         }
-        Ok(i)
+        Ok(Some(i))
     }
 
     /// Lawson flips over the whole facet until it is Delaunay in its plane.
@@ -676,7 +690,12 @@ impl<'a> State<'a> {
             return Ok(None);
         };
         let p = self.segment_split_point(a, b);
-        let m = self.add_point(p, Kind::Segment)?;
+        let Some(m) = self.try_add_point(p, Kind::Segment)? else {
+            // Too short to split: left as it is, like a feature below the
+            // refinement floor.
+            self.subsegs.insert(key2(a, b), seg);
+            return Ok(None);
+        };
         self.subsegs.insert(key2(a, m), seg);
         self.subsegs.insert(key2(m, b), seg);
         for fi in self.seg_facets[seg as usize].clone() {
@@ -707,7 +726,9 @@ impl<'a> State<'a> {
             return Ok(None);
         };
         let p = (self.pts[a as usize] + self.pts[b as usize]) * 0.5;
-        let m = self.add_point(p, Kind::Facet)?;
+        let Some(m) = self.try_add_point(p, Kind::Facet)? else {
+            return Ok(None);
+        };
         let fm = &mut self.facets[f];
         fm.remove(i);
         fm.remove(j);
