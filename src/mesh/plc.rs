@@ -666,8 +666,12 @@ impl Plc {
     /// assert_eq!(plc.split_covered_corners(), 1);
     /// assert_eq!(plc.facets.len(), 3);
     /// // The corner and the fold onto it now cancel as coincident facets.
+    /// // What is left is the square minus its corner at point 1, which no
+    /// // facet uses any more and is dropped (the others are renumbered).
     /// assert_eq!(plc.cancel_coincident_facets(), 2);
-    /// assert_eq!(plc.facets[0].polygon, vec![0, 2, 3]);
+    /// assert_eq!(plc.facets.len(), 1);
+    /// assert_eq!(plc.points.len(), 3);
+    /// assert_eq!(plc.facets[0].polygon, vec![0, 1, 2]);
     /// ```
     pub fn split_covered_corners(&mut self) -> usize {
         let mut by_point: HashMap<u32, Vec<usize>> = HashMap::new();
