@@ -89,6 +89,40 @@ fn mesh_writes_vtu_tsolid_and_the_model_with_its_mesh() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// `--poly` writes the meshed PLC as TetGen `.poly` in model coordinates:
+/// as many nodes and facets as the PLC, one region line per region, and
+/// nothing when the model fails validation.
+#[test]
+fn mesh_writes_the_plc_as_tetgen_poly() {
+    let dir = temp_dir("cli-mesh-poly");
+    let file = model_file(false);
+    save_model_dir(&dir.join("run1"), &file, NativeFormat::Json).unwrap();
+    let o = terrane(
+        &[
+            "mesh",
+            "run1",
+            "--backend",
+            "pure",
+            "--poly",
+            "run1.poly",
+            "-o",
+            "m",
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let plc = terrane::mesh::Plc::from_model(&file.model).unwrap();
+    let text = std::fs::read_to_string(dir.join("run1.poly")).unwrap();
+    assert_eq!(text, terrane::io::poly::poly_text(&plc, true));
+    let head: Vec<&str> = text.lines().filter(|l| !l.starts_with('#')).collect();
+    assert_eq!(head[0], format!("{} 3 0 0", plc.points.len()));
+    assert_eq!(
+        head[plc.points.len() + 1],
+        format!("{} 1", plc.facets.len())
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn mesh_rejects_bad_flags_with_one_line() {
     let dir = temp_dir("cli-mesh-bad");

@@ -66,7 +66,8 @@ pub struct Args {
     #[arg(long, default_value_t = 10, value_name = "PER_POINT")]
     pub max_steiner: usize,
     /// Also write the validated PLC that is meshed as TetGen `.poly`
-    /// (model coordinates), before meshing: `tetgen -pq1.4A FILE` meshes it.
+    /// (model coordinates), even when the mesher then fails on it:
+    /// `tetgen -pq1.4A FILE` meshes it.
     #[arg(long, value_name = "FILE")]
     pub poly: Option<PathBuf>,
 }
@@ -111,11 +112,19 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     let spin = Progress::spinner(ctx, &format!("meshing with {}", backend.name()));
     let mesh_error = |e| mesh_error(&args.model, e);
     let plc = Plc::from_model(&file.model).map_err(mesh_error)?;
+    let meshed = mesh_plc_reported(&plc, &cfg);
+    // The PLC is written once it has passed validation (meshing validates
+    // it first): after a mesh, or after a mesher failed on it, when the
+    // file is most wanted, for the `tetgen` command or a bug report.
     if let Some(path) = &args.poly {
-        plc.validate().map_err(mesh_error)?;
-        ctx.say(format!("wrote {}", write_poly(path, &plc, true)?.display()));
+        if matches!(
+            meshed,
+            Ok(_) | Err(MeshError::Native(_) | MeshError::Internal(_))
+        ) {
+            ctx.say(format!("wrote {}", write_poly(path, &plc, true)?.display()));
+        }
     }
-    let (mut mesh, report) = mesh_plc_reported(&plc, &cfg).map_err(mesh_error)?;
+    let (mut mesh, report) = meshed.map_err(mesh_error)?;
     spin.finish(format!("{} tetrahedra", mesh.tets.len()));
     ctx.say(&report);
     if args.smooth > 0 {
@@ -176,7 +185,7 @@ fn mesh_error(model: &std::path::Path, e: MeshError) -> CliError {
     match e {
         MeshError::Internal(_) => CliError::internal(format!("{m}: {e}")),
         MeshError::Native(_) => CliError::internal(format!(
-            "{m}: {e}; nothing was written (the pure mesher, --backend pure, may succeed)"
+            "{m}: {e}; no mesh was written (the pure mesher, --backend pure, may succeed)"
         )),
         e => CliError::user(format!("{m}: {e}")),
     }

@@ -5,10 +5,6 @@ use super::{MeshConfig, MeshError, Plc, TetMesh};
 
 /// The Steiner-point cap TetGen gets with a quality bound (its `S`):
 /// `(n + 1024) · cfg.max_steiner_per_input` for `n` PLC points.
-#[cfg_attr(
-    not(all(feature = "native", not(feature = "pure-rust"))),
-    allow(dead_code)
-)]
 pub(crate) fn steiner_cap(plc: &Plc, cfg: &MeshConfig) -> usize {
     (plc.points.len() + 1024).saturating_mul(cfg.max_steiner_per_input.max(1))
 }

@@ -3,9 +3,9 @@
 //! condition it cannot handle is decided here, in Rust, with exact
 //! predicates, and reported as a [`MeshError`].
 //!
-//! Order: indices and finiteness, duplicate vertices (bitwise equal
-//! coordinates) and points closer than [`POINT_SEPARATION`], facets (at least three distinct vertices, non-zero area,
-//! planarity to a relative tolerance, a simple polygon), watertight
+//! Order: indices and finiteness, duplicate vertices (equal coordinates)
+//! and points closer than [`POINT_SEPARATION`] (one `rstar` search),
+//! facets (at least three distinct vertices, non-zero area, planarity to a relative tolerance, a simple polygon), watertight
 //! regions (every edge of a region's outward boundary matched by the
 //! reverse edge), then pairs of facets that intersect other than along
 //! shared vertices and edges (candidate pairs of triangles from an
@@ -63,25 +63,14 @@ impl Plc {
     }
 
     fn check_points(&self) -> Result<(), MeshError> {
-        let mut seen: HashMap<[u64; 3], usize> = HashMap::new();
-        for (i, p) in self.points.iter().enumerate() {
-            if !p.is_finite() {
-                return Err(MeshError::NonFinite { point: i });
-            }
-            // +0.0 and -0.0 are the same point.
-            let key = (*p + DVec3::ZERO).to_array().map(f64::to_bits);
-            if let Some(&j) = seen.get(&key) {
-                return Err(MeshError::DuplicateVertices {
-                    first: j,
-                    second: i,
-                    point: *p,
-                });
-            }
-            seen.insert(key, i);
+        if let Some(i) = self.points.iter().position(|p| !p.is_finite()) {
+            return Err(MeshError::NonFinite { point: i });
         }
-        // Points closer than TetGen's merge distance (its `T`, which the
-        // native back end sets to POINT_SEPARATION): TetGen would replace
-        // one by the other and then find two facets on the same vertices.
+        // One search finds both bitwise duplicates (distance 0; +0.0 and
+        // -0.0 are the same point) and points closer than TetGen's merge
+        // distance (its `T`, which the native back end sets to
+        // POINT_SEPARATION): TetGen would replace one by the other and
+        // then find two facets on the same vertices.
         let tol = POINT_SEPARATION * self.diagonal();
         let tree: RTree<GeomWithData<[f64; 3], usize>> = RTree::bulk_load(
             self.points
@@ -90,21 +79,28 @@ impl Plc {
                 .map(|(i, p)| GeomWithData::new(p.to_array(), i))
                 .collect(),
         );
-        let mut close: Option<(usize, usize, f64)> = None;
         for (i, p) in self.points.iter().enumerate() {
-            for q in tree.locate_within_distance(p.to_array(), tol * tol) {
-                let j = q.data;
-                if j > i && close.is_none_or(|(a, b, _)| (i, j) < (a, b)) {
-                    close = Some((i, j, p.distance(self.points[j])));
-                }
+            let partner = tree
+                .locate_within_distance(p.to_array(), tol * tol)
+                .map(|q| q.data)
+                .filter(|&j| j > i)
+                .min();
+            if let Some(j) = partner {
+                let distance = p.distance(self.points[j]);
+                return Err(if distance == 0.0 {
+                    MeshError::DuplicateVertices {
+                        first: i,
+                        second: j,
+                        point: *p,
+                    }
+                } else {
+                    MeshError::ClosePoints {
+                        first: i,
+                        second: j,
+                        distance,
+                    }
+                });
             }
-        }
-        if let Some((first, second, distance)) = close {
-            return Err(MeshError::ClosePoints {
-                first,
-                second,
-                distance,
-            });
         }
         Ok(())
     }
