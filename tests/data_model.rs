@@ -86,9 +86,14 @@ fn orientation_values_are_checked() {
         Attitude::from_dip_direction(-1.0, 0.0, Polarity::Normal),
         Err(ValueError::DipOutOfRange(-1.0))
     );
+    // 360° is due north, as many exports write it (issue 16).
     assert_eq!(
         Attitude::from_dip_direction(10.0, 360.0, Polarity::Normal),
-        Err(ValueError::AzimuthOutOfRange(360.0))
+        Attitude::from_dip_direction(10.0, 0.0, Polarity::Normal)
+    );
+    assert_eq!(
+        Attitude::from_dip_direction(10.0, 360.5, Polarity::Normal),
+        Err(ValueError::AzimuthOutOfRange(360.5))
     );
     assert_eq!(
         Attitude::from_strike_rhr(10.0, -5.0, Polarity::Normal),

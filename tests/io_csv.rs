@@ -80,6 +80,15 @@ fn gempy_orientations_fixture_and_aliases() {
     // Missing polarity defaults to +1, as in GemPy.
     let d = read_gempy_str("g.csv", "X,Y,Z,azimuth,dip,surface\n0,0,0,0,0,Shale\n", &t).unwrap();
     assert_eq!(d.orientations[0].attitude.polarity, Polarity::Normal);
+    // Azimuth 360 (due north, as map2loop exports write it) reads as 0.
+    let d = read_gempy_str(
+        "g.csv",
+        "X,Y,Z,azimuth,dip,polarity,surface\n0,0,0,360,30,1,Shale\n",
+        &t,
+    )
+    .unwrap();
+    let north = DVec3::new(0.0, 30f64.to_radians().sin(), 30f64.to_radians().cos());
+    assert!((d.orientations[0].attitude.normal - north).length() < 1e-12);
 }
 
 #[test]
@@ -168,13 +177,13 @@ fn gempy_bad_input() {
         }
         e => panic!("{e}"),
     }
-    match gempy_err(&format!("{o}1,2,3,360,45,1,Shale\n")) {
+    match gempy_err(&format!("{o}1,2,3,361,45,1,Shale\n")) {
         CsvError::Value {
             field,
             source: ValueError::AzimuthOutOfRange(a),
             ..
         } => {
-            assert_eq!((field.as_str(), a), ("azimuth", 360.0))
+            assert_eq!((field.as_str(), a), ("azimuth", 361.0))
         }
         e => panic!("{e}"),
     }

@@ -21,8 +21,8 @@ pub enum ValueError {
     /// Dip of a plane outside [0°, 90°].
     #[error("dip {0}° is outside [0°, 90°]; a dip is measured down from horizontal (overturned beds use polarity -1)")]
     DipOutOfRange(f64),
-    /// Azimuth (dip direction, strike, drill-hole azimuth) outside [0°, 360°).
-    #[error("azimuth {0}° is outside [0°, 360°); give it clockwise from north, e.g. 350 rather than -10")]
+    /// Azimuth (dip direction, strike, drill-hole azimuth) outside [0°, 360°].
+    #[error("azimuth {0}° is outside [0°, 360°]; give it clockwise from north, e.g. 350 rather than -10")]
     AzimuthOutOfRange(f64),
     /// Drill-hole survey dip outside [-90°, 90°].
     #[error("survey dip {0}° is outside [-90°, 90°]")]

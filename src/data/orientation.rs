@@ -87,11 +87,23 @@ fn check_dip(dip: f64) -> Result<f64, ValueError> {
     }
 }
 
-/// Checks an azimuth lies in [0°, 360°).
+/// Checks an azimuth lies in [0°, 360°] and returns it in [0°, 360°):
+/// 360° is read as 0° (north), since many exports (map2loop among them)
+/// write due north as 360.
+///
+/// ```
+/// use terrane::data::check_azimuth;
+/// assert_eq!(check_azimuth(360.0), Ok(0.0));
+/// assert_eq!(check_azimuth(359.5), Ok(359.5));
+/// assert!(check_azimuth(360.5).is_err());
+/// assert!(check_azimuth(-10.0).is_err());
+/// ```
 pub fn check_azimuth(az: f64) -> Result<f64, ValueError> {
     let az = finite(az)?;
     if (0.0..360.0).contains(&az) {
         Ok(az)
+    } else if az == 360.0 {
+        Ok(0.0)
     } else {
         Err(ValueError::AzimuthOutOfRange(az))
     }

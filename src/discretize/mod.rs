@@ -46,6 +46,7 @@
 pub mod drillhole;
 pub mod exterior;
 pub mod fault;
+pub mod interpolate;
 pub mod map;
 pub mod orientation;
 pub mod point;
@@ -93,6 +94,9 @@ pub enum Rule {
     Exterior,
     /// Both sides of a fault (the undetermined colour, §3.2).
     Fault,
+    /// A pair generated between the data along a horizon of the
+    /// interpolated field ([`interpolate`]).
+    Interpolated,
 }
 
 impl Rule {
@@ -112,6 +116,7 @@ impl Rule {
             Rule::Map => "map",
             Rule::Exterior => "exterior",
             Rule::Fault => "fault",
+            Rule::Interpolated => "interpolated",
         }
     }
 }
@@ -263,6 +268,11 @@ pub struct ProjectOptions {
     pub exterior_step: Option<f64>,
     /// Whether to put exterior sites on the box faces.
     pub exterior: Option<bool>,
+    /// Generate contact sites between the data from an interpolated field
+    /// (default true; false is the 2001 method exactly).
+    pub interpolate: Option<bool>,
+    /// Largest node count of the interpolated field's grid.
+    pub interpolation_nodes: Option<usize>,
 }
 
 /// Parameters shared by every rule, overridden per source.
@@ -312,6 +322,8 @@ pub struct Config {
     pub point: point::Config,
     /// Quality checks.
     pub quality: quality::Config,
+    /// Interpolated contact sites between the data.
+    pub interpolation: interpolate::Config,
 }
 
 impl Default for Config {
@@ -332,6 +344,7 @@ impl Default for Config {
             pointcloud: pointcloud::Config::default(),
             point: point::Config::default(),
             quality: quality::Config::default(),
+            interpolation: interpolate::Config::default(),
         }
     }
 }
@@ -376,6 +389,12 @@ impl Config {
         }
         if let Some(e) = o.exterior {
             c.exterior = e;
+        }
+        if let Some(i) = o.interpolate {
+            c.interpolation.enabled = i;
+        }
+        if let Some(n) = o.interpolation_nodes {
+            c.interpolation.max_nodes = n;
         }
         c
     }
@@ -518,6 +537,8 @@ pub struct Discretization {
     pub formations: FormationTable,
     /// Adjacency, conflicts, thin units, skipped observations.
     pub report: QualityReport,
+    /// What the interpolation rule did (default when it is off).
+    pub interpolation: interpolate::Report,
 }
 
 /// A refinable group of sites with the site pairs that must be Delaunay
@@ -690,7 +711,17 @@ pub fn discretize(data: &GeoData, cfg: &Config) -> Result<Discretization, Discre
             elements.push(Box::new(exterior::element(&ctx, b)?));
         }
     }
-    let (sites, mut report) = quality::run(&ctx, &mut elements)?;
+    let (mut sites, mut report) = quality::run(&ctx, &mut elements)?;
+    // Interpolated pairs come after the adjacency check of the observed
+    // ones: they fill the gaps between data, and are not refined.
+    let mut interpolation = interpolate::Report::default();
+    if cfg.interpolation.enabled {
+        if let Some(b) = &bbox {
+            let (generated, r) = interpolate::generate(&ctx, &mut sites, &report.pairs, b);
+            sites.extend(generated);
+            interpolation = r;
+        }
+    }
     report.skipped = skipped;
     report.thin.extend(thin);
     quality::thin_units(&ctx, &sites, &mut report);
@@ -699,6 +730,7 @@ pub fn discretize(data: &GeoData, cfg: &Config) -> Result<Discretization, Discre
         sites,
         formations,
         report,
+        interpolation,
     })
 }
 
@@ -757,9 +789,10 @@ pub fn run_sites(project: &Path, output: &Path) -> Result<String, DiscretizeErro
     let d = discretize(&p.data, &cfg)?;
     write_sites_csv(output, &d.sites, &d.formations)?;
     Ok(format!(
-        "{} sites written to {}\n{}",
+        "{} sites written to {}\n{}\n{}",
         d.sites.len(),
         output.display(),
-        d.report.display_with(&d.formations, &d.sites)
+        d.report.display_with(&d.formations, &d.sites),
+        d.interpolation.display(&d.formations)
     ))
 }

@@ -56,6 +56,8 @@ struct DiscretizeTable {
     conflict_tolerance: Option<Spanned<f64>>,
     exterior_step: Option<Spanned<f64>>,
     exterior: Option<bool>,
+    interpolate: Option<bool>,
+    interpolation_nodes: Option<Spanned<i64>>,
 }
 
 #[derive(Deserialize)]
@@ -251,6 +253,21 @@ impl Ctx<'_> {
     }
 
     /// A PCA neighbour count: an integer of at least 3.
+    fn node_count(&self, s: &Option<Spanned<i64>>) -> Result<Option<usize>, ProjectError> {
+        match s {
+            None => Ok(None),
+            Some(v) if (64..=10_000_000).contains(v.get_ref()) => Ok(Some(*v.get_ref() as usize)),
+            Some(v) => Err(self.invalid(
+                self.at(v),
+                "interpolation_nodes",
+                format!(
+                    "{} grid nodes: use 64 to 10000000 (default 12000; the solve grows faster than the node count)",
+                    v.get_ref()
+                ),
+            )),
+        }
+    }
+
     fn neighbours(&self, s: &Option<Spanned<i64>>) -> Result<Option<usize>, ProjectError> {
         match s {
             None => Ok(None),
@@ -462,6 +479,8 @@ pub fn read_project_str(file: &str, text: &str, base: &Path) -> Result<Project, 
                 conflict_tolerance: cx.positive(&d.conflict_tolerance, "conflict_tolerance")?,
                 exterior_step: cx.positive(&d.exterior_step, "exterior_step")?,
                 exterior: d.exterior,
+                interpolate: d.interpolate,
+                interpolation_nodes: cx.node_count(&d.interpolation_nodes)?,
             }
         }
     };
@@ -870,7 +889,7 @@ fn trace_dip(
             if !(0.0..=90.0).contains(&d) {
                 return Err(err("dip", ValueError::DipOutOfRange(d)));
             }
-            check_azimuth(a).map_err(|e| err("dip_direction", e))?;
+            let a = check_azimuth(a).map_err(|e| err("dip_direction", e))?;
             Ok(Some(TraceDip {
                 dip: d,
                 dip_direction: a,

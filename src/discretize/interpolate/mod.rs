@@ -1,0 +1,517 @@
+//! Interpolated contact sites: site pairs generated *between* the data,
+//! along the horizons of an implicit field fitted to all of them.
+//!
+//! The 2001 method only places sites where a contact was observed; between
+//! sparse sections the nearest-site rule then draws saw teeth, V-shaped
+//! spikes and pinched-out layers. Courrioux et al. (2001, §5) name the cure:
+//! discretisation that respects geological hypotheses (layer continuity,
+//! smoothly varying thickness). This rule does it in three steps:
+//!
+//! 1. **Field** ([`field`]): one scalar field for the conformable series
+//!    (every rock formation in stratigraphic order; a contact between
+//!    formations that are not consecutive in the order, such as an
+//!    intrusion, is not part of it). The observed site pairs are its data:
+//!    each pair's midpoint is a value constraint on its horizon's level; a
+//!    pair placed along a measured orientation (rule (d), surfaces, PCA
+//!    normals) and every orientation of a series formation are gradient
+//!    constraints pointing to younger rock (polarity from the stratigraphic
+//!    order). Fault surfaces cut the field's smoothness.
+//! 2. **Horizons** ([`sample`]): points where φ equals each level, on
+//!    lattice lines at the discretisation step.
+//! 3. **Pairs**: each horizon point becomes a pair at ±δ along the field's
+//!    gradient, the younger formation on the younging side, with δ growing
+//!    with the distance to the nearest observation (rule (e): the farther
+//!    from data, the less certain). A point is dropped where the data
+//!    already speak or the field must not: above the topography, outside
+//!    the box, near a fault, within [`Config::exclusion`] steps of an
+//!    observed contact, or where a generated site's nearest observed
+//!    contact site lies within [`Config::agreement`] steps and is of
+//!    another formation, or its nearest observed site of any kind (a map's
+//!    ground, a drill hole's interval) lies within 2δ and is of another
+//!    formation (the data win over the field).
+//!
+//! `interpolate = false` in `[discretize]` skips all of this and gives
+//! exactly the sites of the 2001 method.
+
+pub mod field;
+pub mod sample;
+
+use glam::DVec3;
+use rstar::primitives::GeomWithData;
+use rstar::RTree;
+
+use super::{Ctx, Rule, Side, Site};
+use crate::data::{FormationId, FormationKind, OrientationTarget, Provenance, SurfaceKind};
+use crate::geom::{Aabb, LocalFrame};
+use field::{GradientConstraint, Grid, GridSpec, ScalarField, ValueConstraint, Weights};
+use sample::{Terrain, Triangles};
+
+/// Parameters of the interpolation rule (`[discretize]` keys in brackets).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Config {
+    /// Generate interpolated contact sites (`interpolate`, default true).
+    pub enabled: bool,
+    /// Largest grid node count of the field (`interpolation_nodes`).
+    pub max_nodes: usize,
+    /// Weight of the field's smoothness against its data.
+    pub smoothness: f64,
+    /// Samples closer than this many steps to an observed site are left
+    /// to the observations.
+    pub exclusion: f64,
+    /// Radius, in steps, within which a generated site must agree with the
+    /// formation of its nearest observed site.
+    pub agreement: f64,
+    /// Growth of δ with the distance to the nearest observation (δ = δ₀ +
+    /// growth · distance).
+    pub delta_growth: f64,
+    /// Largest δ of a generated pair, as a fraction of the step (a pair
+    /// must stay narrower than the spacing of its neighbours).
+    pub max_delta_fraction: f64,
+}
+
+impl Default for Config {
+    fn default() -> Config {
+        Config {
+            enabled: true,
+            max_nodes: 12_000,
+            smoothness: 0.1,
+            exclusion: 0.75,
+            agreement: 2.0,
+            delta_growth: 0.05,
+            max_delta_fraction: 0.3,
+        }
+    }
+}
+
+/// What the rule did, for the sites report.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Report {
+    /// Grid nodes per axis and spacing of the field.
+    pub grid: Option<([usize; 3], DVec3)>,
+    /// Value and gradient constraints.
+    pub constraints: (usize, usize),
+    /// Per horizon: younger and older formation, level, RMS misfit of its
+    /// value constraints (user units), generated pairs.
+    pub horizons: Vec<HorizonReport>,
+    /// Samples dropped: outside the box or above the topography, near a
+    /// fault, near data, disagreeing with data.
+    pub dropped: Dropped,
+    /// Observed pairs without a measured orientation turned to the
+    /// field's gradient.
+    pub reoriented: usize,
+    /// Why the rule made nothing, when it did not run.
+    pub note: Option<String>,
+}
+
+/// One horizon of the report.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HorizonReport {
+    /// Younger formation (plus side).
+    pub younger: FormationId,
+    /// Older formation (minus side).
+    pub older: FormationId,
+    /// Level of the field.
+    pub level: f64,
+    /// Value constraints on it.
+    pub data: usize,
+    /// RMS of φ − level at its data (user units: the field is in metres
+    /// of stratigraphic thickness).
+    pub rms: f64,
+    /// Pairs generated along it.
+    pub pairs: usize,
+}
+
+/// Counts of dropped horizon samples by reason.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Dropped {
+    /// Outside the box or above the topography.
+    pub outside: usize,
+    /// Within half a step of a fault.
+    pub fault: usize,
+    /// Within [`Config::exclusion`] steps of an observed site.
+    pub near_data: usize,
+    /// A site would contradict the formation of nearby data.
+    pub disagree: usize,
+}
+
+/// The observed contact pairs of the series: indices into the sites.
+type Pair = [usize; 2];
+
+/// Generates interpolated pairs from the observed `sites` and their
+/// `pairs` (indices of the two sites across a contact).
+pub(crate) fn generate(
+    ctx: &Ctx,
+    sites: &mut [Site],
+    pairs: &[Pair],
+    bbox: &crate::data::ModelExtent,
+) -> (Vec<Site>, Report) {
+    let mut report = Report::default();
+    let cfg = &ctx.cfg.interpolation;
+    let order = ctx.formations.stratigraphic_order();
+    let rank = |f: FormationId| order.iter().position(|&o| o == f);
+    let frame = LocalFrame {
+        origin: bbox.bounds.center().round(),
+    };
+    let b = Aabb {
+        min: frame.to_local(bbox.bounds.min),
+        max: frame.to_local(bbox.bounds.max),
+    };
+    let step = ctx.cfg.step.unwrap_or(ctx.default_step);
+    let delta0 = ctx.cfg.delta.unwrap_or(ctx.cfg.delta_fraction * step);
+
+    // Horizon k lies between order[k] (younger) and order[k + 1].
+    let mut values = Vec::new();
+    let mut gradients = Vec::new();
+    let mut horizon_of = vec![None; order.len().saturating_sub(1)];
+    let mut horizons: Vec<usize> = Vec::new();
+    for &[a, c] in pairs {
+        let (sa, sc) = (&sites[a], &sites[c]);
+        let (Some(ra), Some(rc)) = (rank(sa.formation), rank(sc.formation)) else {
+            continue;
+        };
+        if ra.abs_diff(rc) != 1 {
+            continue;
+        }
+        let k = ra.min(rc);
+        let h = *horizon_of[k].get_or_insert_with(|| {
+            horizons.push(k);
+            horizons.len() - 1
+        });
+        let (young, old) = if ra < rc { (sa, sc) } else { (sc, sa) };
+        let (py, po) = (frame.to_local(young.position), frame.to_local(old.position));
+        let delta = 0.5 * (py - po).length();
+        values.push(ValueConstraint {
+            position: 0.5 * (py + po),
+            horizon: h,
+            weight: (delta0 / delta.max(1e-300)).clamp(0.1, 1.0),
+        });
+        if matches!(sa.rule, Rule::Oriented | Rule::Surface | Rule::PointCloud) && delta > 0.0 {
+            gradients.push(GradientConstraint {
+                position: 0.5 * (py + po),
+                younging: (py - po) / (2.0 * delta),
+                weight: 1.0,
+            });
+        }
+    }
+    for o in &ctx.data.orientations {
+        let ok = match &o.target {
+            OrientationTarget::Formation(f) => rank(*f).is_some(),
+            OrientationTarget::Series(_) => true,
+            OrientationTarget::Fault(_) => false,
+        };
+        if ok && o.position.is_finite() {
+            gradients.push(GradientConstraint {
+                position: frame.to_local(o.position),
+                younging: o.attitude.younging(),
+                weight: 1.0,
+            });
+        }
+    }
+    report.constraints = (values.len(), gradients.len());
+    if values.len() < 3 || gradients.is_empty() {
+        report.note = Some(format!(
+            "not interpolated: the series has {} contact pair(s) and {} orientation(s); the field needs at least 3 contacts and 1 orientation (dips on traces, orientation files)",
+            values.len(),
+            gradients.len()
+        ));
+        return (Vec::new(), report);
+    }
+
+    let faults = Triangles::new(fault_triangles(ctx, &frame));
+    let grid = Grid::covering(
+        &b,
+        GridSpec {
+            spacing: step,
+            max_nodes: cfg.max_nodes,
+        },
+    );
+    report.grid = Some((grid.n, grid.h));
+    let weights = Weights {
+        smoothness: cfg.smoothness,
+        ..Weights::default()
+    };
+    let cut = |p: DVec3, q: DVec3| faults.crosses(p, q);
+    let f = match field::solve(grid, horizons.len(), &values, &gradients, weights, &cut) {
+        Ok(f) => f,
+        Err(e) => {
+            report.note = Some(format!("not interpolated: {e}"));
+            return (Vec::new(), report);
+        }
+    };
+    report.horizons = horizon_reports(&f, &values, &horizons, &order);
+    report.reoriented = reorient(sites, pairs, &f, &frame, &rank);
+
+    let terrain = terrain(ctx, &frame);
+    let observed = ObservedSites::new(sites.iter(), &frame, ctx);
+    // Only contacts exclude: the map's ground sites and a drill hole's
+    // interior sites say which formation is there, not where a contact is.
+    // (A map pair has the air on one side: its ground site is not a contact.)
+    let rock = |i: usize| {
+        ctx.formations
+            .get(sites[i].formation)
+            .is_some_and(|x| x.kind == FormationKind::Formation)
+    };
+    let contact_sites = pairs
+        .iter()
+        .filter(|&&[a, c]| rock(a) && rock(c))
+        .flatten()
+        .map(|&i| &sites[i]);
+    let contacts = ObservedSites::new(contact_sites, &frame, ctx);
+    let mut out = Vec::new();
+    for hp in sample::horizon_points(&f, &b, step) {
+        let k = horizons[hp.horizon];
+        let (young, old) = (order[k], order[k + 1]);
+        let p = hp.position;
+        let d_obs = contacts.nearest_distance(p);
+        if d_obs < cfg.exclusion * step {
+            report.dropped.near_data += 1;
+            continue;
+        }
+        let delta = (delta0 + cfg.delta_growth * d_obs).min(cfg.max_delta_fraction * step);
+        let (plus, minus) = (p + hp.younging * delta, p - hp.younging * delta);
+        let inside = |q: DVec3| {
+            (0..3).all(|a| q[a] > b.min[a] + delta0 && q[a] < b.max[a] - delta0)
+                && terrain
+                    .as_ref()
+                    .and_then(|t| t.elevation(q.x, q.y))
+                    .is_none_or(|z| q.z < z - 2.0 * delta0 - delta)
+        };
+        if !inside(plus) || !inside(minus) {
+            report.dropped.outside += 1;
+            continue;
+        }
+        if faults.within(p, 0.5 * step) {
+            report.dropped.fault += 1;
+            continue;
+        }
+        // Against contacts within the agreement radius (the field must not
+        // cross an observed contact nearby), against any other datum (a
+        // map's ground, a drill hole's interval) only at the pair itself.
+        let agrees = |q: DVec3, f: FormationId| {
+            contacts.agrees(q, f, cfg.agreement * step) && observed.agrees(q, f, 2.0 * delta)
+        };
+        if !agrees(plus, young) || !agrees(minus, old) {
+            report.dropped.disagree += 1;
+            continue;
+        }
+        report.horizons[hp.horizon].pairs += 1;
+        let name = format!(
+            "{} / {}",
+            ctx.formations.get(young).map_or("?", |f| f.name.as_str()),
+            ctx.formations.get(old).map_or("?", |f| f.name.as_str())
+        );
+        let provenance = Provenance {
+            file: "interpolated".into(),
+            line: None,
+            object: Some(name),
+            source: None,
+        };
+        for (q, formation, side) in [(plus, young, Side::Plus), (minus, old, Side::Minus)] {
+            out.push(Site {
+                position: frame.to_world(q),
+                formation,
+                rule: Rule::Interpolated,
+                observation: provenance.clone(),
+                side: Some(side),
+            });
+        }
+    }
+    (out, report)
+}
+
+/// Turns each observed pair of the series that no orientation controls
+/// (rule (b): offset within the map or section, normal to the trace, which
+/// makes a vertical contact below a map trace) to the field's gradient at
+/// its midpoint: rule (d) with the interpolated dip. The midpoint and δ
+/// stay, so the contact stays where it was observed.
+fn reorient(
+    sites: &mut [Site],
+    pairs: &[Pair],
+    f: &ScalarField,
+    frame: &LocalFrame,
+    rank: &dyn Fn(FormationId) -> Option<usize>,
+) -> usize {
+    let mut n = 0;
+    for &[a, c] in pairs {
+        if sites[a].rule != Rule::Trace || sites[c].rule != Rule::Trace {
+            continue;
+        }
+        let (Some(ra), Some(rc)) = (rank(sites[a].formation), rank(sites[c].formation)) else {
+            continue;
+        };
+        if ra.abs_diff(rc) != 1 {
+            continue;
+        }
+        let (young, old) = if ra < rc { (a, c) } else { (c, a) };
+        let (py, po) = (
+            frame.to_local(sites[young].position),
+            frame.to_local(sites[old].position),
+        );
+        let mid = 0.5 * (py + po);
+        let delta = 0.5 * (py - po).length();
+        let g = f.gradient(mid);
+        let len = g.length();
+        if !(len > 0.0 && len.is_finite() && delta > 0.0) {
+            continue;
+        }
+        let dir = g / len;
+        sites[young].position = frame.to_world(mid + dir * delta);
+        sites[old].position = frame.to_world(mid - dir * delta);
+        sites[young].rule = Rule::Oriented;
+        sites[old].rule = Rule::Oriented;
+        n += 1;
+    }
+    n
+}
+
+fn horizon_reports(
+    f: &ScalarField,
+    values: &[ValueConstraint],
+    horizons: &[usize],
+    order: &[FormationId],
+) -> Vec<HorizonReport> {
+    horizons
+        .iter()
+        .enumerate()
+        .map(|(h, &k)| {
+            let res: Vec<f64> = values
+                .iter()
+                .filter(|v| v.horizon == h)
+                .map(|v| f.value(v.position) - f.levels[h])
+                .collect();
+            let rms = (res.iter().map(|r| r * r).sum::<f64>() / res.len().max(1) as f64).sqrt();
+            HorizonReport {
+                younger: order[k],
+                older: order[k + 1],
+                level: f.levels[h],
+                data: res.len(),
+                rms,
+                pairs: 0,
+            }
+        })
+        .collect()
+}
+
+fn fault_triangles(ctx: &Ctx, frame: &LocalFrame) -> Vec<[DVec3; 3]> {
+    surface_triangles(ctx, frame, SurfaceKind::Fault)
+}
+
+fn surface_triangles(ctx: &Ctx, frame: &LocalFrame, kind: SurfaceKind) -> Vec<[DVec3; 3]> {
+    ctx.data
+        .surfaces
+        .iter()
+        .filter(|s| s.kind == kind)
+        .flat_map(|s| {
+            s.mesh.triangles.iter().filter_map(|t| {
+                let p = t.map(|i| s.mesh.vertices.get(i as usize).copied());
+                match p {
+                    [Some(a), Some(b), Some(c)] => {
+                        Some([frame.to_local(a), frame.to_local(b), frame.to_local(c)])
+                    }
+                    _ => None,
+                }
+            })
+        })
+        .collect()
+}
+
+fn terrain(ctx: &Ctx, frame: &LocalFrame) -> Option<Terrain> {
+    let tris = surface_triangles(ctx, frame, SurfaceKind::Topography);
+    (!tris.is_empty()).then(|| Terrain::new(tris))
+}
+
+/// The observed rock sites (not the box's exterior, the air or fault
+/// sites): what generated sites must not contradict.
+struct ObservedSites {
+    tree: RTree<GeomWithData<[f64; 3], FormationId>>,
+}
+
+impl ObservedSites {
+    fn new<'a>(
+        sites: impl Iterator<Item = &'a Site>,
+        frame: &LocalFrame,
+        ctx: &Ctx,
+    ) -> ObservedSites {
+        let rock = |f: FormationId| {
+            ctx.formations
+                .get(f)
+                .is_some_and(|x| x.kind == FormationKind::Formation)
+        };
+        let items = sites
+            .filter(|s| rock(s.formation))
+            .map(|s| GeomWithData::new(frame.to_local(s.position).to_array(), s.formation))
+            .collect();
+        ObservedSites {
+            tree: RTree::bulk_load(items),
+        }
+    }
+
+    fn nearest_distance(&self, p: DVec3) -> f64 {
+        self.tree
+            .nearest_neighbor(&p.to_array())
+            .map_or(f64::INFINITY, |n| {
+                (DVec3::from_array(*n.geom()) - p).length()
+            })
+    }
+
+    /// True unless the nearest observed site lies within `radius` and is
+    /// of another formation.
+    fn agrees(&self, p: DVec3, formation: FormationId, radius: f64) -> bool {
+        match self.tree.nearest_neighbor(&p.to_array()) {
+            Some(n) => n.data == formation || (DVec3::from_array(*n.geom()) - p).length() > radius,
+            None => true,
+        }
+    }
+}
+
+impl Report {
+    /// The report as text, formation names from `formations`.
+    ///
+    /// ```
+    /// let r = terrane::discretize::interpolate::Report::default();
+    /// let t = terrane::data::FormationTable::new();
+    /// assert!(r.display(&t).starts_with("interpolation:"));
+    /// ```
+    pub fn display(&self, formations: &crate::data::FormationTable) -> String {
+        use std::fmt::Write as _;
+        let mut s = String::from("interpolation:");
+        if let Some(n) = &self.note {
+            let _ = write!(s, " {n}");
+            return s;
+        }
+        let (v, g) = self.constraints;
+        let _ = write!(s, " {v} contact and {g} orientation constraints");
+        if let Some((n, h)) = self.grid {
+            let _ = write!(
+                s,
+                ", grid {}x{}x{} nodes at {:.0} x {:.0} x {:.0}",
+                n[0], n[1], n[2], h.x, h.y, h.z
+            );
+        }
+        let name = |f: FormationId| formations.get(f).map_or("?", |x| x.name.as_str());
+        for h in &self.horizons {
+            let _ = write!(
+                s,
+                "\n  {} / {}: level {:.1}, {} data, misfit rms {:.1}, {} pairs generated",
+                name(h.younger),
+                name(h.older),
+                h.level,
+                h.data,
+                h.rms,
+                h.pairs
+            );
+        }
+        let _ = write!(
+            s,
+            "\n  {} observed pair(s) without a measured dip turned to the field's gradient",
+            self.reoriented
+        );
+        let d = self.dropped;
+        let _ = write!(
+            s,
+            "\n  samples left out: {} outside the box or above the topography, {} near a fault, {} near data, {} against nearby data",
+            d.outside, d.fault, d.near_data, d.disagree
+        );
+        s
+    }
+}
