@@ -42,6 +42,7 @@ pub mod mesh;
 #[cfg(all(feature = "native", not(feature = "pure-rust")))]
 pub mod native;
 pub mod picture;
+pub mod query;
 pub mod reconstruct;
 pub mod section;
 /// Topology-preserving smoothing of formation boundaries inside the Delaunay balls (§3.3).

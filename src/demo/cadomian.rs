@@ -553,6 +553,45 @@ fn sections() -> Vec<Section> {
         .collect()
 }
 
+/// One of the demo's nine vertical sections: the map end points of its
+/// trace (world coordinates, outer end first), exactly the `start` and
+/// `end` of the [`Support::Section`] of every trace drawn on it.
+///
+/// ```
+/// use terrane::data::Support;
+/// use terrane::demo::cadomian;
+/// let lines = cadomian::section_lines();
+/// assert_eq!(lines.len(), 9);
+/// let data = cadomian::data(cadomian::SMALL_RESOLUTION);
+/// let on_first = data.traces.iter().filter(|t| lines[0].holds(&t.support)).count();
+/// assert!(on_first > 0);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SectionLine {
+    /// Outer (northern) end, world map coordinates.
+    pub start: DVec2,
+    /// Inner end.
+    pub end: DVec2,
+}
+
+impl SectionLine {
+    /// Is `support` this section?
+    pub fn holds(&self, support: &Support) -> bool {
+        matches!(support, Support::Section { start, end } if *start == self.start && *end == self.end)
+    }
+}
+
+/// The nine radial sections (section 1 first), as the traces carry them.
+pub fn section_lines() -> Vec<SectionLine> {
+    sections()
+        .iter()
+        .map(|s| SectionLine {
+            start: s.start + ORIGIN.truncate(),
+            end: s.end + ORIGIN.truncate(),
+        })
+        .collect()
+}
+
 fn round2(p: DVec2) -> DVec2 {
     DVec2::new(round_to(p.x, 0.1), round_to(p.y, 0.1))
 }

@@ -20,5 +20,6 @@
 pub mod cadomian;
 pub mod pipeline;
 pub mod triangulation;
+pub mod truth;
 
 pub use triangulation::{demo_sites, run, BackendRun, DemoReport, DEMO_ORIGIN};

@@ -148,6 +148,57 @@ pub struct Step {
     pub total: u64,
 }
 
+/// The pipeline's rule for a smoothed model: it is used only when it has
+/// no self-intersection and every site lies inside its own smoothed
+/// region; otherwise the raw boundaries, which are valid, are kept.
+pub fn smoothing_usable(rep: &crate::smooth::SmoothReport) -> bool {
+    rep.self_intersections == 0 && rep.sites_honoured == rep.sites_tested
+}
+
+/// The model the demo builds from `data`: discretised with `sites`,
+/// reconstructed on `opts.backend` in the data's box (the demo box when it
+/// has none) and, with `opts.smooth`, smoothed under the same failure rule
+/// as [`run`] ([`smoothing_usable`]). No file is written. This is what
+/// the truth measures ([`crate::demo::truth`]) build each variant with.
+///
+/// ```
+/// use terrane::demo::{cadomian, pipeline};
+/// let data = cadomian::data(cadomian::SMALL_RESOLUTION);
+/// let opts = pipeline::Options { smooth: None, ..pipeline::Options::default() };
+/// let m = pipeline::build_model(&data, &cadomian::config(cadomian::SMALL_RESOLUTION), &opts).unwrap();
+/// m.validate().unwrap();
+/// ```
+pub fn build_model(
+    data: &crate::data::GeoData,
+    sites: &crate::discretize::Config,
+    opts: &Options,
+) -> Result<crate::topology::Model, PipelineError> {
+    let d = discretize(data, sites)?;
+    let bounds = data
+        .extent
+        .as_ref()
+        .map(|e| e.bounds)
+        .unwrap_or(cadomian::extent().bounds);
+    let r = reconstruct(
+        &d.sites,
+        &d.formations,
+        &bounds,
+        &Config {
+            backend: opts.backend,
+        },
+    )?;
+    r.model.validate()?;
+    let Some(sweeps) = opts.smooth else {
+        return Ok(r.model);
+    };
+    let cfg = crate::smooth::SmoothConfig {
+        max_sweeps: sweeps,
+        ..crate::smooth::SmoothConfig::default()
+    };
+    let (m, rep) = crate::smooth::smooth(&r, &cfg)?;
+    Ok(if smoothing_usable(&rep) { m } else { r.model })
+}
+
 /// Runs the whole pipeline and writes its outputs into `out`.
 pub fn run(out: &Path, opts: &Options) -> Result<PipelineReport, PipelineError> {
     run_with_progress(out, opts, &mut |_| {})
@@ -220,7 +271,7 @@ pub fn run_with_progress(
             }
         })?;
         lap("smooth", &mut timings);
-        if rep.self_intersections == 0 && rep.sites_honoured == rep.sites_tested {
+        if smoothing_usable(&rep) {
             (m, Some(rep), true)
         } else {
             (r.model.clone(), Some(rep), false)
