@@ -501,7 +501,7 @@ pub fn score_section(
     }));
     let found: Vec<(Pair, DVec3)> = lines
         .par_iter()
-        .flat_map_iter(|&(a, c)| line_contacts(truth, a, c, step))
+        .flat_map_iter(|&(a, c)| line_contacts(truth, a, c, step, BISECT_TOL * b.diagonal()))
         .collect();
     let centre = b.center();
     let trees: BTreeMap<Pair, RTree<ContactTri>> = contact_triangles(model, exterior, centre)

@@ -108,15 +108,22 @@ fn bisect(
     ((a + b) * 0.5, fb)
 }
 
-/// Bisection tolerance of true contacts (m): sub-metre, as asked of the
-/// measure, and far below any sampling step.
-pub const BISECT_TOL: f64 = 0.05;
+/// Bisection tolerance of true contacts relative to the box diagonal:
+/// 5 cm for the demo (sub-metre, as asked of the measure), far below any
+/// sampling step, and as small for a closed-form test in a small box.
+pub const BISECT_TOL: f64 = 1e-6;
 
 /// The true contact points found along the segment `from → to` sampled
 /// every `step` (at least once per end): one per change of formation
-/// between consecutive samples, with its pair (both sides inside the
-/// truth's box).
-pub fn line_contacts(truth: &dyn Truth, from: DVec3, to: DVec3, step: f64) -> Vec<(Pair, DVec3)> {
+/// between consecutive samples, bisected to `tol`, with its pair (both
+/// sides inside the truth's box).
+pub fn line_contacts(
+    truth: &dyn Truth,
+    from: DVec3,
+    to: DVec3,
+    step: f64,
+    tol: f64,
+) -> Vec<(Pair, DVec3)> {
     let n = (((to - from).length() / step).ceil() as usize).max(1);
     let mut out = Vec::new();
     let mut prev = from;
@@ -126,7 +133,7 @@ pub fn line_contacts(truth: &dyn Truth, from: DVec3, to: DVec3, step: f64) -> Ve
         let f = truth.formation_at(p);
         if f != fp {
             if let (Some(a), Some(_)) = (fp, f) {
-                let (x, fb) = bisect(truth, prev, fp, p, BISECT_TOL);
+                let (x, fb) = bisect(truth, prev, fp, p, tol);
                 if let Some(b) = fb.filter(|&b| b != a) {
                     out.push((pair(a, b), x));
                 }
@@ -150,9 +157,11 @@ pub struct TrueContacts {
 
 impl TrueContacts {
     /// Samples the truth's contacts along lattice lines parallel to x, y
-    /// and z, `step` apart, each change bisected to [`BISECT_TOL`].
+    /// and z, `step` apart, each change bisected to [`BISECT_TOL`] of the
+    /// box diagonal.
     pub fn sample(truth: &dyn Truth, step: f64) -> TrueContacts {
         let b = truth.bounds();
+        let tol = BISECT_TOL * b.diagonal();
         let size = b.size();
         let counts = (size / step).ceil().as_uvec3().max(glam::UVec3::ONE);
         let mut lines: Vec<(DVec3, DVec3)> = Vec::new();
@@ -175,7 +184,7 @@ impl TrueContacts {
         }
         let found: Vec<(Pair, DVec3)> = lines
             .par_iter()
-            .flat_map_iter(|&(a, c)| line_contacts(truth, a, c, step))
+            .flat_map_iter(|&(a, c)| line_contacts(truth, a, c, step, tol))
             .collect();
         TrueContacts::from_points(b.center(), step, found)
     }

@@ -129,23 +129,23 @@ impl LatticeShape {
 }
 
 /// The shape of every formation of the truth on a lattice `step` apart
-/// (cell centres of the truth's box).
+/// (nodes of the truth's box, its faces included).
 pub fn lattice_shapes(truth: &dyn Truth, step: f64) -> BTreeMap<FormationId, LatticeShape> {
     let b = truth.bounds();
     let size = b.size();
-    let n = (size / step).ceil().as_uvec3().max(glam::UVec3::splat(2));
+    // Nodes from face to face of the box, both included: a unit that is a
+    // thin wedge against a box face (the Ordovician along the southern
+    // side) keeps its whole footprint on the face layer, so its wedge edge
+    // does not break up into separate lattice components.
+    let n = (size / step).ceil().as_uvec3().max(glam::UVec3::ONE) + glam::UVec3::ONE;
     let (nx, ny, nz) = (n.x as usize, n.y as usize, n.z as usize);
     let idx = |i: usize, j: usize, k: usize| (k * ny + j) * nx + i;
     let labels: Vec<Option<FormationId>> = (0..nx * ny * nz)
         .into_par_iter()
         .map(|l| {
             let (i, j, k) = (l % nx, (l / nx) % ny, l / (nx * ny));
-            let p = b.min
-                + glam::DVec3::new(
-                    (i as f64 + 0.5) * size.x / nx as f64,
-                    (j as f64 + 0.5) * size.y / ny as f64,
-                    (k as f64 + 0.5) * size.z / nz as f64,
-                );
+            let t = |i: usize, n: usize| i as f64 / (n - 1) as f64;
+            let p = b.min + size * glam::DVec3::new(t(i, nx), t(j, ny), t(k, nz));
             truth.formation_at(p)
         })
         .collect();
