@@ -3,9 +3,12 @@
 
 use std::path::PathBuf;
 
+use terrane::data::GeoData;
 use terrane::delaunay::Backend;
 use terrane::demo::cadomian;
 use terrane::demo::pipeline::{self, Options, PipelineError};
+use terrane::demo::truth::{self, TruthOptions, TruthRow, TruthTable};
+use terrane::discretize::Config as DiscretizeConfig;
 
 use super::common::{CliError, Context};
 use super::progress::Progress;
@@ -19,7 +22,8 @@ Examples:
   terrane demo --no-smooth                       raw Voronoi boundaries (faster)
   terrane demo --sweeps 200                      smoother boundaries (slower)
   terrane demo --write-project cadomian/         the demo's data as a project folder
-  terrane demo --triangulation --sites 20000     compare the Delaunay back ends")]
+  terrane demo --triangulation --sites 20000     compare the Delaunay back ends
+  terrane demo --truth --resolution 2000         score raw and smoothed models against the exact geology")]
 pub struct Args {
     /// Output directory of the pipeline.
     #[arg(short, long, default_value = "demo-out")]
@@ -47,6 +51,11 @@ pub struct Args {
     /// default resolution).
     #[arg(long, value_name = "N", default_value_t = pipeline::DEMO_SWEEPS)]
     pub sweeps: usize,
+    /// Score the raw and the smoothed model against the demo's exact
+    /// geology (whole box and leave-one-section-out) and print the table;
+    /// writes no file.
+    #[arg(long, conflicts_with_all = ["triangulation", "write_project", "no_smooth"])]
+    pub truth: bool,
     /// Number of random sites for `--triangulation`.
     #[arg(long, default_value_t = 200_000)]
     pub sites: usize,
@@ -76,6 +85,9 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
         return Err(CliError::user(
             "--sweeps: must be at least 1 (use --no-smooth for the raw boundaries)",
         ));
+    }
+    if args.truth {
+        return truth(&args, backend, ctx);
     }
     // One bar per stage: a spinner for the short ones, a bar of sweeps or
     // faces for smoothing and gravity.
@@ -121,6 +133,58 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
             "some demo sites are not located in their own formation",
         ));
     }
+    Ok(())
+}
+
+/// `--truth`: every variant built from the demo data, scored on the
+/// whole box and with each section held out in turn.
+fn truth(args: &Args, backend: Backend, ctx: &Context) -> Result<(), CliError> {
+    let res = args.resolution;
+    let sites = cadomian::config(res);
+    let raw = Options {
+        resolution: res,
+        backend,
+        smooth: None,
+    };
+    let smoothed = Options {
+        smooth: Some(args.sweeps),
+        ..raw
+    };
+    // One line per variant: its name, discretisation and pipeline options.
+    let variants: Vec<(&str, DiscretizeConfig, Options)> = vec![
+        ("raw Voronoi", sites.clone(), raw),
+        ("raw + smoothed", sites.clone(), smoothed),
+    ];
+    let clock = std::time::Instant::now();
+    let data = cadomian::data(res);
+    let geology = cadomian::Geology::new(res);
+    let opts = TruthOptions::default();
+    let mut table = TruthTable::default();
+    for (name, cfg, o) in &variants {
+        let build = |d: &GeoData| pipeline::build_model(d, cfg, o);
+        let p = Progress::spinner(ctx, name);
+        let model = build(&data).map_err(CliError::internal)?;
+        let score =
+            truth::score(&model, &data.formations, &geology, &opts).map_err(CliError::internal)?;
+        let held_out =
+            truth::leave_one_section_out(res, &opts, &build).map_err(CliError::internal)?;
+        p.finish("done");
+        table.rows.push(TruthRow {
+            name: name.to_string(),
+            score,
+            held_out: Some(held_out),
+        });
+    }
+    // The table is the output: printed even with --quiet.
+    println!(
+        "Cadomian demo at {res} m against its exact geology (back end {}):",
+        backend.name()
+    );
+    print!("{table}");
+    println!(
+        "LOSO: each of the 9 sections held out in turn, mean misclassified fraction and median contact distance in the section, worst p90; {:.1} s",
+        clock.elapsed().as_secs_f64()
+    );
     Ok(())
 }
 

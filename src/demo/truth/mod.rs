@@ -225,6 +225,19 @@ impl FormationShape {
         self.model_regions.len()
     }
 
+    /// As many regions as the truth has components, each one closed
+    /// shell, their genera summing to the truth's?
+    pub fn matches_truth(&self) -> bool {
+        let shells_ok = self.model_regions.iter().all(|s| s.len() == 1);
+        let g: Option<i64> = self
+            .model_regions
+            .iter()
+            .flatten()
+            .map(|g| g.map(i64::from))
+            .sum();
+        shells_ok && self.regions() == self.truth.components && g == Some(self.truth.genus())
+    }
+
     /// Is every region a single closed shell of genus 0 (a ball)?
     pub fn all_balls(&self) -> bool {
         self.model_regions.iter().all(|s| s == &vec![Some(0)])

@@ -38,7 +38,7 @@ const HEADINGS: [&str; 12] = [
     "spurious",
     "spur km2",
     "regions",
-    "not balls",
+    "shape!=truth",
     "V-E+F-C",
     "LOSO miscl %",
     "LOSO med m",
@@ -60,7 +60,7 @@ impl TruthRow {
             Some(spurious.len() as f64),
             Some(spurious.iter().map(|x| x.1).sum()),
             Some(s.shapes.iter().map(|f| f.regions()).sum::<usize>() as f64),
-            Some(s.shapes.iter().filter(|f| !f.all_balls()).count() as f64),
+            Some(s.shapes.iter().filter(|f| !f.matches_truth()).count() as f64),
             Some(s.euler as f64),
             h.map(|h| 100.0 * h.mean_misclassified()),
             h.and_then(HeldOut::mean_median),
@@ -132,6 +132,7 @@ impl fmt::Display for TruthTable {
         if let Some(first) = self.rows.first() {
             writeln!(f)?;
             write!(f, "{:<32} {:>12}", "formation", "truth c/g")?;
+            // c/g: regions (components) / total genus.
             for r in &self.rows {
                 write!(f, "  {:>24}", r.name)?;
             }
