@@ -88,14 +88,14 @@ pub fn region_genus(t: &Topology, r: RegionId) -> Vec<Option<u32>> {
     }
     // Per shell: V, 2E, F, H.
     let mut count: BTreeMap<usize, [i64; 4]> = BTreeMap::new();
-    for i in 0..fus.len() {
+    for (i, &h) in holes.iter().enumerate() {
         let s = find(&mut shells, i);
         let c = count.entry(s).or_default();
         c[2] += 1;
-        c[3] += holes[i] as i64;
+        c[3] += h as i64;
     }
-    for i in 0..eus.len() {
-        let s = find(&mut shells, eu_fu[i]);
+    for (i, &fu) in eu_fu.iter().enumerate() {
+        let s = find(&mut shells, fu);
         let c = count.entry(s).or_default();
         c[1] += 1;
         if find(&mut corners, i) == i {
@@ -189,8 +189,8 @@ pub fn lattice_shapes(truth: &dyn Truth, step: f64) -> BTreeMap<FormationId, Lat
             }
         }
     }
-    for l in 0..labels.len() {
-        if let Some(f) = labels[l] {
+    for (l, label) in labels.iter().enumerate() {
+        if let Some(f) = *label {
             let e = out.entry(f).or_default();
             if find(&mut parent, l) == l {
                 e.components += 1;
