@@ -58,7 +58,8 @@ impl TruthRow {
             s.contacts.map(|c| c.max),
             s.air_contacts.map(|c| c.median),
             Some(spurious.len() as f64),
-            Some(spurious.iter().map(|x| x.1).sum()),
+            // `+ 0.0`: an empty float sum is −0.
+            Some(spurious.iter().map(|x| x.1).sum::<f64>() + 0.0),
             Some(s.shapes.iter().map(|f| f.regions()).sum::<usize>() as f64),
             Some(s.shapes.iter().filter(|f| !f.matches_truth()).count() as f64),
             Some(s.euler as f64),
