@@ -48,7 +48,8 @@
 //! let opts = TruthOptions { columns: 400, points_per_column: 50, ..TruthOptions::default() };
 //! let s = score_against(&r.model, &t, &truth, &opts).unwrap();
 //! assert_eq!(s.misclassified, 0.0);
-//! assert!(s.contacts.unwrap().max < 1e-6);
+//! // Within the bisection tolerance (1e-6 of the diagonal).
+//! assert!(s.contacts.unwrap().max < 1e-5);
 //! ```
 
 mod sample;
