@@ -71,7 +71,15 @@ fn bench(c: &mut Criterion) {
     g.sample_size(10);
     for n in [2_000usize, 20_000] {
         let (values, gradients) = constraints(n);
-        let f = solve(grid(), 3, &values, &gradients, Weights::default(), &|_, _| false).unwrap();
+        let f = solve(
+            grid(),
+            3,
+            &values,
+            &gradients,
+            Weights::default(),
+            &|_, _| false,
+        )
+        .unwrap();
         let rms = (values
             .iter()
             .map(|v| (f.value(v.position) - f.levels[v.horizon]).powi(2))
@@ -83,7 +91,17 @@ fn bench(c: &mut Criterion) {
             f.grid.n, f.levels
         );
         g.bench_with_input(BenchmarkId::new("solve", n), &n, |b, _| {
-            b.iter(|| solve(grid(), 3, &values, &gradients, Weights::default(), &|_, _| false).unwrap())
+            b.iter(|| {
+                solve(
+                    grid(),
+                    3,
+                    &values,
+                    &gradients,
+                    Weights::default(),
+                    &|_, _| false,
+                )
+                .unwrap()
+            })
         });
     }
     g.finish();

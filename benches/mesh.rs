@@ -43,11 +43,17 @@ fn cfg(backend: MeshBackend, quality: Option<f64>, max_volume: Option<f64>) -> M
 }
 
 /// The built-in demo model at sampling step `resolution` (m), built as
-/// `terrane demo` builds it.
+/// `terrane demo` built it before the interpolated sites (issue 16).
 fn demo_model(resolution: f64) -> Model {
     use terrane::demo::cadomian;
     let data = cadomian::data(resolution);
-    let d = terrane::discretize::discretize(&data, &cadomian::config(resolution)).unwrap();
+    // The 2001 discretisation (observed sites only), on which these
+    // meshing measures were made: the interpolated sites add a raw Voronoi
+    // boundary at the default step whatever the resolution, which is the
+    // remeshing operator's input (issue 17), not the mesher's.
+    let mut cfg = cadomian::config(resolution);
+    cfg.interpolation.enabled = false;
+    let d = terrane::discretize::discretize(&data, &cfg).unwrap();
     terrane::reconstruct::reconstruct(
         &d.sites,
         &d.formations,

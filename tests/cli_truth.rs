@@ -1,10 +1,10 @@
 //! `terrane demo --truth` end to end at the small resolution: exits 0 and
-//! prints the table with its headings, both variants and their ratio.
+//! prints the table with its headings, every variant and its ratio.
 
 use std::process::Command;
 
 #[test]
-fn demo_truth_prints_the_table_of_both_variants() {
+fn demo_truth_prints_the_table_of_every_variant() {
     let o = Command::new(env!("CARGO_BIN_EXE_terrane"))
         .args(["demo", "--truth", "--resolution", "4000", "--sweeps", "5"])
         .current_dir(std::env::temp_dir())
@@ -27,6 +27,9 @@ fn demo_truth_prints_the_table_of_both_variants() {
         "raw Voronoi",
         "raw + smoothed",
         "ratio raw + smoothed / raw Voronoi",
+        "interpolated",
+        "interpolated + smoothed",
+        "ratio interpolated / raw Voronoi",
         "Saint-Malo migmatites",
     ] {
         assert!(out.contains(h), "no {h:?} in\n{out}");

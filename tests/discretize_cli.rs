@@ -42,7 +42,10 @@ fn sites_command_writes_csv_and_prints_the_report() {
     let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
     assert!(stdout.starts_with(&format!("{} sites written", rows.len())));
     let rules: std::collections::BTreeSet<&str> = rows.iter().map(|r| &r[4]).collect();
-    for want in ["drillhole", "oriented", "trace", "exterior"] {
+    // With the default interpolation, trace pairs without a dip are turned
+    // to the field's gradient (oriented) and pairs fill the gaps; every
+    // site, interpolated ones included, must agree with the analytic model.
+    for want in ["drillhole", "oriented", "interpolated", "exterior"] {
         assert!(rules.contains(want), "{rules:?}");
     }
     for row in &rows {

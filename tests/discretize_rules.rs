@@ -17,13 +17,17 @@ fn three() -> (GeoData, FormationId, FormationId, FormationId) {
     (d, a, b, c)
 }
 
+/// The 2001 rules alone: no interpolated sites between the data (those
+/// are tested in `tests/interpolate.rs`).
 fn cfg(step: f64, delta: f64) -> Config {
-    Config {
+    let mut c = Config {
         step: Some(step),
         delta: Some(delta),
         exterior: false,
         ..Config::default()
-    }
+    };
+    c.interpolation.enabled = false;
+    c
 }
 
 fn close(a: DVec3, b: DVec3) -> bool {

@@ -100,10 +100,7 @@ fn a_held_out_section_is_predicted_three_times_better_than_by_the_2001_method() 
         let (r1, n1) = model(&held, &config(true));
         assert_eq!(n0, 0);
         assert!(n1 > 100, "{n1} interpolated sites");
-        let (m0, m1) = (
-            misclassified(&r0, &g, &pts),
-            misclassified(&r1, &g, &pts),
-        );
+        let (m0, m1) = (misclassified(&r0, &g, &pts), misclassified(&r1, &g, &pts));
         eprintln!("section {k}: misclassified raw {m0:.4}, interpolated {m1:.4}");
         raw += m0;
         interp += m1;

@@ -158,7 +158,8 @@ fn bad_input_names_file_line_and_field() {
         e => panic!("{e}"),
     }
     let s = "hole_id,depth,azimuth,dip\n";
-    match err(C, Some(&format!("{s}A,0,360,-90\n")), I) {
+    // 360 is due north (read as 0); beyond it is an error.
+    match err(C, Some(&format!("{s}A,0,360.5,-90\n")), I) {
         CsvError::Value {
             file,
             field,

@@ -503,7 +503,8 @@ fn meshes_are_saved_with_the_model_as_region_attributes() {
 /// points, needles, non-planar faces, cancelling pockets).
 const DEMO_RESOLUTION: f64 = 8_000.0;
 
-/// The built-in demo model, built exactly as `terrane demo` does.
+/// The built-in demo model as `terrane demo` built it before the
+/// interpolated sites (issue 16).
 fn demo_model(resolution: f64) -> Model {
     demo_reconstruction(resolution).model
 }
@@ -511,7 +512,13 @@ fn demo_model(resolution: f64) -> Model {
 fn demo_reconstruction(resolution: f64) -> terrane::reconstruct::Reconstruction {
     use terrane::demo::cadomian;
     let data = cadomian::data(resolution);
-    let d = terrane::discretize::discretize(&data, &cadomian::config(resolution)).unwrap();
+    // The 2001 discretisation (observed sites only), on which these
+    // meshing measures were made: the interpolated sites add a raw Voronoi
+    // boundary at the default step whatever the resolution, which is the
+    // remeshing operator's input (issue 17), not the mesher's.
+    let mut cfg = cadomian::config(resolution);
+    cfg.interpolation.enabled = false;
+    let d = terrane::discretize::discretize(&data, &cfg).unwrap();
     terrane::reconstruct::reconstruct(
         &d.sites,
         &d.formations,

@@ -79,7 +79,10 @@ fn the_raw_demo_model_is_scored_against_the_geology() {
         smooth: None,
         ..Options::default()
     };
-    let model = build_model(&data, &cadomian::config(res), &opts).unwrap();
+    // The 2001 method: observed sites only.
+    let mut sites = cadomian::config(res);
+    sites.interpolation.enabled = false;
+    let model = build_model(&data, &sites, &opts).unwrap();
     let t = &data.formations;
     let s = score(&model, t, &Geology::new(res), &TruthOptions::default()).unwrap();
     assert!(

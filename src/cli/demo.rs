@@ -140,7 +140,12 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
 /// whole box and with each section held out in turn.
 fn truth(args: &Args, backend: Backend, ctx: &Context) -> Result<(), CliError> {
     let res = args.resolution;
-    let sites = cadomian::config(res);
+    // The 2001 method (observed sites only) and the interpolated sites
+    // between the data (the default).
+    let mut sites = cadomian::config(res);
+    sites.interpolation.enabled = false;
+    let mut interpolated = sites.clone();
+    interpolated.interpolation.enabled = true;
     let raw = Options {
         resolution: res,
         backend,
@@ -154,6 +159,8 @@ fn truth(args: &Args, backend: Backend, ctx: &Context) -> Result<(), CliError> {
     let variants: Vec<(&str, DiscretizeConfig, Options)> = vec![
         ("raw Voronoi", sites.clone(), raw),
         ("raw + smoothed", sites.clone(), smoothed),
+        ("interpolated", interpolated.clone(), raw),
+        ("interpolated + smoothed", interpolated, smoothed),
     ];
     let clock = std::time::Instant::now();
     let data = cadomian::data(res);

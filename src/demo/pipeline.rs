@@ -114,6 +114,8 @@ pub struct PipelineReport {
     pub reconstruction: Reconstruction,
     /// Number of sites.
     pub sites: usize,
+    /// Of which generated between the data by the interpolation rule.
+    pub interpolated: usize,
     /// Fraction of the sites inside the box whose point location gives
     /// back their own formation (1 = all).
     pub sites_honoured: f64,
@@ -337,6 +339,11 @@ pub fn run_with_progress(
     let hi = gz.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     Ok(PipelineReport {
         sites: d.sites.len(),
+        interpolated: d
+            .sites
+            .iter()
+            .filter(|s| s.rule == crate::discretize::Rule::Interpolated)
+            .count(),
         reconstruction: r,
         sites_honoured,
         stations: stations.len(),
@@ -353,8 +360,9 @@ impl fmt::Display for PipelineReport {
         let r = &self.reconstruction;
         writeln!(
             f,
-            "Cadomian demo: {} sites, back end {}",
+            "Cadomian demo: {} sites ({} interpolated between the data), back end {}",
             self.sites,
+            self.interpolated,
             r.backend.name()
         )?;
         writeln!(

@@ -418,7 +418,8 @@ mod tests {
     fn a_fault_lets_the_field_jump() {
         // Two blocks x < 5 and x > 5 with horizon z = 3 and z = 6 (a 3 m
         // throw): with the fault plane x = 5 cutting the smoothness rows the
-        // field honours both; without it, it cannot.
+        // field honours both with a flat field in each block; without it,
+        // it must ramp steeply between them.
         let b = Aabb {
             min: DVec3::ZERO,
             max: DVec3::splat(10.0),
@@ -455,14 +456,21 @@ mod tests {
         for v in &values {
             assert!((f.value(v.position) - f.levels[0]).abs() < 0.05, "{v:?}");
         }
+        // Away from the fault each block's field is the flat one: ∂φ/∂x = 0.
+        for x in [3.6, 6.4] {
+            let g = f.gradient(DVec3::new(x, 5.0, 3.0));
+            assert!(g.x.abs() < 0.05 && (g.z - 1.0).abs() < 0.05, "{x}: {g}");
+        }
+        // Without the cut the field fits the data only by ramping 3 m
+        // across 1.6 m between the blocks: somewhere |∂φ/∂x| > 1.
         let g = solve(grid, 1, &values, &grads, Weights::default(), &|_, _| false).unwrap();
-        let worst = values
-            .iter()
-            .map(|v| (g.value(v.position) - g.levels[0]).abs())
+        let steepest = (0..=40)
+            .map(|i| {
+                g.gradient(DVec3::new(4.0 + 0.05 * i as f64, 5.0, 3.0))
+                    .x
+                    .abs()
+            })
             .fold(0.0, f64::max);
-        assert!(
-            worst > 0.5,
-            "a continuous field cannot fit a 3 m throw: {worst}"
-        );
+        assert!(steepest > 1.0, "a continuous field must ramp: {steepest}");
     }
 }

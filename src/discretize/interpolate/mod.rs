@@ -17,7 +17,9 @@
 //!    constraints pointing to younger rock (polarity from the stratigraphic
 //!    order). Fault surfaces cut the field's smoothness.
 //! 2. **Horizons** ([`sample`]): points where φ equals each level, on
-//!    lattice lines at the discretisation step.
+//!    lattice lines at the model's step (`[discretize] step`, else 1/50 of
+//!    the box diagonal; not the sources' own steps: sparse data are where
+//!    pairs between the data are needed most).
 //! 3. **Pairs**: each horizon point becomes a pair at ±δ along the field's
 //!    gradient, the younger formation on the younging side, with δ growing
 //!    with the distance to the nearest observation (rule (e): the farther
@@ -53,6 +55,9 @@ pub struct Config {
     pub enabled: bool,
     /// Largest grid node count of the field (`interpolation_nodes`).
     pub max_nodes: usize,
+    /// Wanted node spacing of the field's grid, in steps (the node count
+    /// bound may coarsen it).
+    pub grid_spacing: f64,
     /// Weight of the field's smoothness against its data.
     pub smoothness: f64,
     /// Samples closer than this many steps to an observed site are left
@@ -74,6 +79,7 @@ impl Default for Config {
         Config {
             enabled: true,
             max_nodes: 12_000,
+            grid_spacing: 0.5,
             smoothness: 0.1,
             exclusion: 0.75,
             agreement: 2.0,
@@ -156,6 +162,8 @@ pub(crate) fn generate(
         min: frame.to_local(bbox.bounds.min),
         max: frame.to_local(bbox.bounds.max),
     };
+    // The model's resolution, not the data's sampling step: between sparse
+    // sections is where the generated pairs are needed.
     let step = ctx.cfg.step.unwrap_or(ctx.default_step);
     let delta0 = ctx.cfg.delta.unwrap_or(ctx.cfg.delta_fraction * step);
 
@@ -221,7 +229,7 @@ pub(crate) fn generate(
     let grid = Grid::covering(
         &b,
         GridSpec {
-            spacing: step,
+            spacing: cfg.grid_spacing * step,
             max_nodes: cfg.max_nodes,
         },
     );
