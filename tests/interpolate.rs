@@ -192,3 +192,54 @@ fn the_project_file_switches_the_rule() {
     assert!(e.contains("project.toml"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn map_contacts_no_longer_poke_needles_into_the_air() {
+    // The sites of a map contact pair lie on the topography; without a cap
+    // their cells reach far into the air (the needles of the 2001 method).
+    // Measured 1.5 δ above each map pair's midpoint, where the truth is air.
+    let data = cadomian::data(RES);
+    let g = Geology::new(RES);
+    let map_traces: Vec<_> = data
+        .traces
+        .iter()
+        .filter(|t| t.support == Support::Map)
+        .map(|t| t.provenance.clone())
+        .collect();
+    let mut rock_above = [0usize; 2];
+    let mut tested = 0;
+    for (slot, interpolate) in [(0, false), (1, true)] {
+        let d = discretize(&data, &config(interpolate)).unwrap();
+        let r = reconstruct(
+            &d.sites,
+            &d.formations,
+            &cadomian::extent().bounds,
+            &reconstruct::Config::default(),
+        )
+        .unwrap();
+        let ext = d.formations.exterior();
+        let mut probes = Vec::new();
+        for &[a, b] in &d.report.pairs {
+            let (sa, sb) = (&d.sites[a], &d.sites[b]);
+            let rock = |f| Some(f) != ext && d.formations.get(f).is_some();
+            if !map_traces.contains(&sa.observation) || !rock(sa.formation) || !rock(sb.formation) {
+                continue;
+            }
+            let delta = 0.5 * (sa.position - sb.position).length();
+            let p = 0.5 * (sa.position + sb.position) + DVec3::Z * (1.5 * delta);
+            if g.formation_at(&d.formations, p) == ext {
+                probes.push(p);
+            }
+        }
+        assert!(probes.len() > 50, "{} probes", probes.len());
+        tested = probes.len();
+        rock_above[slot] = r
+            .locate_many(&probes)
+            .iter()
+            .filter(|l| l.map(|l| Some(l.formation)) != Some(ext))
+            .count();
+    }
+    eprintln!("rock 1.5 δ above map pairs: raw {rock_above:?} of {tested}");
+    assert!(rock_above[0] > tested / 2, "{rock_above:?} of {tested}");
+    assert_eq!(rock_above[1], 0, "{rock_above:?} of {tested}");
+}

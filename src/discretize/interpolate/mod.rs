@@ -105,6 +105,9 @@ pub struct Report {
     /// Observed pairs without a measured orientation turned to the
     /// field's gradient.
     pub reoriented: usize,
+    /// Exterior sites put 2δ above the observed pairs of map contact
+    /// traces.
+    pub air_caps: usize,
     /// Why the rule made nothing, when it did not run.
     pub note: Option<String>,
 }
@@ -216,13 +219,15 @@ pub(crate) fn generate(
         }
     }
     report.constraints = (values.len(), gradients.len());
+    let mut out = air_caps(ctx, sites, pairs, &frame);
+    report.air_caps = out.len();
     if values.len() < 3 || gradients.is_empty() {
         report.note = Some(format!(
             "not interpolated: the series has {} contact pair(s) and {} orientation(s); the field needs at least 3 contacts and 1 orientation (dips on traces, orientation files)",
             values.len(),
             gradients.len()
         ));
-        return (Vec::new(), report);
+        return (out, report);
     }
 
     let faults = Triangles::new(fault_triangles(ctx, &frame));
@@ -243,7 +248,7 @@ pub(crate) fn generate(
         Ok(f) => f,
         Err(e) => {
             report.note = Some(format!("not interpolated: {e}"));
-            return (Vec::new(), report);
+            return (out, report);
         }
     };
     report.horizons = horizon_reports(&f, &values, &horizons, &order);
@@ -265,7 +270,6 @@ pub(crate) fn generate(
         .flatten()
         .map(|&i| &sites[i]);
     let contacts = ObservedSites::new(contact_sites, &frame, ctx);
-    let mut out = Vec::new();
     for hp in sample::horizon_points(&f, &b, step) {
         let k = horizons[hp.horizon];
         let (young, old) = (order[k], order[k + 1]);
@@ -325,6 +329,46 @@ pub(crate) fn generate(
         }
     }
     (out, report)
+}
+
+/// An exterior site 2δ above the midpoint of every observed pair of a map
+/// contact trace, when the project has a topography. The trace's sites lie
+/// on the topography and the map rule's air sites δ above it are a step
+/// apart, so without a cap the cell of a trace site reaches up to about
+/// `(step²/4 + δ²)/2δ` into the air (1.3 km at a 1 km step and δ = 100 m):
+/// the needles of rock through the topography of the 2001 method. With the
+/// cap it stops δ above the ground.
+fn air_caps(ctx: &Ctx, sites: &[Site], pairs: &[Pair], frame: &LocalFrame) -> Vec<Site> {
+    if terrain(ctx, frame).is_none() {
+        return Vec::new();
+    }
+    let map_traces: std::collections::HashSet<&Provenance> = ctx
+        .data
+        .traces
+        .iter()
+        .filter(|t| t.support == crate::data::Support::Map)
+        .map(|t| &t.provenance)
+        .collect();
+    let rock = |i: usize| {
+        ctx.formations
+            .get(sites[i].formation)
+            .is_some_and(|x| x.kind == FormationKind::Formation)
+    };
+    pairs
+        .iter()
+        .filter(|&&[a, c]| rock(a) && rock(c) && map_traces.contains(&sites[a].observation))
+        .map(|&[a, c]| {
+            let (pa, pc) = (sites[a].position, sites[c].position);
+            let delta = 0.5 * (pa - pc).length();
+            Site {
+                position: 0.5 * (pa + pc) + DVec3::Z * (2.0 * delta),
+                formation: ctx.exterior,
+                rule: Rule::Map,
+                observation: sites[a].observation.clone(),
+                side: None,
+            }
+        })
+        .collect()
 }
 
 /// Turns each observed pair of the series that no orientation controls
@@ -511,8 +555,8 @@ impl Report {
         }
         let _ = write!(
             s,
-            "\n  {} observed pair(s) without a measured dip turned to the field's gradient",
-            self.reoriented
+            "\n  {} observed pair(s) without a measured dip turned to the field's gradient, {} air site(s) capping map contact pairs",
+            self.reoriented, self.air_caps
         );
         let d = self.dropped;
         let _ = write!(
