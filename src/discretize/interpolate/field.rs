@@ -446,12 +446,23 @@ mod tests {
                 });
             }
         }
-        let grads = [2.0, 8.0].map(|x| GradientConstraint {
-            position: DVec3::new(x, 5.0, 5.0),
-            younging: DVec3::Z,
-            weight: 1.0,
-        });
-        let fault = |a: DVec3, b: DVec3| (a.x - 5.0) * (b.x - 5.0) < 0.0;
+        // Bedding measured flat in both blocks, on and between the horizons.
+        let mut grads = Vec::new();
+        for x in [1.0, 3.0, 7.0, 9.0] {
+            for y in [2.0, 8.0] {
+                for z in [3.0, 6.0] {
+                    grads.push(GradientConstraint {
+                        position: DVec3::new(x, y, z),
+                        younging: DVec3::Z,
+                        weight: 1.0,
+                    });
+                }
+            }
+        }
+        // Touching counts as crossing, as for fault triangles
+        // (`sample::segment_crosses_triangle`): nodes on the plane belong
+        // to neither block's smoothness.
+        let fault = |a: DVec3, b: DVec3| (a.x - 5.0) * (b.x - 5.0) <= 0.0;
         let f = solve(grid.clone(), 1, &values, &grads, Weights::default(), &fault).unwrap();
         for v in &values {
             assert!((f.value(v.position) - f.levels[0]).abs() < 0.05, "{v:?}");
@@ -461,16 +472,23 @@ mod tests {
             let g = f.gradient(DVec3::new(x, 5.0, 3.0));
             assert!(g.x.abs() < 0.05 && (g.z - 1.0).abs() < 0.05, "{x}: {g}");
         }
-        // Without the cut the field fits the data only by ramping 3 m
-        // across 1.6 m between the blocks: somewhere |∂φ/∂x| > 1.
+        // Without the cut no field honours both: going from a contact of
+        // the left block (4.2, 5, 3) to one of the right (5.8, 5, 6), φ must
+        // come back to its level while the flat bedding would raise it by 3
+        // over a path of length 3.4, so if both contacts are fitted to 0.25
+        // the gradient departs from Z by at least 2.5/3.4 somewhere on it.
         let g = solve(grid, 1, &values, &grads, Weights::default(), &|_, _| false).unwrap();
-        let steepest = (0..=40)
-            .map(|i| {
-                g.gradient(DVec3::new(4.0 + 0.05 * i as f64, 5.0, 3.0))
-                    .x
-                    .abs()
-            })
+        let (a, b) = (DVec3::new(4.2, 5.0, 3.0), DVec3::new(5.8, 5.0, 6.0));
+        let misfit = [a, b]
+            .map(|p| (g.value(p) - g.levels[0]).abs())
+            .into_iter()
             .fold(0.0, f64::max);
-        assert!(steepest > 1.0, "a continuous field must ramp: {steepest}");
+        let departure = (0..=100)
+            .map(|i| (g.gradient(a + (b - a) * (i as f64 / 100.0)) - DVec3::Z).length())
+            .fold(0.0, f64::max);
+        assert!(
+            misfit > 0.25 || departure > 0.5,
+            "a continuous field cannot honour a 3 m throw: misfit {misfit}, departure {departure}"
+        );
     }
 }
