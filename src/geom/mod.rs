@@ -8,5 +8,5 @@
 pub mod frame;
 pub mod predicates;
 
-pub use frame::{circumcenter, tet_volume, Aabb, LocalFrame};
+pub use frame::{circumcenter, point_triangle_distance, tet_volume, Aabb, LocalFrame};
 pub use predicates::{insphere, orient3d, Sign};

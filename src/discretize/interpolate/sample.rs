@@ -7,7 +7,7 @@ use rstar::primitives::{GeomWithData, Rectangle};
 use rstar::{RTree, AABB};
 
 use super::field::ScalarField;
-use crate::geom::Aabb;
+use crate::geom::{point_triangle_distance, Aabb};
 
 /// A point on a horizon with the field's younging direction there.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -143,9 +143,10 @@ impl Triangles {
             return false;
         }
         let env = AABB::from_corners((p - r).to_array(), (p + r).to_array());
-        self.tree
-            .locate_in_envelope_intersecting(&env)
-            .any(|t| point_triangle_distance(p, &self.tris[t.data]) <= r)
+        self.tree.locate_in_envelope_intersecting(&env).any(|t| {
+            let [a, b, c] = self.tris[t.data];
+            point_triangle_distance(p, a, b, c) <= r
+        })
     }
 }
 
@@ -172,45 +173,6 @@ pub fn segment_crosses_triangle(p: DVec3, q: DVec3, t: &[DVec3; 3]) -> bool {
     let e1 = orient(p, q, t[1], t[2]);
     let e2 = orient(p, q, t[2], t[0]);
     (e0 >= 0.0 && e1 >= 0.0 && e2 >= 0.0) || (e0 <= 0.0 && e1 <= 0.0 && e2 <= 0.0)
-}
-
-/// Euclidean distance from `p` to a triangle (Ericson, Real-Time Collision
-/// Detection §5.1.5, by Voronoi regions of the triangle).
-pub fn point_triangle_distance(p: DVec3, t: &[DVec3; 3]) -> f64 {
-    let [a, b, c] = *t;
-    let (ab, ac, ap) = (b - a, c - a, p - a);
-    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
-    if d1 <= 0.0 && d2 <= 0.0 {
-        return ap.length();
-    }
-    let bp = p - b;
-    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
-    if d3 >= 0.0 && d4 <= d3 {
-        return bp.length();
-    }
-    let vc = d1 * d4 - d3 * d2;
-    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
-        let v = d1 / (d1 - d3);
-        return (a + ab * v - p).length();
-    }
-    let cp = p - c;
-    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
-    if d6 >= 0.0 && d5 <= d6 {
-        return cp.length();
-    }
-    let vb = d5 * d2 - d1 * d6;
-    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
-        let w = d2 / (d2 - d6);
-        return (a + ac * w - p).length();
-    }
-    let va = d3 * d6 - d5 * d4;
-    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
-        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-        return (b + (c - b) * w - p).length();
-    }
-    let denom = 1.0 / (va + vb + vc);
-    let (v, w) = (vb * denom, vc * denom);
-    (a + ab * v + ac * w - p).length()
 }
 
 /// The topography as a height field: the highest triangle above (x, y).
@@ -266,15 +228,17 @@ impl Terrain {
 mod tests {
     use super::*;
 
+    fn dist(p: DVec3, t: &[DVec3; 3]) -> f64 {
+        point_triangle_distance(p, t[0], t[1], t[2])
+    }
+
     #[test]
     fn point_triangle_distance_by_region() {
         let t = [DVec3::ZERO, DVec3::X, DVec3::Y];
-        assert!((point_triangle_distance(DVec3::new(0.2, 0.2, 3.0), &t) - 3.0).abs() < 1e-12);
-        assert!(
-            (point_triangle_distance(DVec3::new(-1.0, -1.0, 0.0), &t) - 2f64.sqrt()).abs() < 1e-12
-        );
-        assert!((point_triangle_distance(DVec3::new(0.5, -2.0, 0.0), &t) - 2.0).abs() < 1e-12);
-        let h = point_triangle_distance(DVec3::new(1.0, 1.0, 0.0), &t);
+        assert!((dist(DVec3::new(0.2, 0.2, 3.0), &t) - 3.0).abs() < 1e-12);
+        assert!((dist(DVec3::new(-1.0, -1.0, 0.0), &t) - 2f64.sqrt()).abs() < 1e-12);
+        assert!((dist(DVec3::new(0.5, -2.0, 0.0), &t) - 2.0).abs() < 1e-12);
+        let h = dist(DVec3::new(1.0, 1.0, 0.0), &t);
         assert!((h - 0.5f64.sqrt()).abs() < 1e-12);
     }
 
