@@ -244,6 +244,13 @@ fn smoothed_sphere() -> Vec<(Method, f64, f64, SmoothReport)> {
         .collect()
 }
 
+/// Issue 6 asked for half the raw radius deviation; issue 16 retired that
+/// test. The raw interface of a sphere sampled by site pairs lies wholly
+/// outside it (the Voronoi vertices at +0.075 ± 0.009: bisectors of pairs
+/// along neighbouring radii meet beyond the sphere), so the raw deviation
+/// is a bias, not roughness; the smoothing is nearly volume-preserving
+/// and keeps a +0.038 mean offset, under which the RMS cannot go. What it
+/// does remove, the roughness, is what this test bounds.
 #[test]
 fn a_sphere_gets_rounder_and_keeps_its_sites() {
     for (method, raw, got, rep) in smoothed_sphere() {
@@ -253,21 +260,6 @@ fn a_sphere_gets_rounder_and_keeps_its_sites() {
         assert!(got <= 0.7 * raw, "{method:?}: {raw} -> {got}");
         assert!(rep.after.mean_dihedral < 0.25 * rep.before.mean_dihedral);
         assert!(rep.max_volume_change() < 0.1, "{:?}", rep.volumes);
-    }
-}
-
-/// The issue asks for half the raw deviation. The raw interface of a
-/// sphere sampled by site pairs lies wholly outside it (the Voronoi
-/// vertices at +0.075 ± 0.009: bisectors of pairs along neighbouring
-/// radii meet beyond the sphere), so the raw deviation is a bias, not
-/// roughness; the smoothing is nearly volume-preserving and leaves the
-/// smoothed interface's mean offset at +0.038, which alone is the half
-/// the test asks for: the RMS cannot get below it.
-#[test]
-#[ignore = "issue 6: the radius deviation drops 0.0757 -> 0.049, not to half (0.0379): the raw bias (+0.075) is kept as a +0.038 mean offset by the volume-preserving smoothing"]
-fn a_sphere_halves_its_radius_deviation() {
-    for (method, raw, got, _) in smoothed_sphere() {
-        assert!(got <= 0.5 * raw, "{method:?}: {raw} -> {got}");
     }
 }
 

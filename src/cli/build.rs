@@ -166,8 +166,9 @@ pub fn summary(r: &Reconstruction, status: &str) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "sites: {} used, {} outside the box, {} duplicates ({} with another formation), {} mirrors, {} fault sites recoloured in {} waves",
+        "sites: {} used ({} on the box moved inside), {} outside the box, {} duplicates ({} with another formation), {} mirrors, {} fault sites recoloured in {} waves",
         rep.sites_used,
+        rep.sites_on_box,
         rep.sites_outside,
         rep.duplicates,
         rep.duplicate_conflicts,

@@ -121,6 +121,40 @@ impl QuantisedFrame {
         (0..3).all(|k| p[k] > self.bounds.min[k] && p[k] < self.bounds.max[k])
     }
 
+    /// `p` (local) if it is strictly inside the box; a point a hair
+    /// inside if `p` lies on a box face, edge or corner (or beyond it by
+    /// less than a relative 1e-9 of the box size, the rounding of data
+    /// clipped to the box); `None` if it is outside.
+    ///
+    /// A site on a box plane is its own mirror, so its cell would be
+    /// empty: the observation would be lost and its neighbours' cells
+    /// would take its place (data clipped to the box, e.g. a map export or
+    /// a section drawn on the box face, all meet this). Moved inside by
+    /// `2⁻²⁰` of the box size along the plane's normal only, a pair of
+    /// sites straddling a contact that meets the face moves as one, so
+    /// their bisector, the contact, does not move at all.
+    pub fn admit(&self, p: DVec3) -> Option<DVec3> {
+        if self.strictly_inside(p) {
+            return Some(p);
+        }
+        let size = self.bounds.size().max_element();
+        let tol = 1e-9 * size;
+        let inset = self.snap(DVec3::splat(size * 2f64.powi(-20))).x;
+        let mut q = p;
+        for k in 0..3 {
+            let (lo, hi) = (self.bounds.min[k], self.bounds.max[k]);
+            if p[k] < lo - tol || p[k] > hi + tol {
+                return None;
+            }
+            if p[k] < lo + inset {
+                q[k] = lo + inset;
+            } else if p[k] > hi - inset {
+                q[k] = hi - inset;
+            }
+        }
+        Some(q)
+    }
+
     /// Box planes that `c` lies beyond, or nearly (within a relative
     /// 1e-9 of the box size): a cell with such a vertex may cross the
     /// plane. Erring towards "beyond" only adds a harmless mirror.
@@ -195,6 +229,34 @@ mod tests {
                 assert_eq!(f.snap(m), m);
             }
         }
+    }
+
+    #[test]
+    fn sites_on_the_box_are_moved_a_hair_inside() {
+        let b = Aabb {
+            min: DVec3::new(350_000.0, 5_400_000.0, -2000.0),
+            max: DVec3::new(360_000.0, 5_410_000.0, 500.0),
+        };
+        let f = QuantisedFrame::new(&b);
+        let inside = f.to_local(DVec3::new(355_000.0, 5_405_000.0, 0.0));
+        assert_eq!(f.admit(inside), Some(inside));
+        // On the west face, and a rounding error beyond it.
+        for x in [350_000.0, 350_000.0 - 1e-6] {
+            let p = f.to_local(DVec3::new(x, 5_405_000.0, 0.0));
+            let q = f.admit(p).unwrap();
+            assert!(f.strictly_inside(q));
+            assert_eq!(f.snap(q), q);
+            assert_eq!((q.y, q.z), (p.y, p.z), "moved along the normal only");
+            assert!(q.x - f.bounds.min.x < 0.01 && q.x > f.bounds.min.x);
+        }
+        // A corner moves along all three normals.
+        let c = f.admit(f.bounds.max).unwrap();
+        assert!(f.strictly_inside(c));
+        // Really outside: refused.
+        assert_eq!(
+            f.admit(f.to_local(DVec3::new(349_999.0, 5_405_000.0, 0.0))),
+            None
+        );
     }
 
     #[test]

@@ -121,6 +121,10 @@ pub struct Report {
     /// Sites on or outside the model box, not used (the box lattice of the
     /// `exterior` rule among them: exact clipping replaces it).
     pub sites_outside: usize,
+    /// Observed sites on a face of the box (or a rounding error beyond
+    /// it), moved a hair inside so that they are honoured
+    /// ([`QuantisedFrame::admit`]).
+    pub sites_on_box: usize,
     /// Sites at the position of an earlier site (the earlier one is used);
     /// how many of those had another formation.
     pub duplicates: usize,
@@ -244,14 +248,20 @@ pub fn reconstruct(
     let mut points = Vec::new();
     let mut site_point = vec![None; sites.len()];
     for (i, s) in sites.iter().enumerate() {
-        let p = frame.to_local(s.position);
-        if frame.strictly_inside(p) {
-            site_point[i] = Some(local.len() as u32);
-            local.push(p);
-            points.push(Point::Site(i as u32));
-        } else {
-            report.sites_outside += 1;
-        }
+        let p = match admit(&frame, s) {
+            Admitted::Inside(p) => p,
+            Admitted::OnBox(p) => {
+                report.sites_on_box += 1;
+                p
+            }
+            Admitted::Outside => {
+                report.sites_outside += 1;
+                continue;
+            }
+        };
+        site_point[i] = Some(local.len() as u32);
+        local.push(p);
+        points.push(Point::Site(i as u32));
     }
     if local.is_empty() {
         return Err(ReconstructError::NoSites { given: sites.len() });
@@ -280,6 +290,30 @@ pub fn reconstruct(
     r.derive_all()?;
     r.assemble()?;
     Ok(r)
+}
+
+/// Where a site goes in the local frame.
+pub(crate) enum Admitted {
+    Inside(DVec3),
+    OnBox(DVec3),
+    Outside,
+}
+
+/// The local point of site `s`: strictly inside, on the box and moved
+/// inside, or outside. The `exterior` rule's lattice on the box faces is
+/// outside: exact clipping replaces it.
+pub(crate) fn admit(frame: &QuantisedFrame, s: &Site) -> Admitted {
+    let p = frame.to_local(s.position);
+    if frame.strictly_inside(p) {
+        return Admitted::Inside(p);
+    }
+    if s.rule == crate::discretize::Rule::Exterior {
+        return Admitted::Outside;
+    }
+    match frame.admit(p) {
+        Some(q) => Admitted::OnBox(q),
+        None => Admitted::Outside,
+    }
 }
 
 impl State {

@@ -79,12 +79,18 @@ pub(crate) fn insert_sites(
         let idx = r.sites.len();
         r.sites.push(s.clone());
         r.state.site_point.push(None);
-        let p = r.frame.to_local(s.position);
-        if !r.frame.strictly_inside(p) {
-            rep.outside += 1;
-            r.report.sites_outside += 1;
-            continue;
-        }
+        let p = match super::admit(&r.frame, s) {
+            super::Admitted::Inside(p) => p,
+            super::Admitted::OnBox(p) => {
+                r.report.sites_on_box += 1;
+                p
+            }
+            super::Admitted::Outside => {
+                rep.outside += 1;
+                r.report.sites_outside += 1;
+                continue;
+            }
+        };
         let ins = r.tri_mut().insert(p)?;
         debug_assert_eq!(ins.index as usize, r.state.points.len());
         r.state.site_point[idx] = Some(ins.index);
