@@ -7,12 +7,11 @@ fn main() {
     println!("cargo:rerun-if-changed=build.rs");
     let pure = std::env::var_os("CARGO_FEATURE_PURE_RUST").is_some();
     let native = std::env::var_os("CARGO_FEATURE_NATIVE").is_some();
-    if pure || !native {
-        // `pure-rust` wins over `native`: nothing is compiled or linked.
-        return;
+    // `pure-rust` wins over `native`: then nothing is compiled or linked.
+    if native && !pure {
+        #[cfg(feature = "native")]
+        native_build::run();
     }
-    #[cfg(feature = "native")]
-    native_build::run();
 }
 
 #[cfg(feature = "native")]

@@ -68,10 +68,7 @@ fn model(interpolate: bool, backend: Backend) -> (Reconstruction, FormationId) {
         &disc.sites,
         &disc.formations,
         &d.extent.as_ref().unwrap().bounds,
-        &terrane::reconstruct::Config {
-            backend,
-            ..Default::default()
-        },
+        &terrane::reconstruct::Config { backend },
     )
     .unwrap();
     r.model.validate().unwrap();

@@ -223,7 +223,7 @@ fn section_draws_formation_colours() {
 /// `terrane build --smooth` writes the smoothed model and its report;
 /// `terrane smooth` does the same for a saved raw model; a bad method is
 /// a one-line user error. On the demo's data at its small resolution (the
-/// tests/data project still leaves 3 self-intersections: issue 6).
+/// tests/data project is `build_smooth_succeeds_on_the_example_project`).
 #[test]
 fn build_smooth_and_smooth_write_the_smoothed_model() {
     let proj = scratch("smooth-project");
@@ -274,4 +274,33 @@ fn build_smooth_and_smooth_write_the_smoothed_model() {
     for d in [&out, &raw, &proj] {
         std::fs::remove_dir_all(d).unwrap();
     }
+}
+
+/// `terrane build --smooth` on the example project (faults, a map, drill
+/// holes, surfaces, points: every reader) writes the smoothed model. It
+/// used to end with 3 self-intersections and exit 2 (issue 16, item 5).
+#[test]
+fn build_smooth_succeeds_on_the_example_project() {
+    let out = scratch("smooth-example");
+    let o = terrane(&[
+        "build",
+        &data("project.toml"),
+        "-o",
+        &out.display().to_string(),
+        "--smooth",
+        "--no-overview",
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        stdout.contains("(100.00%), self-intersections: 0"),
+        "{stdout}"
+    );
+    let file = terrane::io::native::load_model_dir(&out).unwrap();
+    file.model.validate().unwrap();
+    std::fs::remove_dir_all(&out).unwrap();
 }

@@ -4,7 +4,9 @@
 
 use terrane::delaunay::Backend;
 use terrane::demo::cadomian::SMALL_RESOLUTION;
-use terrane::demo::pipeline::{run, run_with_progress, Options, DEMO_SWEEPS};
+use terrane::demo::cadomian::{self, Geology};
+use terrane::demo::pipeline::{build_model, run, run_with_progress, Options, DEMO_SWEEPS};
+use terrane::demo::truth::{score, TruthOptions};
 
 #[test]
 fn the_demo_runs_end_to_end_on_every_back_end() {
@@ -35,7 +37,6 @@ fn the_demo_runs_end_to_end_on_every_back_end() {
         assert!(rep.smoothed, "{}", backend.name());
         assert_eq!(s.sites_honoured, s.sites_tested);
         assert_eq!(s.self_intersections, 0);
-        assert_eq!(rep.sites_honoured, 1.0);
         assert!(r.report.regions.len() >= 5, "{:?}", r.report.regions);
         assert!(
             r.report.fault_faces > 0,
@@ -144,4 +145,49 @@ fn the_smoothed_demo_keeps_every_site_and_its_topology() {
         rep.reconstruction.model.topology.num_regions()
     );
     std::fs::remove_dir_all(&out).unwrap();
+
+    // Judged against the demo's analytic geology, the written model (the
+    // interpolated sites, smoothed) beats the 2001 method's raw model on
+    // the same data: less misclassified volume and contacts nearer the
+    // true ones. (A site is in its own cell by construction: locating the
+    // sites proves nothing.)
+    let data = cadomian::data(SMALL_RESOLUTION);
+    let geology = Geology::new(SMALL_RESOLUTION);
+    let judge = |m: &terrane::topology::Model| {
+        score(m, &data.formations, &geology, &TruthOptions::default()).unwrap()
+    };
+    let new = judge(&loaded.model);
+    let mut sites = cadomian::config(SMALL_RESOLUTION);
+    sites.interpolation.enabled = false;
+    let raw_opts = Options {
+        resolution: SMALL_RESOLUTION,
+        smooth: None,
+        ..Options::default()
+    };
+    let raw = judge(&build_model(&data, &sites, &raw_opts).unwrap());
+    let median = |s: &terrane::demo::truth::TruthScore| s.contacts.as_ref().unwrap().median;
+    eprintln!(
+        "misclassified {:.4} vs raw {:.4}; contact median {:.1} m vs raw {:.1} m; spurious {:?} vs raw {:?}",
+        new.misclassified,
+        raw.misclassified,
+        median(&new),
+        median(&raw),
+        new.spurious(),
+        raw.spurious()
+    );
+    assert!(
+        new.misclassified < 0.8 * raw.misclassified,
+        "misclassified {} vs raw {}",
+        new.misclassified,
+        raw.misclassified
+    );
+    assert!(
+        median(&new) < 0.8 * median(&raw),
+        "contact median {} vs raw {}",
+        median(&new),
+        median(&raw)
+    );
+    let spurious_area =
+        |s: &terrane::demo::truth::TruthScore| -> f64 { s.spurious().iter().map(|x| x.1).sum() };
+    assert!(spurious_area(&new) <= spurious_area(&raw));
 }

@@ -53,6 +53,7 @@ pub mod point;
 pub mod pointcloud;
 pub mod quality;
 pub mod surface;
+pub mod thickness;
 pub mod trace;
 
 mod chain;
@@ -290,7 +291,8 @@ pub struct Config {
     /// `None` takes 1/50 of the model box diagonal.
     pub step: Option<f64>,
     /// δ of precisely known contacts (uncertainty 0) for sources that set
-    /// no `delta`; `None` takes `delta_fraction × step`.
+    /// no `delta`; `None` takes `delta_fraction × step`, held under a
+    /// quarter of the thinnest unit the data show ([`thickness`]).
     pub delta: Option<f64>,
     /// δ of a precisely known contact relative to the step. The paper
     /// takes δ "very close to 0" for precise contacts (§3.1); a tenth of
@@ -459,6 +461,8 @@ pub(crate) struct Ctx<'a> {
     pub data: &'a GeoData,
     pub cfg: &'a Config,
     pub default_step: f64,
+    /// The thinnest unit the data show, which bounds the default δ.
+    pub thinnest: Option<thickness::UnitThickness>,
     pub formations: &'a FormationTable,
     pub exterior: FormationId,
     pub undetermined: FormationId,
@@ -482,7 +486,13 @@ impl Ctx<'_> {
         let precise = src
             .and_then(|s| s.delta)
             .or(self.cfg.delta)
-            .unwrap_or(self.cfg.delta_fraction * step);
+            .unwrap_or_else(|| {
+                thickness::default_delta(
+                    step,
+                    self.cfg.delta_fraction,
+                    self.thinnest.map(|t| t.thickness),
+                )
+            });
         check_positive(Some(precise), "delta", &context)?;
         let unc = uncertainty.max(src.map(|s| s.uncertainty).unwrap_or(0.0));
         if !(unc >= 0.0 && unc.is_finite()) {
@@ -689,10 +699,12 @@ pub fn discretize(data: &GeoData, cfg: &Config) -> Result<Discretization, Discre
         .map(|e| e.bounds.diagonal() / 50.0)
         .filter(|s| *s > 0.0)
         .unwrap_or(1.0);
+    let thinnest = thickness::thinnest_unit(&formations, data);
     let ctx = Ctx {
         data,
         cfg,
         default_step,
+        thinnest,
         formations: &formations,
         exterior,
         undetermined,
@@ -723,6 +735,7 @@ pub fn discretize(data: &GeoData, cfg: &Config) -> Result<Discretization, Discre
         }
     }
     report.skipped = skipped;
+    report.thinnest = thinnest;
     report.thin.extend(thin);
     quality::thin_units(&ctx, &sites, &mut report);
     report.conflicts = quality::conflicts(&ctx, &sites, &report);

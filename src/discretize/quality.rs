@@ -148,6 +148,9 @@ pub struct QualityReport {
     pub conflict_tolerance: f64,
     /// Thin units.
     pub thin: Vec<ThinUnit>,
+    /// The thinnest unit the data show, which bounds the default δ
+    /// ([`super::thickness`]).
+    pub thinnest: Option<super::thickness::UnitThickness>,
     /// Observations that made no site.
     pub skipped: Vec<Skipped>,
     /// Site pairs across a contact (indices of the two sites), from which
@@ -234,6 +237,17 @@ impl QualityReport {
         }
         if self.conflicts.len() > 20 {
             let _ = writeln!(o, "  … and {} more", self.conflicts.len() - 20);
+        }
+        if let Some(t) = &self.thinnest {
+            let name = formations
+                .get(t.formation)
+                .map(|f| f.name.as_str())
+                .unwrap_or("?");
+            let _ = writeln!(
+                o,
+                "thinnest unit: {name}, {:.4} thick (10th percentile of {} measurements); the default δ stays under a quarter of it",
+                t.thickness, t.measurements
+            );
         }
         let _ = writeln!(o, "thin units: {}", self.thin.len());
         for t in self.thin.iter().take(20) {

@@ -168,7 +168,13 @@ pub(crate) fn generate(
     // The model's resolution, not the data's sampling step: between sparse
     // sections is where the generated pairs are needed.
     let step = ctx.cfg.step.unwrap_or(ctx.default_step);
-    let delta0 = ctx.cfg.delta.unwrap_or(ctx.cfg.delta_fraction * step);
+    let delta0 = ctx.cfg.delta.unwrap_or_else(|| {
+        super::thickness::default_delta(
+            step,
+            ctx.cfg.delta_fraction,
+            ctx.thinnest.map(|t| t.thickness),
+        )
+    });
 
     // Horizon k lies between order[k] (younger) and order[k + 1].
     let mut values = Vec::new();
