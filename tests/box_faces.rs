@@ -7,9 +7,12 @@ use terrane::data::{
     Contact, Formation, FormationId, GeoData, ModelExtent, Provenance, Support, Trace, TraceKind,
 };
 use terrane::delaunay::Backend;
-use terrane::discretize::{discretize, Config};
+use terrane::discretize::Config;
 use terrane::geom::Aabb;
-use terrane::reconstruct::{reconstruct, Reconstruction};
+use terrane::reconstruct::Reconstruction;
+
+#[path = "support/columns.rs"]
+mod columns;
 
 const L: f64 = 4000.0;
 const STEP: f64 = 200.0;
@@ -63,33 +66,13 @@ fn model(interpolate: bool, backend: Backend) -> (Reconstruction, FormationId) {
         ..Config::default()
     };
     cfg.interpolation.enabled = interpolate;
-    let disc = discretize(&d, &cfg).unwrap();
-    let r = reconstruct(
-        &disc.sites,
-        &disc.formations,
-        &d.extent.as_ref().unwrap().bounds,
-        &terrane::reconstruct::Config { backend },
-    )
-    .unwrap();
-    r.model.validate().unwrap();
-    (r, a)
+    (columns::build(&d, &cfg, backend).1, a)
 }
 
 /// The model's contact depth in the column at (x, y): the A/B change
 /// found by bisection to a millimetre.
 fn model_contact(r: &Reconstruction, a: FormationId, x: f64, y: f64) -> f64 {
-    let is_a = |z: f64| r.locate(DVec3::new(x, y, z)).map(|l| l.formation) == Some(a);
-    let (mut lo, mut hi) = (-1999.0, -1.0);
-    assert!(is_a(hi) && !is_a(lo), "A over B at ({x}, {y})");
-    while hi - lo > 1e-3 {
-        let m = 0.5 * (lo + hi);
-        if is_a(m) {
-            hi = m;
-        } else {
-            lo = m;
-        }
-    }
-    0.5 * (lo + hi)
+    columns::boundary_z(r, a, (x, y), (-1.0, -1999.0), 1e-3)
 }
 
 /// Contact errors (m) one metre inside the south and north faces.

@@ -8,7 +8,9 @@ use terrane::data::{
 };
 use terrane::discretize::{discretize, Config};
 use terrane::geom::Aabb;
-use terrane::reconstruct::reconstruct;
+
+#[path = "support/columns.rs"]
+mod columns;
 
 const TOP: f64 = -500.0;
 /// The middle unit's thickness: less than 2δ of the default run (the box
@@ -54,36 +56,17 @@ fn data() -> (GeoData, FormationId) {
 /// The largest error of the model's top and base of B in columns on the
 /// sections and between them, and whether the sites report flags B thin.
 fn contact_error(d: &GeoData, cfg: &Config, b: FormationId) -> (f64, bool) {
-    let disc = discretize(d, cfg).unwrap();
-    let r = reconstruct(
-        &disc.sites,
-        &disc.formations,
-        &d.extent.as_ref().unwrap().bounds,
-        &terrane::reconstruct::Config::default(),
-    )
-    .unwrap();
-    r.model.validate().unwrap();
+    let (disc, r) = columns::build(d, cfg, terrane::reconstruct::Config::default().backend);
     let mut worst: f64 = 0.0;
     for i in 0..20 {
         for j in 0..17 {
             let (x, y) = (500.0 + i as f64 * 450.0, 1000.0 + j as f64 * 500.0);
-            let in_b = |z: f64| r.locate(DVec3::new(x, y, z)).map(|l| l.formation) == Some(b);
             let mid = TOP - 0.5 * THICKNESS;
-            assert!(in_b(mid), "B at ({x}, {y}, {mid})");
-            // Bisect from B's middle to 300 m above and below it.
+            // From B's middle to 300 m above and below it.
             for far in [mid + 300.0, mid - 300.0] {
-                assert!(!in_b(far));
-                let (mut inside, mut outside) = (mid, far);
-                while (inside - outside).abs() > 1e-3 {
-                    let m = 0.5 * (inside + outside);
-                    if in_b(m) {
-                        inside = m;
-                    } else {
-                        outside = m;
-                    }
-                }
+                let z = columns::boundary_z(&r, b, (x, y), (mid, far), 1e-3);
                 let truth = if far > mid { TOP } else { TOP - THICKNESS };
-                worst = worst.max((0.5 * (inside + outside) - truth).abs());
+                worst = worst.max((z - truth).abs());
             }
         }
     }

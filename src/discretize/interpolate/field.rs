@@ -270,7 +270,20 @@ pub fn solve(
     let hmin = grid.h.min_element();
     let mut rows: Vec<Row> = Vec::with_capacity(nodes * 6 + values.len() + 3 * gradients.len());
     smoothness_rows(&grid, weights.smoothness, cut, &mut rows);
+    // A datum whose trilinear stencil reaches across a fault would tie the
+    // far block to this one's level and, through the smoothness, tilt it:
+    // within a cell of a fault the observed sites speak for themselves.
+    let straddles = |p: DVec3| {
+        grid.stencil(p).iter().any(|&(i, _, _)| {
+            let n = grid.n;
+            let (x, y, z) = (i % n[0], (i / n[0]) % n[1], i / (n[0] * n[1]));
+            cut(p, grid.node(x, y, z))
+        })
+    };
     for v in values {
+        if straddles(v.position) {
+            continue;
+        }
         let w = weights.value * v.weight / hmin;
         let mut cols: Vec<(usize, f64)> = grid
             .stencil(v.position)
@@ -281,6 +294,9 @@ pub fn solve(
         rows.push(Row { cols, rhs: 0.0 });
     }
     for g in gradients {
+        if straddles(g.position) {
+            continue;
+        }
         let n = g.younging.normalize();
         let t1 = n.any_orthonormal_vector();
         let t2 = n.cross(t1);

@@ -15,7 +15,11 @@
 //!    pair placed along a measured orientation (rule (d), surfaces, PCA
 //!    normals) and every orientation of a series formation are gradient
 //!    constraints pointing to younger rock (polarity from the stratigraphic
-//!    order). Fault surfaces cut the field's smoothness.
+//!    order). Fault surfaces cut the field's smoothness, and a datum whose
+//!    stencil reaches across a fault is left to its observed sites.
+//!    Faults given as points and orientations get their own field first
+//!    ([`fault`]): their surface is discretised as fault site pairs as far
+//!    as the fault's data reach, and cuts the series' field likewise.
 //! 2. **Horizons** ([`sample`]): points where φ equals each level, on
 //!    lattice lines at the model's step (`[discretize] step`, else 1/50 of
 //!    the box diagonal; not the sources' own steps: sparse data are where
@@ -35,6 +39,7 @@
 //! `interpolate = false` in `[discretize]` skips all of this and gives
 //! exactly the sites of the 2001 method.
 
+pub mod fault;
 pub mod field;
 pub mod sample;
 
@@ -110,6 +115,10 @@ pub struct Report {
     pub air_caps: usize,
     /// Why the rule made nothing, when it did not run.
     pub note: Option<String>,
+    /// Faults interpolated from their points and orientations.
+    pub faults: Vec<fault::FaultReport>,
+    /// Faults named by points that could not be interpolated, and why.
+    pub fault_notes: Vec<String>,
 }
 
 /// One horizon of the report.
@@ -227,6 +236,50 @@ pub(crate) fn generate(
     report.constraints = (values.len(), gradients.len());
     let mut out = air_caps(ctx, sites, pairs, &frame);
     report.air_caps = out.len();
+
+    let grid = Grid::covering(
+        &b,
+        GridSpec {
+            spacing: cfg.grid_spacing * step,
+            max_nodes: cfg.max_nodes,
+        },
+    );
+    let weights = Weights {
+        smoothness: cfg.smoothness,
+        ..Weights::default()
+    };
+    let terrain = terrain(ctx, &frame);
+    // A pair's site `q`, δ from its surface, must be inside the box and
+    // below the ground with room for the map's air sites.
+    let inside = |q: DVec3, delta: f64| {
+        (0..3).all(|a| q[a] > b.min[a] + delta0 && q[a] < b.max[a] - delta0)
+            && terrain
+                .as_ref()
+                .and_then(|t| t.elevation(q.x, q.y))
+                .is_none_or(|z| q.z < z - 2.0 * delta0 - delta)
+    };
+    let grow = |d_obs: f64| (delta0 + cfg.delta_growth * d_obs).min(cfg.max_delta_fraction * step);
+    let (point_faults, notes) = fault::fault_surfaces(
+        ctx.data,
+        &frame,
+        (&grid, &b),
+        terrain.as_ref(),
+        step,
+        weights,
+    );
+    report.fault_notes = notes;
+    let (fault_sites, fault_reports) = fault::fault_pairs(
+        &point_faults,
+        ctx.data,
+        sites,
+        (&frame, &b, ctx.undetermined),
+        (step, cfg.exclusion * step),
+        &grow,
+        &inside,
+    );
+    out.extend(fault_sites);
+    report.faults = fault_reports;
+
     if values.len() < 3 || gradients.is_empty() {
         report.note = Some(format!(
             "not interpolated: the series has {} contact pair(s) and {} orientation(s); the field needs at least 3 contacts and 1 orientation (dips on traces, orientation files)",
@@ -237,19 +290,9 @@ pub(crate) fn generate(
     }
 
     let faults = Triangles::new(fault_triangles(ctx, &frame));
-    let grid = Grid::covering(
-        &b,
-        GridSpec {
-            spacing: cfg.grid_spacing * step,
-            max_nodes: cfg.max_nodes,
-        },
-    );
     report.grid = Some((grid.n, grid.h));
-    let weights = Weights {
-        smoothness: cfg.smoothness,
-        ..Weights::default()
-    };
-    let cut = |p: DVec3, q: DVec3| faults.crosses(p, q);
+    let cut =
+        |p: DVec3, q: DVec3| faults.crosses(p, q) || point_faults.iter().any(|f| f.crosses(p, q));
     let f = match field::solve(grid, horizons.len(), &values, &gradients, weights, &cut) {
         Ok(f) => f,
         Err(e) => {
@@ -260,7 +303,6 @@ pub(crate) fn generate(
     report.horizons = horizon_reports(&f, &values, &horizons, &order);
     report.reoriented = reorient(sites, pairs, &f, &frame, &rank);
 
-    let terrain = terrain(ctx, &frame);
     let observed = ObservedSites::new(sites.iter(), &frame, ctx);
     // Only contacts exclude: the map's ground sites and a drill hole's
     // interior sites say which formation is there, not where a contact is.
@@ -285,20 +327,15 @@ pub(crate) fn generate(
             report.dropped.near_data += 1;
             continue;
         }
-        let delta = (delta0 + cfg.delta_growth * d_obs).min(cfg.max_delta_fraction * step);
+        let delta = grow(d_obs);
         let (plus, minus) = (p + hp.younging * delta, p - hp.younging * delta);
-        let inside = |q: DVec3| {
-            (0..3).all(|a| q[a] > b.min[a] + delta0 && q[a] < b.max[a] - delta0)
-                && terrain
-                    .as_ref()
-                    .and_then(|t| t.elevation(q.x, q.y))
-                    .is_none_or(|z| q.z < z - 2.0 * delta0 - delta)
-        };
-        if !inside(plus) || !inside(minus) {
+        if !inside(plus, delta) || !inside(minus, delta) {
             report.dropped.outside += 1;
             continue;
         }
-        if faults.within(p, 0.5 * step) {
+        let near_fault =
+            |r: f64| faults.within(p, r) || point_faults.iter().any(|f| f.within(p, r));
+        if near_fault(0.5 * step) {
             report.dropped.fault += 1;
             continue;
         }
@@ -535,6 +572,7 @@ impl Report {
         let mut s = String::from("interpolation:");
         if let Some(n) = &self.note {
             let _ = write!(s, " {n}");
+            self.write_faults(&mut s);
             return s;
         }
         let (v, g) = self.constraints;
@@ -570,6 +608,21 @@ impl Report {
             "\n  samples left out: {} outside the box or above the topography, {} near a fault, {} near data, {} against nearby data",
             d.outside, d.fault, d.near_data, d.disagree
         );
+        self.write_faults(&mut s);
         s
+    }
+
+    fn write_faults(&self, s: &mut String) {
+        use std::fmt::Write as _;
+        for f in &self.faults {
+            let _ = write!(
+                s,
+                "\n  fault {}: surface from {} point(s) and {} orientation(s), {} pairs generated",
+                f.name, f.points, f.orientations, f.pairs
+            );
+        }
+        for n in &self.fault_notes {
+            let _ = write!(s, "\n  {n}");
+        }
     }
 }
