@@ -6,7 +6,7 @@
 use glam::{DVec2, DVec3};
 use terrane::data::{
     Attitude, Contact, Formation, FormationId, GeoData, ModelExtent, Orientation,
-    OrientationTarget, PointKind, PointObservation, Polarity, Provenance, Support, Trace,
+    OrientationTarget, PointKind, PointObservation, Polarity, Provenance, Support, Trace, TraceDip,
     TraceKind,
 };
 use terrane::discretize::Config;
@@ -36,7 +36,7 @@ fn contact_z(x: f64, z: f64) -> f64 {
     }
 }
 
-fn data() -> (GeoData, FormationId) {
+fn data(as_trace: bool) -> (GeoData, FormationId) {
     let mut d = GeoData::default();
     let a = d.formations.insert(Formation::new("A")).unwrap();
     let b = d.formations.insert(Formation::new("B")).unwrap();
@@ -44,23 +44,45 @@ fn data() -> (GeoData, FormationId) {
         object: Some("F1".into()),
         ..Provenance::line(file, line)
     };
-    // The fault trace on the map: ten points 20 m below the top of the
-    // box, and two dip measurements.
-    for k in 0..10 {
-        let (y, z) = (200.0 + 400.0 * k as f64, -20.0);
-        d.points.push(PointObservation {
-            position: DVec3::new(fault_x(z), y, z),
-            kind: PointKind::Fault("F1".into()),
-            provenance: prov("faults.csv", k + 2),
+    // The fault trace on the map, 20 m below the top of the box: ten
+    // points and two dip measurements, or one trace with its dips.
+    let top: Vec<DVec3> = (0..10)
+        .map(|k| DVec3::new(fault_x(-20.0), 200.0 + 400.0 * k as f64, -20.0))
+        .collect();
+    let dip = || Attitude::from_dip_direction(FAULT_DIP, 90.0, Polarity::Normal).unwrap();
+    if as_trace {
+        d.traces.push(Trace {
+            name: "F1".into(),
+            kind: TraceKind::Fault,
+            support: Support::Map,
+            dips: vec![(0..10)
+                .map(|k| {
+                    (k % 5 == 2).then_some(TraceDip {
+                        dip: FAULT_DIP,
+                        dip_direction: 90.0,
+                    })
+                })
+                .collect()],
+            polylines: vec![top],
+            uncertainty: 0.0,
+            provenance: Provenance::object("faults.pl", "F1", 1),
         });
-    }
-    for (k, y) in [1000.0, 3000.0].into_iter().enumerate() {
-        d.orientations.push(Orientation {
-            position: DVec3::new(fault_x(-20.0), y, -20.0),
-            attitude: Attitude::from_dip_direction(FAULT_DIP, 90.0, Polarity::Normal).unwrap(),
-            target: OrientationTarget::Fault("F1".into()),
-            provenance: prov("fault_orientations.csv", k as u64 + 2),
-        });
+    } else {
+        for (k, &p) in top.iter().enumerate() {
+            d.points.push(PointObservation {
+                position: p,
+                kind: PointKind::Fault("F1".into()),
+                provenance: prov("faults.csv", k as u64 + 2),
+            });
+        }
+        for k in [2, 7] {
+            d.orientations.push(Orientation {
+                position: top[k],
+                attitude: dip(),
+                target: OrientationTarget::Fault("F1".into()),
+                provenance: prov("fault_orientations.csv", k as u64),
+            });
+        }
     }
     // Two sections across the fault, each contact drawn up to the fault,
     // and flat bedding measured in both blocks.
@@ -104,8 +126,8 @@ fn data() -> (GeoData, FormationId) {
     (d, a)
 }
 
-fn model(interpolate: bool) -> (Reconstruction, FormationId, String) {
-    let (d, a) = data();
+fn model(interpolate: bool, as_trace: bool) -> (Reconstruction, FormationId, String) {
+    let (d, a) = data(as_trace);
     let mut cfg = Config {
         step: Some(STEP),
         ..Config::default()
@@ -144,14 +166,13 @@ fn contact_depth(r: &Reconstruction, a: FormationId, x: f64, y: f64) -> f64 {
     columns::boundary_z(r, a, (x, y), (-400.0, -1600.0), 1e-2)
 }
 
-#[test]
-fn fault_points_and_orientations_make_a_fault_surface() {
+fn check_fault_surface(as_trace: bool) {
     // The true fault within the box: 4 km along strike, 2 km deep at a
     // dip of 73.3°.
     let true_area = L * 2000.0 / FAULT_DIP.to_radians().sin();
-    let (raw, _, _) = model(false);
+    let (raw, _, _) = model(false, as_trace);
     let (raw_area, _, _) = fault_faces(&raw);
-    let (r, a, report) = model(true);
+    let (r, a, report) = model(true, as_trace);
     let (area, median, max) = fault_faces(&r);
     eprintln!(
         "{report}\nfault area: {:.2} km² (raw {:.2}, truth {:.2}); distance to the plane median {median:.1} m, max {max:.1} m",
@@ -163,10 +184,11 @@ fn fault_points_and_orientations_make_a_fault_surface() {
         report.contains("fault F1: surface from 10 point(s) and 2 orientation(s)"),
         "{report}"
     );
-    // The 2001 rule makes a small pair at each point; the interpolated
+    // The 2001 rules make a small pair at each point, or a strip of pairs
+    // along the trace at the top of the box; the interpolated
     // surface covers most of the fault (it stops half a step inside the
     // box and under the pairs of the two points nearest each end).
-    assert!(raw_area < 0.1 * true_area, "{raw_area}");
+    assert!(raw_area < 0.5 * true_area, "{raw_area}");
     assert!(area > 0.7 * true_area && area < 1.1 * true_area, "{area}");
     // Its faces lie on the plane: the bisectors of pairs ±δ about the
     // field's zero level, which the data fix to within the grid's
@@ -182,4 +204,14 @@ fn fault_points_and_orientations_make_a_fault_surface() {
         assert!((got - z).abs() < 0.25 * STEP, "at x = {x}: {got} vs {z}");
         assert_eq!(contact_z(x, z), z);
     }
+}
+
+#[test]
+fn fault_points_and_orientations_make_a_fault_surface() {
+    check_fault_surface(false);
+}
+
+#[test]
+fn a_fault_trace_with_dips_makes_a_fault_surface() {
+    check_fault_surface(true);
 }

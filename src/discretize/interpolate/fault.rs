@@ -1,5 +1,5 @@
-//! Fault surfaces from fault points and orientations: each named fault
-//! gets its own implicit field, and its zero level, as far as the fault's
+//! Fault surfaces from fault points, fault traces and orientations: each
+//! named fault gets its own implicit field, and its zero level, as far as the fault's
 //! data reach, is discretised along the whole surface.
 //!
 //! The 2001 rule turns a fault point into one pair (along a measured
@@ -32,7 +32,9 @@ use rstar::RTree;
 
 use super::field::{self, GradientConstraint, Grid, ScalarField, ValueConstraint, Weights};
 use super::sample::Terrain;
-use crate::data::{FormationId, GeoData, OrientationTarget, PointKind, Provenance};
+use crate::data::{
+    Attitude, FormationId, GeoData, OrientationTarget, PointKind, Polarity, Provenance, TraceKind,
+};
 use crate::discretize::pointcloud::symmetric_eigen;
 use crate::discretize::{Rule, Side, Site};
 use crate::geom::{Aabb, LocalFrame};
@@ -49,6 +51,8 @@ pub struct FaultSurface {
     pub field: ScalarField,
     /// Points and orientations it was fitted to.
     pub data: (usize, usize),
+    /// Provenances of the observations it was read from.
+    pub sources: Vec<Provenance>,
     origin: DVec3,
     strike: DVec3,
     dip: DVec3,
@@ -94,28 +98,81 @@ struct FaultData {
     provenance: Provenance,
     points: Vec<DVec3>,
     orientations: Vec<(DVec3, DVec3)>,
+    /// Provenances of the observations (points, traces) it was read from.
+    sources: Vec<Provenance>,
 }
 
-/// The faults named by fault points, in order of first appearance.
-fn fault_data(data: &GeoData, frame: &LocalFrame) -> Vec<FaultData> {
+/// The faults named by fault points and fault traces, in order of first
+/// appearance. A trace that `on_surface` says lies on an interpreted
+/// fault surface is that surface's outcrop, already a fault: left out.
+fn fault_data(
+    data: &GeoData,
+    frame: &LocalFrame,
+    on_surface: &dyn Fn(&[DVec3]) -> bool,
+) -> Vec<FaultData> {
     let mut out: Vec<FaultData> = Vec::new();
+    let mut entry = |name: &str, prov: &Provenance| -> usize {
+        match out.iter().position(|f| f.name == name) {
+            Some(i) => {
+                if !out[i].sources.contains(prov) {
+                    out[i].sources.push(prov.clone());
+                }
+                i
+            }
+            None => {
+                out.push(FaultData {
+                    name: name.to_string(),
+                    provenance: fault_provenance(prov, name),
+                    points: Vec::new(),
+                    orientations: Vec::new(),
+                    sources: vec![prov.clone()],
+                });
+                out.len() - 1
+            }
+        }
+    };
+    let mut points: Vec<(usize, DVec3)> = Vec::new();
+    let mut dips: Vec<(usize, DVec3, DVec3)> = Vec::new();
     for p in &data.points {
         let PointKind::Fault(name) = &p.kind else {
             continue;
         };
-        if !p.position.is_finite() {
+        if p.position.is_finite() {
+            points.push((entry(name, &p.provenance), frame.to_local(p.position)));
+        }
+    }
+    for t in &data.traces {
+        if t.kind != TraceKind::Fault {
             continue;
         }
-        let q = frame.to_local(p.position);
-        match out.iter_mut().find(|f| &f.name == name) {
-            Some(f) => f.points.push(q),
-            None => out.push(FaultData {
-                name: name.clone(),
-                provenance: fault_provenance(&p.provenance, name),
-                points: vec![q],
-                orientations: Vec::new(),
-            }),
+        let local: Vec<DVec3> = t
+            .polylines
+            .iter()
+            .flatten()
+            .filter(|p| p.is_finite())
+            .map(|&p| frame.to_local(p))
+            .collect();
+        if local.is_empty() || on_surface(&local) {
+            continue;
         }
+        let i = entry(&t.name, &t.provenance);
+        for (line, row) in t.polylines.iter().zip(&t.dips) {
+            for (p, d) in line.iter().zip(row) {
+                let a = d.and_then(|d| {
+                    Attitude::from_dip_direction(d.dip, d.dip_direction, Polarity::Normal).ok()
+                });
+                if let (Some(a), true) = (a, p.is_finite()) {
+                    dips.push((i, frame.to_local(*p), a.normal));
+                }
+            }
+        }
+        points.extend(local.into_iter().map(|q| (i, q)));
+    }
+    for (i, q) in points {
+        out[i].points.push(q);
+    }
+    for (i, q, n) in dips {
+        out[i].orientations.push((q, n));
     }
     for o in &data.orientations {
         if let OrientationTarget::Fault(name) = &o.target {
@@ -186,7 +243,8 @@ fn exit_distance(b: &Aabb, p: DVec3, dir: DVec3) -> f64 {
     t.max(0.0)
 }
 
-/// Fits every fault named by fault points on `grid` (the series' grid
+/// Fits every fault named by fault points or fault traces (but for traces
+/// that `on_surface` says lie on an interpreted fault surface) on `grid` (the series' grid
 /// over the box `b`, local frame): the surfaces, and a note for each
 /// fault that could not be fitted.
 pub fn fault_surfaces(
@@ -194,12 +252,13 @@ pub fn fault_surfaces(
     frame: &LocalFrame,
     (grid, b): (&Grid, &Aabb),
     terrain: Option<&Terrain>,
+    on_surface: &dyn Fn(&[DVec3]) -> bool,
     step: f64,
     weights: Weights,
 ) -> (Vec<FaultSurface>, Vec<String>) {
     let mut surfaces = Vec::new();
     let mut notes = Vec::new();
-    for f in fault_data(data, frame) {
+    for f in fault_data(data, frame, on_surface) {
         let Some(n0) = reference_normal(&f) else {
             notes.push(format!(
                 "fault {}: {} point(s) and no orientation do not define a surface",
@@ -284,6 +343,7 @@ pub fn fault_surfaces(
             name: f.name,
             provenance: f.provenance,
             data: (f.points.len(), f.orientations.len()),
+            sources: f.sources,
             origin: centroid,
             strike,
             dip,
@@ -322,7 +382,6 @@ pub struct FaultReport {
 /// field gives them, so that they and the generated sites make one fault.
 pub(crate) fn fault_pairs(
     surfaces: &[FaultSurface],
-    data: &GeoData,
     sites: &mut [Site],
     ctx: (&LocalFrame, &Aabb, FormationId),
     spacing: (f64, f64),
@@ -334,12 +393,7 @@ pub(crate) fn fault_pairs(
     let mut out = Vec::new();
     let mut reports = Vec::new();
     for f in surfaces {
-        let own: std::collections::HashSet<&Provenance> = data
-            .points
-            .iter()
-            .filter(|p| matches!(&p.kind, PointKind::Fault(n) if *n == f.name))
-            .map(|p| &p.provenance)
-            .collect();
+        let own: std::collections::HashSet<&Provenance> = f.sources.iter().collect();
         let mut observed = Vec::new();
         for s in sites.iter_mut() {
             if s.rule != Rule::Fault || !own.contains(&s.observation) {
@@ -444,7 +498,15 @@ mod tests {
                 max_nodes: 20_000,
             },
         );
-        let (s, notes) = fault_surfaces(&d, &frame, (&grid, &b), None, 200.0, Weights::default());
+        let (s, notes) = fault_surfaces(
+            &d,
+            &frame,
+            (&grid, &b),
+            None,
+            &|_| false,
+            200.0,
+            Weights::default(),
+        );
         assert!(notes.is_empty(), "{notes:?}");
         let f = &s[0];
         assert_eq!(f.data, (9, 1));

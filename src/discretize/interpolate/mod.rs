@@ -259,18 +259,25 @@ pub(crate) fn generate(
                 .is_none_or(|z| q.z < z - 2.0 * delta0 - delta)
     };
     let grow = |d_obs: f64| (delta0 + cfg.delta_growth * d_obs).min(cfg.max_delta_fraction * step);
+    let faults = Triangles::new(fault_triangles(ctx, &frame));
+    // A fault trace within a step of an interpreted fault surface along
+    // most of its length is that surface's outcrop.
+    let on_surface = |pts: &[DVec3]| {
+        let near = pts.iter().filter(|&&p| faults.within(p, step)).count();
+        !faults.is_empty() && near as f64 >= 0.8 * pts.len() as f64
+    };
     let (point_faults, notes) = fault::fault_surfaces(
         ctx.data,
         &frame,
         (&grid, &b),
         terrain.as_ref(),
+        &on_surface,
         step,
         weights,
     );
     report.fault_notes = notes;
     let (fault_sites, fault_reports) = fault::fault_pairs(
         &point_faults,
-        ctx.data,
         sites,
         (&frame, &b, ctx.undetermined),
         (step, cfg.exclusion * step),
@@ -289,7 +296,6 @@ pub(crate) fn generate(
         return (out, report);
     }
 
-    let faults = Triangles::new(fault_triangles(ctx, &frame));
     report.grid = Some((grid.n, grid.h));
     let cut =
         |p: DVec3, q: DVec3| faults.crosses(p, q) || point_faults.iter().any(|f| f.crosses(p, q));
