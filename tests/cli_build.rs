@@ -220,6 +220,25 @@ fn section_draws_formation_colours() {
     std::fs::remove_dir_all(&out).unwrap();
 }
 
+/// Runs `terrane build PROJECT -o OUT --smooth --no-overview`, asserts it
+/// succeeded with every site honoured and no self-intersection, and
+/// returns the written model.
+fn build_smoothed(project: &str, out: &Path) -> terrane::io::native::ModelFile {
+    let o_dir = out.display().to_string();
+    let o = terrane(&["build", project, "-o", &o_dir, "--smooth", "--no-overview"]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        stdout.contains("(100.00%), self-intersections: 0"),
+        "{stdout}"
+    );
+    terrane::io::native::load_model_dir(out).unwrap()
+}
+
 /// `terrane build --smooth` writes the smoothed model and its report;
 /// `terrane smooth` does the same for a saved raw model; a bad method is
 /// a one-line user error. On the demo's data at its small resolution (the
@@ -233,19 +252,7 @@ fn build_smooth_and_smooth_write_the_smoothed_model() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let project = proj.join("project.toml").display().to_string();
     let out = scratch("smooth");
-    let o_dir = out.display().to_string();
-    let o = terrane(&["build", &project, "-o", &o_dir, "--smooth", "--no-overview"]);
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{stdout}{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    assert!(
-        stdout.contains("(100.00%), self-intersections: 0"),
-        "{stdout}"
-    );
-    let file = terrane::io::native::load_model_dir(&out).unwrap();
+    let file = build_smoothed(&project, &out);
     let t = &file.model.topology;
     assert!(
         t.faces().all(|f| t.face_loops(f)[0].len() == 3),
@@ -282,25 +289,7 @@ fn build_smooth_and_smooth_write_the_smoothed_model() {
 #[test]
 fn build_smooth_succeeds_on_the_example_project() {
     let out = scratch("smooth-example");
-    let o = terrane(&[
-        "build",
-        &data("project.toml"),
-        "-o",
-        &out.display().to_string(),
-        "--smooth",
-        "--no-overview",
-    ]);
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{stdout}{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    assert!(
-        stdout.contains("(100.00%), self-intersections: 0"),
-        "{stdout}"
-    );
-    let file = terrane::io::native::load_model_dir(&out).unwrap();
+    let file = build_smoothed(&data("project.toml"), &out);
     file.model.validate().unwrap();
     std::fs::remove_dir_all(&out).unwrap();
 }

@@ -234,7 +234,8 @@ pub(crate) fn generate(
         }
     }
     report.constraints = (values.len(), gradients.len());
-    let mut out = air_caps(ctx, sites, pairs, &frame);
+    let terrain = terrain(ctx, &frame);
+    let mut out = air_caps(ctx, sites, pairs, terrain.is_some());
     report.air_caps = out.len();
 
     let grid = Grid::covering(
@@ -248,7 +249,6 @@ pub(crate) fn generate(
         smoothness: cfg.smoothness,
         ..Weights::default()
     };
-    let terrain = terrain(ctx, &frame);
     // A pair's site `q`, δ from its surface, must be inside the box and
     // below the ground with room for the map's air sites.
     let inside = |q: DVec3, delta: f64| {
@@ -387,8 +387,8 @@ pub(crate) fn generate(
 /// `(step²/4 + δ²)/2δ` into the air (1.3 km at a 1 km step and δ = 100 m):
 /// the needles of rock through the topography of the 2001 method. With the
 /// cap it stops δ above the ground.
-fn air_caps(ctx: &Ctx, sites: &[Site], pairs: &[Pair], frame: &LocalFrame) -> Vec<Site> {
-    if terrain(ctx, frame).is_none() {
+fn air_caps(ctx: &Ctx, sites: &[Site], pairs: &[Pair], topography: bool) -> Vec<Site> {
+    if !topography {
         return Vec::new();
     }
     let map_traces: std::collections::HashSet<&Provenance> = ctx
