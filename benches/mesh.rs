@@ -58,9 +58,7 @@ fn demo_model(resolution: f64) -> Model {
         &d.sites,
         &d.formations,
         &cadomian::extent().bounds,
-        &terrane::reconstruct::Config {
-            backend: terrane::delaunay::Backend::Pure,
-        },
+        &terrane::reconstruct::Config::on(terrane::delaunay::Backend::Pure),
     )
     .unwrap()
     .model

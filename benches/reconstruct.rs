@@ -90,7 +90,7 @@ fn bench_build(c: &mut Criterion) {
         let mut secs = Vec::new();
         for &b in &backends {
             let t0 = Instant::now();
-            let r = reconstruct(&sites, &t, &bounds(), &Config { backend: b }).unwrap();
+            let r = reconstruct(&sites, &t, &bounds(), &Config::on(b)).unwrap();
             let dt = t0.elapsed().as_secs_f64();
             r.model.validate().unwrap();
             secs.push(dt);
@@ -113,7 +113,7 @@ fn bench_build(c: &mut Criterion) {
         }
         for &b in &backends {
             group.bench_with_input(BenchmarkId::new(b.name(), n), &n, |bench, _| {
-                bench.iter(|| reconstruct(&sites, &t, &bounds(), &Config { backend: b }).unwrap())
+                bench.iter(|| reconstruct(&sites, &t, &bounds(), &Config::on(b)).unwrap())
             });
         }
     }

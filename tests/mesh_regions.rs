@@ -523,9 +523,7 @@ fn demo_reconstruction(resolution: f64) -> terrane::reconstruct::Reconstruction 
         &d.sites,
         &d.formations,
         &cadomian::extent().bounds,
-        &terrane::reconstruct::Config {
-            backend: terrane::delaunay::Backend::Pure,
-        },
+        &terrane::reconstruct::Config::on(terrane::delaunay::Backend::Pure),
     )
     .unwrap()
 }

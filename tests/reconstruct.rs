@@ -81,7 +81,7 @@ fn layers(shift: DVec3) -> (Vec<Site>, FormationTable, Aabb) {
 }
 
 fn build(sites: &[Site], t: &FormationTable, b: &Aabb, backend: Backend) -> Reconstruction {
-    let r = reconstruct(sites, t, b, &Config { backend }).unwrap();
+    let r = reconstruct(sites, t, b, &Config::on(backend)).unwrap();
     r.model.validate().unwrap();
     r
 }

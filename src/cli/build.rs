@@ -81,8 +81,14 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
         })?
         .bounds;
     let spin = Progress::spinner(ctx, "reconstructing formations");
-    let r = reconstruct(&d.sites, &d.formations, &bounds, &Config { backend })
-        .map_err(reconstruct_error)?;
+    let metric = cfg.metric().map_err(CliError::user)?;
+    let r = reconstruct(
+        &d.sites,
+        &d.formations,
+        &bounds,
+        &Config { backend, metric },
+    )
+    .map_err(reconstruct_error)?;
     let t_model = spin.finish(format!("{} regions", r.report.regions.len()));
     let status = match r.model.validate() {
         Ok(()) => "valid".to_string(),
@@ -103,6 +109,7 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     file.crs = project.crs.clone();
     file.units = project.units;
     file.sites = r.sites.clone();
+    file.metric = metric;
     let format = if args.binary {
         NativeFormat::Binary
     } else {
@@ -176,6 +183,14 @@ pub fn summary(r: &Reconstruction, status: &str) -> String {
         rep.recoloured,
         rep.recolour_waves
     );
+    let m = r.frame.metric;
+    if !m.is_isotropic() {
+        let _ = writeln!(
+            s,
+            "metric: anisotropic, distances along x, y, z weighted {}, {}, {}",
+            m.scale.x, m.scale.y, m.scale.z
+        );
+    }
     let _ = writeln!(
         s,
         "{:>8}  {:<24} {:>8} {:>16} {:>7}",

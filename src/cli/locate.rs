@@ -126,7 +126,10 @@ pub fn rebuild(
         &file.sites,
         &file.formations,
         &file.bounds,
-        &Config { backend },
+        &Config {
+            backend,
+            metric: file.metric,
+        },
     )
     .map_err(|e| CliError::user(format!("{}: {e}", path.display())))?;
     // The rebuilt partition must be the saved one for its region numbers

@@ -181,14 +181,7 @@ pub fn build_model(
         .as_ref()
         .map(|e| e.bounds)
         .unwrap_or(cadomian::extent().bounds);
-    let r = reconstruct(
-        &d.sites,
-        &d.formations,
-        &bounds,
-        &Config {
-            backend: opts.backend,
-        },
-    )?;
+    let r = reconstruct(&d.sites, &d.formations, &bounds, &Config::on(opts.backend))?;
     r.model.validate()?;
     let Some(sweeps) = opts.smooth else {
         return Ok(r.model);
@@ -231,14 +224,7 @@ pub fn run_with_progress(
     lap("sites", &mut timings);
     let bounds = cadomian::extent().bounds;
     stage("model", 0, 0);
-    let r = reconstruct(
-        &d.sites,
-        &d.formations,
-        &bounds,
-        &Config {
-            backend: opts.backend,
-        },
-    )?;
+    let r = reconstruct(&d.sites, &d.formations, &bounds, &Config::on(opts.backend))?;
     r.model.validate()?;
     lap("model", &mut timings);
     stage("locate", 0, 0);

@@ -233,6 +233,9 @@ pub enum DiscretizeError {
         /// Known names.
         known: String,
     },
+    /// `[discretize] anisotropy` is not one the reconstruction can use.
+    #[error("[discretize] anisotropy: {0}")]
+    Anisotropy(#[from] crate::geom::MetricError),
     /// The adjacency check could not triangulate the sites.
     #[error("adjacency check: {0}")]
     Delaunay(#[from] DelaunayError),
@@ -274,6 +277,10 @@ pub struct ProjectOptions {
     pub interpolate: Option<bool>,
     /// Largest node count of the interpolated field's grid.
     pub interpolation_nodes: Option<usize>,
+    /// Ranges of continuity along strike, dip and normal: the metric of
+    /// the Voronoi cells (default: Euclidean).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub anisotropy: Option<crate::geom::Anisotropy>,
 }
 
 /// Parameters shared by every rule, overridden per source.
@@ -326,6 +333,10 @@ pub struct Config {
     pub quality: quality::Config,
     /// Interpolated contact sites between the data.
     pub interpolation: interpolate::Config,
+    /// The metric of the Voronoi cells ([`crate::geom::Anisotropy`];
+    /// `None`: Euclidean). The adjacency check uses it too, since it
+    /// decides which sites are neighbours in the reconstruction.
+    pub anisotropy: Option<crate::geom::Anisotropy>,
 }
 
 impl Default for Config {
@@ -347,6 +358,7 @@ impl Default for Config {
             point: point::Config::default(),
             quality: quality::Config::default(),
             interpolation: interpolate::Config::default(),
+            anisotropy: None,
         }
     }
 }
@@ -398,7 +410,25 @@ impl Config {
         if let Some(n) = o.interpolation_nodes {
             c.interpolation.max_nodes = n;
         }
+        c.anisotropy = o.anisotropy;
         c
+    }
+
+    /// The metric of the reconstruction this configuration asks for.
+    ///
+    /// ```
+    /// use terrane::discretize::Config;
+    /// use terrane::geom::Anisotropy;
+    /// let mut c = Config::default();
+    /// assert!(c.metric().unwrap().is_isotropic());
+    /// c.anisotropy = Some(Anisotropy { azimuth: 0.0, dip: 0.0, ratio: [8.0, 8.0, 1.0] });
+    /// assert_eq!(c.metric().unwrap().scale.z, 8.0);
+    /// ```
+    pub fn metric(&self) -> Result<crate::geom::Metric, DiscretizeError> {
+        match &self.anisotropy {
+            None => Ok(crate::geom::Metric::ISOTROPIC),
+            Some(a) => Ok(crate::geom::Metric::from_anisotropy(a)?),
+        }
     }
 
     /// Checks every length is positive and `k` is at least 3.
@@ -417,6 +447,7 @@ impl Config {
                 context: cx.to_string(),
             });
         }
+        self.metric()?;
         Ok(())
     }
 }

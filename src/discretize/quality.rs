@@ -366,7 +366,12 @@ pub(crate) fn run(
             return Ok((sites, report));
         }
         let frame = LocalFrame::around(&sites.iter().map(|s| s.position).collect::<Vec<_>>());
-        let local: Vec<DVec3> = sites.iter().map(|s| frame.to_local(s.position)).collect();
+        // Neighbours in the reconstruction's metric.
+        let metric = ctx.cfg.metric()?;
+        let local: Vec<DVec3> = sites
+            .iter()
+            .map(|s| metric.apply(frame.to_local(s.position)))
+            .collect();
         let (edges, rep) = match delaunay_edges(&local) {
             Ok(x) => x,
             Err(e @ (DelaunayError::TooFewPoints { .. } | DelaunayError::AllCoplanar { .. })) => {

@@ -6,7 +6,9 @@
 //! UTM-size coordinates (~10^6–10^7 m) lose no significant digits.
 
 pub mod frame;
+pub mod metric;
 pub mod predicates;
 
 pub use frame::{circumcenter, point_triangle_distance, tet_volume, Aabb, LocalFrame};
+pub use metric::{Anisotropy, Metric, MetricError};
 pub use predicates::{insphere, orient3d, Sign};

@@ -88,6 +88,10 @@ pub struct ModelFile {
     /// realise (`crate::mesh::MeshSet`); absent in files without meshes.
     #[serde(default, skip_serializing_if = "crate::mesh::MeshSet::is_empty")]
     pub meshes: crate::mesh::MeshSet,
+    /// The metric the cells were made with (`[discretize] anisotropy`;
+    /// absent: Euclidean), so that a rebuild from the sites is this model.
+    #[serde(default, skip_serializing_if = "crate::geom::Metric::is_isotropic")]
+    pub metric: crate::geom::Metric,
 }
 
 impl ModelFile {
@@ -108,6 +112,7 @@ impl ModelFile {
             sites: Vec::new(),
             model,
             meshes: crate::mesh::MeshSet::default(),
+            metric: crate::geom::Metric::ISOTROPIC,
         }
     }
 }
@@ -468,6 +473,13 @@ fn check_finite(name: &str, file: &ModelFile) -> Result<(), NativeError> {
         if !p.is_finite() {
             return Err(bad(field.into(), format!("{p} is not finite")));
         }
+    }
+    let scale = file.metric.scale;
+    if !(scale.is_finite() && scale.min_element() > 0.0) {
+        return Err(bad(
+            "metric.scale".into(),
+            format!("{scale} is not a positive factor on every axis"),
+        ));
     }
     for (i, s) in file.sites.iter().enumerate() {
         if !s.position.is_finite() {

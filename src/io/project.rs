@@ -58,6 +58,15 @@ struct DiscretizeTable {
     exterior: Option<bool>,
     interpolate: Option<bool>,
     interpolation_nodes: Option<Spanned<i64>>,
+    anisotropy: Option<Spanned<AnisotropyTable>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AnisotropyTable {
+    azimuth: f64,
+    dip: f64,
+    ratio: [f64; 3],
 }
 
 #[derive(Deserialize)]
@@ -265,6 +274,24 @@ impl Ctx<'_> {
                     v.get_ref()
                 ),
             )),
+        }
+    }
+
+    /// An anisotropy the reconstruction can use (axes along the box).
+    fn anisotropy(
+        &self,
+        s: &Option<Spanned<AnisotropyTable>>,
+    ) -> Result<Option<crate::geom::Anisotropy>, ProjectError> {
+        let Some(t) = s else { return Ok(None) };
+        let v = t.get_ref();
+        let a = crate::geom::Anisotropy {
+            azimuth: if v.azimuth == 360.0 { 0.0 } else { v.azimuth },
+            dip: v.dip,
+            ratio: v.ratio,
+        };
+        match crate::geom::Metric::from_anisotropy(&a) {
+            Ok(_) => Ok(Some(a)),
+            Err(e) => Err(self.invalid(self.at(t), "anisotropy", e.to_string())),
         }
     }
 
@@ -481,6 +508,7 @@ pub fn read_project_str(file: &str, text: &str, base: &Path) -> Result<Project, 
                 exterior: d.exterior,
                 interpolate: d.interpolate,
                 interpolation_nodes: cx.node_count(&d.interpolation_nodes)?,
+                anisotropy: cx.anisotropy(&d.anisotropy)?,
             }
         }
     };

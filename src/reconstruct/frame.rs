@@ -26,8 +26,17 @@
 //! Eight far points (corners of a cube several box sizes wide) enclose
 //! everything, so every site's cell is bounded and the crossing test is a
 //! test on its Voronoi vertices.
+//!
+//! # Anisotropy
+//!
+//! Under a [`Metric`] (a positive factor per axis) the frame is the
+//! transformed space: local coordinates are `scale ⊙ (p − origin)`,
+//! rounded to the quantum, and the box is the transformed box, still
+//! axis-aligned, so everything above holds there unchanged. Positions of
+//! the model (a linear image of the transformed diagram, so faces stay
+//! planar) are [`QuantisedFrame::to_model`] of the transformed ones.
 
-use crate::geom::Aabb;
+use crate::geom::{Aabb, Metric};
 use glam::DVec3;
 
 /// Bits of the box size resolved by the quantum.
@@ -56,13 +65,34 @@ pub struct QuantisedFrame {
     pub quantum: f64,
     /// The box in local coordinates (multiples of `quantum`).
     pub bounds: Aabb,
+    /// The metric: local coordinates are `metric.scale ⊙ (p − origin)`.
+    pub metric: Metric,
 }
 
 impl QuantisedFrame {
-    /// The frame of the model box `b`.
+    /// The frame of the model box `b` (Euclidean distance).
     pub fn new(b: &Aabb) -> QuantisedFrame {
+        QuantisedFrame::with_metric(b, Metric::ISOTROPIC)
+    }
+
+    /// The frame of the model box `b` in the space where `metric` is the
+    /// Euclidean distance.
+    ///
+    /// ```
+    /// use terrane::geom::{Aabb, Metric};
+    /// use terrane::reconstruct::QuantisedFrame;
+    /// use glam::DVec3;
+    /// let b = Aabb { min: DVec3::ZERO, max: DVec3::new(1000.0, 1000.0, 100.0) };
+    /// let m = Metric { scale: DVec3::new(1.0, 1.0, 10.0) };
+    /// let f = QuantisedFrame::with_metric(&b, m);
+    /// assert_eq!(f.bounds.size(), DVec3::splat(1000.0));
+    /// let q = f.to_local(DVec3::new(500.0, 500.0, 60.0));
+    /// assert_eq!(q, DVec3::new(0.0, 0.0, 100.0));
+    /// assert_eq!(f.to_model(q), DVec3::new(0.0, 0.0, 10.0));
+    /// ```
+    pub fn with_metric(b: &Aabb, metric: Metric) -> QuantisedFrame {
         let origin = b.center();
-        let size = b.size().max_element().max(f64::MIN_POSITIVE);
+        let size = metric.apply(b.size()).max_element().max(f64::MIN_POSITIVE);
         let quantum = 2f64.powi(size.log2().ceil() as i32 - QUANTUM_BITS);
         let mut f = QuantisedFrame {
             origin,
@@ -71,6 +101,7 @@ impl QuantisedFrame {
                 min: DVec3::ZERO,
                 max: DVec3::ZERO,
             },
+            metric,
         };
         f.bounds = Aabb {
             min: f.to_local(b.min),
@@ -87,12 +118,24 @@ impl QuantisedFrame {
 
     /// User coordinates to the quantised local frame.
     pub fn to_local(&self, p: DVec3) -> DVec3 {
-        self.snap(p - self.origin)
+        self.snap(self.unrounded(p))
+    }
+
+    /// User coordinates to the local frame without rounding (for point
+    /// location).
+    pub fn unrounded(&self, p: DVec3) -> DVec3 {
+        self.metric.apply(p - self.origin)
     }
 
     /// Local frame to user coordinates.
     pub fn to_world(&self, p: DVec3) -> DVec3 {
-        p + self.origin
+        self.to_model(p) + self.origin
+    }
+
+    /// Local frame to the model's frame (user coordinates minus
+    /// `origin`, no metric): where the model's vertices live.
+    pub fn to_model(&self, p: DVec3) -> DVec3 {
+        self.metric.unapply(p)
     }
 
     /// The coordinate of box plane `plane` (0, 1: x min, max; 2, 3: y; 4,

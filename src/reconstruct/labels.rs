@@ -199,6 +199,7 @@ impl Reconstruction {
         let mut model = Model::new();
         model.geometry.origin = self.frame.origin;
         self.state.regions(&mut model);
+        let frame = self.frame;
         let st = &mut self.state;
         st.vertex_of.clear();
         st.face_of.clear();
@@ -211,7 +212,7 @@ impl Reconstruction {
                 .map(|k| {
                     *st.vertex_of
                         .entry(*k)
-                        .or_insert_with(|| model.add_vertex(st.centres[k]))
+                        .or_insert_with(|| model.add_vertex(frame.to_model(st.centres[k])))
                 })
                 .collect();
             let f = model.add_face_of_kind(&vs, front, back, kind)?;

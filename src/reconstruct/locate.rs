@@ -125,7 +125,7 @@ fn in_box(b: &crate::geom::Aabb, q: DVec3) -> bool {
 }
 
 pub(crate) fn locate(r: &Reconstruction, p: DVec3) -> Option<Located> {
-    let q = p - r.frame.origin;
+    let q = r.frame.unrounded(p);
     if !in_box(&r.frame.bounds, q) {
         return None;
     }
@@ -157,7 +157,7 @@ pub(crate) fn locate_many(r: &Reconstruction, points: &[DVec3]) -> Vec<Option<Lo
             chunk
                 .iter()
                 .map(|&p| {
-                    let q = p - frame.origin;
+                    let q = frame.unrounded(p);
                     if !in_box(&frame.bounds, q) {
                         return None;
                     }

@@ -66,7 +66,7 @@ pub use locate::Located;
 use crate::data::{FormationId, FormationKind, FormationTable};
 use crate::delaunay::{Backend, Tetrahedralization, Triangulation};
 use crate::discretize::{Side, Site};
-use crate::geom::Aabb;
+use crate::geom::{Aabb, Metric};
 use crate::topology::{EulerSummary, FaceId, Model, RegionId, VertexId};
 use dual::VertexKey;
 use glam::DVec3;
@@ -75,16 +75,30 @@ use rayon::prelude::*;
 use std::collections::{BTreeMap, HashMap};
 
 /// Options of a reconstruction.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Config {
     /// The Delaunay back end.
     pub backend: Backend,
+    /// The distance the cells are made with ([`Metric`]; Euclidean by
+    /// default): the diagram of the transformed sites, mapped back.
+    pub metric: Metric,
 }
 
 impl Default for Config {
     fn default() -> Config {
         Config {
             backend: Backend::Pure,
+            metric: Metric::ISOTROPIC,
+        }
+    }
+}
+
+impl Config {
+    /// The default configuration on back end `backend`.
+    pub fn on(backend: Backend) -> Config {
+        Config {
+            backend,
+            ..Config::default()
         }
     }
 }
@@ -242,7 +256,7 @@ pub fn reconstruct(
             });
         }
     }
-    let frame = QuantisedFrame::new(bounds);
+    let frame = QuantisedFrame::with_metric(bounds, cfg.metric);
     let mut report = Report::default();
     let mut local = Vec::new();
     let mut points = Vec::new();

@@ -202,6 +202,7 @@ pub(crate) fn insert_sites(
     r.state.region = r.state.region.iter().map(|x| map[x]).collect();
 
     // Local edit of the model.
+    let frame = r.frame;
     let st = &mut r.state;
     let kill: Vec<FaceId> = old_pairs
         .iter()
@@ -222,7 +223,7 @@ pub(crate) fn insert_sites(
             .map(|k| {
                 *st.vertex_of
                     .entry(*k)
-                    .or_insert_with(|| r.model.add_vertex(st.centres[k]))
+                    .or_insert_with(|| r.model.add_vertex(frame.to_model(st.centres[k])))
             })
             .collect();
         let f = r.model.add_face_of_kind(&vs, front, back, kind)?;

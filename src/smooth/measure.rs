@@ -253,7 +253,7 @@ pub fn measure(r: &Reconstruction, model: &Model, raw: &[DVec3], report: &mut Sm
         .par_iter()
         .filter(|&&(p, g)| {
             inside(
-                super::mesh::point_position(r, p),
+                r.frame.to_model(super::mesh::point_position(r, p)),
                 g,
                 &pts,
                 &tris,

@@ -88,6 +88,7 @@ pub use error::SmoothError;
 
 use crate::reconstruct::Reconstruction;
 use crate::topology::{Model, RegionId};
+use glam::DVec3;
 
 /// How vertices move in a sweep.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -312,6 +313,14 @@ pub fn smooth_with_progress(
         )));
     }
     let mut model = r.model.clone();
+    // Under an anisotropic metric the Delaunay balls, the allowed balls
+    // and the curvature live in the transformed space: smooth there (the
+    // reconstruction's proof that sites stay inside holds there) and map
+    // the result back, a linear map that keeps every containment.
+    let metric = r.frame.metric;
+    if !metric.is_isotropic() {
+        map_positions(&mut model, |p| metric.apply(p));
+    }
     let mut report = SmoothReport::default();
     let mut pairs = mesh::face_pairs(r);
     report.split_vertices = mesh::split_degree_four(&mut model, &mut pairs)?;
@@ -359,8 +368,26 @@ pub fn smooth_with_progress(
     report.after.curvature_deviation = curvature::curvature_deviation(&bm);
     progress(SmoothStep::Measuring);
     bm.write_positions(&mut model);
-    let raw = mesh::triangulate(&mut model, &bm)?;
+    let mut raw = mesh::triangulate(&mut model, &bm)?;
+    if !metric.is_isotropic() {
+        map_positions(&mut model, |p| metric.unapply(p));
+        raw.iter_mut().for_each(|p| *p = metric.unapply(*p));
+    }
     model.validate().map_err(SmoothError::Invalid)?;
     measure::measure(r, &model, &raw, &mut report);
     Ok((model, report))
+}
+
+/// Moves every vertex of `model` by `f` and refits the face planes.
+fn map_positions(model: &mut Model, f: impl Fn(DVec3) -> DVec3) {
+    let vs: Vec<_> = model.topology.vertices().collect();
+    for v in vs {
+        if let Some(p) = model.position(v) {
+            model.geometry.positions.set(v, Some(f(p)));
+        }
+    }
+    let fs: Vec<_> = model.topology.faces().collect();
+    for face in fs {
+        model.refit_plane(face);
+    }
 }

@@ -17,7 +17,10 @@ pub fn build(d: &GeoData, cfg: &Config, backend: Backend) -> (Discretization, Re
         &disc.sites,
         &disc.formations,
         &d.extent.as_ref().expect("the data set its box").bounds,
-        &terrane::reconstruct::Config { backend },
+        &terrane::reconstruct::Config {
+            backend,
+            metric: cfg.metric().unwrap(),
+        },
     )
     .unwrap();
     r.model.validate().unwrap();
