@@ -16,8 +16,8 @@
 //!    normals) and every orientation of a series formation are gradient
 //!    constraints pointing to younger rock (polarity from the stratigraphic
 //!    order). Observed sites inside a formation that are not across one
-//!    of the series' horizons (a drill hole's interval, points, either
-//!    side of an intrusion's contact; not the map's ground) are inequalities: φ
+//!    of the series' horizons (a map's ground, a drill hole's interval,
+//!    points, either side of an intrusion's contact) are inequalities: φ
 //!    there must lie between the levels of the formation's base and top,
 //!    held by an active set (a violated bound becomes `φ = level`, see
 //!    [`field::solve_with_intervals`]). Fault surfaces cut the field's smoothness, and a datum whose
@@ -245,14 +245,9 @@ pub(crate) fn generate(
     }
     report.constraints = (values.len(), gradients.len());
     // Observed sites inside a formation (not across a horizon of the
-    // series, whose midpoints are already value data: a drill hole's
-    // interval, a point, a side of an intrusion's contact) bound φ between
-    // the levels of the formation's top and base horizons. Not the map's
-    // ground sites: its outcrop pattern is already given by its contact
-    // traces, and a bound held at an isolated ground site pins the horizon
-    // to the surface there, between pairs the ground then leaves out (on
-    // the 1000 m demo that opened handles: Saint-Malo genus 1 -> 3,
-    // metavolcanics 0 -> 1).
+    // series, whose midpoints are already value data: a map's ground, a
+    // drill hole's interval, a point, a side of an intrusion's contact)
+    // bound φ between the levels of the formation's top and base horizons.
     let in_pair: std::collections::HashSet<usize> = pairs
         .iter()
         .filter(
@@ -267,7 +262,7 @@ pub(crate) fn generate(
     let intervals: Vec<IntervalConstraint> = sites
         .iter()
         .enumerate()
-        .filter(|(i, s)| !in_pair.contains(i) && s.rule != Rule::Map)
+        .filter(|(i, _)| !in_pair.contains(i))
         .filter_map(|(_, s)| {
             let r = rank(s.formation)?;
             let top = r.checked_sub(1).and_then(|k| horizon_of[k]);
