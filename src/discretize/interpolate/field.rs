@@ -14,12 +14,6 @@
 //! * **gradient constraints**: at an orientation with younging unit vector
 //!   `n`, `∇φ(p)·n = 1` and `∇φ(p)·t = 0` for two tangents `t` (the scale
 //!   of the field is thus metres of stratigraphic thickness);
-//! * **interval constraints** (inequalities): a point inside a formation
-//!   must have `level_base < φ(p) < level_top` of the horizons at the
-//!   formation's base and top. They are met by an active set
-//!   ([`solve_with_intervals`]): solve, turn every violated bound into the
-//!   equality `φ(p) − level = ±margin`, solve again, at most
-//!   [`MAX_INTERVAL_ROUNDS`] times (each round one more factorisation);
 //!
 //! every row scaled to be dimensionless (values divided by the cell size)
 //! and weighted. This is the discrete interpolator of LoopStructural
@@ -235,25 +229,6 @@ pub enum FieldError {
     Singular(String),
 }
 
-/// An interval constraint: a point inside a formation, whose φ must lie
-/// at least `margin` above the level of the horizon at the formation's
-/// base and below the level of the horizon at its top (either may be
-/// absent: the oldest and youngest formations, a horizon without data).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct IntervalConstraint {
-    /// Where (caller's frame).
-    pub position: DVec3,
-    /// Horizon at the formation's base (`φ ≥ level + margin`).
-    pub base: Option<usize>,
-    /// Horizon at its top (`φ ≤ level − margin`).
-    pub top: Option<usize>,
-    /// How far inside (field units: metres of stratigraphic thickness).
-    pub margin: f64,
-}
-
-/// Most active-set rounds of [`solve_with_intervals`].
-pub const MAX_INTERVAL_ROUNDS: usize = 4;
-
 /// One sparse row of the least-squares system.
 struct Row {
     cols: Vec<(usize, f64)>,
@@ -290,41 +265,6 @@ pub fn solve(
     weights: Weights,
     cut: &(dyn Fn(DVec3, DVec3) -> bool + Sync),
 ) -> Result<ScalarField, FieldError> {
-    solve_with_intervals(grid, levels, values, gradients, &[], weights, cut).map(|(f, _)| f)
-}
-
-/// [`solve`] with interval constraints, met by an active set (module
-/// docs); also returns how many bounds were made active.
-///
-/// ```
-/// use terrane::discretize::interpolate::field::*;
-/// use terrane::geom::Aabb;
-/// use glam::DVec3;
-/// // A flat horizon at z = 5 seen on the west half; a point of the upper
-/// // (younger) formation at (9, 5, 4) says it dips below 4 in the east.
-/// let b = Aabb { min: DVec3::ZERO, max: DVec3::splat(10.0) };
-/// let grid = Grid::covering(&b, GridSpec { spacing: 1.0, max_nodes: 2000 });
-/// let values: Vec<ValueConstraint> = [(1.0, 1.0), (3.0, 8.0), (4.0, 4.0)]
-///     .iter()
-///     .map(|&(x, y)| ValueConstraint { position: DVec3::new(x, y, 5.0), horizon: 0, weight: 1.0 })
-///     .collect();
-/// let grads = vec![GradientConstraint { position: DVec3::new(2.0, 5.0, 5.0), younging: DVec3::Z, weight: 1.0 }];
-/// let inside = IntervalConstraint { position: DVec3::new(9.0, 5.0, 4.0), base: Some(0), top: None, margin: 0.5 };
-/// let plain = solve(grid.clone(), 1, &values, &grads, Weights::default(), &|_, _| false).unwrap();
-/// assert!(plain.value(inside.position) < plain.levels[0]);
-/// let (f, active) = solve_with_intervals(grid, 1, &values, &grads, &[inside], Weights::default(), &|_, _| false).unwrap();
-/// assert_eq!(active, 1);
-/// assert!(f.value(inside.position) > f.levels[0]);
-/// ```
-pub fn solve_with_intervals(
-    grid: Grid,
-    levels: usize,
-    values: &[ValueConstraint],
-    gradients: &[GradientConstraint],
-    intervals: &[IntervalConstraint],
-    weights: Weights,
-    cut: &(dyn Fn(DVec3, DVec3) -> bool + Sync),
-) -> Result<(ScalarField, usize), FieldError> {
     let nodes = grid.len();
     let unknowns = nodes + levels;
     let hmin = grid.h.min_element();
@@ -377,55 +317,7 @@ pub fn solve_with_intervals(
             rhs: 0.0,
         });
     }
-    let mut active: std::collections::HashSet<(usize, bool)> = Default::default();
-    let mut round = 0;
-    loop {
-        let field = factor_and_solve(grid.clone(), unknowns, &rows)?;
-        if intervals.is_empty() || round == MAX_INTERVAL_ROUNDS {
-            return Ok((field, active.len()));
-        }
-        let mut added = 0;
-        for (i, c) in intervals.iter().enumerate() {
-            if straddles(c.position) {
-                continue;
-            }
-            let phi = field.value(c.position);
-            let bounds = [(c.base, false), (c.top, true)];
-            for (h, is_top) in bounds {
-                let Some(h) = h.filter(|&h| h < levels) else {
-                    continue;
-                };
-                let level = field.levels[h];
-                let violated = if is_top { phi > level } else { phi < level };
-                if !violated || !active.insert((i, is_top)) {
-                    continue;
-                }
-                let w = weights.value / hmin;
-                let mut cols: Vec<(usize, f64)> = grid
-                    .stencil(c.position)
-                    .iter()
-                    .map(|&(n, v, _)| (n, w * v))
-                    .collect();
-                cols.push((nodes + h, -w));
-                let target = if is_top { -c.margin } else { c.margin };
-                rows.push(Row {
-                    cols,
-                    rhs: w * target,
-                });
-                added += 1;
-            }
-        }
-        if added == 0 {
-            return Ok((field, active.len()));
-        }
-        round += 1;
-    }
-}
-
-/// Factorises the normal equations of `rows` and solves them.
-fn factor_and_solve(grid: Grid, unknowns: usize, rows: &[Row]) -> Result<ScalarField, FieldError> {
-    let nodes = grid.len();
-    let (matrix, rhs) = normal_equations(unknowns, rows);
+    let (matrix, rhs) = normal_equations(unknowns, &rows);
     let llt = matrix
         .sp_cholesky(Side::Lower)
         .map_err(|e| FieldError::Singular(format!("{e:?}")))?;

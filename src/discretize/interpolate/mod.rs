@@ -15,12 +15,7 @@
 //!    pair placed along a measured orientation (rule (d), surfaces, PCA
 //!    normals) and every orientation of a series formation are gradient
 //!    constraints pointing to younger rock (polarity from the stratigraphic
-//!    order). Observed sites inside a formation that are not across one
-//!    of the series' horizons (a map's ground, a drill hole's interval,
-//!    points, either side of an intrusion's contact) are inequalities: φ
-//!    there must lie between the levels of the formation's base and top,
-//!    held by an active set (a violated bound becomes `φ = level`, see
-//!    [`field::solve_with_intervals`]). Fault surfaces cut the field's smoothness, and a datum whose
+//!    order). Fault surfaces cut the field's smoothness, and a datum whose
 //!    stencil reaches across a fault is left to its observed sites.
 //!    Faults given as points and orientations get their own field first
 //!    ([`fault`]): their surface is discretised as fault site pairs as far
@@ -55,9 +50,7 @@ use rstar::RTree;
 use super::{Ctx, Rule, Side, Site};
 use crate::data::{FormationId, FormationKind, OrientationTarget, Provenance, SurfaceKind};
 use crate::geom::{Aabb, LocalFrame};
-use field::{
-    GradientConstraint, Grid, GridSpec, IntervalConstraint, ScalarField, ValueConstraint, Weights,
-};
+use field::{GradientConstraint, Grid, GridSpec, ScalarField, ValueConstraint, Weights};
 use sample::{Terrain, Triangles};
 
 /// Parameters of the interpolation rule (`[discretize]` keys in brackets).
@@ -108,9 +101,6 @@ pub struct Report {
     pub grid: Option<([usize; 3], DVec3)>,
     /// Value and gradient constraints.
     pub constraints: (usize, usize),
-    /// Interval constraints (observed sites inside a formation), and how
-    /// many of their bounds the field had to be held to.
-    pub intervals: (usize, usize),
     /// Per horizon: younger and older formation, level, RMS misfit of its
     /// value constraints (user units), generated pairs.
     pub horizons: Vec<HorizonReport>,
@@ -244,37 +234,6 @@ pub(crate) fn generate(
         }
     }
     report.constraints = (values.len(), gradients.len());
-    // Observed sites inside a formation (not across a horizon of the
-    // series, whose midpoints are already value data: a map's ground, a
-    // drill hole's interval, a point, a side of an intrusion's contact)
-    // bound φ between the levels of the formation's top and base horizons.
-    let in_pair: std::collections::HashSet<usize> = pairs
-        .iter()
-        .filter(
-            |&&[a, c]| match (rank(sites[a].formation), rank(sites[c].formation)) {
-                (Some(ra), Some(rc)) => ra.abs_diff(rc) == 1,
-                _ => false,
-            },
-        )
-        .flatten()
-        .copied()
-        .collect();
-    let intervals: Vec<IntervalConstraint> = sites
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| !in_pair.contains(i))
-        .filter_map(|(_, s)| {
-            let r = rank(s.formation)?;
-            let top = r.checked_sub(1).and_then(|k| horizon_of[k]);
-            let base = horizon_of.get(r).copied().flatten();
-            (top.is_some() || base.is_some()).then(|| IntervalConstraint {
-                position: frame.to_local(s.position),
-                base,
-                top,
-                margin: 0.0,
-            })
-        })
-        .collect();
     let terrain = terrain(ctx, &frame);
     let mut out = air_caps(ctx, sites, pairs, terrain.is_some());
     report.air_caps = out.len();
@@ -340,20 +299,8 @@ pub(crate) fn generate(
     report.grid = Some((grid.n, grid.h));
     let cut =
         |p: DVec3, q: DVec3| faults.crosses(p, q) || point_faults.iter().any(|f| f.crosses(p, q));
-    let solved = field::solve_with_intervals(
-        grid,
-        horizons.len(),
-        &values,
-        &gradients,
-        &intervals,
-        weights,
-        &cut,
-    );
-    let f = match solved {
-        Ok((f, active)) => {
-            report.intervals = (intervals.len(), active);
-            f
-        }
+    let f = match field::solve(grid, horizons.len(), &values, &gradients, weights, &cut) {
+        Ok(f) => f,
         Err(e) => {
             report.note = Some(format!("not interpolated: {e}"));
             return (out, report);
@@ -636,11 +583,6 @@ impl Report {
         }
         let (v, g) = self.constraints;
         let _ = write!(s, " {v} contact and {g} orientation constraints");
-        let (n, active) = self.intervals;
-        let _ = write!(
-            s,
-            ", {n} points inside formations ({active} bound(s) held by the active set)"
-        );
         if let Some((n, h)) = self.grid {
             let _ = write!(
                 s,
