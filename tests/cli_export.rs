@@ -128,6 +128,33 @@ fn validate_prints_the_euler_summary_and_volumes() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// `-o out` without an extension for the grouped formats: the index gets
+/// the format's (`out.vtm`, pieces in `out/`; it used to write the pieces
+/// into `out/`, then fail with "Is a directory" and leave them behind),
+/// and an index path that is a directory is refused with nothing written.
+#[test]
+fn grouped_exports_name_their_index_and_write_all_or_nothing() {
+    let dir = temp_dir("cli-export-grouped");
+    save_model_dir(&dir.join("run1"), &model_file(true), NativeFormat::Json).unwrap();
+    for (format, index) in [("vtm", "out.vtm"), ("pvd", "col.pvd")] {
+        let stem = index.split('.').next().unwrap();
+        let o = terrane(&["export", "run1", "--format", format, "-o", stem], &dir);
+        assert!(o.status.success(), "{format}: {}", stderr(&o));
+        assert!(dir.join(index).is_file(), "{format}: {index} missing");
+        assert!(dir.join(stem).join("box.vtp").is_file());
+        let text = std::fs::read_to_string(dir.join(index)).unwrap();
+        assert!(text.contains(&format!("{stem}/box.vtp")), "{text}");
+    }
+    std::fs::create_dir_all(dir.join("taken.vtm")).unwrap();
+    let o = terrane(
+        &["export", "run1", "--format", "vtm", "-o", "taken.vtm"],
+        &dir,
+    );
+    user_error(&o, &["taken.vtm", "is a directory"]);
+    assert!(!dir.join("taken").exists(), "pieces were left behind");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn user_errors_exit_1_with_one_line() {
     let dir = temp_dir("cli-errors");

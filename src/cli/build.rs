@@ -5,13 +5,13 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use terrane::delaunay::Backend;
 use terrane::discretize::{discretize, model_box, Config as SitesConfig};
 use terrane::io::export::SurfaceExport;
 use terrane::io::native::{save_model_dir, ModelFile, NativeFormat};
+use terrane::query::ModelLocator;
 use terrane::reconstruct::{reconstruct, Config, ReconstructError, Reconstruction};
 
-use super::common::{CliError, Context};
+use super::common::{backend, CliError, Context};
 use super::progress::Progress;
 
 /// Arguments of `terrane build`.
@@ -47,18 +47,6 @@ pub struct Args {
     pub smooth: bool,
     #[command(flatten)]
     pub smoothing: super::smooth::SmoothArgs,
-}
-
-/// The back end named on the command line, or a user error listing the
-/// available ones.
-pub fn backend(name: &str) -> Result<Backend, CliError> {
-    Backend::from_name(name).ok_or_else(|| {
-        let names: Vec<&str> = Backend::all().iter().map(|b| b.name()).collect();
-        CliError::user(format!(
-            "unknown back end `{name}`; this build has: {}",
-            names.join(", ")
-        ))
-    })
 }
 
 /// Runs `terrane build`.
@@ -129,7 +117,10 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
         None
     } else {
         let spin = Progress::spinner(ctx, "drawing the overview (map and section)");
-        let img = terrane::section::overview(&r, 640).map_err(CliError::user)?;
+        // The saved model's picture: smoothed when it was smoothed.
+        let loc = ModelLocator::new(&file.model, &file.formations, &file.bounds)
+            .map_err(|e| CliError::internal(format!("the model cannot be located in: {e}")))?;
+        let img = terrane::section::overview(&loc, 640).map_err(CliError::user)?;
         let p = args.out.join("overview.png");
         terrane::section::write_png(&p, &img).map_err(CliError::user)?;
         spin.finish("overview drawn");

@@ -148,3 +148,16 @@ user_errors!(
     terrane::io::ReadError,
     terrane::gravity::GravityError
 );
+
+/// The back end named on the command line, or a user error listing the
+/// available ones.
+pub fn backend(name: &str) -> Result<terrane::delaunay::Backend, CliError> {
+    use terrane::delaunay::Backend;
+    Backend::from_name(name).ok_or_else(|| {
+        let names: Vec<&str> = Backend::all().iter().map(|b| b.name()).collect();
+        CliError::user(format!(
+            "unknown back end `{name}`; this build has: {}",
+            names.join(", ")
+        ))
+    })
+}

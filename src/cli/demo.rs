@@ -73,7 +73,7 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     }
     let backend = match &args.backend {
         None => Backend::Pure,
-        Some(name) => super::build::backend(name)?,
+        Some(name) => super::common::backend(name)?,
     };
     if !(100.0..=20_000.0).contains(&args.resolution) {
         return Err(CliError::user(format!(
@@ -200,7 +200,7 @@ fn triangulation(args: &Args) -> Result<(), CliError> {
     let backends = if name == "all" {
         Backend::all()
     } else {
-        vec![super::build::backend(name)?]
+        vec![super::common::backend(name)?]
     };
     let report = terrane::demo::run(&terrane::demo::demo_sites(args.sites), &backends)
         .map_err(CliError::user)?;

@@ -1,15 +1,15 @@
 //! `terrane locate`: the formation and region at points read from a CSV.
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use terrane::delaunay::Backend;
+use rstar::primitives::GeomWithData;
+use rstar::RTree;
 use terrane::io::atomic::write_bytes;
 use terrane::io::native::{self, ModelFile};
 use terrane::io::points::read_points;
-use terrane::reconstruct::{reconstruct, Config, Reconstruction};
+use terrane::query::ModelLocator;
 
-use super::build::backend;
 use super::common::{CliError, Context};
 use super::progress::Progress;
 
@@ -18,15 +18,17 @@ use super::progress::Progress;
 #[command(after_help = "\
 The points file is a CSV with columns x,y,z (world coordinates, m) and an
 optional id (also: name, point, station, sample); comma, semicolon or tab
-separated. The answer is the formation of the Voronoi cell containing each
-point, i.e. of the nearest site: the raw reconstruction saved in the model,
-found by a walk on its Delaunay triangulation (rebuilt from the model's sites).
+separated. The answer is the region of the saved model (raw or smoothed)
+that holds each point, found exactly by vertical ray shooting on its faces;
+a point exactly on a face takes the region above it.
 
 Output columns: id,x,y,z,formation,region,distance,site
   formation  its name; `outside` for a point outside the model box
   region     the region number (0 = exterior, e.g. air above the topography)
-  distance   to the nearest site (m): large values mean little data nearby
+  distance   to the nearest site (m; nearest under the model's metric):
+             large values mean little data nearby
   site       the observation that site came from (file:line)
+distance and site are empty when the model file holds no sites.
 
 Examples:
   terrane locate run1/ wells.csv                 table on stdout
@@ -39,14 +41,35 @@ pub struct Args {
     /// Output CSV; default: stdout.
     #[arg(short, long, value_name = "CSV")]
     pub out: Option<PathBuf>,
-    /// Delaunay back end for the rebuilt triangulation.
-    #[arg(long, default_value = "pure")]
-    pub backend: String,
+}
+
+/// The nearest site of each point under the model's metric (the data
+/// density column of the answer): its index, or `None` without sites.
+fn nearest_sites(file: &ModelFile, points: &[glam::DVec3]) -> Vec<Option<usize>> {
+    use rayon::prelude::*;
+    if file.sites.is_empty() {
+        return vec![None; points.len()];
+    }
+    // In the metric's transformed space, relative to the box corner so
+    // UTM coordinates keep their digits.
+    let o = file.bounds.min;
+    let m = file.metric;
+    let key = |p: glam::DVec3| m.apply(p - o).to_array();
+    let tree = RTree::bulk_load(
+        file.sites
+            .iter()
+            .enumerate()
+            .map(|(i, s)| GeomWithData::new(key(s.position), i))
+            .collect(),
+    );
+    points
+        .par_iter()
+        .map(|&p| tree.nearest_neighbor(&key(p)).map(|n| n.data))
+        .collect()
 }
 
 /// Runs `terrane locate`.
 pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
-    let backend = backend(&args.backend)?;
     let spin = Progress::spinner(ctx, "loading");
     let file = native::load_model_dir(&args.model)?;
     let pts = read_points(&args.points)?;
@@ -55,33 +78,42 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
         file.name,
         pts.points.len()
     ));
-    let r = rebuild(&file, &args.model, backend, ctx)?;
     let spin = Progress::spinner(ctx, "locating");
-    let found = r.locate_many(&pts.points);
+    let loc = ModelLocator::new(&file.model, &file.formations, &file.bounds)
+        .map_err(|e| CliError::user(format!("{}: {e}", args.model.display())))?;
+    let found = loc.locate(&pts.points);
+    let near = nearest_sites(&file, &pts.points);
     spin.finish(format!("{} points located", found.len()));
 
     let mut csv = String::from("id,x,y,z,formation,region,distance,site\n");
     let mut outside = 0usize;
-    for (i, (p, l)) in pts.points.iter().zip(&found).enumerate() {
+    for (i, ((p, l), s)) in pts.points.iter().zip(&found).zip(&near).enumerate() {
         let id = quote(&pts.ids[i]);
         let _ = write!(csv, "{id},{},{},{},", p.x, p.y, p.z);
         match l {
             Some(l) => {
-                let name = file
-                    .formations
-                    .get(l.formation)
-                    .map(|f| f.name.clone())
-                    .unwrap_or_else(|| format!("{:?}", l.formation));
+                let name = match l.formation {
+                    Some(f) => file
+                        .formations
+                        .get(f)
+                        .map(|f| f.name.clone())
+                        .unwrap_or_else(|| format!("{f:?}")),
+                    None => "exterior".to_string(),
+                };
                 // R0 is the exterior: region numbers are the handles'.
                 let region = l.region.index();
-                let s = &r.sites[l.site];
-                let _ = writeln!(
-                    csv,
-                    "{},{region},{},{}",
-                    quote(&name),
-                    s.position.distance(*p),
-                    quote(&s.observation.to_string())
-                );
+                let _ = write!(csv, "{},{region},", quote(&name));
+                match s.map(|s| &file.sites[s]) {
+                    Some(s) => {
+                        let _ = writeln!(
+                            csv,
+                            "{},{}",
+                            s.position.distance(*p),
+                            quote(&s.observation.to_string())
+                        );
+                    }
+                    None => csv.push_str(",\n"),
+                }
             }
             None => {
                 outside += 1;
@@ -104,49 +136,6 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
         );
     }
     Ok(())
-}
-
-/// The reconstruction of a saved model, rebuilt from its sites (for
-/// point location); fails when the model holds no sites or when the
-/// rebuilt regions are not the saved ones.
-pub fn rebuild(
-    file: &ModelFile,
-    path: &Path,
-    backend: Backend,
-    ctx: &Context,
-) -> Result<Reconstruction, CliError> {
-    if file.sites.is_empty() {
-        return Err(CliError::user(format!(
-            "{}: the model file holds no sites, so points cannot be located; rebuild it with `terrane build`",
-            path.display()
-        )));
-    }
-    let spin = Progress::spinner(ctx, &format!("triangulating {} sites", file.sites.len()));
-    let r = reconstruct(
-        &file.sites,
-        &file.formations,
-        &file.bounds,
-        &Config {
-            backend,
-            metric: file.metric,
-        },
-    )
-    .map_err(|e| CliError::user(format!("{}: {e}", path.display())))?;
-    // The rebuilt partition must be the saved one for its region numbers
-    // to mean anything (a hand-edited or smoothed model would differ).
-    let same = r.model.topology.num_regions() == file.model.topology.num_regions()
-        && r.model
-            .topology
-            .regions()
-            .all(|g| r.model.formation(g) == file.model.formation(g));
-    if !same {
-        return Err(CliError::user(format!(
-            "{}: the model's regions are not those of its sites' Voronoi reconstruction (edited model?); rebuild it with `terrane build`",
-            path.display()
-        )));
-    }
-    spin.finish("triangulated");
-    Ok(r)
 }
 
 /// A CSV field, quoted when it holds a separator or a quote.

@@ -5,11 +5,10 @@
 use std::path::PathBuf;
 
 use terrane::io::native;
+use terrane::query::ModelLocator;
 use terrane::section::{self, SectionOptions, SectionSpec};
 
-use super::build::backend;
 use super::common::{CliError, Context};
-use super::locate::rebuild;
 use super::progress::Progress;
 
 /// Arguments of `terrane section`.
@@ -21,7 +20,9 @@ Planes (--plane):
   line:X1,Y1,X2,Y2      vertical section along a line in plan
   z=VALUE               horizontal slice at an elevation
   map                   the geological map: the formation at the top of the rock
-Each pixel is the formation at its centre (point location in the model);
+Each pixel is the formation at its centre, located exactly on the saved
+model's faces (raw or smoothed); the map shows the formation just below
+the exact top of the rock in each pixel's column;
 black lines are contacts and faults; air is pale blue. Vertical sections
 are exaggerated vertically so they are at least a quarter as high as wide
 (--exaggeration to choose).
@@ -48,14 +49,10 @@ pub struct Args {
     /// Output PNG file.
     #[arg(short, long, default_value = "section.png")]
     pub out: PathBuf,
-    /// Delaunay back end for the rebuilt triangulation.
-    #[arg(long, default_value = "pure")]
-    pub backend: String,
 }
 
 /// Runs `terrane section`.
 pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
-    let backend = backend(&args.backend)?;
     let spec = if args.plane == "map" {
         None
     } else {
@@ -74,7 +71,8 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
         .map(|s| s.plane(&file.bounds))
         .transpose()
         .map_err(CliError::user)?;
-    let r = rebuild(&file, &args.model, backend, ctx)?;
+    let r = ModelLocator::new(&file.model, &file.formations, &file.bounds)
+        .map_err(|e| CliError::user(format!("{}: {e}", args.model.display())))?;
     let opts = SectionOptions {
         width: args.width,
         exaggeration: args.exaggeration,

@@ -3,19 +3,18 @@
 //! (Courrioux et al. 2001, §3.3), with its report.
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
+use terrane::delaunay::Backend;
 use terrane::io::export::SurfaceExport;
-use terrane::io::native::{self, save_model_dir};
-use terrane::reconstruct::Reconstruction;
+use terrane::io::native::{self, save_model_dir, ModelFile};
+use terrane::reconstruct::{reconstruct, Config, Reconstruction};
 use terrane::smooth::{
     smooth_with_progress, Method, SmoothConfig, SmoothError, SmoothReport, SmoothStep,
 };
 use terrane::topology::Model;
 
-use super::build::backend;
-use super::common::{CliError, Context};
-use super::locate::rebuild;
+use super::common::{backend, CliError, Context};
 use super::progress::Progress;
 
 /// The smoothing options shared by `terrane smooth` and `terrane build`.
@@ -183,4 +182,47 @@ pub fn report_text(r: &SmoothReport) -> String {
         100.0 * r.max_volume_change()
     );
     s.trim_end().to_string()
+}
+
+/// The reconstruction of a saved model, rebuilt from its sites (smoothing
+/// works on the Delaunay balls of the raw reconstruction); fails when the model holds no sites or when the
+/// rebuilt regions are not the saved ones.
+pub fn rebuild(
+    file: &ModelFile,
+    path: &Path,
+    backend: Backend,
+    ctx: &Context,
+) -> Result<Reconstruction, CliError> {
+    if file.sites.is_empty() {
+        return Err(CliError::user(format!(
+            "{}: the model file holds no sites, so it cannot be smoothed; rebuild it with `terrane build`",
+            path.display()
+        )));
+    }
+    let spin = Progress::spinner(ctx, &format!("triangulating {} sites", file.sites.len()));
+    let r = reconstruct(
+        &file.sites,
+        &file.formations,
+        &file.bounds,
+        &Config {
+            backend,
+            metric: file.metric,
+        },
+    )
+    .map_err(|e| CliError::user(format!("{}: {e}", path.display())))?;
+    // The rebuilt partition must be the saved one for its region numbers
+    // to mean anything (a hand-edited or smoothed model would differ).
+    let same = r.model.topology.num_regions() == file.model.topology.num_regions()
+        && r.model
+            .topology
+            .regions()
+            .all(|g| r.model.formation(g) == file.model.formation(g));
+    if !same {
+        return Err(CliError::user(format!(
+            "{}: the model's regions are not those of its sites' Voronoi reconstruction (edited model?); rebuild it with `terrane build`",
+            path.display()
+        )));
+    }
+    spin.finish("triangulated");
+    Ok(r)
 }

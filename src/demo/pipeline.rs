@@ -92,6 +92,9 @@ pub enum PipelineError {
     /// Pictures.
     #[error(transparent)]
     Picture(#[from] crate::section::SectionError),
+    /// The model's faces cannot be prepared for point location.
+    #[error(transparent)]
+    Query(#[from] crate::query::QueryError),
     /// The output directory.
     #[error("{dir}: cannot create the output directory: {source}")]
     Dir {
@@ -318,7 +321,9 @@ pub fn run_with_progress(
     )?;
     files.push(png);
     let overview = out.join("overview.png");
-    crate::section::write_png(&overview, &crate::section::overview(&r, 640)?)?;
+    // The picture of the model written (smoothed when it was smoothed).
+    let loc = crate::query::ModelLocator::new(&file.model, &r.formations, &bounds)?;
+    crate::section::write_png(&overview, &crate::section::overview(&loc, 640)?)?;
     files.push(overview);
     lap("write", &mut timings);
     let lo = gz.iter().copied().fold(f64::INFINITY, f64::min);

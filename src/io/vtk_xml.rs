@@ -386,37 +386,86 @@ pub enum Grouping {
 /// `box`, `dangling`) into the directory `<stem>/` next to `index`, then
 /// the index file (`.vtm` or `.pvd`) referencing them: in ParaView each
 /// kind is a block that can be shown, hidden and coloured on its own.
-/// Returns every file written, the index last.
+/// An `index` without an extension gets the grouping's (`out` →
+/// `out.vtm`, pieces in `out/`). All or nothing: when a write fails, the
+/// pieces already written (and the directory, if this call made it) are
+/// removed. Returns every file written, the index last.
+///
+/// ```
+/// use terrane::io::export::SurfaceExport;
+/// use terrane::io::vtk_xml::{write_grouped, Grouping};
+/// # let dir = std::env::temp_dir().join(format!("terrane-doc-vtm-{}", std::process::id()));
+/// # std::fs::create_dir_all(&dir).unwrap();
+/// let s = SurfaceExport::default();
+/// let files = write_grouped(&dir.join("view"), &s, Grouping::Multiblock).unwrap();
+/// assert_eq!(files.last().unwrap(), &dir.join("view.vtm"));
+/// # std::fs::remove_dir_all(&dir).unwrap();
+/// ```
 pub fn write_grouped(
     index: &Path,
     s: &SurfaceExport,
     grouping: Grouping,
 ) -> Result<Vec<PathBuf>, ExportError> {
     s.check()?;
+    let ext = match grouping {
+        Grouping::Multiblock => "vtm",
+        Grouping::Collection => "pvd",
+    };
+    let index = if index.extension().is_none() {
+        index.with_extension(ext)
+    } else {
+        index.to_path_buf()
+    };
+    let io = |file: &Path, source| ExportError::Io {
+        file: file.display().to_string(),
+        source,
+    };
+    if index.is_dir() {
+        return Err(io(
+            &index,
+            std::io::Error::new(
+                std::io::ErrorKind::IsADirectory,
+                format!("is a directory; name the .{ext} file to write"),
+            ),
+        ));
+    }
     let stem = index
         .file_stem()
         .map(|x| x.to_string_lossy().into_owned())
         .unwrap_or_else(|| "model".into());
     let dir = index.with_file_name(&stem);
+    let made_dir = !dir.exists();
     let mut written = Vec::new();
-    let mut blocks = Vec::new();
-    for (kind, name) in [
-        (SurfaceKind::Interface, "interfaces"),
-        (SurfaceKind::Fault, "faults"),
-        (SurfaceKind::Dangling, "dangling"),
-        (SurfaceKind::Box, "box"),
-    ] {
-        let keep: Vec<usize> = (0..s.len()).filter(|&i| s.kinds[i] == kind).collect();
-        if keep.is_empty() {
-            continue;
+    let result = (|| {
+        let mut blocks = Vec::new();
+        for (kind, name) in [
+            (SurfaceKind::Interface, "interfaces"),
+            (SurfaceKind::Fault, "faults"),
+            (SurfaceKind::Dangling, "dangling"),
+            (SurfaceKind::Box, "box"),
+        ] {
+            let keep: Vec<usize> = (0..s.len()).filter(|&i| s.kinds[i] == kind).collect();
+            if keep.is_empty() {
+                continue;
+            }
+            let p = write_vtp(&dir.join(format!("{name}.vtp")), &s.subset(&keep))?;
+            blocks.push((name.to_string(), p.clone()));
+            written.push(p);
         }
-        let p = write_vtp(&dir.join(format!("{name}.vtp")), &s.subset(&keep))?;
-        blocks.push((name.to_string(), p.clone()));
-        written.push(p);
+        written.push(match grouping {
+            Grouping::Multiblock => write_vtm(&index, &blocks)?,
+            Grouping::Collection => write_pvd(&index, &blocks)?,
+        });
+        Ok(())
+    })();
+    if let Err(e) = result {
+        for p in &written {
+            let _ = std::fs::remove_file(p);
+        }
+        if made_dir {
+            let _ = std::fs::remove_dir(&dir);
+        }
+        return Err(e);
     }
-    written.push(match grouping {
-        Grouping::Multiblock => write_vtm(index, &blocks)?,
-        Grouping::Collection => write_pvd(index, &blocks)?,
-    });
     Ok(written)
 }

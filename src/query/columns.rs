@@ -271,8 +271,9 @@ impl ColumnLocator {
                     return None;
                 }
                 let k = hits.partition_point(|h| h.z <= z);
+                // A column of the box that meets no face is all exterior.
                 match k {
-                    0 => hits.first().map(|h| h.below),
+                    0 => Some(hits.first().map_or(RegionId::EXTERIOR, |h| h.below)),
                     _ => Some(hits[k - 1].above),
                 }
             })

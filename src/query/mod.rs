@@ -5,6 +5,9 @@
 //! * [`columns`]: exact point location by vertical ray shooting
 //!   ([`ColumnLocator`]): the region of any point, many points of one
 //!   vertical column at once, or a batch grouped by column.
+//! * [`locate`]: the region *and formation* of points of a saved model
+//!   and the top of its rock ([`ModelLocator`]); sections, the map and
+//!   `terrane locate` answer through it.
 //!
 //! ```
 //! use glam::DVec3;
@@ -29,5 +32,7 @@
 //! ```
 
 pub mod columns;
+pub mod locate;
 
 pub use columns::{ColumnLocator, Crossing, QueryError};
+pub use locate::{Location, ModelLocator};

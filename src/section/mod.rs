@@ -2,15 +2,18 @@
 //! geological map at the top surface, coloured by formation, with contacts
 //! drawn, a legend, axes in world coordinates and a title.
 //!
-//! Every pixel is the formation at its centre by point location in the
-//! reconstruction ([`Reconstruction::locate_many`], parallel): a picture
-//! shows exactly the model, with no interpolation.
+//! Every pixel is the formation at its centre by point location on the
+//! model's faces ([`ModelLocator::locate`], exact ray shooting, parallel);
+//! the map's pixels are the formation just below the exact top of the
+//! rock in their column ([`ModelLocator::top_of_rock`]). A picture shows
+//! exactly the model given — raw or smoothed — with no interpolation.
 //!
 //! ```
 //! use glam::DVec3;
 //! use terrane::data::{Formation, FormationTable, Provenance, Rgb};
 //! use terrane::discretize::{Rule, Site};
 //! use terrane::geom::Aabb;
+//! use terrane::query::ModelLocator;
 //! use terrane::reconstruct::{reconstruct, Config};
 //! use terrane::section::{render, SectionOptions, SectionSpec};
 //! let mut t = FormationTable::new();
@@ -29,8 +32,9 @@
 //! }
 //! let b = Aabb { min: DVec3::ZERO, max: DVec3::splat(100.0) };
 //! let r = reconstruct(&sites, &t, &b, &Config::default()).unwrap();
+//! let loc = ModelLocator::new(&r.model, &r.formations, &b).unwrap();
 //! let plane = "x=50".parse::<SectionSpec>().unwrap().plane(&b).unwrap();
-//! let img = render(&r, &plane, &SectionOptions::default()).unwrap();
+//! let img = render(&loc, &plane, &SectionOptions::default()).unwrap();
 //! assert!(img.width > 400 && img.height > 100);
 //! ```
 
@@ -41,7 +45,7 @@ use thiserror::Error;
 use crate::data::{FormationId, FormationKind};
 use crate::geom::Aabb;
 use crate::picture::{label, text_width, tick_step, ticks, Image, TEXT_HEIGHT};
-use crate::reconstruct::{Located, Reconstruction};
+use crate::query::{Location, ModelLocator};
 
 /// Why a picture could not be made.
 #[derive(Debug, Error)]
@@ -231,24 +235,24 @@ const OUTSIDE: [u8; 3] = [210, 210, 210];
 /// The formation at each pixel centre of a `pw × ph` plot, rows from the
 /// top, with `world(px, py)` the world point of a pixel centre.
 fn sample(
-    r: &Reconstruction,
+    r: &ModelLocator,
     pw: u32,
     ph: u32,
     world: impl Fn(f64, f64) -> DVec3,
-) -> Vec<Option<Located>> {
+) -> Vec<Option<Location>> {
     let pts: Vec<DVec3> = (0..ph)
         .flat_map(|py| (0..pw).map(move |px| (px, py)))
         .map(|(px, py)| world(px as f64 + 0.5, py as f64 + 0.5))
         .collect();
-    r.locate_many(&pts)
+    r.locate(&pts)
 }
 
 /// Picture colour of a location: the formation's colour, pale blue for
 /// the exterior (air), grey outside the box.
-fn colour(r: &Reconstruction, l: Option<Located>) -> [u8; 3] {
+fn colour(r: &ModelLocator, l: Option<Location>) -> [u8; 3] {
     match l {
         None => OUTSIDE,
-        Some(l) => match r.formations.get(l.formation) {
+        Some(l) => match l.formation.and_then(|f| r.formations().get(f)) {
             Some(f) if f.kind == FormationKind::Exterior => AIR,
             Some(f) => f.color.0,
             None => OUTSIDE,
@@ -257,13 +261,13 @@ fn colour(r: &Reconstruction, l: Option<Located>) -> [u8; 3] {
 }
 
 /// A region key per pixel for contact drawing (u32::MAX outside).
-fn key(l: Option<Located>) -> u32 {
+fn key(l: Option<Location>) -> u32 {
     l.map_or(u32::MAX, |l| l.region.0)
 }
 
 /// Draws the raster of `cells` at the plot origin with black pixels where
 /// the region changes (contacts and faults between blocks).
-fn raster(img: &mut Image, r: &Reconstruction, cells: &[Option<Located>], pw: u32, ph: u32) {
+fn raster(img: &mut Image, r: &ModelLocator, cells: &[Option<Location>], pw: u32, ph: u32) {
     for py in 0..ph {
         for px in 0..pw {
             let i = (py * pw + px) as usize;
@@ -282,35 +286,35 @@ fn raster(img: &mut Image, r: &Reconstruction, cells: &[Option<Located>], pw: u3
 }
 
 /// Formations present in `cells`, in table order.
-fn present(r: &Reconstruction, cells: &[Option<Located>]) -> Vec<FormationId> {
-    let mut seen = vec![false; r.formations.len()];
-    for l in cells.iter().flatten() {
-        if let Some(s) = seen.get_mut(l.formation.0 as usize) {
+fn present(r: &ModelLocator, cells: &[Option<Location>]) -> Vec<FormationId> {
+    let mut seen = vec![false; r.formations().len()];
+    for f in cells.iter().flatten().filter_map(|l| l.formation) {
+        if let Some(s) = seen.get_mut(f.0 as usize) {
             *s = true;
         }
     }
-    r.formations
+    r.formations()
         .iter()
         .filter(|(id, _)| seen[id.0 as usize])
         .map(|(id, _)| id)
         .collect()
 }
 
-fn legend_width(r: &Reconstruction, ids: &[FormationId]) -> u32 {
+fn legend_width(r: &ModelLocator, ids: &[FormationId]) -> u32 {
     let w = ids
         .iter()
-        .filter_map(|&id| r.formations.get(id))
+        .filter_map(|&id| r.formations().get(id))
         .map(|f| text_width(&f.name))
         .max()
         .unwrap_or(0);
     LEGEND + SWATCH + 8 + w.max(text_width("FORMATIONS")) + 16
 }
 
-fn legend(img: &mut Image, r: &Reconstruction, ids: &[FormationId], x: u32) {
+fn legend(img: &mut Image, r: &ModelLocator, ids: &[FormationId], x: u32) {
     let black = [0, 0, 0];
     img.text(x, TOP, "FORMATIONS", black);
     for (k, &id) in ids.iter().enumerate() {
-        let Some(f) = r.formations.get(id) else {
+        let Some(f) = r.formations().get(id) else {
             continue;
         };
         let y = TOP + 28 + k as u32 * (SWATCH + 8);
@@ -373,7 +377,7 @@ fn auto_exaggeration(length: f64, height: f64) -> f64 {
 
 /// Renders a section or slice of `r` (see the [module docs](self)).
 pub fn render(
-    r: &Reconstruction,
+    r: &ModelLocator,
     plane: &SectionPlane,
     opts: &SectionOptions,
 ) -> Result<Image, SectionError> {
@@ -428,7 +432,10 @@ pub fn render(
                 .clone()
                 .unwrap_or_else(|| format!("SLICE AT Z = {z} M"));
             let z = *z;
-            plan_view(r, bounds, pw, &title, |cells_of| cells_of(z))
+            plan_view(r, bounds, pw, &title, |columns| {
+                let pts: Vec<DVec3> = columns.iter().map(|c| c.extend(z)).collect();
+                r.locate(&pts)
+            })
         }
     }
 }
@@ -436,8 +443,8 @@ pub fn render(
 /// The raster of `cells` with its axes (`extent`: horizontal then vertical
 /// world range) and the legend of the formations it shows.
 fn picture(
-    r: &Reconstruction,
-    cells: &[Option<Located>],
+    r: &ModelLocator,
+    cells: &[Option<Location>],
     (pw, ph): (u32, u32),
     extent: [[f64; 2]; 2],
     names: [&str; 2],
@@ -455,13 +462,14 @@ fn legend_height(ids: &[FormationId]) -> u32 {
     28 + ids.len() as u32 * (SWATCH + 8)
 }
 
-/// A plan view of `bounds`: `locate` gives the cells for the plan points.
+/// A plan view of `bounds`: `cells` gives the location drawn at each
+/// plan pixel centre (world x, y; rows from the north).
 fn plan_view(
-    r: &Reconstruction,
+    r: &ModelLocator,
     bounds: &Aabb,
     width: u32,
     title: &str,
-    locate: impl FnOnce(&dyn Fn(f64) -> Vec<Option<Located>>) -> Vec<Option<Located>>,
+    cells: impl FnOnce(&[DVec2]) -> Vec<Option<Location>>,
 ) -> Result<Image, SectionError> {
     let size = bounds.size();
     if !(size.x > 0.0 && size.y > 0.0) {
@@ -470,14 +478,16 @@ fn plan_view(
         ));
     }
     let (pw, ph) = level_dims(bounds, width);
-    let at = |x: f64, y: f64| {
-        DVec2::new(
-            bounds.min.x + x / pw as f64 * size.x,
-            bounds.max.y - y / ph as f64 * size.y,
-        )
-    };
-    let level = |z: f64| sample(r, pw, ph, |x, y| at(x, y).extend(z));
-    let cells = locate(&level);
+    let centres: Vec<DVec2> = (0..ph)
+        .flat_map(|py| (0..pw).map(move |px| (px, py)))
+        .map(|(px, py)| {
+            DVec2::new(
+                bounds.min.x + (px as f64 + 0.5) / pw as f64 * size.x,
+                bounds.max.y - (py as f64 + 0.5) / ph as f64 * size.y,
+            )
+        })
+        .collect();
+    let cells = cells(&centres);
     let mut img = picture(
         r,
         &cells,
@@ -489,74 +499,21 @@ fn plan_view(
     Ok(img)
 }
 
-/// Number of elevations scanned down each column by [`geological_map`]
-/// before bisection.
-const MAP_LEVELS: usize = 48;
-/// Bisection steps refining the top of the rock in each column.
-const MAP_BISECTIONS: usize = 12;
-
-/// The geological map: the formation at the top of the rock (the first
-/// formation that is not air, scanning each column down from the top of
-/// the box, the air–rock transition refined by bisection).
-pub fn geological_map(r: &Reconstruction, opts: &SectionOptions) -> Result<Image, SectionError> {
-    let b = r.bounds;
+/// The geological map: the formation at the top of the rock, exactly:
+/// each pixel's column is cut by the model's faces
+/// ([`ModelLocator::top_of_rock`]) and the formation just below its
+/// highest air–rock crossing (or the box top) is drawn.
+pub fn geological_map(r: &ModelLocator, opts: &SectionOptions) -> Result<Image, SectionError> {
+    let b = r.bounds();
     let title = opts
         .title
         .clone()
         .unwrap_or_else(|| "GEOLOGICAL MAP (TOP OF ROCK)".into());
-    let rock = |l: &Option<Located>| {
-        l.is_some_and(|l| {
-            r.formations
-                .get(l.formation)
-                .is_some_and(|f| f.kind != FormationKind::Exterior)
-        })
-    };
-    plan_view(r, &b, opts.width.clamp(64, 4000), &title, |level| {
-        let dz = (b.max.z - b.min.z) / MAP_LEVELS as f64;
-        // Scan down: the first level with rock bounds the top of the rock
-        // in each column from below; the level above it from above.
-        let mut found: Vec<Option<(f64, Option<Located>)>> = Vec::new();
-        for k in 0..=MAP_LEVELS {
-            let z = b.max.z - k as f64 * dz;
-            let cells = level(z);
-            if found.is_empty() {
-                found = vec![None; cells.len()];
-            }
-            for (f, c) in found.iter_mut().zip(&cells) {
-                if f.is_none() && rock(c) {
-                    *f = Some((z, *c));
-                }
-            }
-            if found.iter().all(Option::is_some) {
-                break;
-            }
-        }
-        // Bisection between the first rock level and the one above it,
-        // for every column at once; columns with rock at the very top or
-        // none at all keep what they have.
-        let mut lo: Vec<f64> = found
-            .iter()
-            .map(|f| f.map_or(b.min.z, |(z, _)| z))
-            .collect();
-        let mut hi: Vec<f64> = lo.iter().map(|&z| (z + dz).min(b.max.z)).collect();
-        let mut best: Vec<Option<Located>> = found.iter().map(|f| f.and_then(|(_, c)| c)).collect();
-        for _ in 0..MAP_BISECTIONS {
-            let mids: Vec<f64> = lo.iter().zip(&hi).map(|(a, b)| 0.5 * (a + b)).collect();
-            // One locate per column at its own mid elevation.
-            let cells = column_locate(r, &b, &mids, level_dims(&b, opts.width.clamp(64, 4000)));
-            for i in 0..mids.len() {
-                if found[i].is_none() {
-                    continue;
-                }
-                if rock(&cells[i]) {
-                    lo[i] = mids[i];
-                    best[i] = cells[i];
-                } else {
-                    hi[i] = mids[i];
-                }
-            }
-        }
-        best
+    plan_view(r, &b, opts.width.clamp(64, 4000), &title, |columns| {
+        r.top_of_rock(columns)
+            .into_iter()
+            .map(|t| t.map(|(_, l)| l))
+            .collect()
     })
 }
 
@@ -570,33 +527,11 @@ fn level_dims(b: &Aabb, width: u32) -> (u32, u32) {
     )
 }
 
-/// Locates each plan pixel of a plan view at its own elevation `z[i]`.
-fn column_locate(
-    r: &Reconstruction,
-    b: &Aabb,
-    z: &[f64],
-    (pw, ph): (u32, u32),
-) -> Vec<Option<Located>> {
-    let size = b.size();
-    let pts: Vec<DVec3> = (0..ph)
-        .flat_map(|py| (0..pw).map(move |px| (px, py)))
-        .zip(z)
-        .map(|((px, py), &z)| {
-            DVec3::new(
-                b.min.x + (px as f64 + 0.5) / pw as f64 * size.x,
-                b.max.y - (py as f64 + 0.5) / ph as f64 * size.y,
-                z,
-            )
-        })
-        .collect();
-    r.locate_many(&pts)
-}
-
 /// The overview picture `terrane build` writes: the geological map above
 /// a vertical section through the centre of the box along its longer plan
 /// axis.
-pub fn overview(r: &Reconstruction, width: u32) -> Result<Image, SectionError> {
-    let b = r.bounds;
+pub fn overview(r: &ModelLocator, width: u32) -> Result<Image, SectionError> {
+    let b = r.bounds();
     let opts = SectionOptions {
         width,
         ..SectionOptions::default()
@@ -668,5 +603,47 @@ mod tests {
         assert_eq!(auto_exaggeration(100.0, 50.0), 1.0);
         assert_eq!(auto_exaggeration(40_000.0, 3_000.0), 5.0);
         assert_eq!(auto_exaggeration(40_000.0, 900.0), 20.0);
+    }
+
+    /// A section of a model whose Top/Base contact was moved 30 m above
+    /// its sites' bisector draws it where the faces are: each pixel of
+    /// the centre column has the colour of the closed-form answer.
+    #[test]
+    fn a_section_shows_the_faces_not_the_nearest_sites() {
+        use crate::query::locate::tests::{layered, lift_contact};
+        let (mut r, [_, top, base], z0) = layered(true);
+        lift_contact(&mut r, z0, 30.0);
+        let loc = ModelLocator::new(&r.model, &r.formations, &r.bounds).unwrap();
+        let b = r.bounds;
+        let opts = SectionOptions {
+            width: 400,
+            exaggeration: Some(1.0),
+            title: None,
+        };
+        let plane = SectionSpec::Y(b.center().y).plane(&b).unwrap();
+        let img = render(&loc, &plane, &opts).unwrap();
+        let (pw, ph) = (400u32, 400u32);
+        let colour_of = |f| r.formations.get(f).unwrap().color.0;
+        assert!(colour_of(top) != colour_of(base) && colour_of(top) != AIR);
+        let mut checked = 0;
+        for py in 1..ph - 1 {
+            let z = b.max.z - (py as f64 + 0.5) / ph as f64 * b.size().z;
+            let pixel = b.size().z / ph as f64;
+            let want = if z > z0 + 100.0 + pixel {
+                AIR
+            } else if z > z0 + 30.0 + pixel && z < z0 + 100.0 - pixel {
+                colour_of(top)
+            } else if z < z0 + 30.0 - pixel {
+                colour_of(base)
+            } else {
+                continue;
+            };
+            assert_eq!(img.pixel(LEFT + pw / 2, TOP + py), want, "row {py}, z {z}");
+            checked += 1;
+        }
+        assert!(checked > 380, "{checked}");
+        // The map is the Top everywhere (the air contact is flat).
+        let map = geological_map(&loc, &opts).unwrap();
+        assert_eq!(map.pixel(LEFT + 200, TOP + 200), colour_of(top));
     }
 }
