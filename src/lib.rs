@@ -5,10 +5,27 @@
 //! sites and its Voronoi dual partition space into formations, and the model
 //! is then smoothed, meshed, sectioned and forward-modelled.
 //!
-//! This release provides the foundation: exact geometric predicates in a
-//! local frame ([`geom`]) and the 3D Delaunay tetrahedralisation with its
-//! Voronoi dual ([`delaunay`]), with a pure-Rust back end that is always
-//! compiled and a CGAL back end in the default `native` build.
+//! The whole job is a few calls on [`Project`] and [`Model`]; every
+//! stage's failure is one [`Error`]:
+//!
+//! ```
+//! use terrane::{BuildOptions, Model, Project};
+//! let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/project.toml");
+//! let model = Project::open(&path)?.build(&BuildOptions::default())?;
+//! let c = model.bounds().center();
+//! let at = model.locate(&[c])?[0].expect("the centre is inside the box");
+//! assert!(at.formation.is_some());
+//! # Ok::<(), terrane::Error>(())
+//! ```
+//!
+//! Underneath, one module per capability (see `ARCHITECTURE.md`):
+//! readers ([`io`]), discretisation into sites ([`discretize`]), exact
+//! predicates in a local frame ([`geom`]), the Delaunay tetrahedralisation
+//! with a pure-Rust back end always compiled and a CGAL one in the default
+//! `native` build ([`delaunay`]), the Voronoi reconstruction
+//! ([`reconstruct`]) into a Radial Edge model ([`topology`]), smoothing
+//! ([`smooth`]), queries on the boundary ([`query`]), pictures
+//! ([`section`]), meshes ([`mesh`]), gravity ([`gravity`]) and the demo.
 //!
 //! ```
 //! use terrane::delaunay::{Backend, DVec3};
@@ -49,6 +66,9 @@ pub mod section;
 pub mod smooth;
 /// Radial Edge topology of the model: handles, Euler operators, validator.
 pub mod topology;
+pub mod workflow;
+
+pub use workflow::{BuildOptions, Error, Model, Project, SmoothingPolicy};
 
 /// True when this build carries the native (CGAL/TetGen/OpenMesh) back ends.
 ///

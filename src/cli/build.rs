@@ -3,13 +3,12 @@
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
-use terrane::discretize::{discretize, model_box, Config as SitesConfig};
-use terrane::io::export::SurfaceExport;
-use terrane::io::native::{save_model_dir, ModelFile, NativeFormat};
-use terrane::query::ModelLocator;
-use terrane::reconstruct::{reconstruct, Config, ReconstructError, Reconstruction};
+use terrane::io::native::NativeFormat;
+use terrane::reconstruct::Reconstruction;
+use terrane::workflow::Stage;
+use terrane::{BuildOptions, Model, Project, SmoothingPolicy};
 
 use super::common::{backend, CliError, Context};
 use super::progress::Progress;
@@ -49,55 +48,27 @@ pub struct Args {
     pub smoothing: super::smooth::SmoothArgs,
 }
 
-/// Runs `terrane build`.
+/// Runs `terrane build`: a thin client of [`Project::build`] (a smoothing
+/// that breaks the ball rule's guarantees is refused, exit 2).
 pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     let backend = backend(&args.backend)?;
     let t0 = Instant::now();
     let spin = Progress::spinner(ctx, "reading the project");
-    let project = terrane::io::read_project(&args.project)?;
+    let project = Project::open(&args.project)?;
     spin.finish("project read");
-    let spin = Progress::spinner(ctx, "discretising observations into sites");
-    let cfg = SitesConfig::from_options(&project.discretize);
-    let d = discretize(&project.data, &cfg).map_err(CliError::user)?;
-    let t_sites = spin.finish(format!("{} sites", d.sites.len()));
-    let bounds = model_box(&project.data)
-        .ok_or_else(|| {
-            CliError::user(format!(
-                "{}: no [extent] and no data to derive the model box from",
-                args.project.display()
-            ))
-        })?
-        .bounds;
-    let spin = Progress::spinner(ctx, "reconstructing formations");
-    let metric = cfg.metric().map_err(CliError::user)?;
-    let r = reconstruct(
-        &d.sites,
-        &d.formations,
-        &bounds,
-        &Config { backend, metric },
-    )
-    .map_err(reconstruct_error)?;
-    let t_model = spin.finish(format!("{} regions", r.report.regions.len()));
-    let status = match r.model.validate() {
-        Ok(()) => "valid".to_string(),
-        Err(e) => return Err(CliError::internal(format!("the model is invalid: {e}"))),
+    let opts = BuildOptions {
+        backend,
+        smoothing: args.smooth.then(|| args.smoothing.config()).transpose()?,
+        policy: SmoothingPolicy::Refuse,
     };
-    let smoothed = if args.smooth {
-        let cfg = args.smoothing.config()?;
-        Some(super::smooth::apply(&r, &cfg, ctx)?)
-    } else {
-        None
-    };
+    let mut stages = Stages::new(ctx, opts.smoothing.as_ref().map_or(0, |c| c.max_sweeps));
+    let built = project.build_with_progress(&opts, &mut |s| stages.at(s));
+    let (t_sites, t_model) = stages.finish(built.as_ref().ok());
+    let model = built?;
+    let r = model
+        .reconstruction()
+        .ok_or_else(|| CliError::internal("a built model keeps its reconstruction"))?;
     let spin = Progress::spinner(ctx, "writing the model");
-    let model = match &smoothed {
-        Some((m, _)) => m.clone(),
-        None => r.model.clone(),
-    };
-    let mut file = ModelFile::new(project.name.clone(), bounds, r.formations.clone(), model);
-    file.crs = project.crs.clone();
-    file.units = project.units;
-    file.sites = r.sites.clone();
-    file.metric = metric;
     let format = if args.binary {
         NativeFormat::Binary
     } else {
@@ -109,26 +80,23 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
             args.out.display()
         ))
     })?;
-    let written = save_model_dir(&args.out, &file, format)?;
-    let surfaces = SurfaceExport::from_model(&file.model, &r.formations)?;
-    let vtu = terrane::io::vtk_xml::write_vtu_surfaces(&args.out.join("boundary.vtu"), &surfaces)?;
+    let written = model.save(&args.out, format)?;
+    let vtu = model.write_vtu(&args.out.join("boundary.vtu"))?;
     let t_write = spin.finish("written");
     let overview = if args.no_overview {
         None
     } else {
         let spin = Progress::spinner(ctx, "drawing the overview (map and section)");
         // The saved model's picture: smoothed when it was smoothed.
-        let loc = ModelLocator::new(&file.model, &file.formations, &file.bounds)
-            .map_err(|e| CliError::internal(format!("the model cannot be located in: {e}")))?;
-        let img = terrane::section::overview(&loc, 640).map_err(CliError::user)?;
+        let img = model.overview(640)?;
         let p = args.out.join("overview.png");
         terrane::section::write_png(&p, &img).map_err(CliError::user)?;
         spin.finish("overview drawn");
         Some(p)
     };
     if !ctx.quiet {
-        print!("{}", summary(&r, status.as_str()));
-        if let Some((_, rep)) = &smoothed {
+        print!("{}", summary(r, "valid"));
+        if let Some(rep) = model.smoothing() {
             println!("{}", super::smooth::report_text(rep));
         }
         println!(
@@ -146,14 +114,70 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     Ok(())
 }
 
-/// Errors of the reconstruction: the user's data unless it is a broken
-/// invariant.
-pub fn reconstruct_error(e: ReconstructError) -> CliError {
-    match e {
-        ReconstructError::Edit(_)
-        | ReconstructError::Invalid(_)
-        | ReconstructError::Internal(_) => CliError::internal(e),
-        other => CliError::user(other),
+/// The progress display of a build: a spinner per stage, a bar of sweeps
+/// while smoothing; the times of the sites and model stages.
+struct Stages<'a> {
+    ctx: &'a Context,
+    sweeps: usize,
+    now: Option<Progress>,
+    bar: Option<Progress>,
+    t_sites: Duration,
+    t_model: Duration,
+}
+
+impl<'a> Stages<'a> {
+    fn new(ctx: &'a Context, sweeps: usize) -> Stages<'a> {
+        Stages {
+            ctx,
+            sweeps,
+            now: None,
+            bar: None,
+            t_sites: Duration::ZERO,
+            t_model: Duration::ZERO,
+        }
+    }
+
+    fn at(&mut self, stage: Stage) {
+        match stage {
+            Stage::Sites => {
+                self.now = Some(Progress::spinner(
+                    self.ctx,
+                    "discretising observations into sites",
+                ))
+            }
+            Stage::Reconstruct { sites } => {
+                if let Some(p) = self.now.take() {
+                    self.t_sites = p.finish(format!("{sites} sites"));
+                }
+                self.now = Some(Progress::spinner(self.ctx, "reconstructing formations"));
+            }
+            Stage::Smooth(step) => {
+                if let Some(p) = self.now.take() {
+                    self.t_model = p.finish("reconstructed");
+                }
+                let (ctx, sweeps) = (self.ctx, self.sweeps as u64);
+                let bar = self
+                    .bar
+                    .get_or_insert_with(|| Progress::bar(ctx, "smoothing", sweeps));
+                super::smooth::show(bar, step);
+            }
+        }
+    }
+
+    /// Ends the displays; returns the sites and model times.
+    fn finish(mut self, model: Option<&Model>) -> (Duration, Duration) {
+        if let Some(p) = self.now.take() {
+            let msg = match model.and_then(Model::reconstruction) {
+                Some(r) => format!("{} regions", r.report.regions.len()),
+                None => "failed".into(),
+            };
+            self.t_model = p.finish(msg);
+        }
+        if let Some(bar) = self.bar.take() {
+            let n = model.and_then(Model::smoothing).map_or(0, |r| r.sweeps);
+            bar.finish(format!("{n} sweeps"));
+        }
+        (self.t_sites, self.t_model)
     }
 }
 

@@ -161,3 +161,20 @@ pub fn backend(name: &str) -> Result<terrane::delaunay::Backend, CliError> {
         ))
     })
 }
+
+/// The pipeline's errors: the user's data or options (exit 1) unless it
+/// is a broken invariant or a guarantee the code failed to keep (exit 2).
+impl From<terrane::Error> for CliError {
+    fn from(e: terrane::Error) -> CliError {
+        use terrane::reconstruct::ReconstructError as R;
+        use terrane::smooth::SmoothError;
+        use terrane::Error as E;
+        match &e {
+            E::Invalid(_) | E::SmoothingRefused { .. } => CliError::internal(e),
+            E::Reconstruct(R::Edit(_) | R::Invalid(_) | R::Internal(_)) => CliError::internal(e),
+            E::Smooth(SmoothError::Config(_)) => CliError::user(e),
+            E::Smooth(_) => CliError::internal(e),
+            _ => CliError::user(e),
+        }
+    }
+}

@@ -6,9 +6,9 @@ use std::path::PathBuf;
 use rstar::primitives::GeomWithData;
 use rstar::RTree;
 use terrane::io::atomic::write_bytes;
-use terrane::io::native::{self, ModelFile};
+use terrane::io::native::ModelFile;
 use terrane::io::points::read_points;
-use terrane::query::ModelLocator;
+use terrane::Model;
 
 use super::common::{CliError, Context};
 use super::progress::Progress;
@@ -71,7 +71,8 @@ fn nearest_sites(file: &ModelFile, points: &[glam::DVec3]) -> Vec<Option<usize>>
 /// Runs `terrane locate`.
 pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     let spin = Progress::spinner(ctx, "loading");
-    let file = native::load_model_dir(&args.model)?;
+    let model = Model::load(&args.model)?;
+    let file = model.file();
     let pts = read_points(&args.points)?;
     spin.finish(format!(
         "model `{}`, {} points",
@@ -79,10 +80,10 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
         pts.points.len()
     ));
     let spin = Progress::spinner(ctx, "locating");
-    let loc = ModelLocator::new(&file.model, &file.formations, &file.bounds)
+    let found = model
+        .locate(&pts.points)
         .map_err(|e| CliError::user(format!("{}: {e}", args.model.display())))?;
-    let found = loc.locate(&pts.points);
-    let near = nearest_sites(&file, &pts.points);
+    let near = nearest_sites(file, &pts.points);
     spin.finish(format!("{} points located", found.len()));
 
     let mut csv = String::from("id,x,y,z,formation,region,distance,site\n");

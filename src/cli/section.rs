@@ -4,9 +4,8 @@
 
 use std::path::PathBuf;
 
-use terrane::io::native;
-use terrane::query::ModelLocator;
 use terrane::section::{self, SectionOptions, SectionSpec};
+use terrane::Model;
 
 use super::common::{CliError, Context};
 use super::progress::Progress;
@@ -65,14 +64,13 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
         )));
     }
     let spin = Progress::spinner(ctx, "loading");
-    let file = native::load_model_dir(&args.model)?;
+    let model = Model::load(&args.model)?;
+    let file = model.file();
     spin.finish(format!("model `{}`", file.name));
     let plane = spec
         .map(|s| s.plane(&file.bounds))
         .transpose()
         .map_err(CliError::user)?;
-    let r = ModelLocator::new(&file.model, &file.formations, &file.bounds)
-        .map_err(|e| CliError::user(format!("{}: {e}", args.model.display())))?;
     let opts = SectionOptions {
         width: args.width,
         exaggeration: args.exaggeration,
@@ -80,10 +78,10 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     };
     let spin = Progress::spinner(ctx, "drawing");
     let img = match &plane {
-        Some(p) => section::render(&r, p, &opts),
-        None => section::geological_map(&r, &opts),
+        Some(p) => model.section(p, &opts),
+        None => model.map(&opts),
     }
-    .map_err(CliError::user)?;
+    .map_err(|e| CliError::user(format!("{}: {e}", args.model.display())))?;
     section::write_png(&args.out, &img).map_err(CliError::user)?;
     spin.finish(format!("{} × {} px", img.width, img.height));
     ctx.say(format!("wrote {}", args.out.display()));

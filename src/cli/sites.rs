@@ -3,6 +3,8 @@
 
 use std::path::PathBuf;
 
+use terrane::Project;
+
 use super::common::{CliError, Context};
 
 /// Arguments of `terrane sites`.
@@ -23,10 +25,17 @@ pub struct Args {
 
 /// Runs `terrane sites`.
 pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
-    let report =
-        terrane::discretize::run_sites(&args.project, &args.out).map_err(CliError::user)?;
+    let d = Project::open(&args.project)?.sites()?;
+    terrane::discretize::write_sites_csv(&args.out, &d.sites, &d.formations)
+        .map_err(CliError::user)?;
     if !ctx.quiet {
-        print!("{report}");
+        print!(
+            "{} sites written to {}\n{}\n{}",
+            d.sites.len(),
+            args.out.display(),
+            d.report.display_with(&d.formations, &d.sites),
+            d.interpolation.display(&d.formations)
+        );
     }
     Ok(())
 }

@@ -3,16 +3,10 @@
 //! (Courrioux et al. 2001, §3.3), with its report.
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use terrane::delaunay::Backend;
-use terrane::io::export::SurfaceExport;
-use terrane::io::native::{self, save_model_dir, ModelFile};
-use terrane::reconstruct::{reconstruct, Config, Reconstruction};
-use terrane::smooth::{
-    smooth_with_progress, Method, SmoothConfig, SmoothError, SmoothReport, SmoothStep,
-};
-use terrane::topology::Model;
+use terrane::smooth::{Method, SmoothConfig, SmoothReport, SmoothStep};
+use terrane::{Model, SmoothingPolicy};
 
 use super::common::{backend, CliError, Context};
 use super::progress::Progress;
@@ -86,64 +80,60 @@ pub struct Args {
     pub backend: String,
 }
 
-/// Runs `terrane smooth`.
+/// Runs `terrane smooth`: a thin client of [`Model::smooth`] (a smoothing
+/// that breaks the ball rule's guarantees is refused, exit 2).
 pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     let backend = backend(&args.backend)?;
     let cfg = args.smooth.config()?;
     let spin = Progress::spinner(ctx, "loading");
-    let mut file = native::load_model_dir(&args.model)?;
-    spin.finish(format!("model `{}`", file.name));
+    let model = Model::load(&args.model)?;
+    spin.finish(format!("model `{}`", model.file().name));
     let format = super::common::input_format(&args.model);
-    let r = rebuild(&file, &args.model, backend, ctx)?;
-    let (model, report) = apply(&r, &cfg, ctx)?;
+    let spin = Progress::spinner(
+        ctx,
+        &format!("triangulating {} sites", model.file().sites.len()),
+    );
+    let model = model.rebuilt(backend)?;
+    spin.finish("triangulated");
+    let bar = Progress::bar(ctx, "smoothing", cfg.max_sweeps as u64);
+    let smoothed =
+        model.smooth_with_progress(&cfg, SmoothingPolicy::Refuse, &mut |s| show(&bar, s));
+    let sweeps = smoothed
+        .as_ref()
+        .ok()
+        .and_then(Model::smoothing)
+        .map_or(0, |r| r.sweeps);
+    bar.finish(format!("{sweeps} sweeps"));
+    let smoothed = smoothed?;
     std::fs::create_dir_all(&args.out).map_err(|e| {
         CliError::user(format!(
             "{}: cannot create the output directory: {e}",
             args.out.display()
         ))
     })?;
-    file.model = model;
-    let surfaces = SurfaceExport::from_model(&file.model, &file.formations)?;
     let written = [
-        save_model_dir(&args.out, &file, format)?,
-        terrane::io::vtk_xml::write_vtu_surfaces(&args.out.join("boundary.vtu"), &surfaces)?,
+        smoothed.save(&args.out, format)?,
+        smoothed.write_vtu(&args.out.join("boundary.vtu"))?,
     ];
-    ctx.say(report_text(&report));
+    if let Some(rep) = smoothed.smoothing() {
+        ctx.say(report_text(rep));
+    }
     for p in &written {
         ctx.say(format!("wrote {}", p.display()));
     }
     Ok(())
 }
 
-/// Smooths `r` with a progress spinner; a smoothing that does not honour
-/// every site or leaves self-intersections is refused (exit 2: the ball
-/// rule guarantees both, so it is a bug).
-pub fn apply(
-    r: &Reconstruction,
-    cfg: &SmoothConfig,
-    ctx: &Context,
-) -> Result<(Model, SmoothReport), CliError> {
-    let bar = Progress::bar(ctx, "smoothing", cfg.max_sweeps as u64);
-    let (model, report) = smooth_with_progress(r, cfg, &mut |step| match step {
+/// Shows a smoothing step on `bar`.
+pub fn show(bar: &Progress, step: SmoothStep) {
+    match step {
         SmoothStep::Sweep { done, moved, .. } => {
             bar.set_position(done as u64);
             bar.set_message(format!("sweep moved {moved:.3e}"));
         }
         SmoothStep::Untangling => bar.set_message("untangling"),
         SmoothStep::Measuring => bar.set_message("checking sites and self-intersections"),
-    })
-    .map_err(|e| match e {
-        SmoothError::Config(_) => CliError::user(e),
-        e => CliError::internal(e),
-    })?;
-    bar.finish(format!("{} sweeps", report.sweeps));
-    if report.sites_honoured != report.sites_tested || report.self_intersections > 0 {
-        return Err(CliError::internal(format!(
-            "smoothing honoured {} of {} sites and left {} self-intersections",
-            report.sites_honoured, report.sites_tested, report.self_intersections
-        )));
     }
-    Ok((model, report))
 }
 
 /// The smoothing report as printed.
@@ -182,47 +172,4 @@ pub fn report_text(r: &SmoothReport) -> String {
         100.0 * r.max_volume_change()
     );
     s.trim_end().to_string()
-}
-
-/// The reconstruction of a saved model, rebuilt from its sites (smoothing
-/// works on the Delaunay balls of the raw reconstruction); fails when the model holds no sites or when the
-/// rebuilt regions are not the saved ones.
-pub fn rebuild(
-    file: &ModelFile,
-    path: &Path,
-    backend: Backend,
-    ctx: &Context,
-) -> Result<Reconstruction, CliError> {
-    if file.sites.is_empty() {
-        return Err(CliError::user(format!(
-            "{}: the model file holds no sites, so it cannot be smoothed; rebuild it with `terrane build`",
-            path.display()
-        )));
-    }
-    let spin = Progress::spinner(ctx, &format!("triangulating {} sites", file.sites.len()));
-    let r = reconstruct(
-        &file.sites,
-        &file.formations,
-        &file.bounds,
-        &Config {
-            backend,
-            metric: file.metric,
-        },
-    )
-    .map_err(|e| CliError::user(format!("{}: {e}", path.display())))?;
-    // The rebuilt partition must be the saved one for its region numbers
-    // to mean anything (a hand-edited or smoothed model would differ).
-    let same = r.model.topology.num_regions() == file.model.topology.num_regions()
-        && r.model
-            .topology
-            .regions()
-            .all(|g| r.model.formation(g) == file.model.formation(g));
-    if !same {
-        return Err(CliError::user(format!(
-            "{}: the model's regions are not those of its sites' Voronoi reconstruction (edited model?); rebuild it with `terrane build`",
-            path.display()
-        )));
-    }
-    spin.finish("triangulated");
-    Ok(r)
 }

@@ -17,6 +17,7 @@ mod extent;
 mod formation;
 mod observation;
 mod orientation;
+pub mod trajectory;
 
 pub use error::ValueError;
 pub use extent::{LengthUnit, ModelExtent};

@@ -266,7 +266,7 @@ impl DrillHole {
     /// assert_eq!(h.position_at(30.0), DVec3::new(0.0, 0.0, 70.0));
     /// ```
     pub fn position_at(&self, depth: f64) -> DVec3 {
-        crate::io::drillhole::min_curvature_position(self.collar, &self.survey, depth)
+        super::trajectory::min_curvature_position(self.collar, &self.survey, depth)
     }
 
     /// Contacts between consecutive intervals of different formations, at

@@ -114,10 +114,11 @@ pub trait Triangulation: Send {
     fn snapshot(&self) -> Tetrahedralization;
 }
 
-/// The available back ends.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+/// The available back ends (default: [`Backend::Pure`], in every build).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Backend {
     /// The pure-Rust triangulator (always available).
+    #[default]
     Pure,
     /// The pure-Rust triangulator with rayon-parallel bulk insertion
     /// (same result as [`Backend::Pure`]).

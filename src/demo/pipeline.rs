@@ -17,7 +17,7 @@
 
 use super::cadomian;
 use crate::delaunay::Backend;
-use crate::discretize::{discretize, DiscretizeError};
+use crate::discretize::DiscretizeError;
 use crate::gravity::map::{write_png, MapGrid, Palette};
 use crate::gravity::model::model_field;
 use crate::gravity::observed::write_table;
@@ -25,8 +25,10 @@ use crate::gravity::stations::StationGrid;
 use crate::gravity::GravityError;
 use crate::io::export::{ExportError, SurfaceExport};
 use crate::io::native::{save_model_dir, ModelFile, NativeError, NativeFormat};
-use crate::reconstruct::{reconstruct, Config, ReconstructError, Reconstruction};
+use crate::reconstruct::{ReconstructError, Reconstruction};
+use crate::smooth::SmoothStep;
 use crate::topology::TopologyError;
+use crate::workflow::{BuildOptions, Project, SmoothingPolicy, Stage};
 use std::fmt;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -89,6 +91,9 @@ pub enum PipelineError {
     /// Smoothing.
     #[error(transparent)]
     Smooth(#[from] crate::smooth::SmoothError),
+    /// Building the model (sites, reconstruction, smoothing).
+    #[error(transparent)]
+    Build(Box<crate::workflow::Error>),
     /// Pictures.
     #[error(transparent)]
     Picture(#[from] crate::section::SectionError),
@@ -105,6 +110,12 @@ pub enum PipelineError {
     },
 }
 
+impl From<crate::workflow::Error> for PipelineError {
+    fn from(e: crate::workflow::Error) -> PipelineError {
+        PipelineError::Build(Box::new(e))
+    }
+}
+
 impl From<DiscretizeError> for PipelineError {
     fn from(e: DiscretizeError) -> PipelineError {
         PipelineError::Sites(Box::new(e))
@@ -114,7 +125,7 @@ impl From<DiscretizeError> for PipelineError {
 /// What a demo run produced.
 pub struct PipelineReport {
     /// The model and its summary.
-    pub reconstruction: Reconstruction,
+    pub reconstruction: std::sync::Arc<Reconstruction>,
     /// Number of sites.
     pub sites: usize,
     /// Of which generated between the data by the interpolation rule.
@@ -157,7 +168,7 @@ pub struct Step {
 /// no self-intersection and every site lies inside its own smoothed
 /// region; otherwise the raw boundaries, which are valid, are kept.
 pub fn smoothing_usable(rep: &crate::smooth::SmoothReport) -> bool {
-    rep.self_intersections == 0 && rep.sites_honoured == rep.sites_tested
+    rep.guarantees_hold()
 }
 
 /// The model the demo builds from `data`: discretised with `sites`,
@@ -178,23 +189,36 @@ pub fn build_model(
     sites: &crate::discretize::Config,
     opts: &Options,
 ) -> Result<crate::topology::Model, PipelineError> {
-    let d = discretize(data, sites)?;
+    Ok(project(data, sites).build(&opts.build())?.into_file().model)
+}
+
+/// The demo's data as a [`Project`] in its box (the data's, else the
+/// demo's), named and referenced like the demo.
+fn project(data: &crate::data::GeoData, sites: &crate::discretize::Config) -> Project {
     let bounds = data
         .extent
         .as_ref()
         .map(|e| e.bounds)
         .unwrap_or(cadomian::extent().bounds);
-    let r = reconstruct(&d.sites, &d.formations, &bounds, &Config::on(opts.backend))?;
-    r.model.validate()?;
-    let Some(sweeps) = opts.smooth else {
-        return Ok(r.model);
-    };
-    let cfg = crate::smooth::SmoothConfig {
-        max_sweeps: sweeps,
-        ..crate::smooth::SmoothConfig::default()
-    };
-    let (m, rep) = crate::smooth::smooth(&r, &cfg)?;
-    Ok(if smoothing_usable(&rep) { m } else { r.model })
+    Project::from_data("Cadomian demo", data.clone(), sites.clone())
+        .with_bounds(bounds)
+        .with_crs("EPSG:32630")
+}
+
+impl Options {
+    /// The build options of these demo options: the pipeline's failure
+    /// rule for smoothing is [`SmoothingPolicy::KeepRaw`] (the report says
+    /// when the raw model was kept, see [`smoothing_usable`]).
+    pub fn build(&self) -> BuildOptions {
+        BuildOptions {
+            backend: self.backend,
+            smoothing: self.smooth.map(|sweeps| crate::smooth::SmoothConfig {
+                max_sweeps: sweeps,
+                ..crate::smooth::SmoothConfig::default()
+            }),
+            policy: SmoothingPolicy::KeepRaw,
+        }
+    }
 }
 
 /// Runs the whole pipeline and writes its outputs into `out`.
@@ -221,15 +245,42 @@ pub fn run_with_progress(
         dir: out.display().to_string(),
         source,
     })?;
-    stage("sites", 0, 0);
     let data = cadomian::data(opts.resolution);
-    let d = discretize(&data, &cadomian::config(opts.resolution))?;
-    lap("sites", &mut timings);
-    let bounds = cadomian::extent().bounds;
-    stage("model", 0, 0);
-    let r = reconstruct(&d.sites, &d.formations, &bounds, &Config::on(opts.backend))?;
-    r.model.validate()?;
-    lap("model", &mut timings);
+    let project = project(&data, &cadomian::config(opts.resolution));
+    let bounds = project.bounds()?;
+    let built = project.build_with_progress(&opts.build(), &mut |s| match s {
+        Stage::Sites => stage("sites", 0, 0),
+        Stage::Reconstruct { .. } => {
+            lap("sites", &mut timings);
+            stage("model", 0, 0);
+        }
+        Stage::Smooth(SmoothStep::Sweep { done, limit, .. }) => {
+            if done == 1 {
+                lap("model", &mut timings);
+            }
+            stage("smooth", done as u64, limit as u64)
+        }
+        Stage::Smooth(_) => {}
+    })?;
+    lap(
+        if opts.smooth.is_some() {
+            "smooth"
+        } else {
+            "model"
+        },
+        &mut timings,
+    );
+    let r = built.shared_reconstruction().ok_or_else(|| {
+        PipelineError::from(crate::workflow::Error::NotRebuildable {
+            model: "Cadomian demo".into(),
+            why: "the built model kept no reconstruction".into(),
+        })
+    })?;
+    let (smoothing, smoothed) = (built.smoothing().cloned(), built.is_smoothed());
+    let model = built.into_file().model;
+
+    // Point location of the sites on the raw cells (the model written may
+    // be the smoothed one; its own check is the smoothing report's).
     stage("locate", 0, 0);
     let used: Vec<usize> = (0..r.sites.len())
         .filter(|&i| r.site_region[i].is_some())
@@ -247,29 +298,6 @@ pub fn run_with_progress(
         ok as f64 / used.len() as f64
     };
     lap("locate", &mut timings);
-
-    // The model the outputs show: the raw reconstruction, or its
-    // smoothed boundaries (point location above stays on the raw cells).
-    let (model, smoothing, smoothed) = if let Some(sweeps) = opts.smooth {
-        let cfg = crate::smooth::SmoothConfig {
-            max_sweeps: sweeps,
-            ..crate::smooth::SmoothConfig::default()
-        };
-        stage("smooth", 0, sweeps as u64);
-        let (m, rep) = crate::smooth::smooth_with_progress(&r, &cfg, &mut |step| {
-            if let crate::smooth::SmoothStep::Sweep { done, limit, .. } = step {
-                stage("smooth", done as u64, limit as u64);
-            }
-        })?;
-        lap("smooth", &mut timings);
-        if smoothing_usable(&rep) {
-            (m, Some(rep), true)
-        } else {
-            (r.model.clone(), Some(rep), false)
-        }
-    } else {
-        (r.model.clone(), None, false)
-    };
 
     // Gravity on a grid 100 m above the highest point of the box.
     let b = &bounds;
@@ -329,8 +357,8 @@ pub fn run_with_progress(
     let lo = gz.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = gz.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     Ok(PipelineReport {
-        sites: d.sites.len(),
-        interpolated: d
+        sites: r.sites.len(),
+        interpolated: r
             .sites
             .iter()
             .filter(|s| s.rule == crate::discretize::Rule::Interpolated)

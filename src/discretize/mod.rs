@@ -239,9 +239,6 @@ pub enum DiscretizeError {
     /// The adjacency check could not triangulate the sites.
     #[error("adjacency check: {0}")]
     Delaunay(#[from] DelaunayError),
-    /// Reading the project failed.
-    #[error(transparent)]
-    Read(#[from] crate::io::ReadError),
     /// Writing the sites failed.
     #[error("{path}: cannot write the sites: {message}")]
     Write {
@@ -823,20 +820,4 @@ pub fn write_sites_csv(
         let _ = std::fs::remove_file(&tmp);
     }
     result
-}
-
-/// The `terrane sites` command: reads the project, discretises it, writes
-/// the sites to `output` and returns the printed report.
-pub fn run_sites(project: &Path, output: &Path) -> Result<String, DiscretizeError> {
-    let p = crate::io::read_project(project)?;
-    let cfg = Config::from_options(&p.discretize);
-    let d = discretize(&p.data, &cfg)?;
-    write_sites_csv(output, &d.sites, &d.formations)?;
-    Ok(format!(
-        "{} sites written to {}\n{}\n{}",
-        d.sites.len(),
-        output.display(),
-        d.report.display_with(&d.formations, &d.sites),
-        d.interpolation.display(&d.formations)
-    ))
 }

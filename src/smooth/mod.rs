@@ -211,6 +211,12 @@ pub struct SmoothReport {
 }
 
 impl SmoothReport {
+    /// Whether the result keeps the ball rule's guarantees: every tested
+    /// site inside its own smoothed region and no self-intersection.
+    pub fn guarantees_hold(&self) -> bool {
+        self.self_intersections == 0 && self.sites_honoured == self.sites_tested
+    }
+
     /// Fraction of the tested sites honoured (1 when none was tested).
     pub fn honoured_fraction(&self) -> f64 {
         if self.sites_tested == 0 {

@@ -1,0 +1,281 @@
+//! A model as saved: its boundary representation (raw Voronoi or
+//! smoothed), formation table, sites, box and metric, and every query on
+//! it — point location, sections and the map, gravity — answered from
+//! that boundary, so that what is asked of a model is what is saved.
+
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, OnceLock};
+
+use glam::DVec3;
+
+use super::error::Error;
+use super::project::SmoothingPolicy;
+use crate::data::FormationTable;
+use crate::discretize::Discretization;
+use crate::geom::Aabb;
+use crate::gravity::Field;
+use crate::io::export::SurfaceExport;
+use crate::io::native::{self, ModelFile, NativeFormat};
+use crate::picture::Image;
+use crate::query::{Location, ModelLocator};
+use crate::reconstruct::{reconstruct, Config, Reconstruction};
+use crate::section::{SectionOptions, SectionPlane};
+use crate::smooth::{SmoothConfig, SmoothReport, SmoothStep};
+
+/// A geological model: what [`crate::Project::build`] makes, what
+/// [`Model::save`] writes and [`Model::load`] reads back.
+///
+/// ```
+/// use glam::DVec3;
+/// use terrane::{BuildOptions, Model, Project};
+/// let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/project.toml");
+/// let model = Project::open(&path).unwrap().build(&BuildOptions::default()).unwrap();
+/// let c = model.bounds().center();
+/// let found = model.locate(&[c, c + DVec3::splat(1e7)]).unwrap();
+/// assert!(found[0].is_some() && found[1].is_none());
+/// # let dir = std::env::temp_dir().join(format!("terrane-doc-model-{}", std::process::id()));
+/// let saved = model.save(&dir, terrane::io::native::NativeFormat::Binary).unwrap();
+/// let back = Model::load(&saved).unwrap();
+/// assert_eq!(back.locate(&[c]).unwrap(), found[..1]);
+/// # std::fs::remove_dir_all(&dir).unwrap();
+/// ```
+pub struct Model {
+    file: ModelFile,
+    /// The raw reconstruction, when this model was built (not loaded)
+    /// here: smoothing starts from it without a rebuild.
+    raw: Option<Arc<Reconstruction>>,
+    /// The discretisation's reports, when built here.
+    sites: Option<Arc<Discretization>>,
+    smoothing: Option<SmoothReport>,
+    smoothed: bool,
+    locator: OnceLock<ModelLocator>,
+}
+
+impl Model {
+    /// A freshly built raw model.
+    pub(crate) fn built(file: ModelFile, raw: Reconstruction, sites: Discretization) -> Model {
+        Model {
+            file,
+            raw: Some(Arc::new(raw)),
+            sites: Some(Arc::new(sites)),
+            smoothing: None,
+            smoothed: false,
+            locator: OnceLock::new(),
+        }
+    }
+
+    /// A model of a model file's contents.
+    pub fn from_file(file: ModelFile) -> Model {
+        Model {
+            file,
+            raw: None,
+            sites: None,
+            smoothing: None,
+            smoothed: false,
+            locator: OnceLock::new(),
+        }
+    }
+
+    /// Reads a model directory (holding `model.json` or `model.bin`) or a
+    /// model file.
+    pub fn load(path: &Path) -> Result<Model, Error> {
+        Ok(Model::from_file(native::load_model_dir(path)?))
+    }
+
+    /// Writes the model file into the directory `dir` (made if needed)
+    /// in `format`, atomically; returns its path.
+    pub fn save(&self, dir: &Path, format: NativeFormat) -> Result<PathBuf, Error> {
+        Ok(native::save_model_dir(dir, &self.file, format)?)
+    }
+
+    /// Writes the boundary's faces as a VTK XML unstructured grid (cell
+    /// data: regions, formations, kinds) at `path`.
+    pub fn write_vtu(&self, path: &Path) -> Result<PathBuf, Error> {
+        let s = SurfaceExport::from_model(&self.file.model, &self.file.formations)?;
+        Ok(crate::io::vtk_xml::write_vtu_surfaces(path, &s)?)
+    }
+
+    /// The model file's contents (read only: the locator, the raw
+    /// reconstruction and the reports stay those of this model).
+    pub fn file(&self) -> &ModelFile {
+        &self.file
+    }
+
+    /// The model file, given up (to edit it, then [`Model::from_file`]).
+    pub fn into_file(self) -> ModelFile {
+        self.file
+    }
+
+    /// The boundary representation.
+    pub fn topology(&self) -> &crate::topology::Model {
+        &self.file.model
+    }
+
+    /// The formation table.
+    pub fn formations(&self) -> &FormationTable {
+        &self.file.formations
+    }
+
+    /// The model box.
+    pub fn bounds(&self) -> Aabb {
+        self.file.bounds
+    }
+
+    /// The raw reconstruction, when the model was built in this process.
+    pub fn reconstruction(&self) -> Option<&Reconstruction> {
+        self.raw.as_deref()
+    }
+
+    /// The raw reconstruction, shared (for the demo's report).
+    pub(crate) fn shared_reconstruction(&self) -> Option<Arc<Reconstruction>> {
+        self.raw.clone()
+    }
+
+    /// The sites and their reports, when the model was built here.
+    pub fn discretization(&self) -> Option<&Discretization> {
+        self.sites.as_deref()
+    }
+
+    /// The report of the smoothing that made (or was refused for) this
+    /// model.
+    pub fn smoothing(&self) -> Option<&SmoothReport> {
+        self.smoothing.as_ref()
+    }
+
+    /// Whether the boundary is the smoothed one.
+    pub fn is_smoothed(&self) -> bool {
+        self.smoothed
+    }
+
+    /// The raw reconstruction: kept, or rebuilt from the saved sites on
+    /// the pure back end.
+    fn raw_reconstruction(&self) -> Result<Arc<Reconstruction>, Error> {
+        match &self.raw {
+            Some(r) => Ok(r.clone()),
+            None => Ok(Arc::new(self.rebuild(crate::delaunay::Backend::Pure)?)),
+        }
+    }
+
+    /// The same model keeping its raw reconstruction rebuilt from the
+    /// saved sites on `backend` (smoothing needs it; a model built in this
+    /// process has it already). Fails when the file holds no sites or the
+    /// rebuilt partition is not the saved one (an edited model).
+    pub fn rebuilt(mut self, backend: crate::delaunay::Backend) -> Result<Model, Error> {
+        if self.raw.is_none() {
+            self.raw = Some(Arc::new(self.rebuild(backend)?));
+        }
+        Ok(self)
+    }
+
+    fn rebuild(&self, backend: crate::delaunay::Backend) -> Result<Reconstruction, Error> {
+        let f = &self.file;
+        let not = |why: &str| Error::NotRebuildable {
+            model: f.name.clone(),
+            why: why.to_string(),
+        };
+        if f.sites.is_empty() {
+            return Err(not("the model file holds no sites"));
+        }
+        let r = reconstruct(
+            &f.sites,
+            &f.formations,
+            &f.bounds,
+            &Config {
+                backend,
+                metric: f.metric,
+            },
+        )?;
+        let same = r.model.topology.num_regions() == f.model.topology.num_regions()
+            && r.model
+                .topology
+                .regions()
+                .all(|g| r.model.formation(g) == f.model.formation(g));
+        if !same {
+            return Err(not(
+                "its regions are not those of its sites' Voronoi reconstruction (edited model?)",
+            ));
+        }
+        Ok(r)
+    }
+
+    /// The model with its formation boundaries smoothed inside the
+    /// Delaunay balls (Courrioux et al. 2001, §3.3), always from the raw
+    /// reconstruction (kept, or rebuilt from the saved sites). A result
+    /// with a site outside its region or a self-intersection is refused
+    /// or replaced by the raw model, as `policy` says.
+    pub fn smooth(&self, cfg: &SmoothConfig, policy: SmoothingPolicy) -> Result<Model, Error> {
+        self.smooth_with_progress(cfg, policy, &mut |_| {})
+    }
+
+    /// [`Model::smooth`], telling `progress` after every sweep and stage.
+    pub fn smooth_with_progress(
+        &self,
+        cfg: &SmoothConfig,
+        policy: SmoothingPolicy,
+        progress: &mut dyn FnMut(SmoothStep),
+    ) -> Result<Model, Error> {
+        let r = self.raw_reconstruction()?;
+        let (m, rep) = crate::smooth::smooth_with_progress(&r, cfg, progress)?;
+        let usable = rep.guarantees_hold();
+        if !usable && policy == SmoothingPolicy::Refuse {
+            return Err(Error::SmoothingRefused {
+                honoured: rep.sites_honoured,
+                tested: rep.sites_tested,
+                self_intersections: rep.self_intersections,
+            });
+        }
+        let mut file = self.file.clone();
+        file.model = if usable { m } else { r.model.clone() };
+        Ok(Model {
+            file,
+            raw: self.raw.clone(),
+            sites: self.sites.clone(),
+            smoothing: Some(rep),
+            smoothed: usable,
+            locator: OnceLock::new(),
+        })
+    }
+
+    /// Point location on the model's faces, prepared once.
+    pub fn locator(&self) -> Result<&ModelLocator, Error> {
+        if let Some(l) = self.locator.get() {
+            return Ok(l);
+        }
+        let l = ModelLocator::new(&self.file.model, &self.file.formations, &self.file.bounds)?;
+        Ok(self.locator.get_or_init(|| l))
+    }
+
+    /// The region and formation at each point (world coordinates; `None`
+    /// outside the box): exact, on the faces of this model.
+    pub fn locate(&self, points: &[DVec3]) -> Result<Vec<Option<Location>>, Error> {
+        Ok(self.locator()?.locate(points))
+    }
+
+    /// A picture of a vertical section or horizontal slice.
+    pub fn section(&self, plane: &SectionPlane, opts: &SectionOptions) -> Result<Image, Error> {
+        Ok(crate::section::render(self.locator()?, plane, opts)?)
+    }
+
+    /// The geological map (the formation at the top of the rock).
+    pub fn map(&self, opts: &SectionOptions) -> Result<Image, Error> {
+        Ok(crate::section::geological_map(self.locator()?, opts)?)
+    }
+
+    /// The overview picture: the map above a section through the centre.
+    pub fn overview(&self, width: u32) -> Result<Image, Error> {
+        Ok(crate::section::overview(self.locator()?, width)?)
+    }
+
+    /// The gravity field of the model's density contrasts against
+    /// `reference` (kg/m³) at `stations` (world coordinates), exact for
+    /// its polyhedral regions.
+    pub fn gravity(&self, reference: f64, stations: &[DVec3]) -> Result<Vec<Field>, Error> {
+        Ok(crate::gravity::model::model_field(
+            &self.file.model,
+            &self.file.formations,
+            reference,
+            stations,
+            &mut |_, _| {},
+        )?)
+    }
+}
