@@ -32,10 +32,10 @@ fn bench_build(c: &mut Criterion) {
     for n in sizes() {
         let points = uniform_points(n, 0xBE7C_0000 + n as u64);
         // Agreement first: a benchmark of a wrong answer is worthless.
-        let reference = Backend::Pure.build(&points).unwrap().snapshot();
+        let reference = Backend::Pure.build(&points).unwrap().snapshot().unwrap();
         for backend in Backend::all() {
             let t0 = Instant::now();
-            let mesh = backend.build(&points).unwrap().snapshot();
+            let mesh = backend.build(&points).unwrap().snapshot().unwrap();
             let secs = t0.elapsed().as_secs_f64();
             assert_eq!(
                 mesh.canonical_cells(),

@@ -19,7 +19,7 @@ fn main() {
         let t = Instant::now();
         let tri = b.build(&pts).unwrap();
         let dt = t.elapsed();
-        let cells = tri.snapshot().num_cells();
+        let cells = tri.snapshot().unwrap().num_cells();
         println!("{:>5} n={n}: {:?} ({} cells)", b.name(), dt, cells);
     }
 }

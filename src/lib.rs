@@ -35,7 +35,7 @@
 //!     DVec3::new(1.0, 1.0, 1.0),
 //! ];
 //! let tri = Backend::Pure.build(&pts).unwrap();
-//! let mesh = tri.snapshot();
+//! let mesh = tri.snapshot().unwrap();
 //! assert_eq!(mesh.num_vertices(), 5);
 //! assert!(!mesh.tetrahedra.is_empty());
 //! ```

@@ -104,6 +104,36 @@ fn a_grid_gives_the_csv_the_map_and_the_exact_anomaly() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// `ground:NX,NY,CLEARANCE` stands the grid on the model's own top of
+/// rock: this model has no air, so its ground is the box top (z0 + 2),
+/// corners and east/north sides included.
+#[test]
+fn ground_stations_stand_on_the_model() {
+    let dir = temp_dir("cli-gravity-ground");
+    save_model_dir(&dir.join("run1"), &model_file(true), NativeFormat::Json).unwrap();
+    let out = ok(&terrane(
+        &["gravity", "run1", "--stations", "ground:5,4,0.5", "-o", "g"],
+        &dir,
+    ));
+    assert!(out.contains("at 20 stations"), "{out}");
+    let r = rows(&dir.join("g/gravity.csv"), "x,y,z,gz");
+    assert_eq!(r.len(), 20);
+    let stations: Vec<DVec3> = r.iter().map(|v| DVec3::new(v[0], v[1], v[2])).collect();
+    for s in &stations {
+        assert!((s.z - (ORIGIN.z + 2.5)).abs() < 1e-9, "{s}");
+    }
+    let want = reference_model().gz(&stations);
+    for (v, w) in r.iter().zip(&want) {
+        assert_close(v[3], *w);
+    }
+    let o = terrane(
+        &["gravity", "run1", "--stations", "ground:5", "-o", "g"],
+        &dir,
+    );
+    user_error(&o, &["ground:5", "2 or 3 numbers"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn observed_stations_give_the_misfit_and_its_maps() {
     let dir = temp_dir("cli-gravity-observed");

@@ -43,7 +43,7 @@ macro_rules! backend_suite {
             use super::*;
 
             fn build(points: &[DVec3]) -> Tetrahedralization {
-                $backend.build(points).unwrap().snapshot()
+                $backend.build(points).unwrap().snapshot().unwrap()
             }
 
             #[test]
@@ -110,7 +110,7 @@ macro_rules! backend_suite {
                     assert_eq!(ins.index as usize, 1_000 + k);
                     assert!(!ins.is_duplicate());
                 }
-                let inc = tri.snapshot();
+                let inc = tri.snapshot().unwrap();
                 inc.check_delaunay().unwrap();
                 assert_eq!(inc.canonical_cells(), bulk.canonical_cells());
                 assert_eq!(inc.canonical_hull(), bulk.canonical_hull());
@@ -127,7 +127,7 @@ macro_rules! backend_suite {
                 assert!(matches!(err, DelaunayError::NonFinite { index: 101, axis: 'y', .. }));
                 let outside = tri.insert(DVec3::new(3.0, 3.0, 3.0)).unwrap();
                 assert_eq!(outside.vertex, 101);
-                let mesh = tri.snapshot();
+                let mesh = tri.snapshot().unwrap();
                 mesh.check_delaunay().unwrap();
                 assert_eq!(mesh.representative[100], 17);
                 assert_eq!(mesh.num_vertices(), 101);
@@ -137,9 +137,9 @@ macro_rules! backend_suite {
             fn locate_agrees_with_brute_force() {
                 let pts = uniform(500, 31);
                 let tri = $backend.build(&pts).unwrap();
-                let mesh = tri.snapshot();
+                let mesh = tri.snapshot().unwrap();
                 for q in uniform(200, 32) {
-                    match tri.locate(q * 1.2 - DVec3::splat(0.1)) {
+                    match tri.locate(q * 1.2 - DVec3::splat(0.1)).unwrap() {
                         Location::InCell(c) => assert!(cell_contains(&mesh, c, q * 1.2 - DVec3::splat(0.1))),
                         Location::OutsideHull { visible_facet } => {
                             let f = visible_facet.map(|v| mesh.points[v as usize].to_array());
@@ -155,19 +155,19 @@ macro_rules! backend_suite {
                         other => panic!("random query on a boundary: {other:?}"),
                     }
                 }
-                assert_eq!(tri.locate(pts[42]), Location::OnVertex(42));
+                assert_eq!(tri.locate(pts[42]).unwrap(), Location::OnVertex(42));
             }
 
             #[test]
             fn locate_reports_facets_and_edges_of_a_lattice() {
                 let pts = lattice(4, DVec3::ZERO);
                 let tri = $backend.build(&pts).unwrap();
-                let mesh = tri.snapshot();
+                let mesh = tri.snapshot().unwrap();
                 // Midpoint of a lattice edge between vertices 0 (0,0,0) and 1 (0,0,1).
-                assert_eq!(tri.locate(DVec3::new(0.0, 0.0, 0.5)).canonical(), Location::OnEdge([0, 1]));
+                assert_eq!(tri.locate(DVec3::new(0.0, 0.0, 0.5)).unwrap().canonical(), Location::OnEdge([0, 1]));
                 // A point on the face z = 0 of the lattice is on a facet or an
                 // edge of some cell, never strictly inside one.
-                match tri.locate(DVec3::new(0.3, 0.6, 0.0)) {
+                match tri.locate(DVec3::new(0.3, 0.6, 0.0)).unwrap() {
                     Location::OnFacet(f) => {
                         for v in f {
                             assert_eq!(mesh.points[v as usize].z, 0.0);
@@ -176,7 +176,7 @@ macro_rules! backend_suite {
                     Location::OnEdge(_) => {}
                     other => panic!("{other:?}"),
                 }
-                assert!(matches!(tri.locate(DVec3::splat(-1.0)), Location::OutsideHull { .. }));
+                assert!(matches!(tri.locate(DVec3::splat(-1.0)).unwrap(), Location::OutsideHull { .. }));
             }
 
             #[test]
@@ -254,7 +254,7 @@ macro_rules! backend_suite {
                 fn small_random_sets(pts in prop::collection::vec(prop::array::uniform3(-100.0..100.0f64), 4..60)) {
                     let pts: Vec<DVec3> = pts.into_iter().map(DVec3::from_array).collect();
                     if let Ok(tri) = $backend.build(&pts) {
-                        let mesh = tri.snapshot();
+                        let mesh = tri.snapshot().unwrap();
                         prop_assert!(mesh.check_delaunay().is_ok());
                         prop_assert!(mesh.check_empty_sphere_brute_force().is_ok());
                         prop_assert_eq!(mesh.num_vertices(), distinct(&pts));
@@ -267,7 +267,7 @@ macro_rules! backend_suite {
                     let pts: Vec<DVec3> = pts.into_iter().map(|p| DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64)).collect();
                     match $backend.build(&pts) {
                         Ok(tri) => {
-                            let mesh = tri.snapshot();
+                            let mesh = tri.snapshot().unwrap();
                             prop_assert!(mesh.check_delaunay().is_ok(), "{:?}", mesh.check_delaunay());
                             prop_assert!(mesh.check_empty_sphere_brute_force().is_ok());
                             prop_assert!(mesh.check_hull_contains_all().is_ok());
@@ -288,3 +288,26 @@ backend_suite!(pure, Backend::Pure);
 backend_suite!(pure_parallel, Backend::PureParallel);
 #[cfg(all(feature = "native", not(feature = "pure-rust")))]
 backend_suite!(cgal, Backend::Cgal);
+
+/// Locating a non-finite point is an error on every back end, not a
+/// panic (the trait's fallible methods, issue 18 item 4).
+#[test]
+fn a_non_finite_query_is_an_error_on_every_back_end() {
+    let pts = lattice(3, DVec3::ZERO);
+    for b in terrane::delaunay::Backend::all() {
+        let tri = b.build(&pts).unwrap();
+        for q in [
+            DVec3::new(f64::NAN, 0.0, 0.0),
+            DVec3::new(0.0, f64::INFINITY, 0.0),
+        ] {
+            let e = tri.locate(q).unwrap_err();
+            assert!(
+                matches!(e, terrane::delaunay::DelaunayError::NonFiniteQuery { .. }),
+                "{}: {e:?}",
+                b.name()
+            );
+            assert!(e.to_string().contains("finite"), "{e}");
+        }
+        assert!(tri.snapshot().is_ok());
+    }
+}

@@ -15,8 +15,8 @@ use common::*;
 use terrane::delaunay::{Backend, DVec3, Tetrahedralization};
 
 fn both(points: &[DVec3]) -> (Tetrahedralization, Tetrahedralization) {
-    let pure = Backend::Pure.build(points).unwrap().snapshot();
-    let cgal = Backend::Cgal.build(points).unwrap().snapshot();
+    let pure = Backend::Pure.build(points).unwrap().snapshot().unwrap();
+    let cgal = Backend::Cgal.build(points).unwrap().snapshot().unwrap();
     (pure, cgal)
 }
 
@@ -118,11 +118,14 @@ fn incremental_insertion_agrees() {
     for &q in &pts[500..] {
         assert_eq!(p.insert(q).unwrap(), c.insert(q).unwrap());
     }
-    let (sp, sc) = (p.snapshot(), c.snapshot());
+    let (sp, sc) = (p.snapshot().unwrap(), c.snapshot().unwrap());
     assert_eq!(sp.canonical_cells(), sc.canonical_cells());
     for q in uniform(300, 100) {
         let q = q * 1.4 - DVec3::splat(0.2);
-        let (lp, lc) = (p.locate(q).canonical(), c.locate(q).canonical());
+        let (lp, lc) = (
+            p.locate(q).unwrap().canonical(),
+            c.locate(q).unwrap().canonical(),
+        );
         match (lp, lc) {
             (
                 terrane::delaunay::Location::OutsideHull { .. },

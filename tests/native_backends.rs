@@ -50,7 +50,7 @@ fn cgal_bulk_build_is_delaunay() {
     let tri = Backend::Cgal.build(&pts).unwrap();
     assert_eq!(tri.backend(), "cgal");
     assert_eq!(tri.num_points(), 300);
-    let mesh = tri.snapshot();
+    let mesh = tri.snapshot().unwrap();
     assert_eq!(mesh.num_vertices(), 300);
     mesh.check_structure().unwrap();
     mesh.check_delaunay().unwrap();
@@ -74,11 +74,11 @@ fn cgal_incremental_insertion_matches_bulk_build() {
         assert!(!added.is_duplicate());
     }
     assert_eq!(tri.num_points(), 300);
-    let grown = tri.snapshot();
+    let grown = tri.snapshot().unwrap();
     grown.check_delaunay().unwrap();
     // General position: the Delaunay tetrahedralisation is unique, so the
     // incremental result equals the bulk one cell for cell.
-    let bulk = Backend::Cgal.build(&pts).unwrap().snapshot();
+    let bulk = Backend::Cgal.build(&pts).unwrap().snapshot().unwrap();
     assert_eq!(grown.canonical_cells(), bulk.canonical_cells());
 }
 
@@ -89,7 +89,7 @@ fn cgal_reports_duplicates_with_their_representative() {
     pts.push(pts[0]);
     pts.push(pts[7]);
     let mut tri = Backend::Cgal.build(&pts).unwrap();
-    let mesh = tri.snapshot();
+    let mesh = tri.snapshot().unwrap();
     assert_eq!(&mesh.representative[60..], &[7, 0, 7]);
     assert_eq!(mesh.num_vertices(), 60);
     assert!(mesh.tetrahedra.iter().flatten().all(|&v| v < 60));
@@ -105,7 +105,7 @@ fn cgal_reports_duplicates_with_their_representative() {
         .insert(DVec3::new(548_100.0, 7_820_100.0, -0.0))
         .unwrap();
     assert_eq!((signed_zero.index, signed_zero.vertex), (65, 64));
-    let mesh = tri.snapshot();
+    let mesh = tri.snapshot().unwrap();
     assert_eq!(mesh.representative.len(), 66);
     assert_eq!(&mesh.representative[63..], &[7, 64, 64]);
     mesh.check_delaunay().unwrap();
@@ -115,19 +115,19 @@ fn cgal_reports_duplicates_with_their_representative() {
 fn cgal_locates_cells_vertices_and_outside_points() {
     let pts = random_points(200, 4);
     let tri = Backend::Cgal.build(&pts).unwrap();
-    let mesh = tri.snapshot();
+    let mesh = tri.snapshot().unwrap();
     for &cell in mesh.tetrahedra.iter().step_by(37) {
         let mut sorted = cell;
         sorted.sort_unstable();
         assert_eq!(
-            tri.locate(centroid(&mesh, cell)).canonical(),
+            tri.locate(centroid(&mesh, cell)).unwrap().canonical(),
             Location::InCell(sorted)
         );
     }
-    assert_eq!(tri.locate(pts[42]), Location::OnVertex(42));
+    assert_eq!(tri.locate(pts[42]).unwrap(), Location::OnVertex(42));
 
     let far = DVec3::new(548_450.0, 7_820_350.0, 10_000.0);
-    let Location::OutsideHull { visible_facet } = tri.locate(far) else {
+    let Location::OutsideHull { visible_facet } = tri.locate(far).unwrap() else {
         panic!("a point 12 km above the data is outside the hull");
     };
     let mut sorted = visible_facet;
@@ -153,16 +153,19 @@ fn cgal_locates_points_on_facets_and_edges() {
         DVec3::new(0.4, 0.3, -1.2),
     ];
     let tri = Backend::Cgal.build(&pts).unwrap();
-    assert_eq!(tri.snapshot().num_cells(), 2);
+    assert_eq!(tri.snapshot().unwrap().num_cells(), 2);
     assert_eq!(
-        tri.locate(DVec3::new(0.5, 0.5, 0.0)).canonical(),
+        tri.locate(DVec3::new(0.5, 0.5, 0.0)).unwrap().canonical(),
         Location::OnFacet([0, 1, 2])
     );
     assert_eq!(
-        tri.locate(DVec3::new(1.0, 0.0, 0.0)).canonical(),
+        tri.locate(DVec3::new(1.0, 0.0, 0.0)).unwrap().canonical(),
         Location::OnEdge([0, 1])
     );
-    assert_eq!(tri.locate(DVec3::new(2.0, 0.0, 0.0)), Location::OnVertex(1));
+    assert_eq!(
+        tri.locate(DVec3::new(2.0, 0.0, 0.0)).unwrap(),
+        Location::OnVertex(1)
+    );
 }
 
 #[test]
@@ -230,7 +233,7 @@ fn tetgen_agrees_with_cgal_in_general_position() {
         })
         .collect();
     ours.sort_unstable();
-    let cgal = Backend::Cgal.build(&pts).unwrap().snapshot();
+    let cgal = Backend::Cgal.build(&pts).unwrap().snapshot().unwrap();
     assert_eq!(ours, cgal.canonical_cells());
 }
 

@@ -114,11 +114,11 @@ fn a_lattice_model_of_a_plane_locates_every_point_off_the_plane() {
     for _ in 0..20_000 {
         points.push(b.min + b.size() * DVec3::new(rng.unit(), rng.unit(), rng.unit()));
     }
-    // Columns exactly through the faces' vertical edges and corners (not
-    // on the box's east and north sides: there the tie rule moves the
-    // column outside, and it meets no face).
-    for i in 0..8 {
-        for j in 0..8 {
+    // Columns exactly through the faces' vertical edges and corners, the
+    // box's sides and corners included (on its east and north sides the
+    // column is taken one float inside).
+    for i in 0..=8 {
+        for j in 0..=8 {
             for z in [-150.0, -0.01, 0.01, 120.0] {
                 points.push(b.min + DVec3::new(50.0 * i as f64, 50.0 * j as f64, 200.0 + z));
             }

@@ -9,7 +9,7 @@ use terrane::gravity::model::model_field;
 use terrane::gravity::observed::{read_observed, write_table, Misfit};
 use terrane::gravity::stations::StationSpec;
 use terrane::gravity::{Field, DEFAULT_REFERENCE_DENSITY};
-use terrane::io::native;
+use terrane::Model;
 
 use super::common::{CliError, Context};
 use super::progress::Progress;
@@ -27,6 +27,8 @@ Stations (--stations):
   grid:XMIN,YMIN,XMAX,YMAX,NX,NY,Z    an explicit window
   dem:FILE.asc,NX,NY[,CLEARANCE]      the grid over the box draped on an ESRI ASCII DEM,
                                       CLEARANCE m above it (default 1)
+  ground:NX,NY[,CLEARANCE]            the grid over the box on the model's own ground (the
+                                      exact top of its rock), CLEARANCE m above it (default 1)
   csv:FILE                            a list with columns x,y,z
 With --observed and no --stations, the anomaly is computed at the observed
 stations only.
@@ -76,12 +78,13 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
         ));
     }
     let spin = Progress::spinner(ctx, "loading");
-    let file = native::load_model_dir(&args.model)?;
+    let model = Model::load(&args.model)?;
+    let file = model.file();
     spin.finish(format!("model `{}`", file.name));
     let observed = args.observed.as_deref().map(read_observed).transpose()?;
     let b = &file.bounds;
     let (layout, grid) = match &spec {
-        Some(s) => s.stations(b, b.max.z + GRID_CLEARANCE)?,
+        Some(s) => model.stations(s, b.max.z + GRID_CLEARANCE)?,
         None => (Vec::new(), None),
     };
     // One evaluation for the layout and the observed stations together:

@@ -39,6 +39,16 @@ pub enum DelaunayError {
         /// The maximum supported.
         limit: usize,
     },
+    /// A query point with a non-finite coordinate (no location exists).
+    #[error("cannot locate the point ({x}, {y}, {z}): its coordinates must be finite")]
+    NonFiniteQuery {
+        /// x.
+        x: f64,
+        /// y.
+        y: f64,
+        /// z.
+        z: f64,
+    },
     /// The native (C++) back end reported an error; the message is its own.
     #[error("native back end failed: {0}")]
     Native(String),

@@ -34,6 +34,25 @@ pub fn check_finite(points: &[DVec3]) -> Result<(), DelaunayError> {
     Ok(())
 }
 
+/// A query point must be finite: no location exists otherwise.
+///
+/// ```
+/// use terrane::delaunay::{input::check_query, DVec3};
+/// assert!(check_query(DVec3::ONE).is_ok());
+/// assert!(check_query(DVec3::new(f64::NAN, 0.0, 0.0)).is_err());
+/// ```
+pub fn check_query(q: DVec3) -> Result<(), DelaunayError> {
+    if q.is_finite() {
+        Ok(())
+    } else {
+        Err(DelaunayError::NonFiniteQuery {
+            x: q.x,
+            y: q.y,
+            z: q.z,
+        })
+    }
+}
+
 /// Find four distinct, non-co-planar points among `candidates` (indices into
 /// `points`), in a positively oriented order.
 pub fn find_initial_tetrahedron(points: &[[f64; 3]], candidates: &[u32]) -> Option<[u32; 4]> {

@@ -20,8 +20,8 @@
 //! let mut tri = Backend::Pure.build(&pts).unwrap();
 //! let added = tri.insert(DVec3::splat(1.5)).unwrap();
 //! assert_eq!(added.vertex, 64);
-//! assert!(matches!(tri.locate(DVec3::splat(0.2)), Location::InCell(_)));
-//! let mesh = tri.snapshot();
+//! assert!(matches!(tri.locate(DVec3::splat(0.2)).unwrap(), Location::InCell(_)));
+//! let mesh = tri.snapshot().unwrap();
 //! mesh.check_delaunay().unwrap();
 //! ```
 
@@ -108,10 +108,12 @@ pub trait Triangulation: Send {
     /// Insert one more point. Its input index is [`Self::num_points`] before
     /// the call.
     fn insert(&mut self, p: DVec3) -> Result<Inserted, DelaunayError>;
-    /// Locate a query point (exact predicates).
-    fn locate(&self, q: DVec3) -> Location;
+    /// Locate a query point (exact predicates). Fails for a non-finite
+    /// point, or when a native back end fails (out of memory).
+    fn locate(&self, q: DVec3) -> Result<Location, DelaunayError>;
     /// A back-end-neutral snapshot of the current tetrahedralisation.
-    fn snapshot(&self) -> Tetrahedralization;
+    /// Fails only when a native back end fails (out of memory).
+    fn snapshot(&self) -> Result<Tetrahedralization, DelaunayError>;
 }
 
 /// The available back ends (default: [`Backend::Pure`], in every build).

@@ -13,10 +13,10 @@
 //! let pts = [DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z, DVec3::splat(0.2)];
 //! let tri = Backend::Cgal.build(&pts).unwrap();
 //! assert_eq!(tri.backend(), "cgal");
-//! assert_eq!(tri.snapshot().num_cells(), 4);
+//! assert_eq!(tri.snapshot().unwrap().num_cells(), 4);
 //! ```
 
-use super::input::{check_finite, check_input, MAX_POINTS};
+use super::input::{check_finite, check_input, check_query, MAX_POINTS};
 use super::mesh::{Tetrahedralization, NO_NEIGHBOR};
 use super::{DelaunayError, Inserted, Location, Triangulation};
 use cxx::UniquePtr;
@@ -109,9 +109,9 @@ impl CgalTriangulation {
         })
     }
 
-    fn answer_to_location(answer: ffi::LocateAnswer) -> Location {
+    fn answer_to_location(answer: ffi::LocateAnswer) -> Result<Location, DelaunayError> {
         let [a, b, c, d] = answer.vertices;
-        match answer.kind {
+        Ok(match answer.kind {
             ffi::LocateKind::Cell => Location::InCell([a, b, c, d]),
             ffi::LocateKind::Facet => Location::OnFacet([a, b, c]),
             ffi::LocateKind::Edge => Location::OnEdge([a, b]),
@@ -120,8 +120,12 @@ impl CgalTriangulation {
                 visible_facet: [a, b, c],
             },
             // A shared enum may hold any value of its repr in C++.
-            other => panic!("CGAL shim returned an unknown location kind {other:?}"),
-        }
+            other => {
+                return Err(DelaunayError::Native(format!(
+                    "the CGAL shim returned an unknown location kind {other:?}"
+                )))
+            }
+        })
     }
 }
 
@@ -160,22 +164,14 @@ impl Triangulation for CgalTriangulation {
         Ok(Inserted { index, vertex })
     }
 
-    /// # Panics
-    ///
-    /// If `q` has a non-finite coordinate (no location exists), or if CGAL
-    /// fails (it only can by running out of memory).
-    fn locate(&self, q: DVec3) -> Location {
-        assert!(q.is_finite(), "cannot locate the non-finite point {q}");
-        let answer = ffi::locate(&self.inner, q.x, q.y, q.z)
-            .unwrap_or_else(|e| panic!("{}", native_error(e)));
+    fn locate(&self, q: DVec3) -> Result<Location, DelaunayError> {
+        check_query(q)?;
+        let answer = ffi::locate(&self.inner, q.x, q.y, q.z).map_err(native_error)?;
         Self::answer_to_location(answer)
     }
 
-    /// # Panics
-    ///
-    /// If CGAL fails (it only can by running out of memory).
-    fn snapshot(&self) -> Tetrahedralization {
-        let arrays = ffi::cells(&self.inner).unwrap_or_else(|e| panic!("{}", native_error(e)));
+    fn snapshot(&self) -> Result<Tetrahedralization, DelaunayError> {
+        let arrays = ffi::cells(&self.inner).map_err(native_error)?;
         let quads = |flat: &[u32]| -> Vec<[u32; 4]> {
             flat.chunks_exact(4)
                 .map(|c| [c[0], c[1], c[2], c[3]])
@@ -186,12 +182,12 @@ impl Triangulation for CgalTriangulation {
             .iter()
             .flatten()
             .all(|&n| n == NO_NEIGHBOR || (n as usize) < arrays.tetrahedra.len() / 4));
-        Tetrahedralization {
+        Ok(Tetrahedralization {
             points: self.points.clone(),
             representative: self.representative.clone(),
             tetrahedra: quads(&arrays.tetrahedra),
             neighbors,
-        }
+        })
     }
 }
 

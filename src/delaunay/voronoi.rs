@@ -18,7 +18,7 @@
 //! use terrane::delaunay::{Backend, DVec3, VoronoiDiagram};
 //! let mut pts = vec![DVec3::ZERO];
 //! for d in [DVec3::X, DVec3::Y, DVec3::Z] { pts.push(d); pts.push(-d); }
-//! let mesh = Backend::Pure.build(&pts).unwrap().snapshot();
+//! let mesh = Backend::Pure.build(&pts).unwrap().snapshot().unwrap();
 //! let vd = VoronoiDiagram::from_tetrahedralization(&mesh);
 //! // The centre is the only interior site: its cell is the only bounded one.
 //! assert!(vd.cells[0].bounded);

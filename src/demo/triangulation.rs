@@ -92,7 +92,7 @@ pub fn run(sites: &[DVec3], backends: &[Backend]) -> Result<DemoReport, Delaunay
         let t0 = Instant::now();
         let tri = b.build(sites)?;
         let build = t0.elapsed();
-        let mesh = tri.snapshot();
+        let mesh = tri.snapshot()?;
         mesh.check_delaunay().map_err(|e| {
             DelaunayError::Native(format!("{} result failed its check: {e}", b.name()))
         })?;

@@ -316,7 +316,7 @@ fn delaunay_edges(points: &[DVec3]) -> Result<Edges, DelaunayError> {
         }
         Err(e) => return Err(e),
     };
-    let m = tri.snapshot();
+    let m = tri.snapshot()?;
     let edges = m
         .edges()
         .into_iter()

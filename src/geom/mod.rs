@@ -6,6 +6,7 @@
 //! UTM-size coordinates (~10^6–10^7 m) lose no significant digits.
 
 pub mod frame;
+pub mod intersect;
 pub mod metric;
 pub mod predicates;
 

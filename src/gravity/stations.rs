@@ -266,6 +266,9 @@ pub fn read_stations_str(file: &str, text: &str) -> Result<Vec<DVec3>, GravityEr
 /// * `grid:XMIN,YMIN,XMAX,YMAX,NX,NY,Z` — an explicit window;
 /// * `dem:FILE,NX,NY[,CLEARANCE]` — the grid spanning the model box draped
 ///   on an ESRI ASCII DEM, `CLEARANCE` m above it (default 1 m);
+/// * `ground:NX,NY[,CLEARANCE]` — the grid spanning the model box on the
+///   model's own ground (the exact top of its rock), `CLEARANCE` m above
+///   it (default 1 m); it needs the model ([`StationSpec::stations_on`]);
 /// * `csv:FILE` — a list `x,y,z` ([`read_stations`]).
 ///
 /// ```
@@ -294,12 +297,23 @@ pub enum StationSpec {
         /// Height above the DEM, m.
         clearance: f64,
     },
+    /// A grid over the model box on the model's own ground.
+    Ground {
+        /// `[nx, ny]`.
+        counts: [usize; 2],
+        /// Height above the ground, m.
+        clearance: f64,
+    },
     /// Stations listed in a CSV file.
     Csv(std::path::PathBuf),
 }
 
+/// The elevation of a model's ground at plan points (`None` per point
+/// where it has none; `None` in all when there is no model).
+pub type Ground<'a> = dyn Fn(&[DVec2]) -> Option<Vec<Option<f64>>> + 'a;
+
 /// The forms [`StationSpec`] accepts, for error messages.
-const SPEC_FORMS: &str = "grid:NX,NY | grid:NX,NY,Z | grid:XMIN,YMIN,XMAX,YMAX,NX,NY,Z | dem:FILE,NX,NY[,CLEARANCE] | csv:FILE";
+const SPEC_FORMS: &str = "grid:NX,NY | grid:NX,NY,Z | grid:XMIN,YMIN,XMAX,YMAX,NX,NY,Z | dem:FILE,NX,NY[,CLEARANCE] | ground:NX,NY[,CLEARANCE] | csv:FILE";
 
 impl std::str::FromStr for StationSpec {
     type Err = GravityError;
@@ -375,6 +389,18 @@ impl std::str::FromStr for StationSpec {
                     _ => Err(bad("a DEM layout takes a file and 2 or 3 numbers".into())),
                 }
             }
+            "ground" => {
+                let f: Vec<&str> = rest.split(',').collect();
+                match f.len() {
+                    2 | 3 => Ok(StationSpec::Ground {
+                        counts: [count(f[0])?, count(f[1])?],
+                        clearance: f.get(2).map(|t| num(t)).transpose()?.unwrap_or(1.0),
+                    }),
+                    n => Err(bad(format!(
+                        "a ground layout takes 2 or 3 numbers, not {n}"
+                    ))),
+                }
+            }
             "csv" if !rest.is_empty() => Ok(StationSpec::Csv(rest.into())),
             "csv" => Err(bad("no file after `csv:`".into())),
             other => Err(bad(format!("unknown layout kind `{other}`"))),
@@ -385,11 +411,24 @@ impl std::str::FromStr for StationSpec {
 impl StationSpec {
     /// The stations of this layout over the model box `bounds` (world
     /// coordinates), with `default_z` for a grid without an elevation;
-    /// the grid is returned too when there is one (for maps).
+    /// the grid is returned too when there is one (for maps). A `ground:`
+    /// layout needs the model: see [`StationSpec::stations_on`].
     pub fn stations(
         &self,
         bounds: &crate::geom::Aabb,
         default_z: f64,
+    ) -> Result<(Vec<DVec3>, Option<StationGrid>), GravityError> {
+        self.stations_on(bounds, default_z, &|_| None)
+    }
+
+    /// [`StationSpec::stations`], with `ground` giving the elevation of
+    /// the model's ground at each plan point (`None` where it has none:
+    /// an error for a `ground:` layout).
+    pub fn stations_on(
+        &self,
+        bounds: &crate::geom::Aabb,
+        default_z: f64,
+        ground: &Ground<'_>,
     ) -> Result<(Vec<DVec3>, Option<StationGrid>), GravityError> {
         let plan = |counts: [usize; 2]| {
             StationGrid::spanning(
@@ -422,6 +461,27 @@ impl StationSpec {
                 })?;
                 let g = plan(*counts)?;
                 Ok((g.draped(&dem, *clearance)?, Some(g)))
+            }
+            StationSpec::Ground { counts, clearance } => {
+                let g = plan(*counts)?;
+                let nodes = g.nodes();
+                let z = ground(&nodes).ok_or_else(|| GravityError::Parameter {
+                    what: "--stations ground:...: the stations on the ground need the model (StationSpec::stations_on)".into(),
+                })?;
+                let stations = nodes
+                    .iter()
+                    .zip(z)
+                    .map(|(p, z)| match z {
+                        Some(z) => Ok(p.extend(z + clearance)),
+                        None => Err(GravityError::Parameter {
+                            what: format!(
+                                "--stations ground:...: the model has no rock below ({}, {}) to put a station on",
+                                p.x, p.y
+                            ),
+                        }),
+                    })
+                    .collect::<Result<Vec<_>, _>>()?;
+                Ok((stations, Some(g)))
             }
             StationSpec::Csv(file) => Ok((read_stations(file)?, None)),
         }
@@ -468,6 +528,21 @@ mod tests {
             }
         );
         assert_eq!(p("csv:s.csv").unwrap(), StationSpec::Csv("s.csv".into()));
+        assert_eq!(
+            p("ground:5,6,2").unwrap(),
+            StationSpec::Ground {
+                counts: [5, 6],
+                clearance: 2.0
+            }
+        );
+        assert_eq!(
+            p("ground:5,6").unwrap(),
+            StationSpec::Ground {
+                counts: [5, 6],
+                clearance: 1.0
+            }
+        );
+        assert!(p("ground:5").is_err());
         for bad in [
             "grid:0,4",
             "grid:3,4,nan",

@@ -134,7 +134,9 @@ use super::plc::{newell, Plc};
 use super::quality::min_dihedral;
 use super::{BoundaryFace, MeshError, TetMesh};
 use crate::delaunay::mesh::FACET_VERTICES;
-use crate::delaunay::{Backend, Location, Tetrahedralization, Triangulation, NO_NEIGHBOR};
+use crate::delaunay::{
+    Backend, DelaunayError, Location, Tetrahedralization, Triangulation, NO_NEIGHBOR,
+};
 use crate::geom::predicates::Sign;
 use crate::geom::{circumcenter, insphere, orient3d};
 use crate::topology::RegionId;
@@ -384,8 +386,8 @@ struct Snapshot {
 }
 
 impl Snapshot {
-    fn of(tri: &dyn Triangulation) -> Snapshot {
-        let mesh = tri.snapshot();
+    fn of(tri: &dyn Triangulation) -> Result<Snapshot, DelaunayError> {
+        let mesh = tri.snapshot()?;
         let mut edges = HashSet::with_capacity(mesh.tetrahedra.len() * 2);
         let mut faces = HashSet::with_capacity(mesh.tetrahedra.len() * 3);
         let mut cell_index = HashMap::with_capacity(mesh.tetrahedra.len());
@@ -400,12 +402,12 @@ impl Snapshot {
             s.sort_unstable();
             cell_index.insert(s, c);
         }
-        Snapshot {
+        Ok(Snapshot {
             mesh,
             edges,
             faces,
             cell_index,
-        }
+        })
     }
 
     /// A cell containing the located point (any incident cell when it
@@ -806,7 +808,7 @@ impl<'a> State<'a> {
     /// Steps 2–4 of the module docs; returns the final snapshot.
     fn recover(&mut self, max_rounds: usize) -> Result<Snapshot, MeshError> {
         for _ in 0..max_rounds {
-            let snap = Snapshot::of(self.tri.as_ref());
+            let snap = Snapshot::of(self.tri.as_ref())?;
             let mut missing: Vec<(u32, u32)> = self
                 .subsegs
                 .keys()
@@ -841,7 +843,7 @@ impl<'a> State<'a> {
                 return Ok(snap);
             }
         }
-        let snap = Snapshot::of(self.tri.as_ref());
+        let snap = Snapshot::of(self.tri.as_ref())?;
         let segments = self
             .subsegs
             .keys()
@@ -899,7 +901,7 @@ impl<'a> State<'a> {
         let mesh = &snap.mesh;
         let mut region = vec![RegionId::EXTERIOR; mesh.tetrahedra.len()];
         for s in &self.plc.seeds {
-            let loc = self.tri.locate(s.point);
+            let loc = self.tri.locate(s.point)?;
             let Some(start) = snap.cell_of(loc) else {
                 return Err(MeshError::SeedOutside { region: s.region });
             };
@@ -1051,7 +1053,7 @@ impl<'a> State<'a> {
             let Some(cc) = circumcenter(p[0], p[1], p[2], p[3]).or_else(|| flat_centre(p)) else {
                 continue;
             };
-            let target = snap.cell_of(self.tri.locate(cc));
+            let target = snap.cell_of(self.tri.locate(cc)?);
             plans.push((c, cc, target, guard));
         }
         let mut touched = vec![false; mesh.tetrahedra.len()];
@@ -1095,7 +1097,7 @@ impl<'a> State<'a> {
                 }
                 None => {
                     // Located again now: a point of this round may sit there.
-                    let on_vertex = matches!(self.tri.locate(cc), Location::OnVertex(_));
+                    let on_vertex = matches!(self.tri.locate(cc)?, Location::OnVertex(_));
                     if !on_vertex && target.is_some_and(|t| region[t] != RegionId::EXTERIOR) {
                         self.add_point(cc, Kind::Volume)?;
                         added += 1;
@@ -1502,7 +1504,7 @@ mod tests {
         ] {
             st.add_point(p, Kind::Volume).unwrap();
         }
-        let snap = Snapshot::of(st.tri.as_ref());
+        let snap = Snapshot::of(st.tri.as_ref()).unwrap();
         let none = HashSet::new();
         let corners = |c: usize| snap.mesh.tetrahedra[c].map(|v| st.pts[v as usize]);
         let mut checked = 0;

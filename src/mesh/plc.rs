@@ -70,6 +70,7 @@
 //! the result can be meshed.
 
 use super::MeshError;
+use crate::geom::intersect::{in_closed_triangle, orient2d, Projection};
 use crate::geom::predicates::{orient3d_raw, Sign};
 use crate::topology::{FaceId, Model, RegionId, VertexId};
 use glam::{DVec2, DVec3};
@@ -777,7 +778,7 @@ impl Plc {
         if area <= 0.0 {
             return false;
         }
-        super::validate::first_meeting_edges(&q).is_none()
+        crate::geom::intersect::first_meeting_edges(&q).is_none()
     }
 
     /// Removes pairs of facets that cancel: the same polygon (same
@@ -1337,53 +1338,6 @@ pub(crate) fn newell(p: &[DVec3]) -> DVec3 {
         n += (p[i] - p[0]).cross(p[i + 1] - p[0]);
     }
     n
-}
-
-/// A projection that drops the dominant axis of a normal, flipping one
-/// axis when needed so that polygons counter-clockwise about the normal
-/// stay counter-clockwise. Coordinates are copied, never rounded.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Projection {
-    u: usize,
-    v: usize,
-}
-
-impl Projection {
-    pub(crate) fn dominant(n: DVec3) -> Projection {
-        let a = n.abs();
-        let k = if a.x >= a.y && a.x >= a.z {
-            0
-        } else if a.y >= a.z {
-            1
-        } else {
-            2
-        };
-        let (u, v) = ((k + 1) % 3, (k + 2) % 3);
-        // (u, v, k) is a cyclic permutation of (x, y, z): a positive k
-        // component means counter-clockwise in (u, v).
-        if n[k] >= 0.0 {
-            Projection { u, v }
-        } else {
-            Projection { u: v, v: u }
-        }
-    }
-
-    pub(crate) fn apply(&self, p: DVec3) -> DVec2 {
-        DVec2::new(p[self.u], p[self.v])
-    }
-}
-
-/// Exact 2D orientation (positive: counter-clockwise).
-pub(crate) fn orient2d(a: DVec2, b: DVec2, c: DVec2) -> Sign {
-    let c2 = |p: DVec2| robust::Coord { x: p.x, y: p.y };
-    Sign::of(robust::orient2d(c2(a), c2(b), c2(c)))
-}
-
-/// Exact closed point-in-triangle test for a counter-clockwise or
-/// clockwise, non-degenerate triangle.
-pub(crate) fn in_closed_triangle(a: DVec2, b: DVec2, c: DVec2, p: DVec2) -> bool {
-    let s = [orient2d(a, b, p), orient2d(b, c, p), orient2d(c, a, p)];
-    !(s.contains(&Sign::Positive) && s.contains(&Sign::Negative))
 }
 
 /// Shape quality of a triangle in 3D: `4√3 · area / Σ edge²`, 1 for an

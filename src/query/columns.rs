@@ -109,6 +109,20 @@ pub struct ColumnLocator {
     tree: RTree<Entry>,
 }
 
+/// The largest double below `v` (`f64::next_down`, stable only since
+/// Rust 1.86).
+fn next_down(v: f64) -> f64 {
+    if v.is_nan() || v == f64::NEG_INFINITY {
+        v
+    } else if v == 0.0 {
+        -f64::from_bits(1)
+    } else if v > 0.0 {
+        f64::from_bits(v.to_bits() - 1)
+    } else {
+        f64::from_bits(v.to_bits() + 1)
+    }
+}
+
 /// Is the perturbed query `q + (ε, ε²)` strictly left of `a → b`?
 fn left_of(a: [f64; 2], b: [f64; 2], q: [f64; 2]) -> bool {
     let c = |p: [f64; 2]| robust::Coord { x: p[0], y: p[1] };
@@ -212,9 +226,16 @@ impl ColumnLocator {
         self.tris.len()
     }
 
-    /// The crossings of the column at world (x, y), lowest first.
+    /// The crossings of the column at world (x, y), lowest first. A
+    /// column on the box's east or north side is taken one float inside
+    /// (the perturbation `+ε` would move it out of the box, where it
+    /// meets no face): points on the box answer as from inside it.
     pub fn crossings(&self, x: f64, y: f64) -> Vec<Crossing> {
-        let q = [x - self.origin.x, y - self.origin.y];
+        let inward = |v: f64, max: f64| if v == max { next_down(v) } else { v };
+        let q = [
+            inward(x - self.origin.x, self.bounds.max.x),
+            inward(y - self.origin.y, self.bounds.max.y),
+        ];
         let mut out: Vec<Crossing> = self
             .tree
             .locate_in_envelope_intersecting(&AABB::from_point(q))

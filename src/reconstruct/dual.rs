@@ -184,7 +184,7 @@ mod tests {
                 }
             }
         }
-        let mesh = Backend::Pure.build(&pts).unwrap().snapshot();
+        let mesh = Backend::Pure.build(&pts).unwrap().snapshot().unwrap();
         let keys = cluster_keys(&mesh, |_| true);
         let centre = 13u32;
         let mut faces = 0;

@@ -133,12 +133,16 @@ pub(crate) fn locate(r: &Reconstruction, p: DVec3) -> Option<Located> {
         Ok(t) => t.locate(q),
         Err(poisoned) => poisoned.into_inner().locate(q),
     };
+    // The located cell only gives the walk a near start; the greedy walk
+    // on the Delaunay graph reaches the nearest site from any vertex, so a
+    // failed native location (out of memory) starts it at vertex 0.
     let start = match location {
-        Location::InCell(c) => c[0],
-        Location::OnFacet(f) => f[0],
-        Location::OnEdge(e) => e[0],
-        Location::OnVertex(v) => v,
-        Location::OutsideHull { visible_facet } => visible_facet[0],
+        Ok(Location::InCell(c)) => c[0],
+        Ok(Location::OnFacet(f)) => f[0],
+        Ok(Location::OnEdge(e)) => e[0],
+        Ok(Location::OnVertex(v)) => v,
+        Ok(Location::OutsideHull { visible_facet }) => visible_facet[0],
+        Err(_) => 0,
     };
     let start = r.state.mesh.representative[start as usize];
     let v = walk(&r.state.mesh, r.adjacency(), start, q);

@@ -300,7 +300,7 @@ pub fn reconstruct(
     };
     let all: Vec<u32> = (0..r.state.points.len() as u32).collect();
     r.add_mirrors(&all)?;
-    r.state.mesh = r.tri_mut().snapshot();
+    r.state.mesh = r.tri_mut().snapshot()?;
     r.derive_all()?;
     r.assemble()?;
     Ok(r)
@@ -422,7 +422,7 @@ impl Reconstruction {
     /// Inserts the mirrors that the cells of `candidates` need (those of
     /// sites whose cell has a Voronoi vertex beyond or near a box plane).
     fn add_mirrors(&mut self, candidates: &[u32]) -> Result<(), ReconstructError> {
-        let mesh = self.tri_mut().snapshot();
+        let mesh = self.tri_mut().snapshot()?;
         let is_candidate = {
             let mut v = vec![false; self.state.points.len()];
             for &c in candidates {

@@ -101,7 +101,7 @@ pub(crate) fn insert_sites(
     let new_sites: Vec<u32> = (first_new..r.state.points.len() as u32).collect();
     r.add_mirrors(&new_sites)?;
     rep.mirrors = r.report.mirrors - mirrors_before;
-    r.state.mesh = r.tri_mut().snapshot();
+    r.state.mesh = r.tri_mut().snapshot()?;
     r.state.adjacency = Default::default();
     let n = r.state.points.len();
     let is_new = |v: u32| v >= first_new;

@@ -4,8 +4,8 @@
 
 use super::{Roughness, SmoothReport, VolumeChange};
 use crate::delaunay::pure::order::SplitMix64;
+use crate::geom::intersect::triangles_meet_improperly;
 use crate::geom::predicates::{orient3d, Sign};
-use crate::mesh::validate::triangles_meet_improperly;
 use crate::reconstruct::Reconstruction;
 use crate::topology::{FaceId, FaceKind, Model, RegionId, VertexId};
 use glam::DVec3;

@@ -266,6 +266,25 @@ impl Model {
         Ok(crate::section::overview(self.locator()?, width)?)
     }
 
+    /// The stations of a layout over the model's box; a `ground:` layout
+    /// stands on this model's exact top of rock.
+    pub fn stations(
+        &self,
+        spec: &crate::gravity::stations::StationSpec,
+        default_z: f64,
+    ) -> Result<(Vec<DVec3>, Option<crate::gravity::stations::StationGrid>), Error> {
+        let loc = self.locator()?;
+        let ground = |xy: &[glam::DVec2]| {
+            Some(
+                loc.top_of_rock(xy)
+                    .into_iter()
+                    .map(|t| t.map(|(z, _)| z))
+                    .collect(),
+            )
+        };
+        Ok(spec.stations_on(&self.file.bounds, default_z, &ground)?)
+    }
+
     /// The gravity field of the model's density contrasts against
     /// `reference` (kg/m³) at `stations` (world coordinates), exact for
     /// its polyhedral regions.
@@ -277,5 +296,43 @@ impl Model {
             stations,
             &mut |_, _| {},
         )?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gravity::stations::StationSpec;
+    use crate::query::locate::tests::layered;
+
+    #[test]
+    fn ground_stations_stand_on_the_top_of_the_rock() {
+        for with_air in [true, false] {
+            let (r, _, z0) = layered(with_air);
+            let file = ModelFile::new("layers", r.bounds, r.formations.clone(), r.model.clone());
+            let model = Model::from_file(file);
+            let spec = StationSpec::Ground {
+                counts: [6, 5],
+                clearance: 2.0,
+            };
+            let (st, grid) = model.stations(&spec, 0.0).unwrap();
+            assert_eq!(st.len(), 30);
+            assert!(grid.is_some());
+            // With air the ground is the flat air contact at z0 + 100;
+            // without, the rock reaches the box top.
+            let want = if with_air { z0 + 100.0 } else { r.bounds.max.z } + 2.0;
+            for s in &st {
+                assert!((s.z - want).abs() < 1e-9, "{s} (want z = {want})");
+            }
+        }
+        // Without the model the layout is refused with a clear message.
+        let (r, _, _) = layered(true);
+        let e = StationSpec::Ground {
+            counts: [2, 2],
+            clearance: 1.0,
+        }
+        .stations(&r.bounds, 0.0)
+        .unwrap_err();
+        assert!(e.to_string().contains("need the model"), "{e}");
     }
 }

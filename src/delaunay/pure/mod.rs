@@ -18,7 +18,7 @@
 //!     .map(|i| DVec3::new((i * 37 % 11) as f64, (i * 13 % 7) as f64, (i % 5) as f64 + 0.5 * (i % 3) as f64))
 //!     .collect();
 //! let tri = PureTriangulation::new(&pts).unwrap();
-//! let mesh = tri.snapshot();
+//! let mesh = tri.snapshot().unwrap();
 //! mesh.check_delaunay().unwrap();
 //! assert_eq!(mesh.num_vertices(), 50);
 //! ```
@@ -27,7 +27,7 @@ pub mod order;
 mod parallel;
 pub mod store;
 
-use super::input::{check_finite, check_input, find_initial_tetrahedron, MAX_POINTS};
+use super::input::{check_finite, check_input, check_query, find_initial_tetrahedron, MAX_POINTS};
 use super::mesh::NO_NEIGHBOR;
 use super::{DelaunayError, Inserted, Location, Tetrahedralization, Triangulation};
 use crate::geom::predicates::{insphere_sos, orient3d_raw, Sign};
@@ -570,11 +570,19 @@ impl Triangulation for PureTriangulation {
         Ok(Inserted { index, vertex })
     }
 
-    fn locate(&self, q: DVec3) -> Location {
-        self.locate_point(&q.to_array())
+    fn locate(&self, q: DVec3) -> Result<Location, DelaunayError> {
+        check_query(q)?;
+        Ok(self.locate_point(&q.to_array()))
     }
 
-    fn snapshot(&self) -> Tetrahedralization {
+    fn snapshot(&self) -> Result<Tetrahedralization, DelaunayError> {
+        Ok(self.snapshot_now())
+    }
+}
+
+impl PureTriangulation {
+    /// The snapshot (the pure back end cannot fail).
+    fn snapshot_now(&self) -> Tetrahedralization {
         let n = self.store.cells.len();
         let mut index = vec![NO_NEIGHBOR; n];
         let mut tetrahedra = Vec::with_capacity(n);
@@ -622,7 +630,7 @@ mod tests {
     #[test]
     fn ghost_cells_close_the_hull() {
         let tri = PureTriangulation::new(&uniform(500)).unwrap();
-        let mesh = tri.snapshot();
+        let mesh = tri.snapshot().unwrap();
         let ghosts = tri.store.live() - tri.num_finite_cells();
         assert_eq!(ghosts, mesh.hull_facets().len());
         // Every link is mutual.
@@ -640,8 +648,8 @@ mod tests {
     #[test]
     fn build_is_reproducible() {
         let pts = uniform(2_000);
-        let a = PureTriangulation::new(&pts).unwrap().snapshot();
-        let b = PureTriangulation::new(&pts).unwrap().snapshot();
+        let a = PureTriangulation::new(&pts).unwrap().snapshot().unwrap();
+        let b = PureTriangulation::new(&pts).unwrap().snapshot().unwrap();
         assert_eq!(a.tetrahedra, b.tetrahedra);
         assert_eq!(a.neighbors, b.neighbors);
     }

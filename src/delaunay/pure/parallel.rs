@@ -195,8 +195,8 @@ impl PureTriangulation {
     /// let pts: Vec<DVec3> = (0..20_000)
     ///     .map(|i| DVec3::new((i % 97) as f64 * 1.01, (i % 89) as f64 * 0.97, (i % 83) as f64 + (i as f64) * 1e-4))
     ///     .collect();
-    /// let par = PureTriangulation::new_parallel(&pts).unwrap().snapshot();
-    /// let seq = PureTriangulation::new(&pts).unwrap().snapshot();
+    /// let par = PureTriangulation::new_parallel(&pts).unwrap().snapshot().unwrap();
+    /// let seq = PureTriangulation::new(&pts).unwrap().snapshot().unwrap();
     /// assert_eq!(par.canonical_cells(), seq.canonical_cells());
     /// ```
     pub fn new_parallel(points: &[glam::DVec3]) -> Result<PureTriangulation, super::DelaunayError> {
@@ -326,7 +326,7 @@ mod tests {
             .unwrap();
         let par = pool.install(|| PureTriangulation::new_parallel(&pts).unwrap());
         let seq = PureTriangulation::new(&pts).unwrap();
-        let (a, b) = (par.snapshot(), seq.snapshot());
+        let (a, b) = (par.snapshot().unwrap(), seq.snapshot().unwrap());
         a.check_delaunay().unwrap();
         assert_eq!(a.canonical_cells(), b.canonical_cells());
         assert_eq!(a.canonical_hull(), b.canonical_hull());
