@@ -45,6 +45,7 @@
 #[cfg(doctest)]
 pub struct ReadmeDoctests;
 
+pub mod atomic;
 pub mod data;
 pub mod decimate;
 pub mod delaunay;
@@ -55,6 +56,7 @@ pub mod gravity;
 pub mod io;
 /// Tetrahedral meshes of regions (TetGen | pure conforming Delaunay), quality, smoothing, ordering.
 pub mod mesh;
+pub mod model_file;
 /// Safe wrappers around TetGen and OpenMesh (default `native` build only).
 #[cfg(all(feature = "native", not(feature = "pure-rust")))]
 pub mod native;
@@ -64,6 +66,7 @@ pub mod reconstruct;
 pub mod section;
 /// Topology-preserving smoothing of formation boundaries inside the Delaunay balls (§3.3).
 pub mod smooth;
+pub mod terrain;
 /// Radial Edge topology of the model: handles, Euler operators, validator.
 pub mod topology;
 pub mod workflow;

@@ -17,7 +17,7 @@
 //! * flags: `-o/--out` for the output path, `--backend` where a back end
 //!   is chosen (`Backend::from_name`); `-q/--quiet`, `-v` and `--threads`
 //!   are global ([`cli::common::GlobalArgs`]) and already applied;
-//! * models are read with `terrane::io::native::load_model_dir` (a model
+//! * models are read with `terrane::model_file::load_model_dir` (a model
 //!   directory or file) and written with `save_model_dir`;
 //! * steps longer than a second show a [`cli::progress::Progress`] bar
 //!   (hidden with `--quiet` or when stderr is not a terminal);

@@ -306,7 +306,7 @@ fn build_reads_and_keeps_the_anisotropy() {
     let project = dir.join("project.toml").display().to_string();
     let o = terrane(&["build", &project, "-o", &out.display().to_string(), "-q"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let file = terrane::io::native::load_model_dir(&out).unwrap();
+    let file = terrane::model_file::load_model_dir(&out).unwrap();
     assert_eq!(file.metric.scale, DVec3::new(1.0, 1.0, 6.0));
     let s = file
         .sites

@@ -13,7 +13,7 @@ use rayon::prelude::*;
 use terrane::demo::cadomian;
 use terrane::demo::truth::Rng;
 use terrane::discretize::discretize;
-use terrane::io::native::{save_model_dir, ModelFile, NativeFormat};
+use terrane::model_file::{save_model_dir, ModelFile, NativeFormat};
 use terrane::reconstruct::{reconstruct, Config};
 use terrane::smooth::{smooth, SmoothConfig};
 use terrane::topology::{Model, RegionId};

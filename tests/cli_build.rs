@@ -95,7 +95,7 @@ fn locate_gives_each_site_its_own_formation() {
         "-q",
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let file = terrane::io::native::load_model_dir(&out).unwrap();
+    let file = terrane::model_file::load_model_dir(&out).unwrap();
     let b = file.bounds;
     let inside = |p: glam::DVec3| (0..3).all(|k| p[k] > b.min[k] && p[k] < b.max[k]);
     let mut csv = String::from("id,x,y,z\n");
@@ -170,7 +170,7 @@ fn section_draws_formation_colours() {
         out.join("overview.png").is_file(),
         "build draws the overview"
     );
-    let file = terrane::io::native::load_model_dir(&out).unwrap();
+    let file = terrane::model_file::load_model_dir(&out).unwrap();
     let colours: Vec<[u8; 3]> = file.formations.iter().map(|(_, f)| f.color.0).collect();
     let c = file.bounds.center();
     // The project's layers are flat-lying: a horizontal slice may cut one.
@@ -223,7 +223,7 @@ fn section_draws_formation_colours() {
 /// Runs `terrane build PROJECT -o OUT --smooth --no-overview`, asserts it
 /// succeeded with every site honoured and no self-intersection, and
 /// returns the written model.
-fn build_smoothed(project: &str, out: &Path) -> terrane::io::native::ModelFile {
+fn build_smoothed(project: &str, out: &Path) -> terrane::model_file::ModelFile {
     let o_dir = out.display().to_string();
     let o = terrane(&["build", project, "-o", &o_dir, "--smooth", "--no-overview"]);
     let stdout = String::from_utf8_lossy(&o.stdout);
@@ -236,7 +236,7 @@ fn build_smoothed(project: &str, out: &Path) -> terrane::io::native::ModelFile {
         stdout.contains("(100.00%), self-intersections: 0"),
         "{stdout}"
     );
-    terrane::io::native::load_model_dir(out).unwrap()
+    terrane::model_file::load_model_dir(out).unwrap()
 }
 
 /// `terrane build --smooth` writes the smoothed model and its report;

@@ -6,7 +6,7 @@ mod export_fixtures;
 use export_fixtures::{model_file, temp_dir};
 use std::path::Path;
 use std::process::{Command, Output};
-use terrane::io::native::{save_model_dir, NativeFormat};
+use terrane::model_file::{save_model_dir, NativeFormat};
 
 fn terrane(args: &[&str], cwd: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_terrane"))
@@ -76,7 +76,7 @@ fn export_writes_every_format() {
     // The exports parse: GOCAD with the crate's reader, the copy as a model.
     let ts = terrane::io::gocad::read_gocad(&dir.join("m.ts")).unwrap();
     assert_eq!(ts.len(), 4);
-    let copy = terrane::io::native::load_model(&dir.join("copy.json")).unwrap();
+    let copy = terrane::model_file::load_model(&dir.join("copy.json")).unwrap();
     assert_eq!(copy, model_file(true));
     let vtu = std::fs::read(dir.join("m.vtu")).unwrap();
     let head = String::from_utf8_lossy(&vtu[..vtu.len().min(2000)]);
@@ -193,7 +193,7 @@ fn user_errors_exit_1_with_one_line() {
         .attributes
         .region_formation
         .set(r, Some(terrane::data::FormationId(7)));
-    let json = terrane::io::native::encode(&broken, NativeFormat::Json).unwrap();
+    let json = terrane::model_file::encode(&broken, NativeFormat::Json).unwrap();
     std::fs::write(dir.join("xref.json"), json).unwrap();
     let o = terrane(&["validate", "xref.json"], &dir);
     user_error(&o, &["xref.json", "region_formation[1]"]);

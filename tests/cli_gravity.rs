@@ -10,7 +10,7 @@ use std::path::Path;
 use std::process::{Command, Output};
 use terrane::data::{Formation, FormationTable};
 use terrane::gravity::{Body, PolyhedralModel, DEFAULT_REFERENCE_DENSITY};
-use terrane::io::native::{save_model_dir, NativeFormat};
+use terrane::model_file::{save_model_dir, NativeFormat};
 
 fn terrane(args: &[&str], cwd: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_terrane"))

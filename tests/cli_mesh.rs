@@ -7,7 +7,7 @@ mod export_fixtures;
 use export_fixtures::{model_file, temp_dir};
 use std::path::Path;
 use std::process::{Command, Output};
-use terrane::io::native::{load_model_dir, save_model_dir, NativeFormat};
+use terrane::model_file::{load_model_dir, save_model_dir, NativeFormat};
 use terrane::topology::RegionId;
 
 fn terrane(args: &[&str], cwd: &Path) -> Output {
@@ -113,7 +113,7 @@ fn mesh_writes_the_plc_as_tetgen_poly() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let plc = terrane::mesh::Plc::from_model(&file.model).unwrap();
     let text = std::fs::read_to_string(dir.join("run1.poly")).unwrap();
-    assert_eq!(text, terrane::io::poly::poly_text(&plc, true));
+    assert_eq!(text, terrane::mesh::poly::poly_text(&plc, true));
     let head: Vec<&str> = text.lines().filter(|l| !l.starts_with('#')).collect();
     assert_eq!(head[0], format!("{} 3 0 0", plc.points.len()));
     assert_eq!(

@@ -66,7 +66,7 @@ fn the_demo_runs_end_to_end_on_every_back_end() {
         }
         // The saved model is the smoothed one: its faces are the smoothed
         // triangles, its regions the raw model's.
-        let loaded = terrane::io::native::load_model_dir(&out).unwrap();
+        let loaded = terrane::model_file::load_model_dir(&out).unwrap();
         loaded.model.validate().unwrap();
         assert_eq!(loaded.model.topology.num_faces(), s.triangles);
         assert_eq!(
@@ -136,7 +136,7 @@ fn the_smoothed_demo_keeps_every_site_and_its_topology() {
     assert_eq!(s.self_intersections, 0);
     assert!(s.after.curvature_deviation < s.before.curvature_deviation);
     // The saved model is the smoothed one: triangles only, same regions.
-    let loaded = terrane::io::native::load_model_dir(&out).unwrap();
+    let loaded = terrane::model_file::load_model_dir(&out).unwrap();
     loaded.model.validate().unwrap();
     let t = &loaded.model.topology;
     assert!(t.faces().all(|f| t.face_loops(f)[0].len() == 3));

@@ -6,7 +6,7 @@ mod export_fixtures;
 use export_fixtures::{model_file, temp_dir};
 use glam::DVec3;
 use terrane::data::FormationId;
-use terrane::io::native::{
+use terrane::model_file::{
     decode, encode, load_model, load_model_dir, save_model, save_model_dir, NativeError,
     NativeFormat, FORMAT_VERSION,
 };
@@ -99,7 +99,7 @@ fn model_directory_convention() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-fn json_of(file: &terrane::io::native::ModelFile) -> String {
+fn json_of(file: &terrane::model_file::ModelFile) -> String {
     String::from_utf8(encode(file, NativeFormat::Json).unwrap()).unwrap()
 }
 

@@ -463,8 +463,8 @@ fn pure_sliver_removal_meets_its_bound_on_the_fixtures() {
 fn meshes_are_saved_with_the_model_as_region_attributes() {
     use terrane::data::{Formation, FormationTable};
     use terrane::geom::Aabb;
-    use terrane::io::native::{decode, encode, ModelFile, NativeFormat};
     use terrane::mesh::MeshSet;
+    use terrane::model_file::{decode, encode, ModelFile, NativeFormat};
     let (model, [lower, upper]) = stacked_boxes();
     let c = cfg(MeshBackend::Pure, Some(2.0), Some(0.05));
     let (mesh, _) = {

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use glam::DVec3;
 use terrane::demo::truth::Rng;
-use terrane::io::native::NativeFormat;
+use terrane::model_file::NativeFormat;
 use terrane::smooth::SmoothConfig;
 use terrane::{BuildOptions, Error, Model, Project, SmoothingPolicy};
 

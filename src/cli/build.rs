@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use terrane::io::native::NativeFormat;
+use terrane::model_file::NativeFormat;
 use terrane::reconstruct::Reconstruction;
 use terrane::workflow::Stage;
 use terrane::{BuildOptions, Model, Project, SmoothingPolicy};

@@ -46,8 +46,8 @@ impl Context {
 /// The native format a command writing a model next to `model` keeps:
 /// binary when the input is a `.bin` file or a directory holding
 /// `model.bin`, JSON otherwise.
-pub fn input_format(model: &std::path::Path) -> terrane::io::native::NativeFormat {
-    use terrane::io::native::{model_path, NativeFormat};
+pub fn input_format(model: &std::path::Path) -> terrane::model_file::NativeFormat {
+    use terrane::model_file::{model_path, NativeFormat};
     if NativeFormat::from_path(model) == Some(NativeFormat::Binary)
         || model_path(model, NativeFormat::Binary).is_file()
     {
@@ -143,7 +143,7 @@ macro_rules! user_errors {
     )*};
 }
 user_errors!(
-    terrane::io::native::NativeError,
+    terrane::model_file::NativeError,
     terrane::io::export::ExportError,
     terrane::io::ReadError,
     terrane::gravity::GravityError

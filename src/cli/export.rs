@@ -3,8 +3,8 @@
 use std::path::{Path, PathBuf};
 
 use terrane::io::export::{ExportFormat, SurfaceExport};
-use terrane::io::native::{self, NativeFormat};
 use terrane::io::{gocad, obj, plg, stl, vrml, vtk_legacy, vtk_xml};
+use terrane::model_file::{self, NativeFormat};
 
 use super::common::{CliError, Context};
 use super::progress::Progress;
@@ -55,7 +55,7 @@ pub struct Args {
 pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     let format = ExportFormat::from_name(&args.format)?;
     let spin = Progress::spinner(ctx, "loading");
-    let file = native::load_model_dir(&args.model)?;
+    let file = model_file::load_model_dir(&args.model)?;
     spin.finish(format!("model `{}`", file.name));
     let out = args
         .out
@@ -64,7 +64,7 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     let spin = Progress::spinner(ctx, "exporting");
     let written = if format == ExportFormat::Native {
         let nf = NativeFormat::from_path(&out).unwrap_or(NativeFormat::Json);
-        vec![native::save_model_dir(&out, &file, nf)?]
+        vec![model_file::save_model_dir(&out, &file, nf)?]
     } else {
         let s = SurfaceExport::from_model(&file.model, &file.formations)?;
         if ctx.verbose > 0 && !ctx.quiet {
@@ -97,7 +97,7 @@ fn default_out(model: &Path, format: ExportFormat) -> PathBuf {
         .map(|s| s.to_string_lossy().into_owned())
         .filter(|s| !s.is_empty() && s != "." && s != "..")
         .unwrap_or_else(|| "model".into());
-    let stem = if stem == native::MODEL_STEM && format == ExportFormat::Native {
+    let stem = if stem == model_file::MODEL_STEM && format == ExportFormat::Native {
         format!("{stem}-copy")
     } else {
         stem

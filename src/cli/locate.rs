@@ -6,8 +6,8 @@ use std::path::PathBuf;
 use rstar::primitives::GeomWithData;
 use rstar::RTree;
 use terrane::io::atomic::write_bytes;
-use terrane::io::native::ModelFile;
 use terrane::io::points::read_points;
+use terrane::model_file::ModelFile;
 use terrane::Model;
 
 use super::common::{CliError, Context};

@@ -3,13 +3,12 @@
 
 use std::path::PathBuf;
 
-use terrane::io::export::VolumeExport;
-use terrane::io::native::{self, save_model_dir};
-use terrane::io::poly::write_poly;
 use terrane::io::{gocad, vtk_xml};
 use terrane::mesh::order::{renumber, Ordering};
+use terrane::mesh::poly::write_poly;
 use terrane::mesh::smooth::{smooth, SmoothConfig};
 use terrane::mesh::{mesh_plc_reported, MeshBackend, MeshConfig, MeshError, Plc};
+use terrane::model_file::{self, save_model_dir};
 
 use super::common::{CliError, Context};
 use super::progress::Progress;
@@ -105,7 +104,7 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
         max_steiner_per_input: args.max_steiner,
     };
     let spin = Progress::spinner(ctx, "loading");
-    let mut file = native::load_model_dir(&args.model)?;
+    let mut file = model_file::load_model_dir(&args.model)?;
     spin.finish(format!("model `{}`", file.name));
     let format = super::common::input_format(&args.model);
 
@@ -160,7 +159,7 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
             args.out.display()
         ))
     })?;
-    let v = VolumeExport::from_mesh(&mesh, &file.model, &file.formations);
+    let v = mesh.volume_export(&file.model, &file.formations);
     let mut written = vec![vtk_xml::write_vtu_volume(&args.out.join("mesh.vtu"), &v)?];
     written.extend(gocad::write_gocad_volume(
         &args.out.join("mesh.so"),

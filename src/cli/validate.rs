@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use terrane::io::native::{self, ModelFile};
+use terrane::model_file::{self, ModelFile};
 
 use super::common::{CliError, Context};
 use super::progress::Progress;
@@ -28,7 +28,7 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     let spin = Progress::spinner(ctx, "validating");
     // Loading checks the version, the topology (Model::validate) and the
     // cross-references; any failure is the file's, so exit 1.
-    let file = native::load_model_dir(&args.model)?;
+    let file = model_file::load_model_dir(&args.model)?;
     spin.finish("valid");
     if !ctx.quiet {
         print!("{}", report(&args.model.display().to_string(), &file));

@@ -16,7 +16,9 @@ mod error;
 mod extent;
 mod formation;
 mod observation;
+mod options;
 mod orientation;
+mod site;
 pub mod trajectory;
 
 pub use error::ValueError;
@@ -27,7 +29,9 @@ pub use observation::{
     PointObservation, Provenance, SourceId, Support, SurfaceKind, SurveyStation, Tangent, Trace,
     TraceDip, TraceKind, TriSurface,
 };
+pub use options::ProjectOptions;
 pub use orientation::{check_azimuth, Attitude, Polarity};
+pub use site::{Rule, Side, Site};
 
 use glam::DVec3;
 use serde::{Deserialize, Serialize};

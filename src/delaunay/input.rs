@@ -3,6 +3,7 @@
 //! points that are not all co-planar.
 
 use super::DelaunayError;
+use crate::geom::polyhedron::collinear;
 use crate::geom::predicates::{orient3d_raw, Sign};
 use glam::DVec3;
 
@@ -57,6 +58,7 @@ pub fn check_query(q: DVec3) -> Result<(), DelaunayError> {
 /// `points`), in a positively oriented order.
 pub fn find_initial_tetrahedron(points: &[[f64; 3]], candidates: &[u32]) -> Option<[u32; 4]> {
     let p = |i: u32| &points[i as usize];
+    let v = |i: u32| DVec3::from_array(points[i as usize]);
     let &a = candidates.first()?;
     let &b = candidates.iter().find(|&&i| p(i) != p(a))?;
     // Non-collinear: the cross product is exactly zero iff collinear only up
@@ -64,7 +66,7 @@ pub fn find_initial_tetrahedron(points: &[[f64; 3]], candidates: &[u32]) -> Opti
     let c = candidates
         .iter()
         .copied()
-        .find(|&i| !collinear(p(a), p(b), p(i)))?;
+        .find(|&i| !collinear(v(a), v(b), v(i)))?;
     let d = candidates
         .iter()
         .copied()
@@ -74,19 +76,6 @@ pub fn find_initial_tetrahedron(points: &[[f64; 3]], candidates: &[u32]) -> Opti
     } else {
         Some([b, a, c, d])
     }
-}
-
-/// Exact collinearity: three points are collinear iff their projections on
-/// the three coordinate planes are all collinear (exact 2D orientations).
-pub fn collinear(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3]) -> bool {
-    let o2 = |i: usize, j: usize| {
-        robust::orient2d(
-            robust::Coord { x: a[i], y: a[j] },
-            robust::Coord { x: b[i], y: b[j] },
-            robust::Coord { x: c[i], y: c[j] },
-        ) == 0.0
-    };
-    o2(0, 1) && o2(1, 2) && o2(0, 2)
 }
 
 /// Validate the input and merge exact duplicates.

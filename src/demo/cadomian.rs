@@ -298,16 +298,7 @@ pub fn write_project(dir: &Path, resolution: f64) -> Result<PathBuf, DemoError> 
 const PROJECT_FILE: &str = "project.toml";
 
 fn write_atomic(path: &Path, text: &str) -> std::io::Result<()> {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.tmp{}", std::process::id()));
-    let r = std::fs::write(&tmp, text).and_then(|_| std::fs::rename(&tmp, path));
-    if r.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    r
+    crate::atomic::write_bytes(path, text.as_bytes())
 }
 
 /// The analytic geology every observation is drawn from, in world

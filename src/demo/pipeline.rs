@@ -24,7 +24,7 @@ use crate::gravity::observed::write_table;
 use crate::gravity::stations::StationGrid;
 use crate::gravity::GravityError;
 use crate::io::export::{ExportError, SurfaceExport};
-use crate::io::native::{save_model_dir, ModelFile, NativeError, NativeFormat};
+use crate::model_file::{save_model_dir, ModelFile, NativeError, NativeFormat};
 use crate::reconstruct::{ReconstructError, Reconstruction};
 use crate::smooth::SmoothStep;
 use crate::topology::TopologyError;

@@ -60,9 +60,8 @@ mod chain;
 mod patch;
 
 use glam::DVec3;
-use serde::{Deserialize, Serialize};
 use std::fmt;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use thiserror::Error;
 
 use crate::data::{
@@ -73,101 +72,7 @@ use crate::delaunay::DelaunayError;
 
 pub use quality::{Conflict, QualityReport, ThinUnit};
 
-/// The rule that made a site (the `rule` column of `terrane sites`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Rule {
-    /// (a) along a drill hole.
-    DrillHole,
-    /// (b) a pair across a trace, within its support (map or section).
-    Trace,
-    /// (d) a pair along the measured normal of a contact (trace or point).
-    Oriented,
-    /// (c) a pair across an interpreted surface, along its normal.
-    Surface,
-    /// A pair across an interface point cloud, along its PCA normal.
-    PointCloud,
-    /// A point observation inside a formation.
-    Point,
-    /// The geological map draped on the DEM: formation below, exterior above.
-    Map,
-    /// The faces of the model box (the exterior formation).
-    Exterior,
-    /// Both sides of a fault (the undetermined colour, §3.2).
-    Fault,
-    /// A pair generated between the data along a horizon of the
-    /// interpolated field ([`interpolate`]).
-    Interpolated,
-}
-
-impl Rule {
-    /// The name written to the `rule` column.
-    ///
-    /// ```
-    /// assert_eq!(terrane::discretize::Rule::PointCloud.name(), "pointcloud");
-    /// ```
-    pub fn name(self) -> &'static str {
-        match self {
-            Rule::DrillHole => "drillhole",
-            Rule::Trace => "trace",
-            Rule::Oriented => "oriented",
-            Rule::Surface => "surface",
-            Rule::PointCloud => "pointcloud",
-            Rule::Point => "point",
-            Rule::Map => "map",
-            Rule::Exterior => "exterior",
-            Rule::Fault => "fault",
-            Rule::Interpolated => "interpolated",
-        }
-    }
-}
-
-impl fmt::Display for Rule {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-/// A Voronoi site: a position inside one formation, and the datum it
-/// came from, so that a wrong cell can be traced back to its observation.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Site {
-    /// Position in user coordinates.
-    pub position: DVec3,
-    /// The formation the site lies in (an `exterior` or `undetermined`
-    /// row for the box, the air and faults).
-    pub formation: FormationId,
-    /// The rule that made it.
-    pub rule: Rule,
-    /// The observation it was made from.
-    pub observation: Provenance,
-    /// Which side of its contact or fault the site lies on, when it is one
-    /// of a pair (`Plus` along the pair's direction). Reconstruction keeps
-    /// the Voronoi faces between opposite sides of one fault observation
-    /// as the fault surface (§3.2).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub side: Option<Side>,
-}
-
-/// The side of a pair a site lies on (Fig. 2e: sites δ on either side).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Side {
-    /// `base + δ·dir`.
-    Plus,
-    /// `base − δ·dir`.
-    Minus,
-}
-
-impl Side {
-    /// The other side.
-    pub fn opposite(self) -> Side {
-        match self {
-            Side::Plus => Side::Minus,
-            Side::Minus => Side::Plus,
-        }
-    }
-}
+pub use crate::data::{ProjectOptions, Rule, Side, Site};
 
 /// Why discretisation failed. Every variant names the observation (file,
 /// line or object) or the setting, and says how to fix it.
@@ -247,37 +152,6 @@ pub enum DiscretizeError {
         /// The system's message.
         message: String,
     },
-}
-
-/// Project-level discretisation settings (`[discretize]` in the project
-/// file, see `docs/project-file.md`); every key is optional.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct ProjectOptions {
-    /// Default step for sources that set none.
-    pub step: Option<f64>,
-    /// Default δ for precisely known contacts.
-    pub delta: Option<f64>,
-    /// Adaptive refinement until every consecutive pair is adjacent.
-    pub adaptive: Option<bool>,
-    /// Maximum number of step halvings.
-    pub max_refinements: Option<u32>,
-    /// Neighbours of a PCA normal.
-    pub k: Option<usize>,
-    /// Distance under which two sites of different formations conflict.
-    pub conflict_tolerance: Option<f64>,
-    /// Spacing of the exterior sites on the model box faces.
-    pub exterior_step: Option<f64>,
-    /// Whether to put exterior sites on the box faces.
-    pub exterior: Option<bool>,
-    /// Generate contact sites between the data from an interpolated field
-    /// (default true; false is the 2001 method exactly).
-    pub interpolate: Option<bool>,
-    /// Largest node count of the interpolated field's grid.
-    pub interpolation_nodes: Option<usize>,
-    /// Ranges of continuity along strike, dip and normal: the metric of
-    /// the Voronoi cells (default: Euclidean).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub anisotropy: Option<crate::geom::Anisotropy>,
 }
 
 /// Parameters shared by every rule, overridden per source.
@@ -787,15 +661,9 @@ pub fn write_sites_csv(
         path: path.display().to_string(),
         message: e.to_string(),
     };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "sites.csv".into());
-    let tmp: PathBuf = path.with_file_name(format!(".{name}.tmp{}", std::process::id()));
-    let result = (|| -> Result<(), DiscretizeError> {
-        let mut w = csv::Writer::from_path(&tmp).map_err(|e| err(&e))?;
-        w.write_record(["x", "y", "z", "formation", "rule", "observation"])
-            .map_err(|e| err(&e))?;
+    crate::atomic::write_with(path, |out| -> std::io::Result<()> {
+        let mut w = csv::Writer::from_writer(out);
+        w.write_record(["x", "y", "z", "formation", "rule", "observation"])?;
         for s in sites {
             let fm = formations
                 .get(s.formation)
@@ -810,14 +678,9 @@ pub fn write_sites_csv(
                 fm.to_string(),
                 s.rule.name().to_string(),
                 s.observation.to_string(),
-            ])
-            .map_err(|e| err(&e))?;
+            ])?;
         }
-        w.flush().map_err(|e| err(&e))?;
-        std::fs::rename(&tmp, path).map_err(|e| err(&e))
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+        w.flush()
+    })
+    .map_err(|e| err(&e))
 }

@@ -8,8 +8,12 @@
 pub mod frame;
 pub mod intersect;
 pub mod metric;
+pub mod polygon;
+pub mod polyhedron;
 pub mod predicates;
+pub mod union_find;
 
 pub use frame::{circumcenter, point_triangle_distance, tet_volume, Aabb, LocalFrame};
 pub use metric::{Anisotropy, Metric, MetricError};
 pub use predicates::{insphere, orient3d, Sign};
+pub use union_find::UnionFind;

@@ -9,6 +9,7 @@ use std::path::Path;
 use super::table::{read_columns, read_text};
 use super::GravityError;
 use crate::data::TriSurface;
+use crate::terrain::Drape;
 
 /// A regular grid of stations in plan: `nx × ny` nodes from `(x0, y0)` with
 /// spacings `dx`, `dy`. Nodes are ordered row by row (x fastest), the
@@ -134,7 +135,9 @@ impl StationGrid {
     /// assert!((s[2].z - 151.0).abs() < 1e-9);
     /// ```
     pub fn draped(&self, dem: &TriSurface, clearance: f64) -> Result<Vec<DVec3>, GravityError> {
-        let drape = Drape::new(dem)?;
+        let drape = Drape::new(dem).map_err(|e| GravityError::Parameter {
+            what: e.to_string(),
+        })?;
         self.nodes()
             .iter()
             .map(|&p| {
@@ -144,90 +147,6 @@ impl StationGrid {
                     .ok_or(GravityError::OutsideDem { x: p.x, y: p.y })
             })
             .collect()
-    }
-}
-
-/// Point location in the plan view of a DEM: triangles binned by bounding
-/// box on a uniform grid (about one triangle per bin), so draping N
-/// stations costs O(N + T) instead of O(N·T).
-struct Drape<'a> {
-    dem: &'a TriSurface,
-    min: DVec2,
-    cell: DVec2,
-    n: [usize; 2],
-    bins: Vec<Vec<u32>>,
-}
-
-impl<'a> Drape<'a> {
-    fn new(dem: &'a TriSurface) -> Result<Drape<'a>, GravityError> {
-        if dem.triangles.is_empty()
-            || dem
-                .triangles
-                .iter()
-                .flatten()
-                .any(|&i| i as usize >= dem.vertices.len())
-        {
-            return Err(GravityError::Parameter {
-                what: "the DEM has no triangles or a triangle index out of range".into(),
-            });
-        }
-        let (mut min, mut max) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
-        for v in &dem.vertices {
-            min = min.min(v.truncate());
-            max = max.max(v.truncate());
-        }
-        let side = (dem.triangles.len() as f64).sqrt().ceil().max(1.0) as usize;
-        let n = [side, side];
-        let cell = ((max - min) / side as f64).max(DVec2::splat(f64::MIN_POSITIVE));
-        let mut d = Drape {
-            dem,
-            min,
-            cell,
-            n,
-            bins: vec![Vec::new(); side * side],
-        };
-        for (t, tri) in dem.triangles.iter().enumerate() {
-            let p = tri.map(|i| dem.vertices[i as usize].truncate());
-            let lo = d.bin(p[0].min(p[1]).min(p[2]));
-            let hi = d.bin(p[0].max(p[1]).max(p[2]));
-            for j in lo[1]..=hi[1] {
-                for i in lo[0]..=hi[0] {
-                    d.bins[j * n[0] + i].push(t as u32);
-                }
-            }
-        }
-        Ok(d)
-    }
-
-    fn bin(&self, p: DVec2) -> [usize; 2] {
-        let q = (p - self.min) / self.cell;
-        [
-            (q.x.max(0.0) as usize).min(self.n[0] - 1),
-            (q.y.max(0.0) as usize).min(self.n[1] - 1),
-        ]
-    }
-
-    /// The DEM elevation under `p` (linear on the triangle containing it).
-    fn elevation(&self, p: DVec2) -> Option<f64> {
-        let b = self.bin(p);
-        for &t in &self.bins[b[1] * self.n[0] + b[0]] {
-            let v = self.dem.triangles[t as usize].map(|i| self.dem.vertices[i as usize]);
-            // Barycentric coordinates relative to the first vertex (a local
-            // frame: UTM offsets cancel before any product).
-            let (a, e1, e2) = (v[0].truncate(), v[1].truncate(), v[2].truncate());
-            let (u, w, q) = (e1 - a, e2 - a, p - a);
-            let det = u.perp_dot(w);
-            if det == 0.0 {
-                continue;
-            }
-            let l1 = q.perp_dot(w) / det;
-            let l2 = u.perp_dot(q) / det;
-            let tol = -1e-12;
-            if l1 >= tol && l2 >= tol && 1.0 - l1 - l2 >= tol {
-                return Some(v[0].z + l1 * (v[1].z - v[0].z) + l2 * (v[2].z - v[0].z));
-            }
-        }
-        None
     }
 }
 

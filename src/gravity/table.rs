@@ -1,7 +1,6 @@
 //! Numeric CSV columns and atomic file writes, shared by the station and
 //! observed-anomaly files.
 
-use std::io::Write;
 use std::path::Path;
 
 use super::GravityError;
@@ -80,25 +79,8 @@ pub(crate) fn read_text(path: &Path) -> Result<String, GravityError> {
     std::fs::read_to_string(path).map_err(|e| GravityError::io(path, e))
 }
 
-/// Writes `bytes` to `path` atomically: a temporary file in the same
-/// directory, flushed, then renamed over the target, so a reader never
-/// sees a half-written map or table.
+/// Writes `bytes` to `path` atomically ([`crate::atomic`]), so a reader
+/// never sees a half-written map or table.
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), GravityError> {
-    let name = path
-        .file_name()
-        .ok_or_else(|| GravityError::io(path, "not a file path"))?;
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(name);
-    tmp_name.push(format!(".tmp{}", std::process::id()));
-    let tmp = path.with_file_name(tmp_name);
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    result.map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        GravityError::io(path, e)
-    })
+    crate::atomic::write_bytes(path, bytes).map_err(|e| GravityError::io(path, e))
 }

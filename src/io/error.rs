@@ -480,13 +480,13 @@ pub enum ReadError {
     /// The project file is invalid.
     #[error(transparent)]
     Project(#[from] ProjectError),
-    /// Decimating a gridded surface failed.
-    #[error("{file}: decimation failed: {source}")]
+    /// Simplifying a gridded surface (DEM) failed.
+    #[error("{file}: {source}")]
     Decimate {
         /// File name.
         file: String,
         /// Why.
-        source: crate::decimate::DecimateError,
+        source: crate::terrain::TerrainError,
     },
 }
 

@@ -15,14 +15,16 @@
 //! | drill holes ([`drillhole`]) | [`drillhole::read_drillholes`] | — |
 //! | ESRI ASCII grid ([`asc`]) | [`asc::read_asc`] | — |
 //! | query points `id,x,y,z` ([`points`]) | [`points::read_points`] | — |
-//! | native model file ([`native`]) | [`native::load_model`], [`native::load_model_dir`] | [`native::save_model`], [`native::save_model_dir`] |
 //!
 //! Writers of model outputs read the neutral structures of [`export`]
 //! ([`export::SurfaceExport`], [`export::VolumeExport`]), never the
 //! topology. Every reader has a `*_str` twin that takes the text and a file name, so
 //! tests and callers holding data in memory need no file. Errors name the
 //! file, the line (or object) and the field; see [`error`]. Every writer
-//! writes atomically ([`atomic`]): a failed write leaves no file.
+//! writes atomically ([`atomic`]): a failed write leaves no file. The
+//! crate's own model file is [`crate::model_file`], not a format of this
+//! module: it stores the topology and the meshes, which no reader of
+//! outside data needs to know.
 
 // Errors carry the file, line, object and field as owned strings so that a
 // message is complete on its own; they are built once per failed read, so
@@ -30,18 +32,18 @@
 #![allow(clippy::result_large_err)]
 
 pub mod asc;
-pub mod atomic;
+/// The crate's atomic writes ([`crate::atomic`]), under their old path.
+pub use crate::atomic;
 pub mod drillhole;
 pub mod error;
 pub mod export;
 pub mod gempy;
 pub mod gocad;
 pub mod loopstructural;
-pub mod native;
 pub mod obj;
 pub mod plg;
 pub mod points;
-pub mod poly;
+
 pub mod project;
 pub mod stl;
 mod table;

@@ -30,8 +30,8 @@ use crate::data::{
     InterpretedSurface, LengthUnit, ModelExtent, PointKind, PointObservation, Provenance, Rgb,
     SourceId, SourceInfo, Support, SurfaceKind, Trace, TraceDip, TraceKind, TriSurface, ValueError,
 };
-use crate::decimate::{Backend, DecimateConfig};
 use crate::geom::Aabb;
+use crate::terrain::Backend;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -186,7 +186,7 @@ pub struct Project {
     /// Formations and every observation of every source.
     pub data: GeoData,
     /// The `[discretize]` table.
-    pub discretize: crate::discretize::ProjectOptions,
+    pub discretize: crate::data::ProjectOptions,
 }
 
 /// Reads a project file and every source it names (paths are relative to
@@ -481,11 +481,12 @@ pub fn read_project_str(file: &str, text: &str, base: &Path) -> Result<Project, 
         .find(|s| s.kind == SurfaceKind::Topography)
         .map(|s| s.mesh.clone())
     {
-        for &t in &pending_drape {
-            if let Some(tr) = data.traces.get_mut(t) {
-                for p in tr.polylines.iter_mut().flatten() {
-                    if let Some(z) = elevation_at(&topo, p.x, p.y) {
-                        p.z = z;
+        // A topography without triangles was refused by its reader.
+        if let Ok(drape) = crate::terrain::Drape::new(&topo) {
+            for &t in &pending_drape {
+                if let Some(tr) = data.traces.get_mut(t) {
+                    for line in tr.polylines.iter_mut() {
+                        drape.drape(line);
                     }
                 }
             }
@@ -494,10 +495,10 @@ pub fn read_project_str(file: &str, text: &str, base: &Path) -> Result<Project, 
 
     data.extent = extent(&cx, pf.extent.as_ref(), &data, crs.clone())?;
     let discretize = match &pf.discretize {
-        None => crate::discretize::ProjectOptions::default(),
+        None => crate::data::ProjectOptions::default(),
         Some(d) => {
             let d = d.get_ref();
-            crate::discretize::ProjectOptions {
+            crate::data::ProjectOptions {
                 step: cx.positive(&d.step, "step")?,
                 delta: cx.positive(&d.delta, "delta")?,
                 adaptive: d.adaptive,
@@ -680,16 +681,12 @@ fn load_shapes(
                 }
                 None => Some(Backend::preferred()),
             };
-            let mesh = match (backend, tol) {
-                (Some(b), Some(t)) => {
-                    b.decimate(&mesh, &DecimateConfig::vertical(t))
-                        .map_err(|source| ReadError::Decimate {
-                            file: file.clone(),
-                            source,
-                        })?
+            let mesh = crate::terrain::simplified(&mesh, tol, backend).map_err(|source| {
+                ReadError::Decimate {
+                    file: file.clone(),
+                    source,
                 }
-                _ => mesh,
-            };
+            })?;
             let name = path
                 .file_stem()
                 .map(|s| s.to_string_lossy().into_owned())
@@ -925,30 +922,6 @@ fn trace_dip(
         }
         _ => Ok(None),
     }
-}
-
-/// Elevation of `surface` at (x, y) by linear interpolation in the first
-/// triangle covering it in plan view.
-fn elevation_at(surface: &TriSurface, x: f64, y: f64) -> Option<f64> {
-    let p = glam::DVec3::new(x, y, 0.0);
-    surface.triangles.iter().find_map(|t| {
-        let tri = t.map(|i| surface.vertices[i as usize]);
-        let lo = tri[0].min(tri[1]).min(tri[2]);
-        let hi = tri[0].max(tri[1]).max(tri[2]);
-        if x < lo.x || x > hi.x || y < lo.y || y > hi.y {
-            return None;
-        }
-        let e = crate::decimate::quadric::vertical_error(p, &tri, None);
-        // vertical_error(p at z = 0) is |z_surface|; recover the sign.
-        e.is_finite().then(|| {
-            let (ab, ac, ap) = (tri[1] - tri[0], tri[2] - tri[0], p - tri[0]);
-            let cross = |u: glam::DVec3, v: glam::DVec3| u.x * v.y - u.y * v.x;
-            let area = cross(ab, ac);
-            let lb = cross(ap, ac) / area;
-            let lc = cross(ab, ap) / area;
-            tri[0].z + lb * ab.z + lc * ac.z
-        })
-    })
 }
 
 fn extent(

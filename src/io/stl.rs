@@ -7,7 +7,8 @@ use std::fmt::Write as _;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use super::export::{file_safe, triangulate_with_holes, write_file, ExportError, SurfaceExport};
+use super::export::{file_safe, write_file, ExportError, SurfaceExport};
+use crate::geom::polygon::triangulate_with_holes;
 
 /// The solid of region `r` as STL text (`solid <name>` … `endsolid`).
 /// Facet normals are unit right-hand normals of each outward triangle.

@@ -130,13 +130,14 @@
 //! rounding (points on axis-parallel facets, and midpoints of dyadic
 //! coordinates, are exact).
 
-use super::plc::{newell, Plc};
+use super::plc::Plc;
 use super::quality::min_dihedral;
 use super::{BoundaryFace, MeshError, TetMesh};
 use crate::delaunay::mesh::FACET_VERTICES;
 use crate::delaunay::{
     Backend, DelaunayError, Location, Tetrahedralization, Triangulation, NO_NEIGHBOR,
 };
+use crate::geom::polygon::newell;
 use crate::geom::predicates::Sign;
 use crate::geom::{circumcenter, insphere, orient3d};
 use crate::topology::RegionId;

@@ -28,6 +28,7 @@
 pub mod conform;
 pub mod order;
 pub mod plc;
+pub mod poly;
 pub mod quality;
 pub mod registry;
 pub mod smooth;
@@ -42,8 +43,10 @@ pub use quality::{Histogram, MeshQuality, QualityReport};
 pub use registry::{MeshEntry, MeshSet};
 pub use smooth::{SmoothConfig, SmoothReport};
 
+use crate::data::FormationTable;
 use crate::delaunay::DelaunayError;
 use crate::geom::tet_volume;
+use crate::io::export::{formation_code, Legend, VolumeExport};
 use crate::topology::{FaceId, Model, RegionId, VertexId};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -316,6 +319,54 @@ pub struct TetMesh {
 }
 
 impl TetMesh {
+    /// The neutral volume export of this mesh of `model`'s regions in user coordinates (the
+    /// mesh's local points plus its origin), with each tetrahedron's
+    /// region, formation, and its smallest dihedral angle (degrees) as the
+    /// quality.
+    ///
+    /// ```
+    /// use glam::DVec3;
+    /// use terrane::data::{Formation, FormationTable};
+    /// use terrane::mesh::TetMesh;
+    /// use terrane::topology::Model;
+    /// let mut t = FormationTable::new();
+    /// let g = t.insert(Formation::new("Granite")).unwrap();
+    /// let mut m = Model::new();
+    /// let r = m.add_region(Some(g));
+    /// let mesh = TetMesh {
+    ///     origin: DVec3::new(5e5, 7e6, 0.0),
+    ///     points: vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z],
+    ///     tets: vec![[0, 1, 2, 3]],
+    ///     tet_region: vec![r.0],
+    ///     ..TetMesh::default()
+    /// };
+    /// let v = mesh.volume_export(&m, &t);
+    /// assert_eq!(v.points[1], DVec3::new(5e5 + 1.0, 7e6, 0.0));
+    /// assert_eq!(v.formations, vec![0]);
+    /// assert!((v.quality[0] - 54.7356).abs() < 1e-3);
+    /// ```
+    pub fn volume_export(&self, model: &Model, formations: &FormationTable) -> VolumeExport {
+        let mesh = self;
+        let corners = |t: &[u32; 4]| t.map(|i| mesh.points[i as usize]);
+        VolumeExport {
+            points: mesh.points.iter().map(|&p| p + mesh.origin).collect(),
+            tets: mesh.tets.clone(),
+            regions: mesh.tet_region.clone(),
+            formations: mesh
+                .tet_region
+                .iter()
+                .map(|&r| formation_code(model, RegionId(r)))
+                .collect(),
+            // Angles from the local points: no digits lost to the offset.
+            quality: mesh
+                .tets
+                .iter()
+                .map(|t| quality::min_dihedral(corners(t)))
+                .collect(),
+            legend: Legend::from_table(formations),
+        }
+    }
+
     /// Region of tetrahedron `t`.
     pub fn region(&self, t: usize) -> RegionId {
         RegionId(self.tet_region[t])

@@ -71,7 +71,10 @@
 
 use super::MeshError;
 use crate::geom::intersect::{in_closed_triangle, orient2d, Projection};
-use crate::geom::predicates::{orient3d_raw, Sign};
+use crate::geom::polygon::newell;
+use crate::geom::polyhedron::{count_crossings, RayCount};
+use crate::geom::predicates::Sign;
+use crate::geom::UnionFind;
 use crate::topology::{FaceId, Model, RegionId, VertexId};
 use glam::{DVec2, DVec3};
 use std::collections::{HashMap, HashSet};
@@ -332,16 +335,8 @@ impl Plc {
         // only if every member stays within `tol` of that point, so no
         // point moves by `tol` or more.
         let n = self.points.len();
-        let mut parent: Vec<u32> = (0..n as u32).collect();
+        let mut parent = UnionFind::new(n);
         let mut members: Vec<Vec<u32>> = (0..n as u32).map(|i| vec![i]).collect();
-        fn root(parent: &mut [u32], mut i: u32) -> u32 {
-            while parent[i as usize] != i {
-                let up = parent[parent[i as usize] as usize];
-                parent[i as usize] = up;
-                i = up;
-            }
-            i
-        }
         let mut edges: Vec<(u32, u32)> = Vec::new();
         for f in &self.facets {
             let m = f.polygon.len();
@@ -360,7 +355,10 @@ impl Plc {
         edges.sort_unstable();
         edges.dedup();
         for (u, v) in edges {
-            let (a, b) = (root(&mut parent, u), root(&mut parent, v));
+            let (a, b) = (
+                parent.find(u as usize) as u32,
+                parent.find(v as usize) as u32,
+            );
             if a == b {
                 continue;
             }
@@ -368,13 +366,15 @@ impl Plc {
             let centre = self.points[lo as usize];
             let near = |w: &u32| self.points[*w as usize].distance(centre) < tol;
             if members[lo as usize].iter().all(near) && members[hi as usize].iter().all(near) {
-                parent[hi as usize] = lo;
+                parent.union(lo as usize, hi as usize);
                 let moved = std::mem::take(&mut members[hi as usize]);
                 members[lo as usize].extend(moved);
             }
         }
-        let rep: Vec<u32> = (0..parent.len() as u32)
-            .map(|i| root(&mut parent, i))
+        let rep: Vec<u32> = parent
+            .representatives()
+            .into_iter()
+            .map(|r| r as u32)
             .collect();
         let merged = rep
             .iter()
@@ -1150,60 +1150,14 @@ impl Plc {
             |(lo, hi), &q| (lo.min(q), hi.max(q)),
         );
         let reach = 2.0 * (hi - lo).length() + (p - lo).length() + 1.0;
-        let pa = p.to_array();
-        'dirs: for d in RAY_DIRECTIONS {
-            let far = (p + DVec3::from_array(d) * reach).to_array();
-            let mut inside = false;
-            for t in &boundary {
-                let [a, b, c] = t.map(|v| self.points[v as usize].to_array());
-                let o1 = orient3d_raw(&a, &b, &c, &pa);
-                let o2 = orient3d_raw(&a, &b, &c, &far);
-                if o1 == Sign::Zero {
-                    let proj = Projection::dominant(newell(&[
-                        DVec3::from_array(a),
-                        DVec3::from_array(b),
-                        DVec3::from_array(c),
-                    ]));
-                    let (a2, b2, c2, p2) = (
-                        proj.apply(DVec3::from_array(a)),
-                        proj.apply(DVec3::from_array(b)),
-                        proj.apply(DVec3::from_array(c)),
-                        proj.apply(p),
-                    );
-                    if in_closed_triangle(a2, b2, c2, p2) {
-                        return None;
-                    }
-                    // The segment meets the plane only at p, outside the
-                    // triangle (the far point is off the plane or below).
-                    if o2 == Sign::Zero {
-                        continue 'dirs;
-                    }
-                    continue;
-                }
-                if o2 == Sign::Zero {
-                    continue 'dirs;
-                }
-                if o1 == o2 {
-                    continue;
-                }
-                let s1 = orient3d_raw(&pa, &far, &a, &b);
-                let s2 = orient3d_raw(&pa, &far, &b, &c);
-                let s3 = orient3d_raw(&pa, &far, &c, &a);
-                if s1 == Sign::Zero || s2 == Sign::Zero || s3 == Sign::Zero {
-                    if (s1 == s2 || s1 == Sign::Zero || s2 == Sign::Zero)
-                        && (s2 == s3 || s2 == Sign::Zero || s3 == Sign::Zero)
-                        && (s1 == s3 || s1 == Sign::Zero || s3 == Sign::Zero)
-                    {
-                        // Through an edge or vertex of this triangle.
-                        continue 'dirs;
-                    }
-                    continue;
-                }
-                if s1 == s2 && s2 == s3 {
-                    inside = !inside;
-                }
+        for d in RAY_DIRECTIONS {
+            let far = p + DVec3::from_array(d) * reach;
+            let triangles = boundary.iter().map(|t| t.map(|v| self.points[v as usize]));
+            match count_crossings(p, far, triangles) {
+                RayCount::Crossings { count, .. } => return Some(count % 2 == 1),
+                RayCount::OnSurface => return None,
+                RayCount::Degenerate => continue,
             }
-            return Some(inside);
         }
         None
     }
@@ -1329,15 +1283,6 @@ impl Kept {
         }
         changed
     }
-}
-
-/// Newell normal of a polygon, relative to its first vertex.
-pub(crate) fn newell(p: &[DVec3]) -> DVec3 {
-    let mut n = DVec3::ZERO;
-    for i in 1..p.len().saturating_sub(1) {
-        n += (p[i] - p[0]).cross(p[i + 1] - p[0]);
-    }
-    n
 }
 
 /// Shape quality of a triangle in 3D: `4√3 · area / Σ edge²`, 1 for an

@@ -4,6 +4,7 @@
 
 use super::{dual, Point, ReconstructError, Reconstruction, RegionReport, State};
 use crate::data::FormationId;
+use crate::geom::UnionFind;
 use crate::topology::{FaceKind, Model, RegionId};
 use glam::DVec3;
 use std::collections::{BTreeMap, HashMap};
@@ -19,14 +20,6 @@ pub(crate) enum Label {
     Undetermined,
     /// A mirror or far point: outside the box.
     Box,
-}
-
-fn find(p: &mut [u32], mut i: u32) -> u32 {
-    while p[i as usize] != i {
-        p[i as usize] = p[p[i as usize] as usize];
-        i = p[i as usize];
-    }
-    i
 }
 
 impl State {
@@ -102,20 +95,14 @@ impl State {
     /// making the regions in `model`, in order of their smallest site.
     pub(crate) fn regions(&mut self, model: &mut Model) {
         let n = self.points.len() as u32;
-        let mut parent: Vec<u32> = (0..n).collect();
-        let union = |p: &mut Vec<u32>, a: u32, b: u32| {
-            let (ra, rb) = (find(p, a), find(p, b));
-            if ra != rb {
-                p[ra.max(rb) as usize] = ra.min(rb);
-            }
-        };
+        let mut parent = UnionFind::new(n as usize);
         for &[a, b] in &self.connect {
-            union(&mut parent, a, b);
+            parent.union(a as usize, b as usize);
         }
         for &[a, b] in self.records.keys() {
             let (ca, cb) = (self.colour[a as usize], self.colour[b as usize]);
             if matches!(ca, Label::Formation(_)) && ca == cb && !self.is_fault_face(a, b) {
-                union(&mut parent, a, b);
+                parent.union(a as usize, b as usize);
             }
         }
         // Duplicates join the cell of the point they repeat (the
@@ -136,7 +123,7 @@ impl State {
             {
                 continue;
             }
-            let r = find(&mut parent, v);
+            let r = parent.find(v as usize) as u32;
             let id = *of_root
                 .entry(r)
                 .or_insert_with(|| model.add_region(Some(f)));

@@ -5,7 +5,7 @@
 use super::{Roughness, SmoothReport, VolumeChange};
 use crate::delaunay::pure::order::SplitMix64;
 use crate::geom::intersect::triangles_meet_improperly;
-use crate::geom::predicates::{orient3d, Sign};
+use crate::geom::polyhedron::{count_crossings, RayCount};
 use crate::reconstruct::Reconstruction;
 use crate::topology::{FaceId, FaceKind, Model, RegionId, VertexId};
 use glam::DVec3;
@@ -171,56 +171,17 @@ fn inside(
         };
         let q = s + dir * (along.max(0.0) + margin);
         let env = AABB::from_corners(s.min(q).to_array(), s.max(q).to_array());
-        let mut winding = 0i64;
-        for c in tree.locate_in_envelope_intersecting(&env) {
-            let k = c.data;
-            if regions[k] != region {
-                continue;
-            }
-            let [a, b, cc] = tris[k].map(|v| pts[v as usize]);
-            let (os, oq) = (orient3d(a, b, cc, s), orient3d(a, b, cc, q));
-            if oq == Sign::Zero {
-                if collinear(a, b, cc) {
-                    // No area, so no crossing of its own: a ray through it
-                    // goes through an edge of a proper neighbour (and is
-                    // retried there).
-                    continue;
-                }
-                continue 'ray;
-            }
-            if os == oq {
-                continue;
-            }
-            let e = [
-                orient3d(s, q, a, b),
-                orient3d(s, q, b, cc),
-                orient3d(s, q, cc, a),
-            ];
-            let pos = e.iter().filter(|&&x| x == Sign::Positive).count();
-            let neg = e.iter().filter(|&&x| x == Sign::Negative).count();
-            if pos > 0 && neg > 0 {
-                continue; // the line misses the triangle
-            }
-            if os == Sign::Zero {
-                return false; // s on the triangle (or its edge)
-            }
-            if pos + neg < 3 {
-                continue 'ray; // through an edge or a vertex
-            }
-            winding += if oq == Sign::Positive { 1 } else { -1 };
+        let candidates = tree
+            .locate_in_envelope_intersecting(&env)
+            .filter(|c| regions[c.data] == region)
+            .map(|c| tris[c.data].map(|v| pts[v as usize]));
+        match count_crossings(s, q, candidates) {
+            RayCount::Crossings { winding, .. } => return winding != 0,
+            RayCount::OnSurface => return false,
+            RayCount::Degenerate => continue 'ray,
         }
-        return winding != 0;
     }
     false
-}
-
-/// Whether three points are exactly collinear (or coincide): the three
-/// coordinate projections of the triangle all have zero exact area.
-pub fn collinear(a: DVec3, b: DVec3, c: DVec3) -> bool {
-    let p = |x: DVec3, i: usize, j: usize| robust::Coord { x: x[i], y: x[j] };
-    [(0, 1), (1, 2), (2, 0)]
-        .iter()
-        .all(|&(i, j)| robust::orient2d(p(a, i, j), p(b, i, j), p(c, i, j)) == 0.0)
 }
 
 /// Fills the measures of `report`: roughness before (raw positions `raw`,

@@ -4,7 +4,7 @@
 
 use super::constraint;
 use super::SmoothError;
-use crate::geom::{orient3d, Sign};
+use crate::geom::{orient3d, Sign, UnionFind};
 use crate::reconstruct::Reconstruction;
 use crate::topology::{EdgeId, FaceId, FaceKind, Model, Plane, RegionId, VertexId};
 use glam::DVec3;
@@ -697,14 +697,7 @@ impl BoundaryMesh {
     /// Fills [`BoundaryMesh::cluster`] (union–find over the short edges).
     fn find_clusters(&mut self) {
         let n = self.pos.len();
-        let mut parent: Vec<usize> = (0..n).collect();
-        fn root(p: &mut [usize], mut i: usize) -> usize {
-            while p[i] != i {
-                p[i] = p[p[i]];
-                i = p[i];
-            }
-            i
-        }
+        let mut parent = UnionFind::new(n);
         let tiny = CLUSTER * self.spacing;
         let free = |bm: &BoundaryMesh, i: usize| {
             bm.role[i] == Role::Surface && bm.planes[i].is_empty() && bm.budget[i] > 0.0
@@ -722,14 +715,13 @@ impl BoundaryMesh {
                     && !split.contains(&(i, j))
                     && (self.raw[i] - self.raw[j]).length() < tiny
                 {
-                    let (a, b) = (root(&mut parent, i), root(&mut parent, j));
-                    parent[a.max(b)] = a.min(b);
+                    parent.union(i, j);
                 }
             }
         }
         let mut cluster = vec![Vec::new(); n];
         for i in 0..n {
-            let r = root(&mut parent, i);
+            let r = parent.find(i);
             cluster[r].push(i);
         }
         self.cluster = cluster;

@@ -108,16 +108,7 @@ impl Plane {
             return None;
         }
         let c = points.iter().copied().sum::<DVec3>() / points.len() as f64;
-        let mut n = DVec3::ZERO;
-        for (i, &p) in points.iter().enumerate() {
-            let q = points[(i + 1) % points.len()];
-            let (p, q) = (p - c, q - c);
-            n += DVec3::new(
-                (p.y - q.y) * (p.z + q.z),
-                (p.z - q.z) * (p.x + q.x),
-                (p.x - q.x) * (p.y + q.y),
-            );
-        }
+        let n = crate::geom::polygon::newell(points);
         let n = n.try_normalize()?;
         Some(Plane {
             normal: n,

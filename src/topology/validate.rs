@@ -6,6 +6,7 @@
 use super::error::{Entity, TopologyError as Err};
 use super::handles::*;
 use super::store::*;
+use crate::geom::UnionFind;
 
 type R = Result<(), Err>;
 
@@ -42,19 +43,6 @@ impl ShellEuler {
         let chi = self.characteristic();
         (chi <= 2 && chi % 2 == 0).then(|| ((2 - chi) / 2) as u32)
     }
-}
-
-fn find(p: &mut [usize], mut i: usize) -> usize {
-    while p[i] != i {
-        p[i] = p[p[i]];
-        i = p[i];
-    }
-    i
-}
-
-fn union(p: &mut [usize], a: usize, b: usize) {
-    let (a, b) = (find(p, a), find(p, b));
-    p[a] = b;
 }
 
 /// What a small sphere around a vertex meets (see [`Topology::vertex_link`]).
@@ -594,24 +582,23 @@ impl Topology {
             let n = edge_index.len();
             edge_index.entry(self.eus[u].edge).or_insert(n);
         }
-        let mut edges_uf: Vec<usize> = (0..edge_index.len()).collect();
-        let mut cones_uf: Vec<usize> = (0..uses.len()).collect();
+        let mut edges_uf = UnionFind::new(edge_index.len());
+        let mut cones_uf = UnionFind::new(uses.len());
         for (i, &u) in uses.iter().enumerate() {
             // A corner joins the edge it leaves by and the edge it came in by.
             let a = edge_index[&self.eus[u].edge];
             let b = edge_index[&self.eus[self.eus[u].prev].edge];
-            union(&mut edges_uf, a, b);
+            edges_uf.union(a, b);
             if let Some(&j) = index.get(&self.eus[self.eus[u].radial].next) {
-                union(&mut cones_uf, i, j);
+                cones_uf.union(i, j);
             }
         }
-        let roots = |p: &mut Vec<usize>| (0..p.len()).filter(|&i| find(p, i) == i).count();
         VertexLink {
             edges: edge_index.len(),
             // Each corner has one use on either side of its face.
             corners: uses.len() / 2,
-            components: roots(&mut edges_uf),
-            cones: roots(&mut cones_uf),
+            components: edges_uf.sets(),
+            cones: cones_uf.sets(),
         }
     }
 
@@ -646,16 +633,14 @@ impl Topology {
         // at the end of radial(u) are the same surface vertex.
         let index: std::collections::HashMap<EdgeUseId, usize> =
             eus.iter().enumerate().map(|(i, &u)| (u, i)).collect();
-        let mut parent: Vec<usize> = (0..eus.len()).collect();
+        let mut corners = UnionFind::new(eus.len());
         for (i, &u) in eus.iter().enumerate() {
             let other = self.eus[self.eus[u].radial].next;
             if let Some(&j) = index.get(&other) {
-                union(&mut parent, i, j);
+                corners.union(i, j);
             }
         }
-        let vertices = (0..eus.len())
-            .filter(|&i| find(&mut parent, i) == i)
-            .count();
+        let vertices = corners.sets();
         ShellEuler {
             vertices,
             edges: eus.len() / 2,

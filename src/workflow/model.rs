@@ -15,7 +15,7 @@ use crate::discretize::Discretization;
 use crate::geom::Aabb;
 use crate::gravity::Field;
 use crate::io::export::SurfaceExport;
-use crate::io::native::{self, ModelFile, NativeFormat};
+use crate::model_file::{self, ModelFile, NativeFormat};
 use crate::picture::Image;
 use crate::query::{Location, ModelLocator};
 use crate::reconstruct::{reconstruct, Config, Reconstruction};
@@ -34,7 +34,7 @@ use crate::smooth::{SmoothConfig, SmoothReport, SmoothStep};
 /// let found = model.locate(&[c, c + DVec3::splat(1e7)]).unwrap();
 /// assert!(found[0].is_some() && found[1].is_none());
 /// # let dir = std::env::temp_dir().join(format!("terrane-doc-model-{}", std::process::id()));
-/// let saved = model.save(&dir, terrane::io::native::NativeFormat::Binary).unwrap();
+/// let saved = model.save(&dir, terrane::model_file::NativeFormat::Binary).unwrap();
 /// let back = Model::load(&saved).unwrap();
 /// assert_eq!(back.locate(&[c]).unwrap(), found[..1]);
 /// # std::fs::remove_dir_all(&dir).unwrap();
@@ -79,13 +79,13 @@ impl Model {
     /// Reads a model directory (holding `model.json` or `model.bin`) or a
     /// model file.
     pub fn load(path: &Path) -> Result<Model, Error> {
-        Ok(Model::from_file(native::load_model_dir(path)?))
+        Ok(Model::from_file(model_file::load_model_dir(path)?))
     }
 
     /// Writes the model file into the directory `dir` (made if needed)
     /// in `format`, atomically; returns its path.
     pub fn save(&self, dir: &Path, format: NativeFormat) -> Result<PathBuf, Error> {
-        Ok(native::save_model_dir(dir, &self.file, format)?)
+        Ok(model_file::save_model_dir(dir, &self.file, format)?)
     }
 
     /// Writes the boundary's faces as a VTK XML unstructured grid (cell

@@ -11,7 +11,7 @@ use crate::data::{GeoData, LengthUnit};
 use crate::delaunay::Backend;
 use crate::discretize::{self, discretize, Discretization};
 use crate::geom::Aabb;
-use crate::io::native::ModelFile;
+use crate::model_file::ModelFile;
 use crate::reconstruct::{reconstruct, Config};
 use crate::smooth::{SmoothConfig, SmoothStep};
 

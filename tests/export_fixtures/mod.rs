@@ -7,7 +7,7 @@ use glam::DVec3;
 use terrane::data::{Formation, FormationId, FormationTable, Provenance, Rgb};
 use terrane::discretize::{Rule, Side, Site};
 use terrane::geom::Aabb;
-use terrane::io::native::ModelFile;
+use terrane::model_file::ModelFile;
 use terrane::topology::{FaceKind, Model, RegionId};
 
 /// The local frame's origin (UTM-sized, so lost digits would show).

@@ -4,24 +4,10 @@
 
 use super::Truth;
 use crate::data::FormationId;
+use crate::geom::UnionFind;
 use crate::topology::{EdgeUseId, RegionId, Topology};
 use rayon::prelude::*;
 use std::collections::{BTreeMap, HashMap};
-
-fn find(p: &mut [usize], mut i: usize) -> usize {
-    while p[i] != i {
-        p[i] = p[p[i]];
-        i = p[i];
-    }
-    i
-}
-
-fn union(p: &mut [usize], a: usize, b: usize) {
-    let (a, b) = (find(p, a), find(p, b));
-    if a != b {
-        p[a.max(b)] = a.min(b);
-    }
-}
 
 /// The genus of each closed shell of region `r`'s boundary, from
 /// `χ = V − E + F − H` of its face uses glued along radial pairs, with the
@@ -75,30 +61,30 @@ pub fn region_genus(t: &Topology, r: RegionId) -> Vec<Option<u32>> {
         }
         None
     };
-    let mut shells: Vec<usize> = (0..fus.len()).collect();
-    let mut corners: Vec<usize> = (0..eus.len()).collect();
+    let mut shells = UnionFind::new(fus.len());
+    let mut corners = UnionFind::new(eus.len());
     for (i, &u) in eus.iter().enumerate() {
         let Some(j) = partner(u) else { continue };
-        union(&mut shells, eu_fu[i], eu_fu[j]);
+        shells.union(eu_fu[i], eu_fu[j]);
         // The corner at the origin of u is the corner at the end of its
         // partner, which is the origin of the partner's successor.
         if let Some(&k) = index.get(&t.eu_next(eus[j])) {
-            union(&mut corners, i, k);
+            corners.union(i, k);
         }
     }
     // Per shell: V, 2E, F, H.
     let mut count: BTreeMap<usize, [i64; 4]> = BTreeMap::new();
     for (i, &h) in holes.iter().enumerate() {
-        let s = find(&mut shells, i);
+        let s = shells.find(i);
         let c = count.entry(s).or_default();
         c[2] += 1;
         c[3] += h as i64;
     }
     for (i, &fu) in eu_fu.iter().enumerate() {
-        let s = find(&mut shells, fu);
+        let s = shells.find(fu);
         let c = count.entry(s).or_default();
         c[1] += 1;
-        if find(&mut corners, i) == i {
+        if corners.find(i) == i {
             c[0] += 1;
         }
     }
@@ -149,7 +135,7 @@ pub fn lattice_shapes(truth: &dyn Truth, step: f64) -> BTreeMap<FormationId, Lat
             truth.formation_at(p)
         })
         .collect();
-    let mut parent: Vec<usize> = (0..labels.len()).collect();
+    let mut parent = UnionFind::new(labels.len());
     let mut out: BTreeMap<FormationId, LatticeShape> = BTreeMap::new();
     let mut chi: BTreeMap<FormationId, i64> = BTreeMap::new();
     for k in 0..nz {
@@ -168,7 +154,7 @@ pub fn lattice_shapes(truth: &dyn Truth, step: f64) -> BTreeMap<FormationId, Lat
                 for (di, dj, dk) in [(1, 0, 0), (0, 1, 0), (0, 0, 1)] {
                     if same(di, dj, dk) {
                         c -= 1;
-                        union(&mut parent, idx(i, j, k), idx(i + di, j + dj, k + dk));
+                        parent.union(idx(i, j, k), idx(i + di, j + dj, k + dk));
                     }
                 }
                 for (a, bb) in [
@@ -192,7 +178,7 @@ pub fn lattice_shapes(truth: &dyn Truth, step: f64) -> BTreeMap<FormationId, Lat
     for (l, label) in labels.iter().enumerate() {
         if let Some(f) = *label {
             let e = out.entry(f).or_default();
-            if find(&mut parent, l) == l {
+            if parent.find(l) == l {
                 e.components += 1;
             }
         }

@@ -1,4 +1,5 @@
-//! Atomic file writes shared by every writer of [`crate::io`].
+//! Atomic file writes shared by every writer of the crate (`io`'s
+//! formats, the site table, gravity maps and tables, the demo project).
 //!
 //! A writer streams into a temporary file next to the target (same
 //! directory, so the final `rename` cannot cross file systems), flushes and
@@ -42,11 +43,11 @@ impl Drop for Cleanup {
 /// let dir = std::env::temp_dir().join(format!("terrane-atomic-doc-{}", std::process::id()));
 /// std::fs::create_dir_all(&dir).unwrap();
 /// let path = dir.join("a.txt");
-/// terrane::io::atomic::write_with(&path, |w| writeln!(w, "hello")).unwrap();
+/// terrane::atomic::write_with(&path, |w| writeln!(w, "hello")).unwrap();
 /// assert_eq!(std::fs::read_to_string(&path).unwrap(), "hello\n");
 /// // A failing writer leaves nothing behind.
 /// let bad = dir.join("b.txt");
-/// let r = terrane::io::atomic::write_with(&bad, |w| {
+/// let r = terrane::atomic::write_with(&bad, |w| {
 ///     write!(w, "half")?;
 ///     Err(std::io::Error::other("serialisation failed"))
 /// });
@@ -75,7 +76,7 @@ where
 ///
 /// ```
 /// let path = std::env::temp_dir().join(format!("terrane-atomic-bytes-{}", std::process::id()));
-/// terrane::io::atomic::write_bytes(&path, b"abc").unwrap();
+/// terrane::atomic::write_bytes(&path, b"abc").unwrap();
 /// assert_eq!(std::fs::read(&path).unwrap(), b"abc");
 /// # std::fs::remove_file(&path).unwrap();
 /// ```

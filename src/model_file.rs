@@ -30,8 +30,8 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
+use crate::data::Site;
 use crate::data::{FormationTable, LengthUnit};
-use crate::discretize::Site;
 use crate::geom::Aabb;
 use crate::topology::{Model, TopologyError};
 
@@ -50,7 +50,7 @@ pub const MODEL_STEM: &str = "model";
 /// ```
 /// use terrane::data::{Formation, FormationTable};
 /// use terrane::geom::Aabb;
-/// use terrane::io::native::{decode, encode, ModelFile, NativeFormat};
+/// use terrane::model_file::{decode, encode, ModelFile, NativeFormat};
 /// use terrane::topology::Model;
 /// use glam::DVec3;
 /// let mut formations = FormationTable::new();
@@ -138,7 +138,7 @@ impl NativeFormat {
     /// The encoding a file name asks for: `.json` or `.bin`.
     ///
     /// ```
-    /// use terrane::io::native::NativeFormat;
+    /// use terrane::model_file::NativeFormat;
     /// use std::path::Path;
     /// assert_eq!(NativeFormat::from_path(Path::new("a/model.bin")), Some(NativeFormat::Binary));
     /// assert_eq!(NativeFormat::from_path(Path::new("a/model")), None);
@@ -499,7 +499,7 @@ fn check_finite(name: &str, file: &ModelFile) -> Result<(), NativeError> {
 /// # use terrane::geom::Aabb;
 /// # use terrane::topology::Model;
 /// # use glam::DVec3;
-/// use terrane::io::native::{load_model, save_model, ModelFile, NativeFormat};
+/// use terrane::model_file::{load_model, save_model, ModelFile, NativeFormat};
 /// let dir = std::env::temp_dir().join(format!("terrane-native-doc-{}", std::process::id()));
 /// std::fs::create_dir_all(&dir).unwrap();
 /// let file = ModelFile::new("m", Aabb { min: DVec3::ZERO, max: DVec3::ONE }, FormationTable::new(), Model::new());
@@ -521,7 +521,7 @@ pub fn save_model(path: &Path, file: &ModelFile, format: NativeFormat) -> Result
     }
     let name = path.display().to_string();
     check_finite(&name, file)?;
-    super::atomic::write_with(path, |w| {
+    crate::atomic::write_with(path, |w| {
         write_to(w, &name, file, format).map_err(Failure::Native)?;
         Ok(w.flush()?)
     })
@@ -547,7 +547,7 @@ pub fn load_model(path: &Path) -> Result<ModelFile, NativeError> {
 /// `path/model.<ext>` of a model directory.
 ///
 /// ```
-/// use terrane::io::native::{model_path, NativeFormat};
+/// use terrane::model_file::{model_path, NativeFormat};
 /// use std::path::Path;
 /// assert_eq!(model_path(Path::new("out/m.json"), NativeFormat::Binary), Path::new("out/m.json"));
 /// assert_eq!(model_path(Path::new("no-such-dir/run1"), NativeFormat::Binary), Path::new("no-such-dir/run1/model.bin"));
@@ -570,7 +570,7 @@ pub fn model_path(path: &Path, format: NativeFormat) -> PathBuf {
 /// # use terrane::geom::Aabb;
 /// # use terrane::topology::Model;
 /// # use glam::DVec3;
-/// use terrane::io::native::{load_model_dir, save_model_dir, ModelFile, NativeFormat};
+/// use terrane::model_file::{load_model_dir, save_model_dir, ModelFile, NativeFormat};
 /// let dir = std::env::temp_dir().join(format!("terrane-native-dir-doc-{}", std::process::id()));
 /// let file = ModelFile::new("m", Aabb { min: DVec3::ZERO, max: DVec3::ONE }, FormationTable::new(), Model::new());
 /// let written = save_model_dir(&dir, &file, NativeFormat::Json).unwrap();

@@ -14,15 +14,15 @@ use std::fmt::Write as _;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use super::export::{write_file, ExportError};
-use crate::mesh::Plc;
+use super::Plc;
+use crate::io::export::{write_file, ExportError};
 
 /// The `.poly` text of `plc`, points shifted by `plc.origin` when
 /// `user_frame` is true (TetGen's tolerances are relative, so the local
 /// frame is the one that reproduces `terrane mesh` bit for bit).
 ///
 /// ```
-/// use terrane::io::poly::poly_text;
+/// use terrane::mesh::poly::poly_text;
 /// use terrane::mesh::Plc;
 /// use terrane::mesh::testing::unit_cube;
 /// let (model, _) = unit_cube();

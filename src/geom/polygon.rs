@@ -1,0 +1,239 @@
+//! Planar polygons: Newell normals and triangulation of polygons with
+//! holes, shared by the PLC builder, the topology's face planes and the
+//! surface exports.
+
+use glam::DVec3;
+
+/// Newell's vector of a polygon: twice its vector area, normal to its
+/// best-fit plane (right-hand rule along the loop), robust for slightly
+/// non-planar and non-convex polygons; zero for a degenerate one. The sum
+/// is taken about the centroid, so UTM-sized coordinates lose no digits in
+/// the products.
+///
+/// ```
+/// use glam::DVec3;
+/// use terrane::geom::polygon::newell;
+/// // A unit square in the xy plane, counter-clockwise, far from the origin.
+/// let o = DVec3::new(6.0e5, 5.4e6, 300.0);
+/// let sq = [(0., 0.), (1., 0.), (1., 1.), (0., 1.)].map(|(x, y)| o + DVec3::new(x, y, 0.0));
+/// assert_eq!(newell(&sq), DVec3::new(0.0, 0.0, 2.0));
+/// ```
+pub fn newell(points: &[DVec3]) -> DVec3 {
+    if points.len() < 3 {
+        return DVec3::ZERO;
+    }
+    let c = points.iter().copied().sum::<DVec3>() / points.len() as f64;
+    let mut n = DVec3::ZERO;
+    for (i, &p) in points.iter().enumerate() {
+        let q = points[(i + 1) % points.len()];
+        let (p, q) = (p - c, q - c);
+        n += DVec3::new(
+            (p.y - q.y) * (p.z + q.z),
+            (p.z - q.z) * (p.x + q.x),
+            (p.x - q.x) * (p.y + q.y),
+        );
+    }
+    n
+}
+
+/// Triangulates a polygon with holes (`loops[0]` the outer boundary, the
+/// others holes, running the other way) by ear clipping in its Newell
+/// plane, holes first bridged to the outer loop. Degenerate polygons
+/// (collinear, self-touching) still give `n − 2` triangles per simple
+/// loop: when no ear is found the flattest corner is cut.
+///
+/// ```
+/// use glam::DVec3;
+/// use terrane::geom::polygon::triangulate_with_holes;
+/// // An L-shaped hexagon: a fan from vertex 0 would leave the outline.
+/// let p = [(0., 0.), (2., 0.), (2., 1.), (1., 1.), (1., 2.), (0., 2.)]
+///     .map(|(x, y)| DVec3::new(x, y, 0.0));
+/// let t = triangulate_with_holes(&p, &[vec![1, 2, 3, 4, 5, 0]]);
+/// assert_eq!(t.len(), 4);
+/// ```
+pub fn triangulate_with_holes(points: &[DVec3], loops: &[Vec<u32>]) -> Vec<[u32; 3]> {
+    let Some(outer) = loops.first() else {
+        return Vec::new();
+    };
+    if outer.len() < 3 {
+        return Vec::new();
+    }
+    if outer.len() == 3 && loops.len() == 1 {
+        return vec![[outer[0], outer[1], outer[2]]];
+    }
+    // Project on the plane of the outer loop (Newell normal), in a frame
+    // centred on its first point so UTM coordinates keep their digits.
+    let o = points[outer[0] as usize];
+    let local: Vec<DVec3> = outer.iter().map(|&i| points[i as usize] - o).collect();
+    let n = newell(&local).try_normalize().unwrap_or(DVec3::Z);
+    let u = n.any_orthonormal_vector();
+    let w = n.cross(u);
+    let flat = |i: u32| {
+        let p = points[i as usize] - o;
+        (p.dot(u), p.dot(w))
+    };
+    let mut ring: Vec<u32> = outer.clone();
+    // Holes, rightmost first (the classic bridging order).
+    let mut holes: Vec<&Vec<u32>> = loops[1..].iter().filter(|h| h.len() >= 3).collect();
+    holes.sort_by(|a, b| {
+        let mx = |h: &Vec<u32>| h.iter().map(|&i| flat(i).0).fold(f64::MIN, f64::max);
+        mx(b).total_cmp(&mx(a))
+    });
+    for h in holes {
+        bridge(&mut ring, h, &flat);
+    }
+    ear_clip(&ring, &flat)
+}
+
+fn cross2(a: (f64, f64), b: (f64, f64), c: (f64, f64)) -> f64 {
+    (b.0 - a.0) * (c.1 - a.1) - (b.1 - a.1) * (c.0 - a.0)
+}
+
+fn segments_cross(a: (f64, f64), b: (f64, f64), c: (f64, f64), d: (f64, f64)) -> bool {
+    let (d1, d2) = (cross2(a, b, c), cross2(a, b, d));
+    let (d3, d4) = (cross2(c, d, a), cross2(c, d, b));
+    d1 * d2 < 0.0 && d3 * d4 < 0.0
+}
+
+/// Splices hole `h` into `ring` through a bridge from the hole's
+/// rightmost vertex to the nearest ring vertex it can see.
+fn bridge(ring: &mut Vec<u32>, h: &[u32], flat: &impl Fn(u32) -> (f64, f64)) {
+    let (hi, _) = h
+        .iter()
+        .enumerate()
+        .max_by(|a, b| flat(*a.1).0.total_cmp(&flat(*b.1).0))
+        .expect("hole has vertices");
+    let m = flat(h[hi]);
+    let edges: Vec<(u32, u32)> = (0..ring.len())
+        .map(|i| (ring[i], ring[(i + 1) % ring.len()]))
+        .chain((0..h.len()).map(|i| (h[i], h[(i + 1) % h.len()])))
+        .collect();
+    let mut best: Option<(f64, usize)> = None;
+    for (k, &r) in ring.iter().enumerate() {
+        let p = flat(r);
+        let d = (p.0 - m.0).powi(2) + (p.1 - m.1).powi(2);
+        if best.is_some_and(|(bd, _)| bd <= d) {
+            continue;
+        }
+        let visible = edges.iter().all(|&(a, b)| {
+            a == r || b == r || a == h[hi] || b == h[hi] || !segments_cross(m, p, flat(a), flat(b))
+        });
+        if visible {
+            best = Some((d, k));
+        }
+    }
+    let k = best.map_or(0, |(_, k)| k);
+    let mut spliced = Vec::with_capacity(ring.len() + h.len() + 2);
+    spliced.extend_from_slice(&ring[..=k]);
+    for j in 0..=h.len() {
+        spliced.push(h[(hi + j) % h.len()]);
+    }
+    spliced.push(ring[k]);
+    spliced.extend_from_slice(&ring[k + 1..]);
+    *ring = spliced;
+}
+
+/// Ear clipping of a simple (possibly bridged) ring, counter-clockwise in
+/// the flat frame.
+fn ear_clip(ring: &[u32], flat: &impl Fn(u32) -> (f64, f64)) -> Vec<[u32; 3]> {
+    let mut idx: Vec<u32> = ring.to_vec();
+    let mut out = Vec::with_capacity(ring.len().saturating_sub(2));
+    while idx.len() > 3 {
+        let n = idx.len();
+        let mut cut = None;
+        let mut flattest = (f64::MIN, 0);
+        for i in 0..n {
+            let (a, b, c) = (idx[(i + n - 1) % n], idx[i], idx[(i + 1) % n]);
+            let (pa, pb, pc) = (flat(a), flat(b), flat(c));
+            let turn = cross2(pa, pb, pc);
+            if turn > flattest.0 {
+                flattest = (turn, i);
+            }
+            if turn <= 0.0 {
+                continue;
+            }
+            let inside = idx.iter().any(|&q| {
+                if q == a || q == b || q == c {
+                    return false;
+                }
+                let pq = flat(q);
+                cross2(pa, pb, pq) >= 0.0 && cross2(pb, pc, pq) >= 0.0 && cross2(pc, pa, pq) >= 0.0
+            });
+            if !inside {
+                cut = Some(i);
+                break;
+            }
+        }
+        let i = cut.unwrap_or(flattest.1);
+        out.push([idx[(i + n - 1) % n], idx[i], idx[(i + 1) % n]]);
+        idx.remove(i);
+    }
+    if idx.len() == 3 {
+        out.push([idx[0], idx[1], idx[2]]);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn area(points: &[DVec3], t: &[[u32; 3]]) -> f64 {
+        t.iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| points[i as usize]);
+                (b - a).cross(c - a).z / 2.0
+            })
+            .sum()
+    }
+
+    #[test]
+    fn ear_clipping_covers_non_convex_polygons_with_holes() {
+        // A 4 × 4 square with a 1 × 1 hole in it, at UTM coordinates.
+        let o = DVec3::new(500_000.0, 7_000_000.0, 12.0);
+        let sq = |x0: f64, y0: f64, s: f64| {
+            [(0., 0.), (s, 0.), (s, s), (0., s)].map(|(x, y)| o + DVec3::new(x0 + x, y0 + y, 0.0))
+        };
+        let mut pts = sq(0.0, 0.0, 4.0).to_vec();
+        pts.extend(sq(1.5, 1.5, 1.0));
+        let t = triangulate_with_holes(&pts, &[vec![0, 1, 2, 3], vec![7, 6, 5, 4]]);
+        // 4 + 4 vertices, one hole: 8 + 2·1 − 2 triangles.
+        assert_eq!(t.len(), 8);
+        assert!((area(&pts, &t) - 15.0).abs() < 1e-6);
+        assert!(t.iter().all(|t| {
+            let [a, b, c] = t.map(|i| pts[i as usize]);
+            (b - a).cross(c - a).z > 0.0
+        }));
+        // A comb (non-convex): every triangle inside, total area exact.
+        let comb: Vec<DVec3> = [
+            (0., 0.),
+            (5., 0.),
+            (5., 2.),
+            (4., 2.),
+            (4., 1.),
+            (3., 1.),
+            (3., 2.),
+            (0., 2.),
+        ]
+        .iter()
+        .map(|&(x, y)| DVec3::new(x, y, 0.0))
+        .collect();
+        let t = triangulate_with_holes(&comb, &[(0..8).collect()]);
+        assert_eq!(t.len(), 6);
+        assert!((area(&comb, &t) - 9.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn newell_is_twice_the_vector_area_of_a_tilted_l_shape() {
+        // An L-shaped hexagon (area 3) rotated about x by 30°: the normal
+        // is the rotated z axis, its length twice the area.
+        let (s, c) = (30f64.to_radians().sin(), 30f64.to_radians().cos());
+        let p: Vec<DVec3> = [(0., 0.), (2., 0.), (2., 1.), (1., 1.), (1., 2.), (0., 2.)]
+            .iter()
+            .map(|&(x, y)| DVec3::new(x + 4e5, y * c, y * s))
+            .collect();
+        let n = newell(&p);
+        assert!((n - DVec3::new(0.0, -s, c) * 6.0).length() < 1e-9);
+        assert_eq!(newell(&p[..2]), DVec3::ZERO);
+    }
+}
