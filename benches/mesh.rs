@@ -61,7 +61,7 @@ fn demo_model(resolution: f64) -> Model {
         &terrane::reconstruct::Config::on(terrane::delaunay::Backend::Pure),
     )
     .unwrap()
-    .model
+    .into_model()
 }
 
 /// One meshing run, checked against the PLC's region volumes; prints a

@@ -32,11 +32,11 @@ fn bench(c: &mut Criterion) {
     let b = cadomian::extent().bounds;
     let r = reconstruct(&d.sites, &d.formations, &b, &Config::default()).unwrap();
     let t = Instant::now();
-    let loc = ModelLocator::new(&r.model, &r.formations, &b).unwrap();
+    let loc = ModelLocator::new(r.model(), r.formations(), &b).unwrap();
     println!(
         "demo at {res} m: {} sites, {} faces, {} triangles indexed in {:.2} s",
-        r.sites.len(),
-        r.model.topology.num_faces(),
+        r.sites().len(),
+        r.model().topology.num_faces(),
         loc.columns().triangles(),
         t.elapsed().as_secs_f64()
     );

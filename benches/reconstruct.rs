@@ -92,14 +92,14 @@ fn bench_build(c: &mut Criterion) {
             let t0 = Instant::now();
             let r = reconstruct(&sites, &t, &bounds(), &Config::on(b)).unwrap();
             let dt = t0.elapsed().as_secs_f64();
-            r.model.validate().unwrap();
+            r.model().validate().unwrap();
             secs.push(dt);
             eprintln!(
                 "n = {n} {}: {:.3} s once, {} regions, {} faces, peak RSS {:.0} MiB",
                 b.name(),
                 dt,
-                r.report.regions.len(),
-                r.model.topology.num_faces(),
+                r.report().regions.len(),
+                r.model().topology.num_faces(),
                 peak_mib().unwrap_or(f64::NAN)
             );
         }

@@ -70,7 +70,7 @@ fn model(r: f64) -> Reconstruction {
 /// apart as `smooth` does, so only the sweeps are timed.
 fn per_sweep(r: &Reconstruction, sweeps: usize, threads: usize) -> f64 {
     let cfg = SmoothConfig::default();
-    let mut model = r.model.clone();
+    let mut model = r.model().clone();
     let mut pairs = mesh::face_pairs(r);
     mesh::split_degree_four(&mut model, &mut pairs).unwrap();
     let mut bm = mesh::BoundaryMesh::extract(&model, r, &pairs, cfg.shrink).unwrap();
@@ -102,7 +102,7 @@ fn bench(c: &mut Criterion) {
     g.sample_size(10);
     for r_ball in radii {
         let r = model(r_ball);
-        let vertices = r.model.topology.num_vertices();
+        let vertices = r.model().topology.num_vertices();
         let t0 = Instant::now();
         let (_, rep) = smooth(&r, &SmoothConfig::default()).unwrap();
         let full = t0.elapsed();

@@ -64,34 +64,37 @@ pub const MODEL_STEM: &str = "model";
 /// ```
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ModelFile {
+    // Fields are private: the model, its sites, formations, metric and
+    // meshes refer to one another, and `decode` checks them together. A
+    // file is read through the accessors and made by `new` + `with_*`.
     /// Format version ([`FORMAT_VERSION`] when written by this build).
-    pub version: u32,
+    pub(crate) version: u32,
     /// Model name (the project's).
     #[serde(default)]
-    pub name: String,
+    pub(crate) name: String,
     /// Coordinate reference system of the user coordinates, if known.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub crs: Option<String>,
+    pub(crate) crs: Option<String>,
     /// Length unit of the coordinates.
     #[serde(default)]
-    pub units: LengthUnit,
+    pub(crate) units: LengthUnit,
     /// The model box, in user coordinates.
-    pub bounds: Aabb,
+    pub(crate) bounds: Aabb,
     /// The formation table the regions' formation ids point into.
-    pub formations: FormationTable,
+    pub(crate) formations: FormationTable,
     /// The Voronoi sites the model was built from, with their provenance.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub sites: Vec<Site>,
+    pub(crate) sites: Vec<Site>,
     /// Topology, geometry (local frame + origin) and attributes.
-    pub model: Model,
+    pub(crate) model: Model,
     /// Meshes of the model's regions, attributes of the regions they
     /// realise (`crate::mesh::MeshSet`); absent in files without meshes.
     #[serde(default, skip_serializing_if = "crate::mesh::MeshSet::is_empty")]
-    pub meshes: crate::mesh::MeshSet,
+    pub(crate) meshes: crate::mesh::MeshSet,
     /// The metric the cells were made with (`[discretize] anisotropy`;
     /// absent: Euclidean), so that a rebuild from the sites is this model.
     #[serde(default, skip_serializing_if = "crate::geom::Metric::is_isotropic")]
-    pub metric: crate::geom::Metric,
+    pub(crate) metric: crate::geom::Metric,
 }
 
 impl ModelFile {
@@ -114,6 +117,98 @@ impl ModelFile {
             meshes: crate::mesh::MeshSet::default(),
             metric: crate::geom::Metric::ISOTROPIC,
         }
+    }
+
+    /// The same file with the coordinate reference system `crs`.
+    pub fn with_crs(mut self, crs: Option<String>) -> ModelFile {
+        self.crs = crs;
+        self
+    }
+
+    /// The same file with length unit `units`.
+    pub fn with_units(mut self, units: LengthUnit) -> ModelFile {
+        self.units = units;
+        self
+    }
+
+    /// The same file with the Voronoi sites the model was built from.
+    pub fn with_sites(mut self, sites: Vec<Site>) -> ModelFile {
+        self.sites = sites;
+        self
+    }
+
+    /// The same file with the metric the cells were made with.
+    pub fn with_metric(mut self, metric: crate::geom::Metric) -> ModelFile {
+        self.metric = metric;
+        self
+    }
+
+    /// Registers `mesh` under `name` (replacing a mesh of that name) as an
+    /// attribute of the regions it fills; returns its index.
+    ///
+    /// # Errors
+    /// [`NativeError::Inconsistent`] when the mesh fills a region or
+    /// conforms to a face the model does not have, or names a point it
+    /// does not have; the file is then unchanged.
+    pub fn insert_mesh(
+        &mut self,
+        name: &str,
+        config: crate::mesh::MeshConfig,
+        mesh: crate::mesh::TetMesh,
+    ) -> Result<usize, NativeError> {
+        let entry = crate::mesh::MeshEntry::new(name, config, mesh);
+        check_mesh(&self.model, "(memory)", 0, &entry)?;
+        Ok(self.meshes.insert_entry(entry))
+    }
+
+    /// Format version ([`FORMAT_VERSION`] when written by this build).
+    pub fn version(&self) -> u32 {
+        self.version
+    }
+
+    /// Model name (the project's).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Coordinate reference system of the user coordinates, if known.
+    pub fn crs(&self) -> Option<&str> {
+        self.crs.as_deref()
+    }
+
+    /// Length unit of the coordinates.
+    pub fn units(&self) -> LengthUnit {
+        self.units
+    }
+
+    /// The model box, in user coordinates.
+    pub fn bounds(&self) -> Aabb {
+        self.bounds
+    }
+
+    /// The formation table the regions' formation ids point into.
+    pub fn formations(&self) -> &FormationTable {
+        &self.formations
+    }
+
+    /// The Voronoi sites the model was built from, with their provenance.
+    pub fn sites(&self) -> &[Site] {
+        &self.sites
+    }
+
+    /// Topology, geometry (local frame + origin) and attributes.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// Meshes of the model's regions.
+    pub fn meshes(&self) -> &crate::mesh::MeshSet {
+        &self.meshes
+    }
+
+    /// The metric the cells were made with.
+    pub fn metric(&self) -> &crate::geom::Metric {
+        &self.metric
     }
 }
 
@@ -431,6 +526,9 @@ fn check(name: &str, file: &ModelFile) -> Result<(), NativeError> {
             }
         }
     }
+    for (i, e) in file.meshes.meshes.iter().enumerate() {
+        check_mesh(m, name, i, e)?;
+    }
     for (i, s) in file.sites.iter().enumerate() {
         if s.formation.index() >= n {
             return Err(bad(
@@ -439,6 +537,71 @@ fn check(name: &str, file: &ModelFile) -> Result<(), NativeError> {
                     "formation id {} but the table has {n} formations",
                     s.formation.0
                 ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A registered mesh fills live regions of `m`, conforms to live faces,
+/// and its tetrahedra name its own points and registered regions.
+fn check_mesh(
+    m: &Model,
+    name: &str,
+    i: usize,
+    e: &crate::mesh::MeshEntry,
+) -> Result<(), NativeError> {
+    let bad = |field: String, what: String| NativeError::Inconsistent {
+        file: name.to_string(),
+        field: format!("meshes[{i}].{field}"),
+        what,
+    };
+    let t = &m.topology;
+    for &r in &e.regions {
+        if t.region_at(r as usize).is_none() {
+            return Err(bad(
+                "regions".into(),
+                format!(
+                    "mesh `{}` fills region {r}, which the model does not have",
+                    e.name
+                ),
+            ));
+        }
+    }
+    for &f in &e.faces {
+        if t.face_at(f as usize).is_none() {
+            return Err(bad(
+                "faces".into(),
+                format!(
+                    "mesh `{}` conforms to face {f}, which the model does not have",
+                    e.name
+                ),
+            ));
+        }
+    }
+    let mesh = &e.mesh;
+    if mesh.tet_region.len() != mesh.tets.len() {
+        return Err(bad(
+            "mesh.tet_region".into(),
+            format!(
+                "{} regions for {} tetrahedra",
+                mesh.tet_region.len(),
+                mesh.tets.len()
+            ),
+        ));
+    }
+    let n = mesh.points.len();
+    for (k, (tet, r)) in mesh.tets.iter().zip(&mesh.tet_region).enumerate() {
+        if let Some(v) = tet.iter().find(|&&v| v as usize >= n) {
+            return Err(bad(
+                format!("mesh.tets[{k}]"),
+                format!("point {v} but the mesh has {n} points"),
+            ));
+        }
+        if e.regions.binary_search(r).is_err() {
+            return Err(bad(
+                format!("mesh.tet_region[{k}]"),
+                format!("region {r} is not among the mesh's regions {:?}", e.regions),
             ));
         }
     }

@@ -3,9 +3,12 @@
 //! sites, brute-force nearest-site classification under the metric, the
 //! other Delaunay back end, and the command on a project.
 
+#[path = "support/cli.rs"]
+mod cli;
+use cli::terrane;
+
 use glam::DVec3;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use terrane::data::{Formation, FormationId, FormationTable, Provenance};
 use terrane::delaunay::Backend;
 use terrane::discretize::{Rule, Site};
@@ -53,7 +56,7 @@ fn metric(azimuth: f64, dip: f64, ratio: [f64; 3]) -> Metric {
 
 fn build(sites: &[Site], t: &FormationTable, metric: Metric, backend: Backend) -> Reconstruction {
     let r = reconstruct(sites, t, &bounds(), &Config { backend, metric }).unwrap();
-    r.model.validate().unwrap();
+    r.model().validate().unwrap();
     r
 }
 
@@ -126,7 +129,7 @@ fn two_sites_meet_on_the_metric_bisector_plane() {
     assert_eq!(m.scale, DVec3::new(1.0, 1.0, 4.0));
     for backend in Backend::all() {
         let r = build(&s, &t, m, backend);
-        let model = &r.model;
+        let model = &r.model();
         let mut area = 0.0;
         for f in model.topology.faces() {
             if *model.attributes.face_kind.get(f) != FaceKind::Contact {
@@ -149,8 +152,8 @@ fn two_sites_meet_on_the_metric_bisector_plane() {
             "{}: contact area {area} vs {want}",
             backend.name()
         );
-        let total: f64 = r.report.regions.iter().map(|x| x.volume).sum();
-        assert!((total - r.report.box_volume).abs() < 1e-9 * r.report.box_volume);
+        let total: f64 = r.report().regions.iter().map(|x| x.volume).sum();
+        assert!((total - r.report().box_volume).abs() < 1e-9 * r.report().box_volume);
     }
 }
 
@@ -170,9 +173,9 @@ fn the_model_is_the_anisotropic_voronoi_diagram() {
         metric(90.0, 90.0, [3.0, 2.0, 1.0]),
     ] {
         let r = build(&s, &t, m, Backend::Pure);
-        let total: f64 = r.report.regions.iter().map(|x| x.volume).sum();
-        assert!((total - r.report.box_volume).abs() < 1e-9 * r.report.box_volume);
-        let loc = ColumnLocator::new(&r.model, &b).unwrap();
+        let total: f64 = r.report().regions.iter().map(|x| x.volume).sum();
+        assert!((total - r.report().box_volume).abs() < 1e-9 * r.report().box_volume);
+        let loc = ColumnLocator::new(r.model(), &b).unwrap();
         let mut rng = Rng(11);
         let pts: Vec<DVec3> = (0..4000).map(|_| rng.point(&b)).collect();
         let by_faces = loc.locate(&pts);
@@ -189,7 +192,7 @@ fn the_model_is_the_anisotropic_voronoi_diagram() {
             checked += 1;
             let g: RegionId = g.expect("inside the box");
             assert_eq!(
-                r.model.formation(g),
+                r.model().formation(g),
                 Some(want),
                 "{p} (faces), metric {m:?}"
             );
@@ -214,7 +217,7 @@ fn both_back_ends_give_the_same_anisotropic_model() {
         let cgal = build(&s, &t, m, Backend::Cgal);
         let sig = |r: &Reconstruction| {
             let mut v: Vec<(u32, i64)> = r
-                .report
+                .report()
                 .regions
                 .iter()
                 .map(|x| (x.formation.0, (x.volume * 1e3).round() as i64))
@@ -222,8 +225,8 @@ fn both_back_ends_give_the_same_anisotropic_model() {
             v.sort_unstable();
             (
                 v,
-                r.model.topology.num_faces(),
-                r.model.topology.euler_summary(),
+                r.model().topology.num_faces(),
+                r.model().topology.euler_summary(),
             )
         };
         assert_eq!(sig(&pure), sig(&cgal));
@@ -248,7 +251,7 @@ fn smoothing_an_anisotropic_model_keeps_sites_and_box() {
     assert_eq!(rep.sites_honoured, rep.sites_tested);
     assert_eq!(rep.self_intersections, 0);
     let total: f64 = rep.volumes.iter().map(|v| v.after).sum();
-    assert!((total - r.report.box_volume).abs() < 1e-6 * r.report.box_volume);
+    assert!((total - r.report().box_volume).abs() < 1e-6 * r.report().box_volume);
     // Box faces stay on the user's box planes.
     let b = bounds();
     for f in model.topology.faces() {
@@ -286,13 +289,6 @@ fn copy_example(name: &str, discretize: &str) -> PathBuf {
     dir
 }
 
-fn terrane(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_terrane"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
 /// `terrane build` with an anisotropy saves its metric, so `terrane
 /// locate` rebuilds the same model from the sites; a rotated or bad
 /// anisotropy exits 1 naming the project file, the line and the key.
@@ -307,12 +303,12 @@ fn build_reads_and_keeps_the_anisotropy() {
     let o = terrane(&["build", &project, "-o", &out.display().to_string(), "-q"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let file = terrane::model_file::load_model_dir(&out).unwrap();
-    assert_eq!(file.metric.scale, DVec3::new(1.0, 1.0, 6.0));
+    assert_eq!(file.metric().scale, DVec3::new(1.0, 1.0, 6.0));
     let s = file
-        .sites
+        .sites()
         .iter()
         .find(|s| {
-            let k = file.formations.get(s.formation).unwrap().kind;
+            let k = file.formations().get(s.formation).unwrap().kind;
             k == terrane::data::FormationKind::Formation
         })
         .unwrap();
@@ -336,7 +332,7 @@ fn build_reads_and_keeps_the_anisotropy() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let got = std::fs::read_to_string(&res).unwrap();
-    let name = &file.formations.get(s.formation).unwrap().name;
+    let name = &file.formations().get(s.formation).unwrap().name;
     assert!(got.contains(name.as_str()), "{got}");
     std::fs::remove_dir_all(&dir).unwrap();
 

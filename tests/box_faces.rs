@@ -96,7 +96,7 @@ fn sections_on_the_box_faces_are_honoured() {
     {
         let (r, a) = model(interpolate, backend);
         // Every site of the face sections is used.
-        assert!(r.report.sites_on_box > 0, "{:?}", r.report.sites_on_box);
+        assert!(r.report().sites_on_box > 0, "{:?}", r.report().sites_on_box);
         let e = face_errors(&r, a);
         let (median, max) = (e[e.len() / 2], e[e.len() - 1]);
         // Without the face sections the nearest data are the middle

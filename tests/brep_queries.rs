@@ -5,8 +5,11 @@
 //! ray and no tie rule), and against the raw nearest-site answer they
 //! used to give.
 
+#[path = "support/cli.rs"]
+mod cli;
+use cli::terrane;
+
 use std::path::PathBuf;
-use std::process::{Command, Output};
 
 use glam::DVec3;
 use rayon::prelude::*;
@@ -18,17 +21,8 @@ use terrane::reconstruct::{reconstruct, Config};
 use terrane::smooth::{smooth, SmoothConfig};
 use terrane::topology::{Model, RegionId};
 
-fn terrane(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_terrane"))
-        .args(args)
-        .output()
-        .expect("the terrane binary runs")
-}
-
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("terrane-brep-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    cli::scratch("brep", name)
 }
 
 /// Every face as fan triangles with the regions in front of (the side
@@ -86,8 +80,8 @@ fn locate_and_section_answer_for_the_smoothed_model() {
     smoothed.validate().unwrap();
     let dir = scratch("smoothed");
     std::fs::create_dir_all(&dir).unwrap();
-    let mut file = ModelFile::new("smoothed demo", b, r.formations.clone(), smoothed.clone());
-    file.sites = r.sites.clone();
+    let file = ModelFile::new("smoothed demo", b, r.formations().clone(), smoothed.clone())
+        .with_sites(r.sites().to_vec());
     save_model_dir(&dir, &file, NativeFormat::Json).unwrap();
 
     // Random points, and `terrane locate` on them.
@@ -152,7 +146,7 @@ fn locate_and_section_answer_for_the_smoothed_model() {
         })
         .collect();
     let raw = r.locate_many(&pts);
-    let name = |f| r.formations.get(f).unwrap().name.clone();
+    let name = |f| r.formations().get(f).unwrap().name.clone();
     let (mut checked, mut moved) = (0, 0);
     for (i, want) in judged.iter().enumerate() {
         let Some(want) = want else { continue };
@@ -161,7 +155,7 @@ fn locate_and_section_answer_for_the_smoothed_model() {
         assert_eq!(row[5], want.index().to_string(), "{}: {row:?}", pts[i]);
         let formation = smoothed
             .formation(*want)
-            .or_else(|| r.formations.exterior())
+            .or_else(|| r.formations().exterior())
             .map(name)
             .unwrap();
         assert_eq!(row[4], formation, "{row:?}");

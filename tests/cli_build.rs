@@ -1,20 +1,14 @@
 //! `terrane build`: a project to a model directory, then `validate` and
 //! `export` on it; bad input exits 1 with a one-line message.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+#[path = "support/cli.rs"]
+mod cli;
+use cli::terrane;
 
-fn terrane(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_terrane"))
-        .args(args)
-        .output()
-        .expect("the terrane binary runs")
-}
+use std::path::{Path, PathBuf};
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("terrane-cli-build-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    cli::scratch("cli-build", name)
 }
 
 fn data(name: &str) -> String {
@@ -96,18 +90,18 @@ fn locate_gives_each_site_its_own_formation() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let file = terrane::model_file::load_model_dir(&out).unwrap();
-    let b = file.bounds;
+    let b = file.bounds();
     let inside = |p: glam::DVec3| (0..3).all(|k| p[k] > b.min[k] && p[k] < b.max[k]);
     let mut csv = String::from("id,x,y,z\n");
     let mut want = Vec::new();
-    for (i, s) in file.sites.iter().enumerate() {
-        let kind = file.formations.get(s.formation).unwrap().kind;
+    for (i, s) in file.sites().iter().enumerate() {
+        let kind = file.formations().get(s.formation).unwrap().kind;
         if kind == FormationKind::Formation && inside(s.position) && want.len() < 200 {
             csv.push_str(&format!(
                 "s{i},{},{},{}\n",
                 s.position.x, s.position.y, s.position.z
             ));
-            want.push(file.formations.get(s.formation).unwrap().name.clone());
+            want.push(file.formations().get(s.formation).unwrap().name.clone());
         }
     }
     assert!(!want.is_empty());
@@ -171,8 +165,8 @@ fn section_draws_formation_colours() {
         "build draws the overview"
     );
     let file = terrane::model_file::load_model_dir(&out).unwrap();
-    let colours: Vec<[u8; 3]> = file.formations.iter().map(|(_, f)| f.color.0).collect();
-    let c = file.bounds.center();
+    let colours: Vec<[u8; 3]> = file.formations().iter().map(|(_, f)| f.color.0).collect();
+    let c = file.bounds().center();
     // The project's layers are flat-lying: a horizontal slice may cut one.
     for (plane, png, least) in [
         ("map".to_string(), "map.png", 2),
@@ -211,7 +205,7 @@ fn section_draws_formation_colours() {
         "section",
         &out.display().to_string(),
         "--plane",
-        &format!("x={}", file.bounds.max.x + 1e5),
+        &format!("x={}", file.bounds().max.x + 1e5),
     ]);
     assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);
@@ -253,7 +247,7 @@ fn build_smooth_and_smooth_write_the_smoothed_model() {
     let project = proj.join("project.toml").display().to_string();
     let out = scratch("smooth");
     let file = build_smoothed(&project, &out);
-    let t = &file.model.topology;
+    let t = &file.model().topology;
     assert!(
         t.faces().all(|f| t.face_loops(f)[0].len() == 3),
         "smoothed faces are triangles"
@@ -290,6 +284,6 @@ fn build_smooth_and_smooth_write_the_smoothed_model() {
 fn build_smooth_succeeds_on_the_example_project() {
     let out = scratch("smooth-example");
     let file = build_smoothed(&data("project.toml"), &out);
-    file.model.validate().unwrap();
+    file.model().validate().unwrap();
     std::fs::remove_dir_all(&out).unwrap();
 }

@@ -1,20 +1,15 @@
 //! The `terrane` command end to end: `export` in every format, `validate`,
 //! and the exit codes and one-line messages of user errors.
 
+#[path = "support/cli.rs"]
+mod cli;
+use cli::terrane_in as terrane;
+
 mod export_fixtures;
 
 use export_fixtures::{model_file, temp_dir};
-use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 use terrane::model_file::{save_model_dir, NativeFormat};
-
-fn terrane(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_terrane"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .unwrap()
-}
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
@@ -186,13 +181,12 @@ fn user_errors_exit_1_with_one_line() {
     let o = terrane(&["export", "notes.txt", "--format", "obj"], &dir);
     user_error(&o, &["notes.txt", "not a terrane model file"]);
     // A broken topology is named.
-    let mut broken = model_file(false);
-    let r = broken.model.topology.regions().nth(1).unwrap();
-    broken
-        .model
-        .attributes
-        .region_formation
-        .set(r, Some(terrane::data::FormationId(7)));
+    let broken = export_fixtures::with_model(&model_file(false), |m| {
+        let r = m.topology.regions().nth(1).unwrap();
+        m.attributes
+            .region_formation
+            .set(r, Some(terrane::data::FormationId(7)));
+    });
     let json = terrane::model_file::encode(&broken, NativeFormat::Json).unwrap();
     std::fs::write(dir.join("xref.json"), json).unwrap();
     let o = terrane(&["validate", "xref.json"], &dir);

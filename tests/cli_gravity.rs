@@ -2,23 +2,19 @@
 //! misfit, the maps, and its user errors. The computed anomaly is checked
 //! against the same bodies evaluated directly as cuboids.
 
+#[path = "support/cli.rs"]
+mod cli;
+use cli::terrane_in as terrane;
+
 mod export_fixtures;
 
 use export_fixtures::{model_file, temp_dir, ORIGIN};
 use glam::DVec3;
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 use terrane::data::{Formation, FormationTable};
 use terrane::gravity::{Body, PolyhedralModel, DEFAULT_REFERENCE_DENSITY};
 use terrane::model_file::{save_model_dir, NativeFormat};
-
-fn terrane(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_terrane"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .unwrap()
-}
 
 fn ok(o: &Output) -> String {
     assert!(
@@ -225,12 +221,13 @@ fn csv_stations_and_their_errors() {
         &["nowhere"],
     );
     // A formation without a density cannot be evaluated: exit 1, naming it.
-    let mut f = model_file(false);
+    let f = model_file(false);
     let mut t = FormationTable::new();
     t.insert(Formation::new("lower").with_density(2700.0))
         .unwrap();
     t.insert(Formation::new("upper")).unwrap();
-    f.formations = t;
+    let f = terrane::model_file::ModelFile::new(f.name(), f.bounds(), t, f.model().clone())
+        .with_sites(f.sites().to_vec());
     save_model_dir(&dir.join("nodensity"), &f, NativeFormat::Json).unwrap();
     user_error(
         &terrane(&["gravity", "nodensity", "--stations", "grid:2,2"], &dir),

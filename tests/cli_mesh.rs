@@ -2,21 +2,14 @@
 //! build writes the VTU, the TSolid and the model with the mesh attached;
 //! region volumes of the mesh equal the model's; bad flags exit 1.
 
+#[path = "support/cli.rs"]
+mod cli;
+use cli::terrane_in as terrane;
+
 mod export_fixtures;
 
 use export_fixtures::{model_file, temp_dir};
-use std::path::Path;
-use std::process::{Command, Output};
 use terrane::model_file::{load_model_dir, save_model_dir, NativeFormat};
-use terrane::topology::RegionId;
-
-fn terrane(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_terrane"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .unwrap()
-}
 
 fn backends() -> Vec<&'static str> {
     if terrane::NATIVE {
@@ -58,10 +51,14 @@ fn mesh_writes_vtu_tsolid_and_the_model_with_its_mesh() {
         let out = dir.join(&out);
         // The model comes back with the mesh as an attribute of both regions.
         let f = load_model_dir(&out).unwrap();
-        let e = f.meshes.get("mesh").expect("mesh registered");
+        let e = f.meshes().get("mesh").expect("mesh registered");
         assert_eq!(e.regions.len(), 2, "{b}");
         let mesh = &e.mesh;
-        for r in e.regions.iter().map(|&r| RegionId(r)) {
+        for r in e
+            .regions
+            .iter()
+            .map(|&r| f.model().topology.region_at(r as usize).unwrap())
+        {
             let v = mesh.region_volume(r);
             assert!(
                 (v - 16.0).abs() < 1e-9 * 16.0,
@@ -111,7 +108,7 @@ fn mesh_writes_the_plc_as_tetgen_poly() {
         &dir,
     );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let plc = terrane::mesh::Plc::from_model(&file.model).unwrap();
+    let plc = terrane::mesh::Plc::from_model(file.model()).unwrap();
     let text = std::fs::read_to_string(dir.join("run1.poly")).unwrap();
     assert_eq!(text, terrane::mesh::poly::poly_text(&plc, true));
     let head: Vec<&str> = text.lines().filter(|l| !l.starts_with('#')).collect();

@@ -2,6 +2,9 @@
 //! project folder round trip, faults, and agreement of the sites with the
 //! analytic geology they were drawn from.
 
+#[path = "support/cli.rs"]
+mod cli;
+
 use glam::{DVec2, DVec3};
 use std::path::PathBuf;
 
@@ -10,9 +13,7 @@ use terrane::demo::cadomian::{self, DemoError, Geology, SMALL_RESOLUTION};
 use terrane::discretize::{discretize, Config, Rule, Side};
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("terrane-demo-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    cli::scratch("demo", name)
 }
 
 /// Clears the file of every provenance: readers name data files by the

@@ -31,24 +31,24 @@ fn the_demo_runs_end_to_end_on_every_back_end() {
         )
         .unwrap();
         let r = &rep.reconstruction;
-        r.model.validate().unwrap();
+        r.model().validate().unwrap();
         // The default pipeline smooths, and uses the smoothed model.
         let s = rep.smoothing.as_ref().expect("smoothed by default");
         assert!(rep.smoothed, "{}", backend.name());
         assert_eq!(s.sites_honoured, s.sites_tested);
         assert_eq!(s.self_intersections, 0);
-        assert!(r.report.regions.len() >= 5, "{:?}", r.report.regions);
+        assert!(r.report().regions.len() >= 5, "{:?}", r.report().regions);
         assert!(
-            r.report.fault_faces > 0,
+            r.report().fault_faces > 0,
             "the demo's faults are in the model"
         );
         assert!(
-            r.report.dangling_faces > 0,
+            r.report().dangling_faces > 0,
             "the fault that dies out dangles"
         );
-        let total: f64 = r.report.regions.iter().map(|x| x.volume).sum();
+        let total: f64 = r.report().regions.iter().map(|x| x.volume).sum();
         // The air above the topography is outside the model.
-        assert!(total > 0.5 * r.report.box_volume && total < r.report.box_volume);
+        assert!(total > 0.5 * r.report().box_volume && total < r.report().box_volume);
         assert!(rep.gz_range[0] < rep.gz_range[1], "a non-flat anomaly");
         for f in [
             "model.json",
@@ -67,20 +67,20 @@ fn the_demo_runs_end_to_end_on_every_back_end() {
         // The saved model is the smoothed one: its faces are the smoothed
         // triangles, its regions the raw model's.
         let loaded = terrane::model_file::load_model_dir(&out).unwrap();
-        loaded.model.validate().unwrap();
-        assert_eq!(loaded.model.topology.num_faces(), s.triangles);
+        loaded.model().validate().unwrap();
+        assert_eq!(loaded.model().topology.num_faces(), s.triangles);
         assert_eq!(
-            loaded.model.topology.num_regions(),
-            r.model.topology.num_regions()
+            loaded.model().topology.num_regions(),
+            r.model().topology.num_regions()
         );
         let mut v: Vec<(u32, f64)> = r
-            .report
+            .report()
             .regions
             .iter()
             .map(|x| (x.formation.0, x.volume))
             .collect();
         v.sort_unstable_by(|a, b| a.partial_cmp(b).unwrap());
-        volumes.push((v, r.model.topology.num_faces()));
+        volumes.push((v, r.model().topology.num_faces()));
         std::fs::remove_dir_all(&out).unwrap();
     }
     // Both back ends give the same model: same faces, same regions, the
@@ -137,12 +137,12 @@ fn the_smoothed_demo_keeps_every_site_and_its_topology() {
     assert!(s.after.curvature_deviation < s.before.curvature_deviation);
     // The saved model is the smoothed one: triangles only, same regions.
     let loaded = terrane::model_file::load_model_dir(&out).unwrap();
-    loaded.model.validate().unwrap();
-    let t = &loaded.model.topology;
+    loaded.model().validate().unwrap();
+    let t = &loaded.model().topology;
     assert!(t.faces().all(|f| t.face_loops(f)[0].len() == 3));
     assert_eq!(
         t.num_regions(),
-        rep.reconstruction.model.topology.num_regions()
+        rep.reconstruction.model().topology.num_regions()
     );
     std::fs::remove_dir_all(&out).unwrap();
 
@@ -156,7 +156,7 @@ fn the_smoothed_demo_keeps_every_site_and_its_topology() {
     let judge = |m: &terrane::topology::Model| {
         score(m, &data.formations, &geology, &TruthOptions::default()).unwrap()
     };
-    let new = judge(&loaded.model);
+    let new = judge(loaded.model());
     let mut sites = cadomian::config(SMALL_RESOLUTION);
     sites.interpolation.enabled = false;
     let raw_opts = Options {

@@ -140,7 +140,7 @@ fn model(interpolate: bool, as_trace: bool) -> (Reconstruction, FormationId, Str
 /// Area of the model's fault faces, and the distance of their vertices to
 /// the true fault plane (median, max).
 fn fault_faces(r: &Reconstruction) -> (f64, f64, f64) {
-    let m = &r.model;
+    let m = &r.model();
     let n = DVec3::new(1.0, 0.0, 0.3).normalize();
     let mut area = 0.0;
     let mut dist = Vec::new();

@@ -351,7 +351,7 @@ fn a_reconstructed_model_equals_its_regions_one_by_one() {
         }
     }
     let r = reconstruct(&sites, &t, &bounds, &Config::default()).unwrap();
-    r.model.validate().unwrap();
+    r.model().validate().unwrap();
     let st: Vec<DVec3> = (0..25)
         .map(|i| {
             ORIGIN
@@ -362,9 +362,9 @@ fn a_reconstructed_model_equals_its_regions_one_by_one() {
                 )
         })
         .collect();
-    let g = ModelGravity::new(&r.model, &t, REFERENCE, &st).unwrap();
-    let bodies = region_bodies(&r.model, &t, REFERENCE).unwrap();
-    assert_eq!(bodies.len(), r.report.regions.len());
+    let g = ModelGravity::new(r.model(), &t, REFERENCE, &st).unwrap();
+    let bodies = region_bodies(r.model(), &t, REFERENCE).unwrap();
+    assert_eq!(bodies.len(), r.report().regions.len());
     let volume: f64 = bodies.iter().map(|(_, b)| b.volume()).sum();
     let box_volume = size.x * size.y * size.z;
     assert!(
@@ -381,12 +381,13 @@ fn a_reconstructed_model_equals_its_regions_one_by_one() {
     // The uncached evaluation is the same sum in the same order, reporting
     // its progress batch by batch up to every face.
     let mut seen = Vec::new();
-    let direct = terrane::gravity::model::model_field(&r.model, &t, REFERENCE, &st, &mut |d, n| {
-        seen.push((d, n))
-    })
-    .unwrap();
+    let direct =
+        terrane::gravity::model::model_field(r.model(), &t, REFERENCE, &st, &mut |d, n| {
+            seen.push((d, n))
+        })
+        .unwrap();
     assert_eq!(vectors(&direct), vectors(&g.field()));
-    let faces = r.model.topology.num_faces();
+    let faces = r.model().topology.num_faces();
     assert!(seen.windows(2).all(|w| w[0].0 < w[1].0));
     assert_eq!(seen.last(), Some(&(faces, faces)));
 }

@@ -27,7 +27,7 @@ fn model(data: &GeoData, cfg: &Config) -> (Reconstruction, usize) {
         &reconstruct::Config::default(),
     )
     .unwrap();
-    r.model.validate().unwrap();
+    r.model().validate().unwrap();
     (r, generated)
 }
 
@@ -43,8 +43,8 @@ fn misclassified(r: &Reconstruction, g: &Geology, points: &[DVec3]) -> f64 {
     let found = r.locate_many(points);
     let (mut bad, mut n) = (0usize, 0usize);
     for (p, l) in points.iter().zip(&found) {
-        let truth = g.formation_at(&r.formations, *p);
-        if truth == r.formations.exterior() {
+        let truth = g.formation_at(r.formations(), *p);
+        if truth == r.formations().exterior() {
             continue;
         }
         n += 1;

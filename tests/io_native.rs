@@ -3,7 +3,7 @@
 
 mod export_fixtures;
 
-use export_fixtures::{model_file, temp_dir};
+use export_fixtures::{model_file, temp_dir, with_model};
 use glam::DVec3;
 use terrane::data::FormationId;
 use terrane::model_file::{
@@ -41,22 +41,22 @@ fn same_structure(a: &Model, b: &Model) {
 
 #[test]
 fn both_encodings_round_trip_bit_for_bit() {
-    let mut file = model_file(true);
     // Digits that a lossy float printer would drop.
-    let v = file.model.topology.vertices().next().unwrap();
-    file.model
-        .geometry
-        .positions
-        .set(v, Some(DVec3::new(0.1 + 0.2, 1.0 / 3.0, -1e-17)));
+    let file = with_model(&model_file(true), |m| {
+        let v = m.topology.vertices().next().unwrap();
+        m.geometry
+            .positions
+            .set(v, Some(DVec3::new(0.1 + 0.2, 1.0 / 3.0, -1e-17)));
+    });
     let dir = temp_dir("native-rt");
     for format in [NativeFormat::Json, NativeFormat::Binary] {
         let path = dir.join(format!("m.{}", format.extension()));
         save_model(&path, &file, format).unwrap();
         let back = load_model(&path).unwrap();
         assert_eq!(back, file, "{format:?}");
-        same_structure(&file.model, &back.model);
-        assert_eq!(back.sites, file.sites);
-        assert_eq!(back.formations, file.formations);
+        same_structure(file.model(), back.model());
+        assert_eq!(back.sites(), file.sites());
+        assert_eq!(back.formations(), file.formations());
     }
     // The binary file is the compact one.
     let j = std::fs::metadata(dir.join("m.json")).unwrap().len();
@@ -67,15 +67,15 @@ fn both_encodings_round_trip_bit_for_bit() {
 
 #[test]
 fn tombstones_survive_the_round_trip() {
-    let mut file = model_file(true);
-    let fault = file.model.topology.dangling_faces()[0];
-    file.model.kill_faces(&[fault]).unwrap();
-    file.model.validate().unwrap();
+    let original = model_file(true);
+    let fault = original.model().topology.dangling_faces()[0];
+    let file = with_model(&original, |m| m.kill_faces(&[fault]).unwrap());
+    file.model().validate().unwrap();
     for format in [NativeFormat::Json, NativeFormat::Binary] {
         let back = decode("m", &encode(&file, format).unwrap()).unwrap();
         assert_eq!(back, file);
-        assert!(!back.model.topology.has_face(fault));
-        assert_eq!(back.model.topology.num_faces(), 11);
+        assert!(!back.model().topology.has_face(fault));
+        assert_eq!(back.model().topology.num_faces(), 11);
     }
 }
 
@@ -126,10 +126,29 @@ fn malformed_json_names_line_and_column() {
 
 #[test]
 fn newer_versions_are_refused_in_both_encodings() {
-    let mut file = model_file(false);
-    file.version = FORMAT_VERSION + 1;
+    let file = model_file(false);
+    // A file written by a newer terrane: the version edited in the JSON
+    // text, and in both the header and the body of the binary file.
+    let newer = |format| {
+        let mut bytes = encode(&file, format).unwrap();
+        let (old, new) = (
+            FORMAT_VERSION.to_le_bytes(),
+            (FORMAT_VERSION + 1).to_le_bytes(),
+        );
+        if format == NativeFormat::Json {
+            let text = String::from_utf8(bytes).unwrap().replacen(
+                &format!("\"version\": {FORMAT_VERSION}"),
+                &format!("\"version\": {}", FORMAT_VERSION + 1),
+                1,
+            );
+            return text.into_bytes();
+        }
+        assert_eq!(bytes[8..12], old);
+        bytes[8..12].copy_from_slice(&new);
+        bytes
+    };
     for format in [NativeFormat::Json, NativeFormat::Binary] {
-        let e = decode("m", &encode(&file, format).unwrap()).unwrap_err();
+        let e = decode("m", &newer(format)).unwrap_err();
         match e {
             NativeError::Version {
                 found, supported, ..
@@ -155,19 +174,20 @@ fn newer_versions_are_refused_in_both_encodings() {
 
 #[test]
 fn broken_topology_is_reported_with_the_invariant() {
-    let file = model_file(false);
-    let mut broken = file.clone();
-    let t = &mut broken.model.topology;
-    let f = t.faces().next().unwrap();
-    let [s, _] = t.face_uses(f);
-    let fu_other = t.face_uses(t.faces().nth(1).unwrap())[0];
-    let shell = t.fu_shell(fu_other);
-    if shell != t.fu_shell(s) {
-        t.raw_links().set_fu_shell(s, shell);
-    } else {
-        let other = t.raw_links().new_shell(terrane::topology::RegionId(1));
-        t.raw_links().set_fu_shell(s, other);
-    }
+    let broken = with_model(&model_file(false), |m| {
+        let t = &mut m.topology;
+        let f = t.faces().next().unwrap();
+        let [s, _] = t.face_uses(f);
+        let fu_other = t.face_uses(t.faces().nth(1).unwrap())[0];
+        let shell = t.fu_shell(fu_other);
+        if shell != t.fu_shell(s) {
+            t.raw_links().set_fu_shell(s, shell);
+        } else {
+            let r1 = t.region_at(1).expect("region 1");
+            let other = t.raw_links().new_shell(r1);
+            t.raw_links().set_fu_shell(s, other);
+        }
+    });
     for format in [NativeFormat::Json, NativeFormat::Binary] {
         let e = decode("m", &encode(&broken, format).unwrap()).unwrap_err();
         assert!(matches!(e, NativeError::Topology { .. }), "{e}");
@@ -177,17 +197,17 @@ fn broken_topology_is_reported_with_the_invariant() {
 
 #[test]
 fn cross_references_are_checked() {
-    let mut file = model_file(false);
-    file.sites[1].formation = FormationId(9);
+    let f = model_file(false);
+    let mut sites = f.sites().to_vec();
+    sites[1].formation = FormationId(9);
+    let file = f.with_sites(sites);
     let e = decode("m", &encode(&file, NativeFormat::Json).unwrap()).unwrap_err();
     assert!(e.to_string().contains("sites[1].formation"), "{e}");
 
-    let mut file = model_file(false);
-    let r = file.model.topology.regions().nth(1).unwrap();
-    file.model
-        .attributes
-        .region_formation
-        .set(r, Some(FormationId(5)));
+    let file = with_model(&model_file(false), |m| {
+        let r = m.topology.regions().nth(1).unwrap();
+        m.attributes.region_formation.set(r, Some(FormationId(5)));
+    });
     let e = decode("m", &encode(&file, NativeFormat::Binary).unwrap()).unwrap_err();
     assert!(e.to_string().contains("region_formation[1]"), "{e}");
 
@@ -207,12 +227,12 @@ fn cross_references_are_checked() {
 #[test]
 fn a_model_that_cannot_be_read_back_is_not_written() {
     let dir = temp_dir("native-nan");
-    let mut file = model_file(false);
-    let v = file.model.topology.vertices().next().unwrap();
-    file.model
-        .geometry
-        .positions
-        .set(v, Some(DVec3::new(f64::NAN, 0.0, 0.0)));
+    let file = with_model(&model_file(false), |m| {
+        let v = m.topology.vertices().next().unwrap();
+        m.geometry
+            .positions
+            .set(v, Some(DVec3::new(f64::NAN, 0.0, 0.0)));
+    });
     for format in [NativeFormat::Json, NativeFormat::Binary] {
         let path = dir.join(format!("m.{}", format.extension()));
         let e = save_model(&path, &file, format).unwrap_err();

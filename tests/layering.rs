@@ -151,3 +151,64 @@ fn module_graph_has_no_cycle_and_follows_the_rules() {
         }
     }
 }
+
+/// The command's modules (`src/cli/*.rs`, linked by `super::<module>`)
+/// have no cycle either, and their shared helpers live in `common` and
+/// `progress`, which depend on no subcommand.
+#[test]
+fn the_command_modules_have_no_cycle() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/cli");
+    let mut files = Vec::new();
+    rust_files(&dir, &mut files);
+    let names: BTreeSet<String> = files
+        .iter()
+        .map(|f| f.file_stem().unwrap().to_string_lossy().into_owned())
+        .collect();
+    let mut g: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for f in &files {
+        let m = f.file_stem().unwrap().to_string_lossy().into_owned();
+        let c = code(&std::fs::read_to_string(f).unwrap());
+        let to: BTreeSet<String> = c
+            .match_indices("super::")
+            .map(|(i, _)| ident_at(&c[i + "super::".len()..]).to_string())
+            .filter(|t| names.contains(t) && *t != m)
+            .collect();
+        g.insert(m, to);
+    }
+    assert!(g["build"].contains("common"), "{g:?}");
+    for helper in ["common", "progress"] {
+        let subcommands: Vec<_> = g[helper].iter().filter(|d| *d != "common").collect();
+        assert!(
+            subcommands.is_empty(),
+            "{helper} depends on {subcommands:?}"
+        );
+    }
+    // Kahn's algorithm: every module is removed iff there is no cycle.
+    let mut indegree: BTreeMap<&str, usize> = g.keys().map(|k| (k.as_str(), 0)).collect();
+    for ds in g.values() {
+        for d in ds {
+            *indegree.get_mut(d.as_str()).unwrap() += 1;
+        }
+    }
+    let mut ready: Vec<&str> = indegree
+        .iter()
+        .filter(|(_, &n)| n == 0)
+        .map(|(&k, _)| k)
+        .collect();
+    let mut removed = 0;
+    while let Some(m) = ready.pop() {
+        removed += 1;
+        for d in &g[m] {
+            let n = indegree.get_mut(d.as_str()).unwrap();
+            *n -= 1;
+            if *n == 0 {
+                ready.push(d);
+            }
+        }
+    }
+    assert_eq!(
+        removed,
+        g.len(),
+        "a cycle among the command's modules: {g:?}"
+    );
+}

@@ -95,7 +95,7 @@ fn check_mesh(plc: &Plc, mesh: &TetMesh) {
             let rs = sides
                 .get(&key3(f.vertices))
                 .unwrap_or_else(|| panic!("face {:?} not in mesh", f.vertices));
-            let mut want: Vec<u32> = [facet.front.0, facet.back.0]
+            let mut want: Vec<u32> = [facet.front.index() as u32, facet.back.index() as u32]
                 .into_iter()
                 .filter(|&r| r != 0)
                 .collect();
@@ -479,7 +479,10 @@ fn meshes_are_saved_with_the_model_as_region_attributes() {
     };
     set.insert("coarse", cfg(MeshBackend::Pure, None, None), coarse);
     assert_eq!(set.for_region(lower).count(), 2);
-    assert_eq!(set.get("fine").unwrap().regions, vec![lower.0, upper.0]);
+    assert_eq!(
+        set.get("fine").unwrap().regions,
+        vec![lower.index() as u32, upper.index() as u32]
+    );
     // All 11 faces of the two boxes, the shared interface included.
     assert_eq!(set.get("fine").unwrap().faces.len(), 11);
     let bounds = Aabb {
@@ -489,12 +492,32 @@ fn meshes_are_saved_with_the_model_as_region_attributes() {
     let mut formations = FormationTable::new();
     formations.insert(Formation::new("lower")).unwrap();
     formations.insert(Formation::new("upper")).unwrap();
-    let mut file = ModelFile::new("boxes", bounds, formations, model);
-    file.meshes = set;
+    let mut file = ModelFile::new("boxes", bounds, formations, model.clone());
+    for e in set.meshes.clone() {
+        file.insert_mesh(&e.name, e.config, e.mesh).unwrap();
+    }
+    assert_eq!(file.meshes(), &set);
     for format in [NativeFormat::Json, NativeFormat::Binary] {
         let back = decode("boxes", &encode(&file, format).unwrap()).unwrap();
-        assert_eq!(back.meshes, file.meshes);
+        assert_eq!(back.meshes(), file.meshes());
     }
+    // A mesh of a region the model does not have is refused, both when it
+    // is registered and when a (hand-edited) file carries it.
+    let mut stray = mesh.clone();
+    stray.tet_region[0] = 99;
+    let e = file.clone().insert_mesh("stray", c, stray).unwrap_err();
+    assert!(e.to_string().contains("region 99"), "{e}");
+    let mut json: serde_json::Value =
+        serde_json::from_slice(&encode(&file, NativeFormat::Json).unwrap()).unwrap();
+    json["meshes"]["meshes"][0]["mesh"]["tet_region"][0] = 99.into();
+    let e = decode("edited", &serde_json::to_vec(&json).unwrap()).unwrap_err();
+    assert!(
+        e.to_string().contains("meshes[0].mesh.tet_region[0]"),
+        "{e}"
+    );
+    json["meshes"]["meshes"][0]["regions"][0] = 99.into();
+    let e = decode("edited", &serde_json::to_vec(&json).unwrap()).unwrap_err();
+    assert!(e.to_string().contains("meshes[0].regions"), "{e}");
 }
 
 /// Sampling step (m) of the demo model meshed here: coarse enough for the
@@ -506,7 +529,7 @@ const DEMO_RESOLUTION: f64 = 8_000.0;
 /// The built-in demo model as `terrane demo` built it before the
 /// interpolated sites (issue 16).
 fn demo_model(resolution: f64) -> Model {
-    demo_reconstruction(resolution).model
+    demo_reconstruction(resolution).into_model()
 }
 
 fn demo_reconstruction(resolution: f64) -> terrane::reconstruct::Reconstruction {
@@ -534,7 +557,8 @@ fn demo_reconstruction(resolution: f64) -> terrane::reconstruct::Reconstruction 
 /// short edge still collapses.
 #[test]
 fn weld_merges_short_edges_not_close_sheets() {
-    let r = RegionId(1);
+    // Any live region will do: the PLC only compares them.
+    let r = terrane::topology::Topology::new().make_region();
     let tri = |polygon: Vec<u32>| Facet {
         polygon,
         face: None,
@@ -600,7 +624,7 @@ fn issue9_demo_raw_and_smoothed_plcs_validate() {
         },
     )
     .unwrap();
-    for (name, m) in [("raw", &r.model), ("smoothed", &smoothed)] {
+    for (name, m) in [("raw", r.model()), ("smoothed", &smoothed)] {
         let t = std::time::Instant::now();
         let plc = Plc::from_model(m).unwrap();
         plc.validate()

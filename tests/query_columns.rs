@@ -39,7 +39,7 @@ fn ray_shooting_agrees_with_nearest_site_location_on_the_raw_demo_model() {
     let d = discretize(&data, &cadomian::config(res)).unwrap();
     let b = cadomian::extent().bounds;
     let r = reconstruct(&d.sites, &d.formations, &b, &Config::default()).unwrap();
-    let loc = ColumnLocator::new(&r.model, &b).unwrap();
+    let loc = ColumnLocator::new(r.model(), &b).unwrap();
     let n = 20_000;
     let mut rng = Rng::new(16, 3);
     let points: Vec<DVec3> = (0..n)
@@ -47,7 +47,7 @@ fn ray_shooting_agrees_with_nearest_site_location_on_the_raw_demo_model() {
         .collect();
     let ours = loc.locate(&points);
     let theirs = r.locate_many(&points);
-    let faces = face_triangles(&r.model);
+    let faces = face_triangles(r.model());
     let mut disagree = 0;
     for ((p, a), t) in points.iter().zip(&ours).zip(&theirs) {
         let t = t.map(|l| l.region);
@@ -108,7 +108,7 @@ pub fn plane_model() -> (Reconstruction, Aabb, [terrane::data::FormationId; 2]) 
 #[test]
 fn a_lattice_model_of_a_plane_locates_every_point_off_the_plane() {
     let (r, b, [top, base]) = plane_model();
-    let loc = ColumnLocator::new(&r.model, &b).unwrap();
+    let loc = ColumnLocator::new(r.model(), &b).unwrap();
     let mut rng = Rng::new(7, 0);
     let mut points = Vec::new();
     for _ in 0..20_000 {
@@ -133,7 +133,7 @@ fn a_lattice_model_of_a_plane_locates_every_point_off_the_plane() {
             continue;
         }
         let want = if z > 0.0 { top } else { base };
-        assert_eq!(reg.and_then(|x| r.model.formation(x)), Some(want), "{p}");
+        assert_eq!(reg.and_then(|x| r.model().formation(x)), Some(want), "{p}");
         checked += 1;
     }
     assert!(checked > 20_000);

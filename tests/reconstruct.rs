@@ -82,29 +82,29 @@ fn layers(shift: DVec3) -> (Vec<Site>, FormationTable, Aabb) {
 
 fn build(sites: &[Site], t: &FormationTable, b: &Aabb, backend: Backend) -> Reconstruction {
     let r = reconstruct(sites, t, b, &Config::on(backend)).unwrap();
-    r.model.validate().unwrap();
+    r.model().validate().unwrap();
     r
 }
 
 fn check_volumes_sum(r: &Reconstruction) {
-    let total: f64 = r.report.regions.iter().map(|x| x.volume).sum();
+    let total: f64 = r.report().regions.iter().map(|x| x.volume).sum();
     assert!(
-        (total - r.report.box_volume).abs() <= 1e-9 * r.report.box_volume,
+        (total - r.report().box_volume).abs() <= 1e-9 * r.report().box_volume,
         "regions {total} vs box {}",
-        r.report.box_volume
+        r.report().box_volume
     );
 }
 
 fn check_sites_located(r: &Reconstruction) {
-    let used: Vec<usize> = (0..r.sites.len())
-        .filter(|&i| r.site_region[i].is_some())
+    let used: Vec<usize> = (0..r.sites().len())
+        .filter(|&i| r.site_region()[i].is_some())
         .collect();
-    let pts: Vec<DVec3> = used.iter().map(|&i| r.sites[i].position).collect();
+    let pts: Vec<DVec3> = used.iter().map(|&i| r.sites()[i].position).collect();
     let got = r.locate_many(&pts);
     for (k, &i) in used.iter().enumerate() {
         let l = got[k].expect("a site inside the box is located");
-        assert_eq!(Some(l.formation), r.site_formation[i], "site {i}");
-        assert_eq!(Some(l.region), r.site_region[i], "site {i}");
+        assert_eq!(Some(l.formation), r.site_formation()[i], "site {i}");
+        assert_eq!(Some(l.region), r.site_region()[i], "site {i}");
     }
 }
 
@@ -113,11 +113,11 @@ fn three_layers_give_three_regions_close_to_the_planes() {
     for shift in [DVec3::ZERO, DVec3::new(351_000.0, 5_400_000.0, -1200.0)] {
         let (sites, t, b) = layers(shift);
         let r = build(&sites, &t, &b, Backend::Pure);
-        assert_eq!(r.report.regions.len(), 3, "{:?}", r.report.regions);
-        let e = r.report.euler;
+        assert_eq!(r.report().regions.len(), 3, "{:?}", r.report().regions);
+        let e = r.report().euler;
         assert_eq!(e.box_characteristic(), 1, "{e:?}");
         check_volumes_sum(&r);
-        for reg in &r.report.regions {
+        for reg in &r.report().regions {
             let name = &t.get(reg.formation).unwrap().name;
             let want = 100.0 * 100.0 * 20.0;
             assert!(
@@ -128,7 +128,7 @@ fn three_layers_give_three_regions_close_to_the_planes() {
         }
         // Interfaces: every vertex of a face between A and B is within one
         // site spacing of z = 20 (in the local frame, z = 20 − 30).
-        let m = &r.model;
+        let m = &r.model();
         let region_of = |name: &str| m.regions_of_formation(t.id(name).unwrap())[0];
         for (lo, hi, z) in [("A", "B", 20.0), ("B", "C", 40.0)] {
             let faces = m.topology.interface(region_of(lo), region_of(hi));
@@ -152,8 +152,8 @@ fn three_layers_give_three_regions_close_to_the_planes() {
                     .map(|&v| m.position(v).unwrap())
                     .collect();
                 let on = (0..3).any(|k| {
-                    let lo = r.frame.bounds.min[k];
-                    let hi = r.frame.bounds.max[k];
+                    let lo = r.frame().bounds.min[k];
+                    let hi = r.frame().bounds.max[k];
                     vs.iter().all(|p| p[k] == lo) || vs.iter().all(|p| p[k] == hi)
                 });
                 assert!(on, "box face {f:?} off the box: {vs:?}");
@@ -232,12 +232,12 @@ fn fault_model(extent: Option<(f64, f64)>) -> (Vec<Site>, FormationTable, [Forma
 fn a_normal_fault_offsets_two_layers() {
     let (sites, t, _) = fault_model(None);
     let r = build(&sites, &t, &BOX, Backend::Pure);
-    assert!(r.report.recoloured > 0);
-    assert!(r.report.fault_faces > 0);
+    assert!(r.report().recoloured > 0);
+    assert!(r.report().fault_faces > 0);
     check_volumes_sum(&r);
     // Offset layers: A, B and C on each side of the fault, some of them
     // joined where the throw (10) is less than the thickness (20).
-    let m = &r.model;
+    let m = &r.model();
     let fault_faces: Vec<_> = m
         .topology
         .faces()
@@ -262,8 +262,8 @@ fn a_normal_fault_offsets_two_layers() {
     check_sites_located(&r);
     // Fault sites took a formation of the side they are on.
     for (i, s) in sites.iter().enumerate() {
-        if s.rule == Rule::Fault && r.site_region[i].is_some() {
-            assert_ne!(r.site_formation[i], Some(t.id("undetermined").unwrap()));
+        if s.rule == Rule::Fault && r.site_region()[i].is_some() {
+            assert_ne!(r.site_formation()[i], Some(t.id("undetermined").unwrap()));
         }
     }
 }
@@ -272,12 +272,12 @@ fn a_normal_fault_offsets_two_layers() {
 fn a_fault_dying_out_inside_a_layer_gives_dangling_faces() {
     let (sites, t, ids) = fault_model(Some((30.0, 70.0)));
     let r = build(&sites, &t, &BOX, Backend::Pure);
-    assert_eq!(r.report.regions.len(), 1, "{:?}", r.report.regions);
-    assert_eq!(r.report.regions[0].formation, ids[1]);
-    assert!(r.report.fault_faces > 0);
-    assert_eq!(r.report.dangling_faces, r.report.fault_faces);
-    assert!(!r.model.topology.lamina_edges().is_empty());
-    assert!(r.report.euler.dangling_faces > 0);
+    assert_eq!(r.report().regions.len(), 1, "{:?}", r.report().regions);
+    assert_eq!(r.report().regions[0].formation, ids[1]);
+    assert!(r.report().fault_faces > 0);
+    assert_eq!(r.report().dangling_faces, r.report().fault_faces);
+    assert!(!r.model().topology.lamina_edges().is_empty());
+    assert!(r.report().euler.dangling_faces > 0);
     check_volumes_sum(&r);
 }
 
@@ -295,10 +295,10 @@ fn two_lenses_are_two_regions_of_one_formation() {
         .map(|p| site(p, if lens(p) { b } else { a }))
         .collect();
     let r = build(&sites, &t, &BOX, Backend::Pure);
-    assert_eq!(r.model.regions_of_formation(b).len(), 2);
-    assert_eq!(r.model.regions_of_formation(a).len(), 1);
+    assert_eq!(r.model().regions_of_formation(b).len(), 2);
+    assert_eq!(r.model().regions_of_formation(a).len(), 1);
     let lenses: Vec<f64> = r
-        .report
+        .report()
         .regions
         .iter()
         .filter(|x| x.formation == b)
@@ -326,10 +326,10 @@ fn air_above_a_topography_joins_the_exterior() {
         .map(|p| site(p, if p.z > ground(p) { air } else { rock }))
         .collect();
     let r = build(&sites, &t, &BOX, Backend::Pure);
-    assert_eq!(r.report.regions.len(), 1);
-    let v = r.report.regions[0].volume;
+    assert_eq!(r.report().regions.len(), 1);
+    let v = r.report().regions[0].volume;
     assert!((v - 100.0 * 100.0 * 40.0).abs() < 0.03 * 4e5, "{v}");
-    assert_eq!(r.report.euler.box_characteristic(), 1);
+    assert_eq!(r.report().euler.box_characteristic(), 1);
     let top = r.locate(DVec3::new(50.0, 50.0, 59.0)).unwrap();
     assert_eq!((top.formation, top.region), (air, RegionId::EXTERIOR));
     assert_eq!(r.locate(DVec3::new(50.0, 50.0, 200.0)), None);
@@ -350,10 +350,10 @@ fn lattice_sites_give_clean_polygons() {
         }
     }
     let r = build(&sites, &t, &BOX, Backend::Pure);
-    assert_eq!(r.report.regions.len(), 2);
+    assert_eq!(r.report().regions.len(), 2);
     // The interface is the plane z = 30 made of 100 squares; each box
     // side is one square per cell.
-    let m = &r.model;
+    let m = &r.model();
     let (ra, rb) = (m.regions_of_formation(a)[0], m.regions_of_formation(b)[0]);
     let faces = m.topology.interface(ra, rb);
     assert_eq!(faces.len(), 100);
@@ -361,8 +361,8 @@ fn lattice_sites_give_clean_polygons() {
         assert_eq!(m.topology.face_vertices(f).len(), 4);
         assert!((m.face_area(f).unwrap() - 100.0).abs() < 1e-9);
     }
-    assert_eq!(r.report.box_faces, 2 * (100 + 60 + 60));
-    assert_eq!(r.report.regions[0].volume, 100.0 * 100.0 * 30.0);
+    assert_eq!(r.report().box_faces, 2 * (100 + 60 + 60));
+    assert_eq!(r.report().regions[0].volume, 100.0 * 100.0 * 30.0);
     check_volumes_sum(&r);
 }
 
@@ -374,7 +374,7 @@ fn incremental_insertion_equals_a_rebuild() {
     let mut local_edits = 0;
     for chunk in new.chunks(8) {
         let rep = inc.insert_sites(chunk).unwrap();
-        inc.model.validate().unwrap();
+        inc.model().validate().unwrap();
         if !rep.rebuilt {
             local_edits += 1;
         }
@@ -393,13 +393,13 @@ type FaceSignature = (u8, u32, u32, i64, [i64; 3]);
 fn signature(r: &Reconstruction) -> (Vec<(u32, i64)>, Vec<FaceSignature>) {
     let q = |x: f64| (x * 1e6).round() as i64;
     let mut regions: Vec<_> = r
-        .report
+        .report()
         .regions
         .iter()
         .map(|x| (x.formation.0, q(x.volume)))
         .collect();
     regions.sort_unstable();
-    let m = &r.model;
+    let m = &r.model();
     let fid = |reg: RegionId| m.formation(reg).map(|f| f.0).unwrap_or(u32::MAX);
     let mut faces: Vec<_> = m
         .topology
@@ -434,8 +434,8 @@ fn both_back_ends_give_the_same_model() {
         let cgal = build(&sites, &t, &b, Backend::Cgal);
         assert_eq!(signature(&pure), signature(&cgal));
         assert_eq!(
-            pure.model.topology.num_faces(),
-            cgal.model.topology.num_faces()
+            pure.model().topology.num_faces(),
+            cgal.model().topology.num_faces()
         );
     }
 }
@@ -464,7 +464,7 @@ proptest! {
             })
             .collect();
         let r = reconstruct(&sites, &t, &BOX, &Config::default()).unwrap();
-        prop_assert!(r.model.validate().is_ok(), "{:?}", r.model.validate());
+        prop_assert!(r.model().validate().is_ok(), "{:?}", r.model().validate());
         check_volumes_sum(&r);
         check_sites_located(&r);
     }

@@ -151,7 +151,7 @@ fn sphere() -> (Vec<Site>, FormationTable, Aabb) {
 
 fn build(sites: &[Site], t: &FormationTable, b: &Aabb) -> Reconstruction {
     let r = reconstruct(sites, t, b, &Config::default()).unwrap();
-    r.model.validate().unwrap();
+    r.model().validate().unwrap();
     r
 }
 
@@ -192,7 +192,7 @@ fn check(r: &Reconstruction, cfg: &SmoothConfig) -> (Model, SmoothReport) {
         .topology
         .faces()
         .all(|f| m.topology.face_vertices(f).len() == 3));
-    assert_eq!(signature(&m), signature(&r.model), "topology changed");
+    assert_eq!(signature(&m), signature(r.model()), "topology changed");
     assert!(rep.sites_tested > 0);
     assert_eq!(rep.sites_honoured, rep.sites_tested, "{rep:?}");
     assert_eq!(rep.self_intersections, 0, "{rep:?}");
@@ -221,9 +221,9 @@ fn smoothed_sphere() -> Vec<(Method, f64, f64, SmoothReport)> {
     let r = build(&sites, &t, &b);
     let fb = t.id("B").unwrap();
     let fa = t.id("A").unwrap();
-    let inner = r.model.regions_of_formation(fb)[0];
-    let outer = r.model.regions_of_formation(fa)[0];
-    let raw = interface_deviation(&r.model, inner, outer);
+    let inner = r.model().regions_of_formation(fb)[0];
+    let outer = r.model().regions_of_formation(fa)[0];
+    let raw = interface_deviation(r.model(), inner, outer);
     [Method::Curvature, Method::Taubin { mu: -0.53 }]
         .into_iter()
         .map(|method| {
@@ -292,7 +292,7 @@ fn a_thin_layer_stays_connected() {
     let (sites, t) = layers(29.0, 31.0, 6.0);
     let r = build(&sites, &t, &BOX);
     let b = t.id("B").unwrap();
-    assert_eq!(r.model.regions_of_formation(b).len(), 1);
+    assert_eq!(r.model().regions_of_formation(b).len(), 1);
     let (m, rep) = check(&r, &SmoothConfig::default());
     assert_eq!(m.regions_of_formation(b).len(), 1);
     let g = m.regions_of_formation(b)[0];
@@ -347,7 +347,7 @@ fn colour_classes_are_independent_and_cover_every_mover() {
     use terrane::smooth::mesh::{face_pairs, split_degree_four, BoundaryMesh};
     let (sites, t) = fault_model();
     let r = build(&sites, &t, &BOX);
-    let mut model = r.model.clone();
+    let mut model = r.model().clone();
     let mut pairs = face_pairs(&r);
     split_degree_four(&mut model, &mut pairs).unwrap();
     let bm = BoundaryMesh::extract(&model, &r, &pairs, 0.9).unwrap();

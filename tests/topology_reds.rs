@@ -896,7 +896,7 @@ fn larger_voxel_partition_builds_and_validates() {
     assert_eq!(m.topology.num_regions(), count + 1);
     // Kill the interfaces of one region with its neighbours and merge:
     // the MMT merge operator built from the Euler operators.
-    let r = RegionId(1);
+    let r = m.topology.region_at(1).expect("region 1");
     if let Some(&nb) = m.topology.region_neighbours(r).iter().find(|&&x| x != EXT) {
         let between = m.topology.interface(r, nb);
         m.merge_regions(r, nb).unwrap();

@@ -22,7 +22,7 @@ fn the_lattice_plane_model_scores_exactly_against_its_closed_form() {
         formation: move |p: DVec3| Some(if p.z > c.z { top } else { base }),
     };
     let opts = TruthOptions::default();
-    let s = score_against(&r.model, &r.formations, &truth, &opts).unwrap();
+    let s = score_against(r.model(), r.formations(), &truth, &opts).unwrap();
     assert!(s.volume_samples >= 1_000_000, "{}", s.volume_samples);
     assert!(s.misclassified < 1e-3, "{}", s.misclassified);
     let d = s.contacts.unwrap();
@@ -40,7 +40,7 @@ fn the_lattice_plane_model_scores_exactly_against_its_closed_form() {
         start: b.min.truncate() + 10.0,
         end: b.max.truncate() - 30.0,
     };
-    let sec = score_section(&r.model, &r.formations, &truth, &line, &opts).unwrap();
+    let sec = score_section(r.model(), r.formations(), &truth, &line, &opts).unwrap();
     assert!(sec.contacts.unwrap().max < 1e-5 * b.size().z, "{sec:?}");
     assert_eq!(sec.missing, 0);
     assert!(sec.misclassified < 1e-3);
@@ -56,7 +56,7 @@ fn a_shifted_plane_is_measured_at_its_shift() {
         bounds: b,
         formation: move |p: DVec3| Some(if p.z > c.z + h { top } else { base }),
     };
-    let s = score_against(&r.model, &r.formations, &truth, &TruthOptions::default()).unwrap();
+    let s = score_against(r.model(), r.formations(), &truth, &TruthOptions::default()).unwrap();
     let d = s.contacts.unwrap();
     assert!(
         (d.median - h).abs() < 1e-3 && (d.max - h).abs() < 1e-3,

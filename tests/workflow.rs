@@ -4,6 +4,9 @@
 //! same boundary as smoothing the model just built, and failures are
 //! typed errors naming what failed.
 
+#[path = "support/cli.rs"]
+mod cli;
+
 use std::path::{Path, PathBuf};
 
 use glam::DVec3;
@@ -17,9 +20,7 @@ fn project_file() -> PathBuf {
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("terrane-workflow-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    cli::scratch("workflow", name)
 }
 
 fn random_points(model: &Model, n: usize) -> Vec<DVec3> {
@@ -154,8 +155,11 @@ fn failures_are_typed_and_name_what_failed() {
     assert!(e.to_string().contains("no/such/project.toml"), "{e}");
     // A model without sites cannot be smoothed (nothing to rebuild from).
     let project = Project::open(&project_file()).unwrap();
-    let mut file = project.build(&BuildOptions::default()).unwrap().into_file();
-    file.sites.clear();
+    let file = project
+        .build(&BuildOptions::default())
+        .unwrap()
+        .into_file()
+        .with_sites(Vec::new());
     let e = Model::from_file(file)
         .smooth(&SmoothConfig::default(), SmoothingPolicy::Refuse)
         .err()

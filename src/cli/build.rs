@@ -168,7 +168,7 @@ impl<'a> Stages<'a> {
     fn finish(mut self, model: Option<&Model>) -> (Duration, Duration) {
         if let Some(p) = self.now.take() {
             let msg = match model.and_then(Model::reconstruction) {
-                Some(r) => format!("{} regions", r.report.regions.len()),
+                Some(r) => format!("{} regions", r.report().regions.len()),
                 None => "failed".into(),
             };
             self.t_model = p.finish(msg);
@@ -184,7 +184,7 @@ impl<'a> Stages<'a> {
 /// The table printed after a build: sites, regions with volumes, faces,
 /// Euler–Poincaré, validation status.
 pub fn summary(r: &Reconstruction, status: &str) -> String {
-    let rep = &r.report;
+    let rep = &r.report();
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -198,7 +198,7 @@ pub fn summary(r: &Reconstruction, status: &str) -> String {
         rep.recoloured,
         rep.recolour_waves
     );
-    let m = r.frame.metric;
+    let m = r.frame().metric;
     if !m.is_isotropic() {
         let _ = writeln!(
             s,
@@ -213,14 +213,14 @@ pub fn summary(r: &Reconstruction, status: &str) -> String {
     );
     for x in &rep.regions {
         let name = r
-            .formations
+            .formations()
             .get(x.formation)
             .map(|f| f.name.as_str())
             .unwrap_or("?");
         let _ = writeln!(
             s,
             "{:>8}  {:<24} {:>8} {:>16.6e} {:>6.2}%",
-            x.region.0,
+            x.region.index(),
             name,
             x.sites,
             x.volume,

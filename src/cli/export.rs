@@ -56,7 +56,7 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     let format = ExportFormat::from_name(&args.format)?;
     let spin = Progress::spinner(ctx, "loading");
     let file = model_file::load_model_dir(&args.model)?;
-    spin.finish(format!("model `{}`", file.name));
+    spin.finish(format!("model `{}`", file.name()));
     let out = args
         .out
         .clone()
@@ -66,7 +66,7 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
         let nf = NativeFormat::from_path(&out).unwrap_or(NativeFormat::Json);
         vec![model_file::save_model_dir(&out, &file, nf)?]
     } else {
-        let s = SurfaceExport::from_model(&file.model, &file.formations)?;
+        let s = SurfaceExport::from_model(file.model(), file.formations())?;
         if ctx.verbose > 0 && !ctx.quiet {
             for g in s.groups() {
                 eprintln!(
@@ -77,7 +77,7 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
                 );
             }
         }
-        write_surfaces(format, &out, &s, &file.name, args.per_object)?
+        write_surfaces(format, &out, &s, file.name(), args.per_object)?
     };
     spin.finish(format!("{} file(s)", written.len()));
     for p in &written {

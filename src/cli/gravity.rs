@@ -80,9 +80,9 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     let spin = Progress::spinner(ctx, "loading");
     let model = Model::load(&args.model)?;
     let file = model.file();
-    spin.finish(format!("model `{}`", file.name));
+    spin.finish(format!("model `{}`", file.name()));
     let observed = args.observed.as_deref().map(read_observed).transpose()?;
-    let b = &file.bounds;
+    let b = &file.bounds();
     let (layout, grid) = match &spec {
         Some(s) => model.stations(s, b.max.z + GRID_CLEARANCE)?,
         None => (Vec::new(), None),
@@ -93,12 +93,12 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     if let Some(o) = &observed {
         stations.extend_from_slice(&o.stations);
     }
-    let faces = file.model.topology.num_faces();
+    let faces = file.model().topology.num_faces();
     let bar = Progress::bar(ctx, "gravity", faces as u64);
     bar.set_message(format!("faces at {} stations", stations.len()));
     let gz: Vec<f64> = model_field(
-        &file.model,
-        &file.formations,
+        file.model(),
+        file.formations(),
         args.reference_density,
         &stations,
         &mut |done, _| bar.set_position(done as u64),
@@ -137,7 +137,7 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     };
     written.push(csv);
 
-    let title = format!("Computed anomaly, {}", file.name);
+    let title = format!("Computed anomaly, {}", file.name());
     let computed_map = match grid {
         Some(grid) => MapGrid::new(grid, gz_layout.to_vec())?,
         None if !layout.is_empty() => scattered(&layout, gz_layout)?,

@@ -47,16 +47,16 @@ pub struct Args {
 /// density column of the answer): its index, or `None` without sites.
 fn nearest_sites(file: &ModelFile, points: &[glam::DVec3]) -> Vec<Option<usize>> {
     use rayon::prelude::*;
-    if file.sites.is_empty() {
+    if file.sites().is_empty() {
         return vec![None; points.len()];
     }
     // In the metric's transformed space, relative to the box corner so
     // UTM coordinates keep their digits.
-    let o = file.bounds.min;
-    let m = file.metric;
+    let o = file.bounds().min;
+    let m = file.metric();
     let key = |p: glam::DVec3| m.apply(p - o).to_array();
     let tree = RTree::bulk_load(
-        file.sites
+        file.sites()
             .iter()
             .enumerate()
             .map(|(i, s)| GeomWithData::new(key(s.position), i))
@@ -76,7 +76,7 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     let pts = read_points(&args.points)?;
     spin.finish(format!(
         "model `{}`, {} points",
-        file.name,
+        file.name(),
         pts.points.len()
     ));
     let spin = Progress::spinner(ctx, "locating");
@@ -95,7 +95,7 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
             Some(l) => {
                 let name = match l.formation {
                     Some(f) => file
-                        .formations
+                        .formations()
                         .get(f)
                         .map(|f| f.name.clone())
                         .unwrap_or_else(|| format!("{f:?}")),
@@ -104,7 +104,7 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
                 // R0 is the exterior: region numbers are the handles'.
                 let region = l.region.index();
                 let _ = write!(csv, "{},{region},", quote(&name));
-                match s.map(|s| &file.sites[s]) {
+                match s.map(|s| &file.sites()[s]) {
                     Some(s) => {
                         let _ = writeln!(
                             csv,

@@ -105,12 +105,12 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     };
     let spin = Progress::spinner(ctx, "loading");
     let mut file = model_file::load_model_dir(&args.model)?;
-    spin.finish(format!("model `{}`", file.name));
+    spin.finish(format!("model `{}`", file.name()));
     let format = super::common::input_format(&args.model);
 
     let spin = Progress::spinner(ctx, &format!("meshing with {}", backend.name()));
     let mesh_error = |e| mesh_error(&args.model, e);
-    let plc = Plc::from_model(&file.model).map_err(mesh_error)?;
+    let plc = Plc::from_model(file.model()).map_err(mesh_error)?;
     let meshed = mesh_plc_reported(&plc, &cfg);
     // The PLC is written once it has passed validation (meshing validates
     // it first): after a mesh, or after a mesher failed on it, when the
@@ -159,7 +159,7 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
             args.out.display()
         ))
     })?;
-    let v = mesh.volume_export(&file.model, &file.formations);
+    let v = mesh.volume_export(file.model(), file.formations());
     let mut written = vec![vtk_xml::write_vtu_volume(&args.out.join("mesh.vtu"), &v)?];
     written.extend(gocad::write_gocad_volume(
         &args.out.join("mesh.so"),
@@ -167,7 +167,7 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
         false,
     )?);
     // The mesh is a realisation of the regions: saved with the model.
-    file.meshes.insert(&args.name, cfg, mesh);
+    file.insert_mesh(&args.name, cfg, mesh)?;
     written.push(save_model_dir(&args.out, &file, format)?);
     for p in &written {
         ctx.say(format!("wrote {}", p.display()));

@@ -66,9 +66,9 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     let spin = Progress::spinner(ctx, "loading");
     let model = Model::load(&args.model)?;
     let file = model.file();
-    spin.finish(format!("model `{}`", file.name));
+    spin.finish(format!("model `{}`", file.name()));
     let plane = spec
-        .map(|s| s.plane(&file.bounds))
+        .map(|s| s.plane(&file.bounds()))
         .transpose()
         .map_err(CliError::user)?;
     let opts = SectionOptions {

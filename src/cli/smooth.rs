@@ -87,11 +87,11 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     let cfg = args.smooth.config()?;
     let spin = Progress::spinner(ctx, "loading");
     let model = Model::load(&args.model)?;
-    spin.finish(format!("model `{}`", model.file().name));
+    spin.finish(format!("model `{}`", model.file().name()));
     let format = super::common::input_format(&args.model);
     let spin = Progress::spinner(
         ctx,
-        &format!("triangulating {} sites", model.file().sites.len()),
+        &format!("triangulating {} sites", model.file().sites().len()),
     );
     let model = model.rebuilt(backend)?;
     spin.finish("triangulated");

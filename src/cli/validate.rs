@@ -39,21 +39,21 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
 /// The validation report: counts, Euler–Poincaré, volumes per region and
 /// per formation.
 pub fn report(path: &str, file: &ModelFile) -> String {
-    let m = &file.model;
+    let m = &file.model();
     let t = &m.topology;
     let s = t.euler_summary();
     let mut out = String::new();
-    let _ = writeln!(out, "{path}: valid (format version {})", file.version);
+    let _ = writeln!(out, "{path}: valid (format version {})", file.version());
     let _ = writeln!(
         out,
         "model: {}   crs: {}   units: {}",
-        if file.name.is_empty() {
+        if file.name().is_empty() {
             "(unnamed)"
         } else {
-            &file.name
+            &file.name()
         },
-        file.crs.as_deref().unwrap_or("(none)"),
-        file.units.symbol()
+        file.crs().unwrap_or("(none)"),
+        file.units().symbol()
     );
     let _ = writeln!(
         out,
@@ -66,7 +66,7 @@ pub fn report(path: &str, file: &ModelFile) -> String {
         s.shells,
         s.dangling_faces,
         s.lamina_edges,
-        file.sites.len()
+        file.sites().len()
     );
     let _ = writeln!(
         out,
@@ -77,7 +77,7 @@ pub fn report(path: &str, file: &ModelFile) -> String {
     );
     let _ = writeln!(out);
     let name = |f: Option<terrane::data::FormationId>| {
-        f.and_then(|f| file.formations.get(f))
+        f.and_then(|f| file.formations().get(f))
             .map(|x| x.name.clone())
             .unwrap_or_else(|| "-".into())
     };
@@ -98,7 +98,7 @@ pub fn report(path: &str, file: &ModelFile) -> String {
         let _ = writeln!(
             out,
             "{:>6}  {:<20}  {:>6}  {:>16.3}",
-            r.0,
+            r.index(),
             name(m.formation(r)),
             t.region_faces(r).len(),
             v

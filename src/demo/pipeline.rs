@@ -17,7 +17,6 @@
 
 use super::cadomian;
 use crate::delaunay::Backend;
-use crate::discretize::DiscretizeError;
 use crate::gravity::map::{write_png, MapGrid, Palette};
 use crate::gravity::model::model_field;
 use crate::gravity::observed::write_table;
@@ -25,7 +24,7 @@ use crate::gravity::stations::StationGrid;
 use crate::gravity::GravityError;
 use crate::io::export::{ExportError, SurfaceExport};
 use crate::model_file::{save_model_dir, ModelFile, NativeError, NativeFormat};
-use crate::reconstruct::{ReconstructError, Reconstruction};
+use crate::reconstruct::Reconstruction;
 use crate::smooth::SmoothStep;
 use crate::topology::TopologyError;
 use crate::workflow::{BuildOptions, Project, SmoothingPolicy, Stage};
@@ -70,12 +69,6 @@ impl Default for Options {
 /// Why a demo run failed.
 #[derive(Debug, Error)]
 pub enum PipelineError {
-    /// Discretisation (boxed: it is large next to the other variants).
-    #[error(transparent)]
-    Sites(Box<DiscretizeError>),
-    /// Reconstruction.
-    #[error(transparent)]
-    Reconstruct(#[from] ReconstructError),
     /// The model does not validate.
     #[error("the demo model is invalid: {0}")]
     Invalid(#[from] TopologyError),
@@ -88,9 +81,6 @@ pub enum PipelineError {
     /// Gravity.
     #[error(transparent)]
     Gravity(#[from] GravityError),
-    /// Smoothing.
-    #[error(transparent)]
-    Smooth(#[from] crate::smooth::SmoothError),
     /// Building the model (sites, reconstruction, smoothing).
     #[error(transparent)]
     Build(Box<crate::workflow::Error>),
@@ -113,12 +103,6 @@ pub enum PipelineError {
 impl From<crate::workflow::Error> for PipelineError {
     fn from(e: crate::workflow::Error) -> PipelineError {
         PipelineError::Build(Box::new(e))
-    }
-}
-
-impl From<DiscretizeError> for PipelineError {
-    fn from(e: DiscretizeError) -> PipelineError {
-        PipelineError::Sites(Box::new(e))
     }
 }
 

@@ -337,7 +337,7 @@ impl TetMesh {
     ///     origin: DVec3::new(5e5, 7e6, 0.0),
     ///     points: vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z],
     ///     tets: vec![[0, 1, 2, 3]],
-    ///     tet_region: vec![r.0],
+    ///     tet_region: vec![r.index() as u32],
     ///     ..TetMesh::default()
     /// };
     /// let v = mesh.volume_export(&m, &t);

@@ -438,8 +438,8 @@ impl Plc {
     /// ```
     /// use glam::DVec3;
     /// use terrane::mesh::{Facet, Plc};
-    /// use terrane::topology::RegionId;
-    /// let r = RegionId(1);
+    /// use terrane::topology::{RegionId, Topology};
+    /// let r = Topology::new().make_region();
     /// let mut plc = Plc {
     ///     points: vec![DVec3::ZERO, DVec3::new(1.0, 1e-9, 0.0), DVec3::new(2.0, 0.0, 0.0), DVec3::new(1.0, 1.0, 0.0)],
     ///     facets: vec![
@@ -659,10 +659,11 @@ impl Plc {
     /// ```
     /// use glam::DVec3;
     /// use terrane::mesh::{Facet, Plc};
-    /// use terrane::topology::RegionId;
+    /// use terrane::topology::{RegionId, Topology};
     /// let mut plc = Plc::default();
     /// plc.points = vec![DVec3::ZERO, DVec3::X, DVec3::new(1.0, 1.0, 0.0), DVec3::Y];
-    /// let f = |p: Vec<u32>| Facet { polygon: p, face: None, front: RegionId(1), back: RegionId(0) };
+    /// let r = Topology::new().make_region();
+    /// let f = |p: Vec<u32>| Facet { polygon: p, face: None, front: r, back: RegionId::EXTERIOR };
     /// plc.facets = vec![f(vec![0, 1, 2, 3]), f(vec![2, 1, 0])];
     /// assert_eq!(plc.split_covered_corners(), 1);
     /// assert_eq!(plc.facets.len(), 3);

@@ -76,8 +76,12 @@ impl MeshSet {
     /// Register `mesh` under `name`, replacing a mesh of that name;
     /// returns its index.
     pub fn insert(&mut self, name: &str, config: MeshConfig, mesh: TetMesh) -> usize {
-        let entry = MeshEntry::new(name, config, mesh);
-        if let Some(i) = self.meshes.iter().position(|m| m.name == name) {
+        self.insert_entry(MeshEntry::new(name, config, mesh))
+    }
+
+    /// Register `entry`, replacing a mesh of its name; returns its index.
+    pub fn insert_entry(&mut self, entry: MeshEntry) -> usize {
+        if let Some(i) = self.meshes.iter().position(|m| m.name == entry.name) {
             self.meshes[i] = entry;
             i
         } else {

@@ -46,9 +46,9 @@
 //! }
 //! let bounds = Aabb { min: DVec3::ZERO, max: DVec3::splat(4.0) };
 //! let r = reconstruct(&sites, &formations, &bounds, &Config::default()).unwrap();
-//! r.model.validate().unwrap();
-//! assert_eq!(r.report.regions.len(), 2);
-//! assert!((r.report.regions[0].volume - 32.0).abs() < 1e-9);
+//! r.model().validate().unwrap();
+//! assert_eq!(r.report().regions.len(), 2);
+//! assert!((r.report().regions[0].volume - 32.0).abs() < 1e-9);
 //! assert_eq!(r.locate(DVec3::new(1.0, 1.0, 3.9)).map(|l| l.formation), Some(top));
 //! ```
 
@@ -170,25 +170,18 @@ pub struct Report {
 /// sites it came from and what is needed to locate points and insert more
 /// sites.
 pub struct Reconstruction {
-    /// The model (local frame: `model.geometry.origin` is the frame's
-    /// origin).
-    pub model: Model,
-    /// The formation table the regions point into.
-    pub formations: FormationTable,
-    /// The sites, as given (inserted ones appended).
-    pub sites: Vec<Site>,
-    /// Formation of each site after recolouring (`None`: not used).
-    pub site_formation: Vec<Option<FormationId>>,
-    /// Region of each site's cell (`None`: not used).
-    pub site_region: Vec<Option<RegionId>>,
-    /// The frame.
-    pub frame: QuantisedFrame,
-    /// The box in user coordinates.
-    pub bounds: Aabb,
-    /// Summary.
-    pub report: Report,
-    /// Back end used.
-    pub backend: Backend,
+    // Private: the model, the sites and the triangulation are derived from
+    // one another (`update` keeps them in step), so a caller must not edit
+    // one without the others. Read them through the accessors below.
+    pub(crate) model: Model,
+    pub(crate) formations: FormationTable,
+    pub(crate) sites: Vec<Site>,
+    pub(crate) site_formation: Vec<Option<FormationId>>,
+    pub(crate) site_region: Vec<Option<RegionId>>,
+    pub(crate) frame: QuantisedFrame,
+    pub(crate) bounds: Aabb,
+    pub(crate) report: Report,
+    pub(crate) backend: Backend,
     /// Behind a mutex so that a reconstruction can be shared between
     /// threads (a native triangulation is not `Sync`).
     pub(crate) tri: std::sync::Mutex<Box<dyn Triangulation>>,
@@ -514,6 +507,58 @@ impl Reconstruction {
         }
         st.refresh_centres();
         Ok(())
+    }
+
+    /// The model (local frame: `model().geometry.origin` is the frame's
+    /// origin).
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The model, taking it out of the reconstruction (the owner of a
+    /// finished build that needs no more point location or insertion).
+    pub fn into_model(self) -> Model {
+        self.model
+    }
+
+    /// The formation table the regions point into.
+    pub fn formations(&self) -> &FormationTable {
+        &self.formations
+    }
+
+    /// The sites, as given (inserted ones appended).
+    pub fn sites(&self) -> &[Site] {
+        &self.sites
+    }
+
+    /// Formation of each site after recolouring (`None`: not used).
+    pub fn site_formation(&self) -> &[Option<FormationId>] {
+        &self.site_formation
+    }
+
+    /// Region of each site's cell (`None`: not used).
+    pub fn site_region(&self) -> &[Option<RegionId>] {
+        &self.site_region
+    }
+
+    /// The quantised local frame of the reconstruction.
+    pub fn frame(&self) -> &QuantisedFrame {
+        &self.frame
+    }
+
+    /// The box in user coordinates.
+    pub fn bounds(&self) -> Aabb {
+        self.bounds
+    }
+
+    /// Summary of the build (and of the last update).
+    pub fn report(&self) -> &Report {
+        &self.report
+    }
+
+    /// The Delaunay back end used.
+    pub fn backend(&self) -> Backend {
+        self.backend
     }
 
     /// The formation and region at `p` (user coordinates): those of the

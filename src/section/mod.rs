@@ -32,7 +32,7 @@
 //! }
 //! let b = Aabb { min: DVec3::ZERO, max: DVec3::splat(100.0) };
 //! let r = reconstruct(&sites, &t, &b, &Config::default()).unwrap();
-//! let loc = ModelLocator::new(&r.model, &r.formations, &b).unwrap();
+//! let loc = ModelLocator::new(r.model(), r.formations(), &b).unwrap();
 //! let plane = "x=50".parse::<SectionSpec>().unwrap().plane(&b).unwrap();
 //! let img = render(&loc, &plane, &SectionOptions::default()).unwrap();
 //! assert!(img.width > 400 && img.height > 100);

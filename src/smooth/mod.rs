@@ -261,7 +261,7 @@ pub enum SmoothStep {
 
 /// Smooths the boundaries of `r`'s model on a copy and measures the
 /// result (see the [module docs](self)). The returned model is in the same
-/// local frame as `r.model`, with every face a triangle.
+/// local frame as `r.model()`, with every face a triangle.
 pub fn smooth(
     r: &Reconstruction,
     cfg: &SmoothConfig,

@@ -10,10 +10,12 @@ use std::marker::PhantomData;
 /// Old id → new id for one kind of entity, `None` for a dead one.
 ///
 /// ```
-/// use terrane::topology::{IdMap, VertexId};
+/// use terrane::topology::{IdMap, Topology, VertexId};
+/// let mut t = Topology::new();
+/// let v = [t.make_vertex(), t.make_vertex(), t.make_vertex()];
 /// let m = IdMap::<VertexId>::from_live(&[true, false, true]);
-/// assert_eq!(m.get(VertexId(2)), Some(VertexId(1)));
-/// assert_eq!(m.get(VertexId(1)), None);
+/// assert_eq!(m.get(v[2]), Some(v[1]));
+/// assert_eq!(m.get(v[1]), None);
 /// ```
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct IdMap<K> {
@@ -116,8 +118,9 @@ impl Topology {
     /// let (a, b) = (t.make_vertex(), t.make_vertex());
     /// let g = t.add_face(&[v[3], a, b], r, r).unwrap();
     /// let m = t.compact();
-    /// assert_eq!(m.faces.get(g), Some(terrane::topology::FaceId(0)));
-    /// assert_eq!(m.vertices.get(v[3]), Some(terrane::topology::VertexId(0)));
+    /// // Every handle is renumbered; the vertex and the face come first.
+    /// assert_eq!(m.faces.get(g).map(|g| g.index()), Some(0));
+    /// assert_eq!(m.vertices.get(v[3]).map(|v| v.index()), Some(0));
     /// t.validate().unwrap();
     /// ```
     pub fn compact(&mut self) -> Remap {

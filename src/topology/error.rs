@@ -7,8 +7,10 @@ use std::fmt;
 /// Any entity of the store, for error messages.
 ///
 /// ```
-/// use terrane::topology::{EdgeUseId, Entity};
-/// assert_eq!(format!("{:?}", Entity::EdgeUse(EdgeUseId(7))), "EU7");
+/// use terrane::topology::{Entity, Topology};
+/// let mut t = Topology::new();
+/// let v = t.make_vertex();
+/// assert_eq!(format!("{:?}", Entity::Vertex(v)), "V0");
 /// ```
 #[derive(Clone, Copy, PartialEq, Eq, Hash)]
 #[allow(missing_docs)]

@@ -7,25 +7,38 @@
 
 use std::fmt;
 
+/// Making a handle from an index is the store's business: the trait that
+/// does it is in a private module, so code outside the crate can read a
+/// handle's index but never forge one (a handle comes from the store that
+/// made its entity, or from a model file that loading validated).
+pub(crate) mod sealed {
+    /// The handle of an index.
+    pub trait FromIndex {
+        /// The handle of index `i`.
+        ///
+        /// # Panics
+        /// When `i` does not fit in a `u32`.
+        fn from_index(i: usize) -> Self;
+    }
+}
+
 /// A typed index into one of the stores of a [`Topology`](super::Topology).
 ///
 /// Implemented by every handle type; used by attribute columns
-/// ([`Column`](super::Column)) and by the compaction remap.
+/// ([`Column`](super::Column)) and by the compaction remap. Handles are
+/// made only by the store (see the private `FromIndex`).
 ///
 /// ```
-/// use terrane::topology::{Handle, VertexId};
-/// assert_eq!(VertexId::from_index(4).index(), 4);
+/// use terrane::topology::{Handle, Topology};
+/// let mut t = Topology::new();
+/// let v = t.make_vertex();
+/// assert_eq!(v.index(), 0);
 /// ```
-pub trait Handle: Copy + Eq + Ord + std::hash::Hash + fmt::Debug {
+pub trait Handle: Copy + Eq + Ord + std::hash::Hash + fmt::Debug + sealed::FromIndex {
     /// The short tag printed by `Debug` (`"V"`, `"EU"`, …).
     const TAG: &'static str;
     /// The handle as an index into its store.
     fn index(self) -> usize;
-    /// The handle of index `i`.
-    ///
-    /// # Panics
-    /// When `i` does not fit in a `u32`.
-    fn from_index(i: usize) -> Self;
 }
 
 macro_rules! handle {
@@ -35,7 +48,7 @@ macro_rules! handle {
             Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
         )]
         #[serde(transparent)]
-        pub struct $name(pub u32);
+        pub struct $name(pub(crate) u32);
 
         impl $name {
             /// The handle as an index into its store.
@@ -44,12 +57,12 @@ macro_rules! handle {
                 self.0 as usize
             }
 
-            /// The handle of index `i`.
+            /// The handle of index `i` (the store's and the loader's).
             ///
             /// # Panics
             /// When `i` does not fit in a `u32` (more than 4·10⁹ entities).
             #[inline]
-            pub fn from_index(i: usize) -> Self {
+            pub(crate) fn from_index(i: usize) -> Self {
                 $name(u32::try_from(i).expect(concat!($tag, " store exceeds u32 handles")))
             }
         }
@@ -60,6 +73,9 @@ macro_rules! handle {
             fn index(self) -> usize {
                 self.0 as usize
             }
+        }
+
+        impl sealed::FromIndex for $name {
             #[inline]
             fn from_index(i: usize) -> Self {
                 $name::from_index(i)
@@ -85,8 +101,10 @@ handle!(
     /// [`Geometry`](super::Geometry), never in the topology).
     ///
     /// ```
-    /// use terrane::topology::VertexId;
-    /// assert_eq!(format!("{:?}", VertexId(3)), "V3");
+    /// use terrane::topology::Topology;
+    /// let mut t = Topology::new();
+    /// let (_, v) = (t.make_vertex(), t.make_vertex());
+    /// assert_eq!(format!("{v:?}"), "V1");
     /// ```
     VertexId,
     "V"
@@ -94,43 +112,23 @@ handle!(
 handle!(
     /// An edge: the shared curve entity between two vertices, around which
     /// the radial cycle of its edge uses turns.
-    ///
-    /// ```
-    /// use terrane::topology::EdgeId;
-    /// assert_eq!(format!("{:?}", EdgeId(12)), "E12");
-    /// ```
     EdgeId,
     "E"
 );
 handle!(
     /// An edge use: one side of one face's occurrence of an edge, inside a
     /// loop use. Its origin is the vertex use of Weiler's hierarchy.
-    ///
-    /// ```
-    /// use terrane::topology::EdgeUseId;
-    /// assert_eq!(format!("{:?}", EdgeUseId(7)), "EU7");
-    /// ```
     EdgeUseId,
     "EU"
 );
 handle!(
     /// A loop: one boundary cycle of a face (the outer one or a hole).
-    ///
-    /// ```
-    /// use terrane::topology::LoopId;
-    /// assert_eq!(format!("{:?}", LoopId(2)), "L2");
-    /// ```
     LoopId,
     "L"
 );
 handle!(
     /// A loop use: a loop seen from one face use; the two uses of a loop are
     /// mates and run in opposite directions.
-    ///
-    /// ```
-    /// use terrane::topology::LoopUseId;
-    /// assert_eq!(format!("{:?}", LoopUseId(5)), "LU5");
-    /// ```
     LoopUseId,
     "LU"
 );
@@ -138,8 +136,12 @@ handle!(
     /// A face: the shared surface entity; it has exactly two face uses.
     ///
     /// ```
-    /// use terrane::topology::FaceId;
-    /// assert_eq!(format!("{:?}", FaceId(9)), "F9");
+    /// use terrane::topology::{RegionId, Topology};
+    /// let mut t = Topology::new();
+    /// let r = t.make_region();
+    /// let v = [t.make_vertex(), t.make_vertex(), t.make_vertex()];
+    /// let f = t.add_face(&v, RegionId::EXTERIOR, r).unwrap();
+    /// assert_eq!(format!("{f:?}"), "F0");
     /// ```
     FaceId,
     "F"
@@ -147,22 +149,12 @@ handle!(
 handle!(
     /// A face use: one side of a face, belonging to the shell of the region
     /// on that side.
-    ///
-    /// ```
-    /// use terrane::topology::FaceUseId;
-    /// assert_eq!(format!("{:?}", FaceUseId(4)), "FU4");
-    /// ```
     FaceUseId,
     "FU"
 );
 handle!(
     /// A shell: one connected boundary component of a region, made of face
     /// uses.
-    ///
-    /// ```
-    /// use terrane::topology::ShellId;
-    /// assert_eq!(format!("{:?}", ShellId(1)), "S1");
-    /// ```
     ShellId,
     "S"
 );
@@ -171,8 +163,9 @@ handle!(
     /// [`RegionId::EXTERIOR`] (`R0`) is the unbounded outside of the model.
     ///
     /// ```
-    /// use terrane::topology::RegionId;
-    /// assert_eq!(format!("{:?}", RegionId(1)), "R1");
+    /// use terrane::topology::{RegionId, Topology};
+    /// let mut t = Topology::new();
+    /// assert_eq!(format!("{:?} {:?}", RegionId::EXTERIOR, t.make_region()), "R0 R1");
     /// ```
     RegionId,
     "R"

@@ -22,10 +22,12 @@ use std::marker::PhantomData;
 /// entity of index `i`; slots never written read as the default.
 ///
 /// ```
-/// use terrane::topology::{Column, FaceId};
-/// let mut c = Column::<FaceId, u8>::new(0);
-/// c.set(FaceId(3), 7);
-/// assert_eq!((*c.get(FaceId(3)), *c.get(FaceId(9))), (7, 0));
+/// use terrane::topology::{Column, RegionId, Topology};
+/// let mut t = Topology::new();
+/// let (a, b) = (t.make_region(), t.make_region());
+/// let mut c = Column::<RegionId, u8>::new(0);
+/// c.set(b, 7);
+/// assert_eq!((*c.get(b), *c.get(a)), (7, 0));
 /// ```
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Column<K, T> {

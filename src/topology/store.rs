@@ -306,6 +306,29 @@ impl Topology {
         self.regions.alive(r)
     }
 
+    /// The live region numbered `index` (`RegionId::index`), as written
+    /// in exports and mesh registries; `None` if there is none. The only
+    /// way from a number back to a handle: handles are never forged.
+    ///
+    /// ```
+    /// use terrane::topology::{Handle, RegionId, Topology};
+    /// let mut t = Topology::new();
+    /// let r = t.make_region();
+    /// assert_eq!(t.region_at(r.index()), Some(r));
+    /// assert_eq!(t.region_at(0), Some(RegionId::EXTERIOR));
+    /// assert_eq!(t.region_at(7), None);
+    /// ```
+    pub fn region_at(&self, index: usize) -> Option<RegionId> {
+        let r = RegionId(u32::try_from(index).ok()?);
+        (index < self.region_slots() && self.has_region(r)).then_some(r)
+    }
+    /// The live face numbered `index` (`FaceId::index`); `None` if there
+    /// is none.
+    pub fn face_at(&self, index: usize) -> Option<FaceId> {
+        let f = FaceId(u32::try_from(index).ok()?);
+        (index < self.face_slots() && self.has_face(f)).then_some(f)
+    }
+
     /// Live vertices in id order.
     pub fn vertices(&self) -> impl Iterator<Item = VertexId> + '_ {
         self.vertices.ids()

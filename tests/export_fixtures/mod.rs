@@ -103,10 +103,22 @@ pub fn model_file(with_fault: bool) -> ModelFile {
         min: ORIGIN,
         max: ORIGIN + DVec3::new(4.0, 4.0, 2.0),
     };
-    let mut f = ModelFile::new("layered box", bounds, formations(), model);
-    f.crs = Some("EPSG:32722".into());
-    f.sites = sites();
-    f
+    ModelFile::new("layered box", bounds, formations(), model)
+        .with_crs(Some("EPSG:32722".into()))
+        .with_sites(sites())
+}
+
+/// `f` with its model edited by `edit` (a file's fields are private: a
+/// test that needs a broken or altered model makes a new file around it).
+#[allow(dead_code)] // not every test file that includes the fixtures edits
+pub fn with_model(f: &ModelFile, edit: impl FnOnce(&mut terrane::topology::Model)) -> ModelFile {
+    let mut m = f.model().clone();
+    edit(&mut m);
+    ModelFile::new(f.name(), f.bounds(), f.formations().clone(), m)
+        .with_crs(f.crs().map(str::to_string))
+        .with_units(f.units())
+        .with_sites(f.sites().to_vec())
+        .with_metric(*f.metric())
 }
 
 /// A fresh empty directory under the system temp dir.

@@ -23,7 +23,7 @@ pub fn build(d: &GeoData, cfg: &Config, backend: Backend) -> (Discretization, Re
         },
     )
     .unwrap();
-    r.model.validate().unwrap();
+    r.model().validate().unwrap();
     (disc, r)
 }
 

@@ -46,7 +46,7 @@
 //! # let r = reconstruct(&sites, &t, &bounds, &Config::default()).unwrap();
 //! let truth = ClosedForm { bounds, formation: |p: DVec3| Some(if p.z > 2.0 { top } else { base }) };
 //! let opts = TruthOptions { columns: 400, points_per_column: 50, ..TruthOptions::default() };
-//! let s = score_against(&r.model, &t, &truth, &opts).unwrap();
+//! let s = score_against(r.model(), &t, &truth, &opts).unwrap();
 //! assert_eq!(s.misclassified, 0.0);
 //! // Within the bisection tolerance (1e-6 of the diagonal).
 //! assert!(s.contacts.unwrap().max < 1e-5);

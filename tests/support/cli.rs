@@ -1,0 +1,31 @@
+//! Running the `terrane` command and scratch directories, shared by the
+//! command's test files (`#[path = "support/cli.rs"] mod cli;`).
+#![allow(dead_code)] // each test file uses a part
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// `terrane args…` in the current directory.
+pub fn terrane(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_terrane"))
+        .args(args)
+        .output()
+        .expect("the terrane binary runs")
+}
+
+/// `terrane args…` in `cwd`.
+pub fn terrane_in(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_terrane"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("the terrane binary runs")
+}
+
+/// A fresh (removed, not created) path under the system temp directory,
+/// unique to this test process: `terrane-<suite>-<name>-<pid>`.
+pub fn scratch(suite: &str, name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("terrane-{suite}-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
