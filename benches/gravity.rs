@@ -147,16 +147,16 @@ fn model_update(c: &mut Criterion) {
     let mut g = ModelGravity::new(&model, &table, 2_670.0, &stations).unwrap();
     let target = DVec3::new(1_000.0, 1_000.0, 1_000.0 - (n as f64 + 0.5) * 200.0);
     let v = model
-        .topology
+        .topology()
         .vertices()
         .find(|&v| model.position(v) == Some(target))
         .unwrap();
     let around: Vec<_> = model
-        .topology
+        .topology()
         .faces()
         .filter(|&f| {
             model
-                .topology
+                .topology()
                 .face_loops(f)
                 .iter()
                 .flatten()
@@ -164,7 +164,7 @@ fn model_update(c: &mut Criterion) {
         })
         .collect();
     let moved = [target + DVec3::new(20.0, -15.0, 30.0), target];
-    model.geometry.positions.set(v, Some(moved[0]));
+    model.set_position(v, moved[0]).unwrap();
     g.update(&model, &around, &around).unwrap();
     let full = ModelGravity::new(&model, &table, 2_670.0, &stations).unwrap();
     let scale = full.gz().iter().fold(0.0f64, |m, x| m.max(x.abs()));
@@ -185,7 +185,7 @@ fn model_update(c: &mut Criterion) {
         b.iter(|| {
             // Alternate between the two positions so each run is an edit.
             k += 1;
-            model.geometry.positions.set(v, Some(moved[k % 2]));
+            model.set_position(v, moved[k % 2]).unwrap();
             g.update(&model, &around, &around).unwrap()
         })
     });

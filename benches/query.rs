@@ -36,7 +36,7 @@ fn bench(c: &mut Criterion) {
     println!(
         "demo at {res} m: {} sites, {} faces, {} triangles indexed in {:.2} s",
         r.sites().len(),
-        r.model().topology.num_faces(),
+        r.model().topology().num_faces(),
         loc.columns().triangles(),
         t.elapsed().as_secs_f64()
     );

@@ -99,7 +99,7 @@ fn bench_build(c: &mut Criterion) {
                 b.name(),
                 dt,
                 r.report().regions.len(),
-                r.model().topology.num_faces(),
+                r.model().topology().num_faces(),
                 peak_mib().unwrap_or(f64::NAN)
             );
         }

@@ -102,7 +102,7 @@ fn bench(c: &mut Criterion) {
     g.sample_size(10);
     for r_ball in radii {
         let r = model(r_ball);
-        let vertices = r.model().topology.num_vertices();
+        let vertices = r.model().topology().num_vertices();
         let t0 = Instant::now();
         let (_, rep) = smooth(&r, &SmoothConfig::default()).unwrap();
         let full = t0.elapsed();

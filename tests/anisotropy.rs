@@ -131,12 +131,12 @@ fn two_sites_meet_on_the_metric_bisector_plane() {
         let r = build(&s, &t, m, backend);
         let model = &r.model();
         let mut area = 0.0;
-        for f in model.topology.faces() {
-            if *model.attributes.face_kind.get(f) != FaceKind::Contact {
+        for f in model.topology().faces() {
+            if *model.attributes().face_kind.get(f) != FaceKind::Contact {
                 continue;
             }
             area += model.face_area(f).unwrap();
-            for v in model.topology.face_vertices(f) {
+            for v in model.topology().face_vertices(f) {
                 let p = model.world_position(v).unwrap() - SHIFT;
                 assert!(
                     (p.z + 0.375 * p.x).abs() < 1e-9 * 2000.0,
@@ -225,8 +225,8 @@ fn both_back_ends_give_the_same_anisotropic_model() {
             v.sort_unstable();
             (
                 v,
-                r.model().topology.num_faces(),
-                r.model().topology.euler_summary(),
+                r.model().topology().num_faces(),
+                r.model().topology().euler_summary(),
             )
         };
         assert_eq!(sig(&pure), sig(&cgal));
@@ -254,12 +254,12 @@ fn smoothing_an_anisotropic_model_keeps_sites_and_box() {
     assert!((total - r.report().box_volume).abs() < 1e-6 * r.report().box_volume);
     // Box faces stay on the user's box planes.
     let b = bounds();
-    for f in model.topology.faces() {
-        if *model.attributes.face_kind.get(f) != FaceKind::ModelBox {
+    for f in model.topology().faces() {
+        if *model.attributes().face_kind.get(f) != FaceKind::ModelBox {
             continue;
         }
         let vs: Vec<DVec3> = model
-            .topology
+            .topology()
             .face_vertices(f)
             .iter()
             .map(|&v| model.world_position(v).unwrap())

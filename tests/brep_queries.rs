@@ -29,12 +29,12 @@ fn scratch(name: &str) -> PathBuf {
 /// its loop's normal points to) and behind it.
 fn oriented_triangles(m: &Model) -> Vec<([DVec3; 3], RegionId, RegionId)> {
     let mut out = Vec::new();
-    for f in m.topology.faces() {
-        let ring: Vec<DVec3> = m.topology.face_loops(f)[0]
+    for f in m.topology().faces() {
+        let ring: Vec<DVec3> = m.topology().face_loops(f)[0]
             .iter()
             .map(|&v| m.world_position(v).unwrap())
             .collect();
-        let (front, back) = m.topology.face_regions(f);
+        let (front, back) = m.topology().face_regions(f);
         for i in 1..ring.len() - 1 {
             out.push(([ring[0], ring[i], ring[i + 1]], front, back));
         }
@@ -118,7 +118,7 @@ fn locate_and_section_answer_for_the_smoothed_model() {
     // a face (a winding number not near 0 or 1) are not judged.
     let tris = oriented_triangles(&smoothed);
     let n_regions = smoothed
-        .topology
+        .topology()
         .regions()
         .map(|g| g.index() + 1)
         .max()
@@ -128,7 +128,7 @@ fn locate_and_section_answer_for_the_smoothed_model() {
         .map(|&p| {
             let w = winding(&tris, n_regions, p);
             let rock: Vec<_> = smoothed
-                .topology
+                .topology()
                 .regions()
                 .filter(|&g| g != RegionId::EXTERIOR)
                 .collect();

@@ -247,7 +247,7 @@ fn build_smooth_and_smooth_write_the_smoothed_model() {
     let project = proj.join("project.toml").display().to_string();
     let out = scratch("smooth");
     let file = build_smoothed(&project, &out);
-    let t = &file.model().topology;
+    let t = &file.model().topology();
     assert!(
         t.faces().all(|f| t.face_loops(f)[0].len() == 3),
         "smoothed faces are triangles"

@@ -182,10 +182,9 @@ fn user_errors_exit_1_with_one_line() {
     user_error(&o, &["notes.txt", "not a terrane model file"]);
     // A broken topology is named.
     let broken = export_fixtures::with_model(&model_file(false), |m| {
-        let r = m.topology.regions().nth(1).unwrap();
-        m.attributes
-            .region_formation
-            .set(r, Some(terrane::data::FormationId(7)));
+        let r = m.topology().regions().nth(1).unwrap();
+        m.set_formation(r, Some(terrane::data::FormationId(7)))
+            .unwrap();
     });
     let json = terrane::model_file::encode(&broken, NativeFormat::Json).unwrap();
     std::fs::write(dir.join("xref.json"), json).unwrap();

@@ -57,7 +57,7 @@ fn mesh_writes_vtu_tsolid_and_the_model_with_its_mesh() {
         for r in e
             .regions
             .iter()
-            .map(|&r| f.model().topology.region_at(r as usize).unwrap())
+            .map(|&r| f.model().topology().region_at(r as usize).unwrap())
         {
             let v = mesh.region_volume(r);
             assert!(

@@ -68,10 +68,10 @@ fn the_demo_runs_end_to_end_on_every_back_end() {
         // triangles, its regions the raw model's.
         let loaded = terrane::model_file::load_model_dir(&out).unwrap();
         loaded.model().validate().unwrap();
-        assert_eq!(loaded.model().topology.num_faces(), s.triangles);
+        assert_eq!(loaded.model().topology().num_faces(), s.triangles);
         assert_eq!(
-            loaded.model().topology.num_regions(),
-            r.model().topology.num_regions()
+            loaded.model().topology().num_regions(),
+            r.model().topology().num_regions()
         );
         let mut v: Vec<(u32, f64)> = r
             .report()
@@ -80,7 +80,7 @@ fn the_demo_runs_end_to_end_on_every_back_end() {
             .map(|x| (x.formation.0, x.volume))
             .collect();
         v.sort_unstable_by(|a, b| a.partial_cmp(b).unwrap());
-        volumes.push((v, r.model().topology.num_faces()));
+        volumes.push((v, r.model().topology().num_faces()));
         std::fs::remove_dir_all(&out).unwrap();
     }
     // Both back ends give the same model: same faces, same regions, the
@@ -138,11 +138,11 @@ fn the_smoothed_demo_keeps_every_site_and_its_topology() {
     // The saved model is the smoothed one: triangles only, same regions.
     let loaded = terrane::model_file::load_model_dir(&out).unwrap();
     loaded.model().validate().unwrap();
-    let t = &loaded.model().topology;
+    let t = &loaded.model().topology();
     assert!(t.faces().all(|f| t.face_loops(f)[0].len() == 3));
     assert_eq!(
         t.num_regions(),
-        rep.reconstruction.model().topology.num_regions()
+        rep.reconstruction.model().topology().num_regions()
     );
     std::fs::remove_dir_all(&out).unwrap();
 

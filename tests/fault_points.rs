@@ -144,12 +144,12 @@ fn fault_faces(r: &Reconstruction) -> (f64, f64, f64) {
     let n = DVec3::new(1.0, 0.0, 0.3).normalize();
     let mut area = 0.0;
     let mut dist = Vec::new();
-    for f in m.topology.faces() {
-        if *m.attributes.face_kind.get(f) != FaceKind::Fault {
+    for f in m.topology().faces() {
+        if *m.attributes().face_kind.get(f) != FaceKind::Fault {
             continue;
         }
         area += m.face_area(f).unwrap();
-        for v in m.topology.face_vertices(f) {
+        for v in m.topology().face_vertices(f) {
             let p = m.world_position(v).unwrap();
             dist.push((p - DVec3::new(2000.0, 0.0, 0.0)).dot(n).abs());
         }

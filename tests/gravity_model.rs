@@ -38,8 +38,7 @@ struct Layered {
 
 fn layered(levels: &[f64], formations: &[FormationId]) -> Layered {
     assert_eq!(levels.len(), formations.len() + 1);
-    let mut m = Model::new();
-    m.geometry.origin = ORIGIN;
+    let mut m = Model::with_origin(ORIGIN);
     let corners = [
         (0.0, 0.0),
         (2_000.0, 0.0),
@@ -159,9 +158,9 @@ fn equal_densities_superpose_to_one_body() {
 }
 
 fn faces_of_vertex(m: &Model, v: VertexId) -> Vec<FaceId> {
-    m.topology
+    m.topology()
         .faces()
-        .filter(|&f| m.topology.face_loops(f).iter().flatten().any(|&x| x == v))
+        .filter(|&f| m.topology().face_loops(f).iter().flatten().any(|&x| x == v))
         .collect()
 }
 
@@ -179,8 +178,8 @@ fn an_incremental_update_equals_a_full_recompute() {
     // within the side plane would only add a zero-volume vertical sliver
     // to the interface's fan.)
     let ring = l.rings[2];
-    let e = m.topology.find_edge(ring[0], ring[1]).unwrap();
-    let changed = m.topology.edge_faces(e);
+    let e = m.topology().find_edge(ring[0], ring[1]).unwrap();
+    let changed = m.topology().edge_faces(e);
     assert_eq!(changed.len(), 3);
     let (v, _) = m
         .split_edge(e, DVec3::new(700.0, 150.0, -600.0 + 120.0))
@@ -211,9 +210,9 @@ fn an_incremental_update_equals_a_full_recompute() {
     // Splitting a face changes nothing in the geometry: two faces are
     // evaluated instead of one, and the field stays.
     let top = m
-        .topology
+        .topology()
         .faces()
-        .find(|&f| m.topology.face_vertices(f) == l.rings[3].to_vec())
+        .find(|&f| m.topology().face_vertices(f) == l.rings[3].to_vec())
         .unwrap();
     let (_, new_face) = m.split_face(top, l.rings[3][0], l.rings[3][2]).unwrap();
     let stats = g.update(&m, &[top], &[top, new_face]).unwrap();
@@ -247,16 +246,14 @@ fn a_checkerboard_of_voxels_updates_incrementally() {
     assert_close(&vectors(&g.field()), &vectors(&expected), 1e-10);
     // Move one interior lattice vertex: every face around it changes.
     let v = m
-        .topology
+        .topology()
         .vertices()
         .find(|&v| m.position(v) == Some(DVec3::new(500.0, 500.0, 500.0 - 4.5 * 250.0)))
         .unwrap();
     let changed = faces_of_vertex(&m, v);
     assert_eq!(changed.len(), 12);
-    m.geometry.positions.set(
-        v,
-        Some(DVec3::new(530.0, 470.0, 500.0 - 4.5 * 250.0 + 40.0)),
-    );
+    m.set_position(v, DVec3::new(530.0, 470.0, 500.0 - 4.5 * 250.0 + 40.0))
+        .unwrap();
     let stats = g.update(&m, &changed, &changed).unwrap();
     assert!(stats.evaluated <= 12);
     let full = ModelGravity::new(&m, &t, REFERENCE, &st).unwrap();
@@ -279,14 +276,14 @@ fn missing_formations_and_densities_are_errors() {
     assert!(e.to_string().contains("Shale"));
     // A region without a formation.
     let mut m = l.model.clone();
-    m.attributes.region_formation.set(l.regions[1], None);
+    m.set_formation(l.regions[1], None).unwrap();
     let e = ModelGravity::new(&m, &t, REFERENCE, &stations()).unwrap_err();
     assert!(matches!(e, GravityError::NoFormation { .. }), "{e}");
     // Air (an exterior formation) weighs nothing, whatever its density.
     let air = t
         .insert(Formation::new("Air").with_kind(FormationKind::Exterior))
         .unwrap();
-    m.attributes.region_formation.set(l.regions[1], Some(air));
+    m.set_formation(l.regions[1], Some(air)).unwrap();
     let g = ModelGravity::new(&m, &t, REFERENCE, &stations()).unwrap();
     let only_bottom = Body::cuboid(
         ORIGIN + DVec3::new(0.0, 0.0, -1_000.0),
@@ -387,7 +384,7 @@ fn a_reconstructed_model_equals_its_regions_one_by_one() {
         })
         .unwrap();
     assert_eq!(vectors(&direct), vectors(&g.field()));
-    let faces = r.model().topology.num_faces();
+    let faces = r.model().topology().num_faces();
     assert!(seen.windows(2).all(|w| w[0].0 < w[1].0));
     assert_eq!(seen.last(), Some(&(faces, faces)));
 }

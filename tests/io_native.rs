@@ -15,7 +15,7 @@ use terrane::topology::Model;
 /// Structural comparison beyond `==`: what the exports and operators use.
 fn same_structure(a: &Model, b: &Model) {
     b.validate().unwrap();
-    let (ta, tb) = (&a.topology, &b.topology);
+    let (ta, tb) = (&a.topology(), &b.topology());
     assert_eq!(ta.euler_summary(), tb.euler_summary());
     assert_eq!(
         ta.faces().collect::<Vec<_>>(),
@@ -24,7 +24,10 @@ fn same_structure(a: &Model, b: &Model) {
     for f in ta.faces() {
         assert_eq!(ta.face_loops(f), tb.face_loops(f));
         assert_eq!(ta.face_regions(f), tb.face_regions(f));
-        assert_eq!(a.attributes.face_kind.get(f), b.attributes.face_kind.get(f));
+        assert_eq!(
+            a.attributes().face_kind.get(f),
+            b.attributes().face_kind.get(f)
+        );
     }
     for v in ta.vertices() {
         let (p, q) = (a.world_position(v).unwrap(), b.world_position(v).unwrap());
@@ -43,10 +46,9 @@ fn same_structure(a: &Model, b: &Model) {
 fn both_encodings_round_trip_bit_for_bit() {
     // Digits that a lossy float printer would drop.
     let file = with_model(&model_file(true), |m| {
-        let v = m.topology.vertices().next().unwrap();
-        m.geometry
-            .positions
-            .set(v, Some(DVec3::new(0.1 + 0.2, 1.0 / 3.0, -1e-17)));
+        let v = m.topology().vertices().next().unwrap();
+        m.set_position(v, DVec3::new(0.1 + 0.2, 1.0 / 3.0, -1e-17))
+            .unwrap();
     });
     let dir = temp_dir("native-rt");
     for format in [NativeFormat::Json, NativeFormat::Binary] {
@@ -68,14 +70,14 @@ fn both_encodings_round_trip_bit_for_bit() {
 #[test]
 fn tombstones_survive_the_round_trip() {
     let original = model_file(true);
-    let fault = original.model().topology.dangling_faces()[0];
+    let fault = original.model().topology().dangling_faces()[0];
     let file = with_model(&original, |m| m.kill_faces(&[fault]).unwrap());
     file.model().validate().unwrap();
     for format in [NativeFormat::Json, NativeFormat::Binary] {
         let back = decode("m", &encode(&file, format).unwrap()).unwrap();
         assert_eq!(back, file);
-        assert!(!back.model().topology.has_face(fault));
-        assert_eq!(back.model().topology.num_faces(), 11);
+        assert!(!back.model().topology().has_face(fault));
+        assert_eq!(back.model().topology().num_faces(), 11);
     }
 }
 
@@ -175,7 +177,7 @@ fn newer_versions_are_refused_in_both_encodings() {
 #[test]
 fn broken_topology_is_reported_with_the_invariant() {
     let broken = with_model(&model_file(false), |m| {
-        let t = &mut m.topology;
+        let (t, _, _) = m.raw_parts_mut();
         let f = t.faces().next().unwrap();
         let [s, _] = t.face_uses(f);
         let fu_other = t.face_uses(t.faces().nth(1).unwrap())[0];
@@ -205,8 +207,8 @@ fn cross_references_are_checked() {
     assert!(e.to_string().contains("sites[1].formation"), "{e}");
 
     let file = with_model(&model_file(false), |m| {
-        let r = m.topology.regions().nth(1).unwrap();
-        m.attributes.region_formation.set(r, Some(FormationId(5)));
+        let r = m.topology().regions().nth(1).unwrap();
+        m.set_formation(r, Some(FormationId(5))).unwrap();
     });
     let e = decode("m", &encode(&file, NativeFormat::Binary).unwrap()).unwrap_err();
     assert!(e.to_string().contains("region_formation[1]"), "{e}");
@@ -228,10 +230,8 @@ fn cross_references_are_checked() {
 fn a_model_that_cannot_be_read_back_is_not_written() {
     let dir = temp_dir("native-nan");
     let file = with_model(&model_file(false), |m| {
-        let v = m.topology.vertices().next().unwrap();
-        m.geometry
-            .positions
-            .set(v, Some(DVec3::new(f64::NAN, 0.0, 0.0)));
+        let v = m.topology().vertices().next().unwrap();
+        m.set_position(v, DVec3::new(f64::NAN, 0.0, 0.0)).unwrap();
     });
     for format in [NativeFormat::Json, NativeFormat::Binary] {
         let path = dir.join(format!("m.{}", format.extension()));

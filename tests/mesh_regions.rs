@@ -232,7 +232,7 @@ macro_rules! backend_suite {
             #[test]
             fn open_region_is_a_typed_error() {
                 let (mut m, _) = unit_cube();
-                let f = m.topology.faces().next().unwrap();
+                let f = m.topology().faces().next().unwrap();
                 m.kill_faces(&[f]).unwrap();
                 let err = mesh_model(&m, &cfg($backend, Some(2.0), None)).unwrap_err();
                 assert!(

@@ -16,9 +16,9 @@ use terrane::topology::Model;
 /// Every face of `model` as fan triangles, world coordinates.
 fn face_triangles(model: &Model) -> RTree<ContactTri> {
     let mut out = Vec::new();
-    for f in model.topology.faces() {
+    for f in model.topology().faces() {
         let ring: Vec<DVec3> = model
-            .topology
+            .topology()
             .face_vertices(f)
             .iter()
             .map(|&v| model.world_position(v).unwrap())

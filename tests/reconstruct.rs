@@ -131,11 +131,11 @@ fn three_layers_give_three_regions_close_to_the_planes() {
         let m = &r.model();
         let region_of = |name: &str| m.regions_of_formation(t.id(name).unwrap())[0];
         for (lo, hi, z) in [("A", "B", 20.0), ("B", "C", 40.0)] {
-            let faces = m.topology.interface(region_of(lo), region_of(hi));
+            let faces = m.topology().interface(region_of(lo), region_of(hi));
             assert!(!faces.is_empty());
             let mut dev: f64 = 0.0;
             for f in faces {
-                for v in m.topology.face_vertices(f) {
+                for v in m.topology().face_vertices(f) {
                     let p = m.world_position(v).unwrap() - shift;
                     dev = dev.max((p.z - z).abs());
                 }
@@ -143,10 +143,10 @@ fn three_layers_give_three_regions_close_to_the_planes() {
             assert!(dev <= 5.0, "{lo}/{hi} deviates by {dev}");
         }
         // Box faces lie exactly on the box.
-        for f in m.topology.faces() {
-            if *m.attributes.face_kind.get(f) == FaceKind::ModelBox {
+        for f in m.topology().faces() {
+            if *m.attributes().face_kind.get(f) == FaceKind::ModelBox {
                 let vs: Vec<DVec3> = m
-                    .topology
+                    .topology()
                     .face_vertices(f)
                     .iter()
                     .map(|&v| m.position(v).unwrap())
@@ -239,14 +239,14 @@ fn a_normal_fault_offsets_two_layers() {
     // joined where the throw (10) is less than the thickness (20).
     let m = &r.model();
     let fault_faces: Vec<_> = m
-        .topology
+        .topology()
         .faces()
-        .filter(|&f| *m.attributes.face_kind.get(f) == FaceKind::Fault)
+        .filter(|&f| *m.attributes().face_kind.get(f) == FaceKind::Fault)
         .collect();
     let separating = fault_faces
         .iter()
         .filter(|&&f| {
-            let (a, b) = m.topology.face_regions(f);
+            let (a, b) = m.topology().face_regions(f);
             m.formation(a) != m.formation(b)
         })
         .count();
@@ -276,7 +276,7 @@ fn a_fault_dying_out_inside_a_layer_gives_dangling_faces() {
     assert_eq!(r.report().regions[0].formation, ids[1]);
     assert!(r.report().fault_faces > 0);
     assert_eq!(r.report().dangling_faces, r.report().fault_faces);
-    assert!(!r.model().topology.lamina_edges().is_empty());
+    assert!(!r.model().topology().lamina_edges().is_empty());
     assert!(r.report().euler.dangling_faces > 0);
     check_volumes_sum(&r);
 }
@@ -355,10 +355,10 @@ fn lattice_sites_give_clean_polygons() {
     // side is one square per cell.
     let m = &r.model();
     let (ra, rb) = (m.regions_of_formation(a)[0], m.regions_of_formation(b)[0]);
-    let faces = m.topology.interface(ra, rb);
+    let faces = m.topology().interface(ra, rb);
     assert_eq!(faces.len(), 100);
     for f in faces {
-        assert_eq!(m.topology.face_vertices(f).len(), 4);
+        assert_eq!(m.topology().face_vertices(f).len(), 4);
         assert!((m.face_area(f).unwrap() - 100.0).abs() < 1e-9);
     }
     assert_eq!(r.report().box_faces, 2 * (100 + 60 + 60));
@@ -402,13 +402,13 @@ fn signature(r: &Reconstruction) -> (Vec<(u32, i64)>, Vec<FaceSignature>) {
     let m = &r.model();
     let fid = |reg: RegionId| m.formation(reg).map(|f| f.0).unwrap_or(u32::MAX);
     let mut faces: Vec<_> = m
-        .topology
+        .topology()
         .faces()
         .map(|f| {
-            let (a, b) = m.topology.face_regions(f);
-            let vs = m.topology.face_vertices(f);
+            let (a, b) = m.topology().face_regions(f);
+            let vs = m.topology().face_vertices(f);
             let c = vs.iter().map(|&v| m.position(v).unwrap()).sum::<DVec3>() / vs.len() as f64;
-            let kind = *m.attributes.face_kind.get(f) as u8;
+            let kind = *m.attributes().face_kind.get(f) as u8;
             let (fa, fb) = (fid(a).min(fid(b)), fid(a).max(fid(b)));
             (
                 kind,
@@ -434,8 +434,8 @@ fn both_back_ends_give_the_same_model() {
         let cgal = build(&sites, &t, &b, Backend::Cgal);
         assert_eq!(signature(&pure), signature(&cgal));
         assert_eq!(
-            pure.model().topology.num_faces(),
-            cgal.model().topology.num_faces()
+            pure.model().topology().num_faces(),
+            cgal.model().topology().num_faces()
         );
     }
 }

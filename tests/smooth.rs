@@ -164,8 +164,17 @@ type Signature = (
 );
 
 fn signature(m: &Model) -> Signature {
-    let regions = m.topology.regions().map(|g| (g, m.formation(g))).collect();
-    let adj = m.topology.adjacency().iter().map(|a| (a.a, a.b)).collect();
+    let regions = m
+        .topology()
+        .regions()
+        .map(|g| (g, m.formation(g)))
+        .collect();
+    let adj = m
+        .topology()
+        .adjacency()
+        .iter()
+        .map(|a| (a.a, a.b))
+        .collect();
     let e = m.euler_summary_or();
     (regions, adj, e)
 }
@@ -175,7 +184,7 @@ trait Euler {
 }
 impl Euler for Model {
     fn euler_summary_or(&self) -> (i64, usize, i64, i64) {
-        let e = self.topology.euler_summary();
+        let e = self.topology().euler_summary();
         (
             e.box_characteristic(),
             e.shells,
@@ -189,9 +198,9 @@ fn check(r: &Reconstruction, cfg: &SmoothConfig) -> (Model, SmoothReport) {
     let (m, rep) = smooth(r, cfg).unwrap();
     m.validate().unwrap();
     assert!(m
-        .topology
+        .topology()
         .faces()
-        .all(|f| m.topology.face_vertices(f).len() == 3));
+        .all(|f| m.topology().face_vertices(f).len() == 3));
     assert_eq!(signature(&m), signature(r.model()), "topology changed");
     assert!(rep.sites_tested > 0);
     assert_eq!(rep.sites_honoured, rep.sites_tested, "{rep:?}");
@@ -202,8 +211,8 @@ fn check(r: &Reconstruction, cfg: &SmoothConfig) -> (Model, SmoothReport) {
 fn interface_deviation(m: &Model, inner: RegionId, outer: RegionId) -> f64 {
     let (mut s, mut n) = (0.0, 0);
     let mut seen = BTreeSet::new();
-    for f in m.topology.interface(inner, outer) {
-        for v in m.topology.face_vertices(f) {
+    for f in m.topology().interface(inner, outer) {
+        for v in m.topology().face_vertices(f) {
             if seen.insert(v) {
                 let d = (m.world_position(v).unwrap() - CENTRE).length() - RADIUS;
                 s += d * d;
@@ -321,7 +330,7 @@ fn a_fixed_seed_is_reproducible() {
     assert_eq!(m1, m4);
     assert_eq!(r1, r4);
     let (m3, _) = smooth(&r, &SmoothConfig { seed: 99, ..cfg }).unwrap();
-    assert_ne!(m1.geometry.positions, m3.geometry.positions);
+    assert_ne!(m1.geometry().positions, m3.geometry().positions);
 }
 
 #[test]

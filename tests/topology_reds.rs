@@ -57,7 +57,7 @@ fn edges_with_faces(t: &Topology, k: usize) -> usize {
 fn single_cube() {
     let (m, layers) = layered_box(1, None);
     m.validate().unwrap();
-    let t = &m.topology;
+    let t = &m.topology();
     let s = t.euler_summary();
     assert_eq!((s.vertices, s.edges, s.faces, s.regions), (8, 12, 6, 1));
     assert_eq!(s.box_characteristic(), 1);
@@ -71,7 +71,7 @@ fn single_cube() {
     assert_eq!((g[0].a, g[0].b, g[0].faces.len()), (EXT, layers[0], 6));
     // Every face use of the cube's shell has an outward plane.
     for f in t.faces() {
-        let p = m.geometry.planes.get(f).unwrap();
+        let p = m.geometry().planes.get(f).unwrap();
         let c: DVec3 = t
             .face_vertices(f)
             .iter()
@@ -87,7 +87,7 @@ fn two_and_three_layers() {
     for n in [2usize, 3] {
         let (m, layers) = layered_box(n, None);
         m.validate().unwrap();
-        let t = &m.topology;
+        let t = &m.topology();
         let s = t.euler_summary();
         assert_eq!(s.vertices, 4 * (n + 1));
         assert_eq!(s.edges, 4 * (n + 1) + 4 * n);
@@ -149,7 +149,7 @@ fn insertion_order_does_not_matter() {
     order.rotate_left(5);
     let (m2, _) = layered_box(3, Some(&order));
     m2.validate().unwrap();
-    assert_eq!(m.topology.euler_summary(), m2.topology.euler_summary());
+    assert_eq!(m.topology().euler_summary(), m2.topology().euler_summary());
 }
 
 /// Two layers (z ∈ [0, 1] and [1, 2]) and a fault plane x = 0.5 hanging
@@ -207,10 +207,10 @@ fn hanging_fault() -> (Model, [RegionId; 2], FaceId) {
 fn dangling_fault_ending_inside_a_layer() {
     let (m, [lo, hi], fault) = hanging_fault();
     m.validate().unwrap();
-    let t = &m.topology;
+    let t = &m.topology();
     assert_eq!(t.dangling_faces(), vec![fault]);
     assert!(t.is_dangling(fault));
-    assert_eq!(*m.attributes.face_kind.get(fault), FaceKind::Fault);
+    assert_eq!(*m.attributes().face_kind.get(fault), FaceKind::Fault);
     // The fault tip is the only lamina edge.
     let lamina = t.lamina_edges();
     assert_eq!(lamina.len(), 1);
@@ -258,7 +258,7 @@ fn floating_fault_sheet_is_a_second_shell() {
         .add_face_of_kind(&q, layers[0], layers[0], FaceKind::Fault)
         .unwrap();
     m.validate().unwrap();
-    let t = &m.topology;
+    let t = &m.topology();
     assert_eq!(t.region_shells(layers[0]).len(), 2);
     let s = t.euler_summary();
     assert_eq!((s.dangling_faces, s.lamina_edges), (1, 4));
@@ -284,7 +284,7 @@ fn formation_in_two_lenses_gives_two_regions() {
     }
     m.validate().unwrap();
     assert_eq!(m.regions_of_formation(fm), regions);
-    assert_eq!(m.topology.region_shells(EXT).len(), 2);
+    assert_eq!(m.topology().region_shells(EXT).len(), 2);
 }
 
 #[test]
@@ -292,30 +292,30 @@ fn split_edge_and_split_face_keep_the_counts() {
     let (mut m, layers) = layered_box(3, None);
     // Split every triple-junction edge at its midpoint.
     let triple: Vec<EdgeId> = m
-        .topology
+        .topology()
         .edges()
-        .filter(|&e| m.topology.edge_faces(e).len() == 3)
+        .filter(|&e| m.topology().edge_faces(e).len() == 3)
         .collect();
     for e in triple {
-        let [a, b] = m.topology.edge_vertices(e);
+        let [a, b] = m.topology().edge_vertices(e);
         let mid = (m.position(a).unwrap() + m.position(b).unwrap()) / 2.0;
         let (v, e2) = m.split_edge(e, mid).unwrap();
         m.validate().unwrap();
-        assert_eq!(m.topology.edge_faces(e2).len(), 3);
-        assert_eq!(m.topology.vertex_edges(v).len(), 2);
+        assert_eq!(m.topology().edge_faces(e2).len(), 3);
+        assert_eq!(m.topology().vertex_edges(v).len(), 2);
     }
     // Split each interface diagonally.
     for k in 1..3 {
-        let f = m.topology.interface(layers[k - 1], layers[k])[0];
-        let vs = m.topology.face_vertices(f);
+        let f = m.topology().interface(layers[k - 1], layers[k])[0];
+        let vs = m.topology().face_vertices(f);
         let (e, g) = m.split_face(f, vs[0], vs[vs.len() / 2]).unwrap();
         m.validate().unwrap();
-        let mut around = m.topology.edge_faces(e);
+        let mut around = m.topology().edge_faces(e);
         around.sort();
         assert_eq!(around, if f < g { vec![f, g] } else { vec![g, f] });
-        assert_eq!(m.topology.interface(layers[k - 1], layers[k]).len(), 2);
+        assert_eq!(m.topology().interface(layers[k - 1], layers[k]).len(), 2);
     }
-    let s = m.topology.euler_summary();
+    let s = m.topology().euler_summary();
     assert_eq!(s.vertices, 16 + 8);
     assert_eq!(s.edges, 28 + 8 + 2);
     assert_eq!(s.faces, 16 + 2);
@@ -326,7 +326,7 @@ fn split_edge_and_split_face_keep_the_counts() {
 fn cube() -> (Topology, EdgeId, Vec<EdgeUseId>) {
     let (m, _) = layered_box(1, None);
     m.validate().unwrap();
-    let t = m.topology;
+    let t = m.topology().clone();
     let e = t.edges().next().unwrap();
     let sheets = t.radial_sheets(e);
     assert_eq!(sheets.len(), 2);
@@ -490,8 +490,9 @@ fn isolated_vertex_is_named() {
 #[test]
 fn missing_position_is_named() {
     let (mut m, _) = layered_box(1, None);
-    let e = m.topology.edges().next().unwrap();
-    let (v, _) = m.topology.split_edge(e).unwrap();
+    let e = m.topology().edges().next().unwrap();
+    // The topology's own operator, bypassing the model's geometry.
+    let (v, _) = m.raw_parts_mut().0.split_edge(e).unwrap();
     assert_eq!(m.validate(), Err(TopologyError::MissingPosition(v)));
 }
 
@@ -499,32 +500,32 @@ fn missing_position_is_named() {
 fn compaction_remap_keeps_the_model_valid() {
     let (mut m, layers) = layered_box(3, None);
     // Make tombstones: split and rejoin edges, split faces, kill a face.
-    let es: Vec<EdgeId> = m.topology.edges().step_by(3).collect();
+    let es: Vec<EdgeId> = m.topology().edges().step_by(3).collect();
     for e in es {
         let (v, _) = m.split_edge(e, DVec3::splat(0.25)).unwrap();
         m.join_edges(v).unwrap();
     }
-    let f = m.topology.interface(layers[1], layers[2])[0];
-    let vs = m.topology.face_vertices(f);
+    let f = m.topology().interface(layers[1], layers[2])[0];
+    let vs = m.topology().face_vertices(f);
     let (e, g) = m.split_face(f, vs[1], vs[3]).unwrap();
-    m.attributes.face_kind.set(g, FaceKind::Fault);
+    m.set_face_kind(g, FaceKind::Fault).unwrap();
     m.merge_regions(layers[1], layers[2]).unwrap();
     m.kill_faces(&[f]).unwrap();
-    let before = m.topology.euler_summary();
+    let before = m.topology().euler_summary();
     let positions: Vec<DVec3> = m
-        .topology
+        .topology()
         .vertices()
         .map(|v| m.position(v).unwrap())
         .collect();
-    let (g_loop, g_regions) = (m.topology.face_vertices(g), m.topology.face_regions(g));
+    let (g_loop, g_regions) = (m.topology().face_vertices(g), m.topology().face_regions(g));
     let remap = m.compact();
     m.validate().unwrap();
-    let t = &m.topology;
+    let t = &m.topology();
     assert_eq!(t.euler_summary(), before);
     // The edge that split f now ends g alone: a lamina edge.
     assert!(t.is_lamina(remap.edges.get(e).unwrap()));
     let g2 = remap.faces.get(g).unwrap();
-    assert_eq!(*m.attributes.face_kind.get(g2), FaceKind::Fault);
+    assert_eq!(*m.attributes().face_kind.get(g2), FaceKind::Fault);
     let mapped: Vec<VertexId> = g_loop
         .iter()
         .map(|&v| remap.vertices.get(v).unwrap())
@@ -564,7 +565,7 @@ proptest! {
     fn random_splits_keep_the_box_valid(n in 1usize..4, ops in prop::collection::vec(op(), 1..40)) {
         let (mut m, _) = layered_box(n, None);
         for op in ops {
-            let t = &m.topology;
+            let t = &m.topology();
             match op {
                 Op::SplitEdge(i) => {
                     let es: Vec<EdgeId> = t.edges().collect();
@@ -573,7 +574,7 @@ proptest! {
                     let mid = (m.position(a).unwrap() + m.position(b).unwrap()) / 2.0;
                     let faces = t.edge_faces(e);
                     let (_, e2) = m.split_edge(e, mid).unwrap();
-                    prop_assert_eq!(m.topology.edge_faces(e2), faces);
+                    prop_assert_eq!(m.topology().edge_faces(e2), faces);
                 }
                 Op::SplitFace(f, i, k) => {
                     let fs: Vec<FaceId> = t.faces().collect();
@@ -586,7 +587,7 @@ proptest! {
                         let twice = |v| vs.iter().filter(|&&x| x == v).count() > 1;
                         let (ta, tb) = (twice(a), twice(b));
                         match m.split_face(f, a, b) {
-                            Ok((_, g)) => prop_assert_eq!(m.topology.face_regions(g), regions),
+                            Ok((_, g)) => prop_assert_eq!(m.topology().face_regions(g), regions),
                             // A merge can leave a loop through a vertex twice
                             // (a spike); such a vertex does not name a split.
                             Err(EditError::NotOnLoop { .. }) => prop_assert!(ta || tb),
@@ -605,7 +606,7 @@ proptest! {
                 }
             }
             prop_assert_eq!(m.validate(), Ok(()));
-            let s = m.topology.euler_summary();
+            let s = m.topology().euler_summary();
             prop_assert_eq!(s.box_characteristic(), 1);
             prop_assert_eq!(s.regions, n);
         }
@@ -691,7 +692,7 @@ fn checkerboard(order_seed: u64) -> (Model, [RegionId; 2], EdgeId) {
     for (lp, f, bk) in &faces {
         m.add_face(lp, *f, *bk).unwrap();
     }
-    let centre = m.topology.find_edge(id(1, 1, 0), id(1, 1, 1)).unwrap();
+    let centre = m.topology().find_edge(id(1, 1, 0), id(1, 1, 1)).unwrap();
     (m, [a, b], centre)
 }
 
@@ -699,7 +700,7 @@ fn checkerboard(order_seed: u64) -> (Model, [RegionId; 2], EdgeId) {
 fn geometric_radial_sort_settles_checkerboard_edges() {
     for seed in 0..12 {
         let (mut m, [a, b], centre) = checkerboard(seed);
-        m.topology.validate_links().unwrap();
+        m.topology().validate_links().unwrap();
         // Depending on insertion order the combinatorial rule may pair A's
         // faces across the two cubes: consistent wedges, but not an
         // embeddable partition, which the Euler count of the whole model
@@ -708,24 +709,24 @@ fn geometric_radial_sort_settles_checkerboard_edges() {
             m.validate(),
             Ok(()) | Err(TopologyError::EulerModel { .. }) | Err(TopologyError::VertexLink { .. })
         ));
-        assert_eq!(m.topology.radial_sheets(centre).len(), 4);
-        let edges: Vec<EdgeId> = m.topology.edges().collect();
+        assert_eq!(m.topology().radial_sheets(centre).len(), 4);
+        let edges: Vec<EdgeId> = m.topology().edges().collect();
         for e in edges {
             m.sort_radial(e).unwrap();
         }
         m.validate().unwrap();
         // Each region is two cubes touching along an edge: two shells.
-        assert_eq!(m.topology.region_shells(a).len(), 2);
-        assert_eq!(m.topology.region_shells(b).len(), 2);
-        let s = m.topology.euler_summary();
+        assert_eq!(m.topology().region_shells(a).len(), 2);
+        assert_eq!(m.topology().region_shells(b).len(), 2);
+        let s = m.topology().euler_summary();
         assert_eq!((s.vertices, s.edges, s.faces), (18, 33, 20));
         assert_eq!((s.box_characteristic(), s.extra_shells()), (3, 2));
         // Around the central edge the wedges alternate.
         let wedges: Vec<RegionId> = m
-            .topology
+            .topology()
             .radial_sheets(centre)
             .into_iter()
-            .map(|s| m.topology.eu_region(s))
+            .map(|s| m.topology().eu_region(s))
             .collect();
         assert!(wedges[0] != wedges[1] && wedges[0] == wedges[2] && wedges[1] == wedges[3]);
     }
@@ -864,9 +865,9 @@ proptest! {
         let (m, count) = voxel_partition(dims, &labels, true);
         prop_assert_eq!(m.validate(), Ok(()));
         // The regions' volumes sum to the block's.
-        let total: f64 = m.topology.regions().skip(1).map(|r| m.region_volume(r).unwrap()).sum();
+        let total: f64 = m.topology().regions().skip(1).map(|r| m.region_volume(r).unwrap()).sum();
         prop_assert!((total - len as f64).abs() < 1e-9);
-        let t = &m.topology;
+        let t = &m.topology();
         prop_assert_eq!(t.num_regions(), count + 1);
         prop_assert!(t.dangling_faces().is_empty());
         prop_assert!(t.lamina_edges().is_empty());
@@ -893,17 +894,22 @@ fn larger_voxel_partition_builds_and_validates() {
         .collect();
     let (mut m, count) = voxel_partition(n, &labels, true);
     m.validate().unwrap();
-    assert_eq!(m.topology.num_regions(), count + 1);
+    assert_eq!(m.topology().num_regions(), count + 1);
     // Kill the interfaces of one region with its neighbours and merge:
     // the MMT merge operator built from the Euler operators.
-    let r = m.topology.region_at(1).expect("region 1");
-    if let Some(&nb) = m.topology.region_neighbours(r).iter().find(|&&x| x != EXT) {
-        let between = m.topology.interface(r, nb);
+    let r = m.topology().region_at(1).expect("region 1");
+    if let Some(&nb) = m
+        .topology()
+        .region_neighbours(r)
+        .iter()
+        .find(|&&x| x != EXT)
+    {
+        let between = m.topology().interface(r, nb);
         m.merge_regions(r, nb).unwrap();
         m.validate().unwrap();
         m.kill_faces(&between).unwrap();
         m.validate().unwrap();
-        assert!(m.topology.interface(r, nb).is_empty());
+        assert!(m.topology().interface(r, nb).is_empty());
     }
     m.compact();
     m.validate().unwrap();

@@ -93,7 +93,7 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     if let Some(o) = &observed {
         stations.extend_from_slice(&o.stations);
     }
-    let faces = file.model().topology.num_faces();
+    let faces = file.model().topology().num_faces();
     let bar = Progress::bar(ctx, "gravity", faces as u64);
     bar.set_message(format!("faces at {} stations", stations.len()));
     let gz: Vec<f64> = model_field(

@@ -40,7 +40,7 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
 /// per formation.
 pub fn report(path: &str, file: &ModelFile) -> String {
     let m = &file.model();
-    let t = &m.topology;
+    let t = &m.topology();
     let s = t.euler_summary();
     let mut out = String::new();
     let _ = writeln!(out, "{path}: valid (format version {})", file.version());

@@ -64,7 +64,7 @@
 //! (or changed) faces: it subtracts the cached columns of the first,
 //! evaluates only the second, and adds them. Evaluation is parallel over
 //! stations (rayon). Positions are the model's local frame; stations are
-//! moved into it (`station − model.geometry.origin`) before any
+//! moved into it (`station − model.geometry().origin`) before any
 //! difference, so UTM coordinates keep their digits.
 //!
 //! ```

@@ -509,7 +509,7 @@ impl Reconstruction {
         Ok(())
     }
 
-    /// The model (local frame: `model().geometry.origin` is the frame's
+    /// The model (local frame: `model().geometry().origin` is the frame's
     /// origin).
     pub fn model(&self) -> &Model {
         &self.model

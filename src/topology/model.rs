@@ -203,18 +203,99 @@ impl Default for Attributes {
 /// ```
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Model {
-    /// Links only.
-    pub topology: Topology,
-    /// Positions and planes.
-    pub geometry: Geometry,
-    /// Formations and face kinds.
-    pub attributes: Attributes,
+    // Private: the three tables are keyed by the same handles, and the
+    // operators below keep them in step (a face added to the topology alone
+    // would have no plane and no kind). Read them through the accessors;
+    // edit through the operators, or `raw_parts_mut` and `validate`.
+    pub(crate) topology: Topology,
+    pub(crate) geometry: Geometry,
+    pub(crate) attributes: Attributes,
 }
 
 impl Model {
     /// An empty model (the exterior region only).
     pub fn new() -> Model {
         Model::default()
+    }
+
+    /// An empty model whose local frame has its origin at `origin` (user
+    /// coordinates): positions are given and read relative to it.
+    pub fn with_origin(origin: DVec3) -> Model {
+        let mut m = Model::default();
+        m.geometry.origin = origin;
+        m
+    }
+
+    /// The links: the Radial Edge topology.
+    pub fn topology(&self) -> &Topology {
+        &self.topology
+    }
+
+    /// Positions, face planes and the local frame's origin.
+    pub fn geometry(&self) -> &Geometry {
+        &self.geometry
+    }
+
+    /// Formations of the regions and kinds of the faces.
+    pub fn attributes(&self) -> &Attributes {
+        &self.attributes
+    }
+
+    /// The three tables, mutable, for repair tools and for tests that break
+    /// a model on purpose: nothing keeps them in step, so call
+    /// [`Model::validate`] afterwards.
+    pub fn raw_parts_mut(&mut self) -> (&mut Topology, &mut Geometry, &mut Attributes) {
+        (&mut self.topology, &mut self.geometry, &mut self.attributes)
+    }
+
+    /// Moves vertex `v` to `p` (local frame) and refits the planes of the
+    /// faces around it.
+    ///
+    /// ```
+    /// use glam::DVec3;
+    /// use terrane::topology::{Model, RegionId};
+    /// let mut m = Model::new();
+    /// let r = m.add_region(None);
+    /// let v: Vec<_> = [DVec3::ZERO, DVec3::X, DVec3::Y].iter().map(|&p| m.add_vertex(p)).collect();
+    /// let f = m.add_face(&v, RegionId::EXTERIOR, r).unwrap();
+    /// m.set_position(v[2], DVec3::Z).unwrap();
+    /// assert_eq!(m.geometry().planes.get(f).unwrap().normal, -DVec3::Y);
+    /// ```
+    pub fn set_position(&mut self, v: VertexId, p: DVec3) -> Result<(), EditError> {
+        if !self.topology.has_vertex(v) {
+            return Err(EditError::Dead(super::error::Entity::Vertex(v)));
+        }
+        self.geometry.positions.set(v, Some(p));
+        let mut faces: Vec<FaceId> = self
+            .topology
+            .vertex_edge_uses(v)
+            .into_iter()
+            .map(|eu| self.topology.eu_face(eu))
+            .collect();
+        faces.sort_unstable();
+        faces.dedup();
+        for f in faces {
+            self.refit_plane(f);
+        }
+        Ok(())
+    }
+
+    /// Sets the formation of region `r` (`None`: unclassified).
+    pub fn set_formation(&mut self, r: RegionId, f: Option<FormationId>) -> Result<(), EditError> {
+        if !self.topology.has_region(r) {
+            return Err(EditError::Dead(super::error::Entity::Region(r)));
+        }
+        self.attributes.region_formation.set(r, f);
+        Ok(())
+    }
+
+    /// Sets the kind of face `f`.
+    pub fn set_face_kind(&mut self, f: FaceId, kind: FaceKind) -> Result<(), EditError> {
+        if !self.topology.has_face(f) {
+            return Err(EditError::Dead(super::error::Entity::Face(f)));
+        }
+        self.attributes.face_kind.set(f, kind);
+        Ok(())
     }
 
     /// A new vertex at `p`.
@@ -233,8 +314,7 @@ impl Model {
     ///
     /// ```
     /// # use glam::DVec3;
-    /// let mut m = terrane::topology::Model::new();
-    /// m.geometry.origin = DVec3::new(500_000.0, 6_000_000.0, 0.0);
+    /// let mut m = terrane::topology::Model::with_origin(DVec3::new(500_000.0, 6_000_000.0, 0.0));
     /// let v = m.add_vertex(DVec3::new(1.5, -2.0, 3.0));
     /// assert_eq!(m.world_position(v), Some(DVec3::new(500_001.5, 5_999_998.0, 3.0)));
     /// ```
@@ -365,7 +445,7 @@ impl Model {
     /// for f in [[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]] {
     ///     m.add_face(&[v[f[0]], v[f[1]], v[f[2]]], RegionId::EXTERIOR, r).unwrap();
     /// }
-    /// let e = m.topology.find_edge(v[0], v[1]).unwrap();
+    /// let e = m.topology().find_edge(v[0], v[1]).unwrap();
     /// m.sort_radial(e).unwrap();
     /// m.validate().unwrap();
     /// ```

@@ -69,7 +69,7 @@ pub enum Stage {
 /// let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/project.toml");
 /// let project = Project::open(&path).unwrap();
 /// let model = project.build(&BuildOptions::default()).unwrap();
-/// assert!(model.topology().topology.num_regions() > 2);
+/// assert!(model.topology().topology().num_regions() > 2);
 /// ```
 #[derive(Clone, Debug)]
 pub struct Project {

@@ -36,8 +36,7 @@ pub fn formations() -> FormationTable {
 /// vertical fault quad floating inside the upper layer.
 /// Returns the model and its regions `(lower, upper)`.
 pub fn layered_box(with_fault: bool) -> (Model, RegionId, RegionId) {
-    let mut m = Model::new();
-    m.geometry.origin = ORIGIN;
+    let mut m = Model::with_origin(ORIGIN);
     let lower = m.add_region(Some(FormationId(0)));
     let upper = m.add_region(Some(FormationId(1)));
     let ext = RegionId::EXTERIOR;

@@ -14,8 +14,7 @@ pub fn voxel_model(
     origin: DVec3,
     formation: impl Fn(usize, usize, usize) -> FormationId,
 ) -> Model {
-    let mut m = Model::new();
-    m.geometry.origin = origin;
+    let mut m = Model::with_origin(origin);
     let idx = |i: usize, j: usize, k: usize| (k * (n + 1) + j) * (n + 1) + i;
     let mut v = Vec::new();
     for k in 0..=n {
