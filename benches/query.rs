@@ -9,28 +9,20 @@
 //! ratio. `TERRANE_BENCH_RESOLUTION` (m, default 1000: the demo's model)
 //! and `TERRANE_BENCH_POINTS` (default 10^6) change the sizes.
 
+#[path = "support/demo.rs"]
+mod demo;
+use demo::{env, raw_demo};
+
 use criterion::{criterion_group, criterion_main, Criterion};
 use glam::DVec3;
 use std::time::Instant;
-use terrane::demo::cadomian;
 use terrane::demo::truth::Rng;
-use terrane::discretize::discretize;
 use terrane::query::ModelLocator;
-use terrane::reconstruct::{reconstruct, Config};
-
-fn env(name: &str, default: f64) -> f64 {
-    std::env::var(name)
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
-}
 
 fn bench(c: &mut Criterion) {
     let res = env("TERRANE_BENCH_RESOLUTION", 1000.0);
     let n = env("TERRANE_BENCH_POINTS", 1e6) as usize;
-    let d = discretize(&cadomian::data(res), &cadomian::config(res)).unwrap();
-    let b = cadomian::extent().bounds;
-    let r = reconstruct(&d.sites, &d.formations, &b, &Config::default()).unwrap();
+    let (r, b) = raw_demo(res);
     let t = Instant::now();
     let loc = ModelLocator::new(r.model(), r.formations(), &b).unwrap();
     println!(

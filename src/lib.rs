@@ -53,6 +53,7 @@ pub mod demo;
 pub mod discretize;
 pub mod geom;
 pub mod gravity;
+pub mod grid;
 pub mod io;
 /// Tetrahedral meshes of regions (TetGen | pure conforming Delaunay), quality, smoothing, ordering.
 pub mod mesh;

@@ -36,6 +36,7 @@ mod cli {
     pub mod demo;
     pub mod export;
     pub mod gravity;
+    pub mod grid;
     pub mod info;
     pub mod locate;
     pub mod mesh;
@@ -68,6 +69,7 @@ Examples:
   terrane export run1/ --format vtu -o m.vtu    open it in ParaView
   terrane gravity run1/ --stations grid:41,25   gravity anomaly map (gravity/gz.png)
   terrane locate run1/ wells.csv                formation at each point
+  terrane grid run1/ --cells 200,120,60 -o g.vti   voxel grid (vti/vtr/voxet/csv/npy)
   terrane mesh run1/ --quality 1.4 -o mesh/     tetrahedral mesh (mesh.vtu, mesh.so)
   terrane section run1/ --plane y=5410000       cross-section PNG (section.png)
 
@@ -107,6 +109,10 @@ enum Command {
     /// formula) at stations, its misfit against an observed anomaly, and
     /// PNG maps.
     Gravity(cli::gravity::Args),
+    /// Label a regular or rectilinear grid of a saved model (formation,
+    /// region, volume fractions, density; masks) and write it as VTK
+    /// ImageData/RectilinearGrid, GOCAD Voxet, CSV or NumPy.
+    Grid(cli::grid::Args),
     /// Give the formation and region at points read from a CSV (x,y,z),
     /// with the distance to and the provenance of the nearest site.
     Locate(cli::locate::Args),
@@ -131,6 +137,7 @@ fn dispatch(command: Command, ctx: &Context) -> Result<(), CliError> {
         Command::Validate(a) => cli::validate::run(a, ctx),
         Command::Export(a) => cli::export::run(a, ctx),
         Command::Gravity(a) => cli::gravity::run(a, ctx),
+        Command::Grid(a) => cli::grid::run(a, ctx),
         Command::Locate(a) => cli::locate::run(a, ctx),
         Command::Mesh(a) => cli::mesh::run(a, ctx),
         Command::Section(a) => cli::section::run(a, ctx),

@@ -7,7 +7,10 @@
 
 #[path = "support/cli.rs"]
 mod cli;
+#[path = "support/winding.rs"]
+mod winding;
 use cli::terrane;
+use winding::{judged_region, oriented_triangles};
 
 use std::path::PathBuf;
 
@@ -19,50 +22,10 @@ use terrane::discretize::discretize;
 use terrane::model_file::{save_model_dir, ModelFile, NativeFormat};
 use terrane::reconstruct::{reconstruct, Config};
 use terrane::smooth::{smooth, SmoothConfig};
-use terrane::topology::{Model, RegionId};
+use terrane::topology::RegionId;
 
 fn scratch(name: &str) -> PathBuf {
     cli::scratch("brep", name)
-}
-
-/// Every face as fan triangles with the regions in front of (the side
-/// its loop's normal points to) and behind it.
-fn oriented_triangles(m: &Model) -> Vec<([DVec3; 3], RegionId, RegionId)> {
-    let mut out = Vec::new();
-    for f in m.topology().faces() {
-        let ring: Vec<DVec3> = m.topology().face_loops(f)[0]
-            .iter()
-            .map(|&v| m.world_position(v).unwrap())
-            .collect();
-        let (front, back) = m.topology().face_regions(f);
-        for i in 1..ring.len() - 1 {
-            out.push(([ring[0], ring[i], ring[i + 1]], front, back));
-        }
-    }
-    out
-}
-
-/// Solid angle of triangle `t` seen from `p` (Van Oosterom & Strackee
-/// 1983), positive when its normal points away from `p`.
-fn solid_angle(t: &[DVec3; 3], p: DVec3) -> f64 {
-    let (a, b, c) = (t[0] - p, t[1] - p, t[2] - p);
-    let (la, lb, lc) = (a.length(), b.length(), c.length());
-    let det = a.dot(b.cross(c));
-    let den = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
-    2.0 * det.atan2(den)
-}
-
-/// The winding number of each region's boundary around `p`: 1 inside
-/// the region, 0 outside (regions indexed by handle).
-fn winding(tris: &[([DVec3; 3], RegionId, RegionId)], regions: usize, p: DVec3) -> Vec<f64> {
-    let mut w = vec![0.0; regions];
-    for (t, front, back) in tris {
-        let o = solid_angle(t, p) / (4.0 * std::f64::consts::PI);
-        // The normal points out of `back` and into `front`.
-        w[back.index()] += o;
-        w[front.index()] -= o;
-    }
-    w
 }
 
 #[test]
@@ -117,33 +80,9 @@ fn locate_and_section_answer_for_the_smoothed_model() {
     // around the point, else the exterior (air); points within reach of
     // a face (a winding number not near 0 or 1) are not judged.
     let tris = oriented_triangles(&smoothed);
-    let n_regions = smoothed
-        .topology()
-        .regions()
-        .map(|g| g.index() + 1)
-        .max()
-        .unwrap();
     let judged: Vec<Option<RegionId>> = pts
         .par_iter()
-        .map(|&p| {
-            let w = winding(&tris, n_regions, p);
-            let rock: Vec<_> = smoothed
-                .topology()
-                .regions()
-                .filter(|&g| g != RegionId::EXTERIOR)
-                .collect();
-            if rock
-                .iter()
-                .any(|g| w[g.index()] > 0.02 && w[g.index()] < 0.98)
-            {
-                return None;
-            }
-            Some(
-                rock.into_iter()
-                    .find(|g| w[g.index()] >= 0.98)
-                    .unwrap_or(RegionId::EXTERIOR),
-            )
-        })
+        .map(|&p| judged_region(&smoothed, &tris, p))
         .collect();
     let raw = r.locate_many(&pts);
     let name = |f| r.formations().get(f).unwrap().name.clone();

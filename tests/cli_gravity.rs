@@ -7,6 +7,8 @@ mod cli;
 use cli::terrane_in as terrane;
 
 mod export_fixtures;
+#[path = "support/vtk.rs"]
+mod vtk;
 
 use export_fixtures::{model_file, temp_dir, ORIGIN};
 use glam::DVec3;
@@ -97,6 +99,56 @@ fn a_grid_gives_the_csv_the_map_and_the_exact_anomaly() {
     assert!(want.iter().all(|&g| g < 0.0));
     let png = std::fs::read(dir.join("g/gz.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `cells:NX,NY,NZ` puts a station at each cell centre of a 3-D grid
+/// over the model box — inside the bodies too — and writes the field as
+/// a VTK image; the values are the cuboids' closed form.
+#[test]
+fn a_grid_of_cells_gives_the_field_inside_the_model() {
+    let dir = temp_dir("cli-gravity-cells");
+    save_model_dir(&dir.join("run1"), &model_file(true), NativeFormat::Json).unwrap();
+    ok(&terrane(
+        &["gravity", "run1", "--stations", "cells:3,3,4", "-o", "g"],
+        &dir,
+    ));
+    let r = rows(&dir.join("g/gravity.csv"), "x,y,z,gz");
+    assert_eq!(r.len(), 36);
+    let stations: Vec<DVec3> = r.iter().map(|v| DVec3::new(v[0], v[1], v[2])).collect();
+    // Centres, x fastest, then y, then z.
+    let d = DVec3::new(4.0 / 3.0, 4.0 / 3.0, 0.5);
+    assert!((stations[0] - (ORIGIN + 0.5 * d)).length() < 1e-9);
+    assert!((stations[1] - (ORIGIN + DVec3::new(1.5, 0.5, 0.5) * d)).length() < 1e-9);
+    assert!((stations[35] - (ORIGIN + DVec3::new(2.5, 2.5, 3.5) * d)).length() < 1e-9);
+    let want = reference_model().gz(&stations);
+    for (v, w) in r.iter().zip(&want) {
+        assert_close(v[3], *w);
+    }
+    // The image: one cell per station, gz, gx, gy as f32.
+    let (els, appended) = vtk::parse_vtk(&dir.join("g/gravity.vti"));
+    assert_eq!(
+        vtk::element(&els, "ImageData").attrs["WholeExtent"],
+        "0 3 0 3 0 4"
+    );
+    let (gz, ty, count) = vtk::block(&els, &appended, "gz");
+    assert_eq!((ty.as_str(), count), ("Float32", 36));
+    for (g, w) in vtk::f32s(gz).iter().zip(&want) {
+        let g = *g as f64;
+        assert!((g - w).abs() <= 1e-6 * w.abs().max(1e-3), "{g} vs {w}");
+    }
+    for name in ["gx", "gy"] {
+        assert_eq!(vtk::block(&els, &appended, name).2, 36);
+    }
+    assert_eq!(&std::fs::read(dir.join("g/gz.png")).unwrap()[1..4], b"PNG");
+    // Its errors name the layout.
+    user_error(
+        &terrane(
+            &["gravity", "run1", "--stations", "cells:3,3", "-o", "g"],
+            &dir,
+        ),
+        &["cells:3,3", "2 numbers after `cells:`"],
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -29,6 +29,10 @@ Stations (--stations):
                                       CLEARANCE m above it (default 1)
   ground:NX,NY[,CLEARANCE]            the grid over the box on the model's own ground (the
                                       exact top of its rock), CLEARANCE m above it (default 1)
+  cells:NX,NY,NZ[,XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX]
+  spacing:DX,DY,DZ[,XMIN,…]           the centres of a 3-D grid of cells (as `terrane grid
+                                      --cells/--spacing --box`): also writes gravity.vti
+                                      (gz, gx, gy per cell); the map shows its top layer
   csv:FILE                            a list with columns x,y,z
 With --observed and no --stations, the anomaly is computed at the observed
 stations only.
@@ -40,6 +44,7 @@ Units: coordinates in metres, densities in kg/m3 (the formation table's
 Writes into the directory -o:
   gravity.csv    x,y,z,gz (+ gz_obs,residual at observed stations)
   gz.png         map of the computed anomaly
+  gravity.vti    the field on a grid of cells    (with --stations cells:/spacing:)
   observed.png   map of the observed anomaly   (with --observed)
   residual.png   map of observed - computed    (with --observed)
 
@@ -96,16 +101,14 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     let faces = file.model().topology().num_faces();
     let bar = Progress::bar(ctx, "gravity", faces as u64);
     bar.set_message(format!("faces at {} stations", stations.len()));
-    let gz: Vec<f64> = model_field(
+    let fields = model_field(
         file.model(),
         file.formations(),
         args.reference_density,
         &stations,
         &mut |done, _| bar.set_position(done as u64),
-    )?
-    .iter()
-    .map(Field::gz)
-    .collect();
+    )?;
+    let gz: Vec<f64> = fields.iter().map(Field::gz).collect();
     bar.finish(format!("{faces} faces × {} stations", stations.len()));
     let (gz_layout, gz_obs_at) = gz.split_at(layout.len());
 
@@ -137,9 +140,30 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     };
     written.push(csv);
 
-    let title = format!("Computed anomaly, {}", file.name());
+    let mut title = format!("Computed anomaly, {}", file.name());
+    let cells = match &spec {
+        Some(s) => s.cells(b)?,
+        None => None,
+    };
+    // A grid of cells: its field as a .vti, its top layer as the map.
+    let map_values = match &cells {
+        Some(c) => {
+            written.push(cell_field(
+                &args.out,
+                c,
+                &fields[..layout.len()],
+                file.name(),
+            )?);
+            let [nx, ny, nz] = c.cells();
+            if nz > 1 {
+                title = format!("{title}, top layer z = {:.0} m", c.centres(2)[nz - 1]);
+            }
+            gz_layout[(nz - 1) * nx * ny..].to_vec()
+        }
+        None => gz_layout.to_vec(),
+    };
     let computed_map = match grid {
-        Some(grid) => MapGrid::new(grid, gz_layout.to_vec())?,
+        Some(grid) => MapGrid::new(grid, map_values)?,
         None if !layout.is_empty() => scattered(&layout, gz_layout)?,
         None => scattered(&stations, &gz)?,
     };
@@ -193,6 +217,35 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
         ctx.say(format!("wrote {}", p.display()));
     }
     Ok(())
+}
+
+/// Writes the field at the centres of a grid of cells as `gravity.vti`
+/// (cell data gz, gx, gy in mGal; gz positive down).
+fn cell_field(
+    dir: &Path,
+    cells: &terrane::grid::GridSpec,
+    fields: &[Field],
+    name: &str,
+) -> Result<PathBuf, CliError> {
+    use terrane::io::grid_export::{GridArray, GridExport, GridValues};
+    let array = |n: &str, f: &dyn Fn(&Field) -> f64| GridArray {
+        name: n.into(),
+        values: GridValues::F32(fields.iter().map(|x| f(x) as f32).collect()),
+    };
+    let export = GridExport {
+        name: name.to_string(),
+        edges: [0, 1, 2].map(|a| cells.edges(a).to_vec()),
+        spacing: cells.spacing(),
+        arrays: vec![
+            array("gz", &|f| f.gz()),
+            array("gx", &|f| f.g.x),
+            array("gy", &|f| f.g.y),
+        ],
+        legend: Default::default(),
+        densities: Vec::new(),
+    };
+    let path = dir.join("gravity.vti");
+    terrane::io::vtk_xml::write_vti(&path, &export).map_err(CliError::user)
 }
 
 /// Writes one map PNG into `dir`.

@@ -188,6 +188,11 @@ pub fn read_stations_str(file: &str, text: &str) -> Result<Vec<DVec3>, GravityEr
 /// * `ground:NX,NY[,CLEARANCE]` — the grid spanning the model box on the
 ///   model's own ground (the exact top of its rock), `CLEARANCE` m above
 ///   it (default 1 m); it needs the model ([`StationSpec::stations_on`]);
+/// * `cells:NX,NY,NZ[,XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX]` or
+///   `spacing:DX,DY,DZ[,…]` — the centres of a 3-D grid of cells, the
+///   grid specification of `terrane grid` ([`crate::grid::GridRequest`]),
+///   x fastest then y then z (the field inside and around the model, for
+///   other geophysics codes or a `.vti`); the map is of its top layer;
 /// * `csv:FILE` — a list `x,y,z` ([`read_stations`]).
 ///
 /// ```
@@ -223,6 +228,8 @@ pub enum StationSpec {
         /// Height above the ground, m.
         clearance: f64,
     },
+    /// The centres of a grid of cells (3-D).
+    Cells(crate::grid::GridRequest),
     /// Stations listed in a CSV file.
     Csv(std::path::PathBuf),
 }
@@ -232,7 +239,7 @@ pub enum StationSpec {
 pub type Ground<'a> = dyn Fn(&[DVec2]) -> Option<Vec<Option<f64>>> + 'a;
 
 /// The forms [`StationSpec`] accepts, for error messages.
-const SPEC_FORMS: &str = "grid:NX,NY | grid:NX,NY,Z | grid:XMIN,YMIN,XMAX,YMAX,NX,NY,Z | dem:FILE,NX,NY[,CLEARANCE] | ground:NX,NY[,CLEARANCE] | csv:FILE";
+const SPEC_FORMS: &str = "grid:NX,NY | grid:NX,NY,Z | grid:XMIN,YMIN,XMAX,YMAX,NX,NY,Z | dem:FILE,NX,NY[,CLEARANCE] | ground:NX,NY[,CLEARANCE] | cells:NX,NY,NZ[,XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX] | spacing:DX,DY,DZ[,…] | csv:FILE";
 
 impl std::str::FromStr for StationSpec {
     type Err = GravityError;
@@ -320,6 +327,12 @@ impl std::str::FromStr for StationSpec {
                     ))),
                 }
             }
+            "cells" | "spacing" => s
+                .parse::<crate::grid::GridRequest>()
+                .map(StationSpec::Cells)
+                .map_err(|e| GravityError::Parameter {
+                    what: format!("--stations `{s}`: {e}"),
+                }),
             "csv" if !rest.is_empty() => Ok(StationSpec::Csv(rest.into())),
             "csv" => Err(bad("no file after `csv:`".into())),
             other => Err(bad(format!("unknown layout kind `{other}`"))),
@@ -402,9 +415,56 @@ impl StationSpec {
                     .collect::<Result<Vec<_>, _>>()?;
                 Ok((stations, Some(g)))
             }
+            StationSpec::Cells(req) => {
+                let spec = cell_grid(req, bounds)?;
+                let [nx, ny, nz] = spec.cells();
+                let mut out = Vec::with_capacity(spec.len());
+                for k in 0..nz {
+                    for j in 0..ny {
+                        for i in 0..nx {
+                            out.push(spec.centre(i, j, k));
+                        }
+                    }
+                }
+                let (xs, ys) = (spec.centres(0), spec.centres(1));
+                let step = |c: &[f64], e: &[f64]| {
+                    if c.len() > 1 {
+                        c[1] - c[0]
+                    } else {
+                        e[1] - e[0]
+                    }
+                };
+                let top = StationGrid::new(
+                    [xs[0], ys[0]],
+                    [step(&xs, spec.edges(0)), step(&ys, spec.edges(1))],
+                    [nx, ny],
+                )?;
+                Ok((out, Some(top)))
+            }
             StationSpec::Csv(file) => Ok((read_stations(file)?, None)),
         }
     }
+
+    /// The grid of cells of a `cells:` or `spacing:` layout over the
+    /// model box `bounds`, `None` for the other layouts.
+    pub fn cells(
+        &self,
+        bounds: &crate::geom::Aabb,
+    ) -> Result<Option<crate::grid::GridSpec>, GravityError> {
+        match self {
+            StationSpec::Cells(req) => cell_grid(req, bounds).map(Some),
+            _ => Ok(None),
+        }
+    }
+}
+
+fn cell_grid(
+    req: &crate::grid::GridRequest,
+    bounds: &crate::geom::Aabb,
+) -> Result<crate::grid::GridSpec, GravityError> {
+    req.spec(bounds).map_err(|e| GravityError::Parameter {
+        what: format!("--stations: {e}"),
+    })
 }
 
 #[cfg(test)]
@@ -471,6 +531,10 @@ mod tests {
             "csv:",
             "stations",
             "ring:1,2",
+            "cells:4,3",
+            "cells:0,3,2",
+            "spacing:1,1,x",
+            "cells:2,2,2,0,0,0,1,1",
         ] {
             let e = p(bad).unwrap_err().to_string();
             assert!(e.starts_with(&format!("--stations `{bad}`")), "{e}");
@@ -501,5 +565,21 @@ mod tests {
         let (s, _) = spec.stations(&b, 0.0).unwrap();
         assert!(s.iter().all(|p| p.z == 35.0), "{s:?}");
         std::fs::remove_dir_all(&dir).unwrap();
+        // The centres of a grid of cells, x fastest; the map grid is the
+        // plan of one layer.
+        let spec: StationSpec = "cells:2,4,7".parse().unwrap();
+        let (s, g) = spec.stations(&b, 0.0).unwrap();
+        assert_eq!(s.len(), 56);
+        assert_eq!(s[0].to_array(), [525.0, 1025.0, -45.0]);
+        assert_eq!(s[1].to_array(), [575.0, 1025.0, -45.0]);
+        assert_eq!(s[55].to_array(), [575.0, 1175.0, 15.0]);
+        let g = g.unwrap();
+        assert_eq!(
+            (g.origin, g.spacing, g.counts),
+            ([525.0, 1025.0], [50.0, 50.0], [2, 4])
+        );
+        assert_eq!(spec.cells(&b).unwrap().unwrap().cells(), [2, 4, 7]);
+        let spec: StationSpec = "spacing:50,50,10,0,0,0,100,100,10".parse().unwrap();
+        assert_eq!(spec.stations(&b, 0.0).unwrap().0.len(), 4);
     }
 }

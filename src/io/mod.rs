@@ -14,6 +14,7 @@
 //! | STL ([`stl`]) | — | [`stl::write_stl`], [`stl::write_stl_per_region`] |
 //! | drill holes ([`drillhole`]) | [`drillhole::read_drillholes`] | — |
 //! | ESRI ASCII grid ([`asc`]) | [`asc::read_asc`] | — |
+//! | labelled grids ([`grid_export`]) | — | [`grid_export::write_grid`]: [`vtk_xml::write_vti`], [`vtk_xml::write_vtr`], [`voxet::write_voxet`], [`npy::write_npy_set`], [`grid_export::write_grid_csv`] (+ legend) |
 //! | query points `id,x,y,z` ([`points`]) | [`points::read_points`] | — |
 //!
 //! Writers of model outputs read the neutral structures of [`export`]
@@ -39,7 +40,9 @@ pub mod error;
 pub mod export;
 pub mod gempy;
 pub mod gocad;
+pub mod grid_export;
 pub mod loopstructural;
+pub mod npy;
 pub mod obj;
 pub mod plg;
 pub mod points;
@@ -47,6 +50,7 @@ pub mod points;
 pub mod project;
 pub mod stl;
 mod table;
+pub mod voxet;
 pub mod vrml;
 pub mod vtk_legacy;
 pub mod vtk_xml;

@@ -21,6 +21,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use super::export::{write_file, ExportError, Legend, SurfaceExport, SurfaceKind, VolumeExport};
+use super::grid_export::{GridExport, GridValues};
 
 /// VTK cell type codes.
 const VTK_TRIANGLE: u8 = 5;
@@ -30,6 +31,7 @@ const VTK_TETRA: u8 = 10;
 /// The values of one `DataArray`.
 enum Values {
     F64(Vec<f64>),
+    F32(Vec<f32>),
     I32(Vec<i32>),
     I64(Vec<i64>),
     U8(Vec<u8>),
@@ -39,6 +41,7 @@ impl Values {
     fn vtk_type(&self) -> &'static str {
         match self {
             Values::F64(_) => "Float64",
+            Values::F32(_) => "Float32",
             Values::I32(_) => "Int32",
             Values::I64(_) => "Int64",
             Values::U8(_) => "UInt8",
@@ -48,6 +51,7 @@ impl Values {
     fn bytes(&self) -> Vec<u8> {
         match self {
             Values::F64(v) => v.iter().flat_map(|x| x.to_le_bytes()).collect(),
+            Values::F32(v) => v.iter().flat_map(|x| x.to_le_bytes()).collect(),
             Values::I32(v) => v.iter().flat_map(|x| x.to_le_bytes()).collect(),
             Values::I64(v) => v.iter().flat_map(|x| x.to_le_bytes()).collect(),
             Values::U8(v) => v.clone(),
@@ -56,14 +60,14 @@ impl Values {
 }
 
 struct Array {
-    name: &'static str,
+    name: String,
     components: usize,
     values: Values,
 }
 
-fn array(name: &'static str, values: Values) -> Array {
+fn array(name: impl Into<String>, values: Values) -> Array {
     Array {
-        name,
+        name: name.into(),
         components: 1,
         values,
     }
@@ -98,7 +102,7 @@ impl Doc {
         self.xml.push_str(&format!(
             "{indent}<DataArray type=\"{}\" Name=\"{}\" NumberOfComponents=\"{}\" format=\"appended\" offset=\"{}\"/>\n",
             a.values.vtk_type(),
-            a.name,
+            xml_attr(&a.name),
             a.components,
             self.appended.len()
         ));
@@ -108,11 +112,16 @@ impl Doc {
     }
 
     fn section(&mut self, tag: &str, arrays: &[Array]) {
-        self.xml.push_str(&format!("      <{tag}>\n"));
+        self.section_tagged(tag, tag, arrays);
+    }
+
+    /// A section whose opening tag carries attributes.
+    fn section_tagged(&mut self, open: &str, close: &str, arrays: &[Array]) {
+        self.xml.push_str(&format!("      <{open}>\n"));
         for a in arrays {
             self.data_array("        ", a);
         }
-        self.xml.push_str(&format!("      </{tag}>\n"));
+        self.xml.push_str(&format!("      </{close}>\n"));
     }
 
     fn write(&self, w: &mut impl Write) -> std::io::Result<()> {
@@ -125,7 +134,7 @@ impl Doc {
 
 fn points_array(points: &[glam::DVec3]) -> Array {
     Array {
-        name: "Points",
+        name: "Points".into(),
         components: 3,
         values: Values::F64(points.iter().flat_map(|p| p.to_array()).collect()),
     }
@@ -297,6 +306,74 @@ pub fn write_vtp(path: &Path, s: &SurfaceExport) -> Result<PathBuf, ExportError>
     d.section("CellData", &surface_cell_data(s));
     d.xml.push_str("    </Piece>\n  </PolyData>\n");
     write_file(path, |w| d.write(w))
+}
+
+fn grid_cell_data(g: &GridExport) -> Vec<Array> {
+    g.arrays
+        .iter()
+        .map(|a| {
+            let v = match &a.values {
+                GridValues::I32(v) => Values::I32(v.clone()),
+                GridValues::F32(v) => Values::F32(v.clone()),
+            };
+            array(a.name.clone(), v)
+        })
+        .collect()
+}
+
+fn extent(g: &GridExport) -> String {
+    let [nx, ny, nz] = g.cells();
+    format!("0 {nx} 0 {ny} 0 {nz}")
+}
+
+/// Writes a regular grid as VTK XML `ImageData` (`.vti`): one cell per
+/// grid cell, its properties as cell data (`formation` the active
+/// scalars; `-1` and NaN for no data), the formation names in the
+/// comment at the top (and in the legend file beside it, see
+/// [`super::grid_export::write_grid`]).
+pub fn write_vti(path: &Path, g: &GridExport) -> Result<PathBuf, ExportError> {
+    g.check()?;
+    let d = g.regular("VTK ImageData (.vti)")?;
+    let o = g.origin();
+    let mut doc = Doc::new("ImageData", &g.legend);
+    let ext = extent(g);
+    doc.xml.push_str(&format!(
+        "  <ImageData WholeExtent=\"{ext}\" Origin=\"{} {} {}\" Spacing=\"{} {} {}\">\n    <Piece Extent=\"{ext}\">\n",
+        o.x, o.y, o.z, d.x, d.y, d.z
+    ));
+    let cells = grid_cell_data(g);
+    let tag = match cells.first() {
+        Some(a) => format!("CellData Scalars=\"{}\"", xml_attr(&a.name)),
+        None => "CellData".into(),
+    };
+    doc.section_tagged(&tag, "CellData", &cells);
+    doc.xml.push_str("    </Piece>\n  </ImageData>\n");
+    write_file(path, |w| doc.write(w))
+}
+
+/// Writes a grid (regular or not) as VTK XML `RectilinearGrid` (`.vtr`):
+/// the cell edges as `Float64` coordinates, the properties as cell data.
+pub fn write_vtr(path: &Path, g: &GridExport) -> Result<PathBuf, ExportError> {
+    g.check()?;
+    let mut doc = Doc::new("RectilinearGrid", &g.legend);
+    let ext = extent(g);
+    doc.xml.push_str(&format!(
+        "  <RectilinearGrid WholeExtent=\"{ext}\">\n    <Piece Extent=\"{ext}\">\n"
+    ));
+    let cells = grid_cell_data(g);
+    let tag = match cells.first() {
+        Some(a) => format!("CellData Scalars=\"{}\"", xml_attr(&a.name)),
+        None => "CellData".into(),
+    };
+    doc.section_tagged(&tag, "CellData", &cells);
+    let coords: Vec<Array> = ["x", "y", "z"]
+        .iter()
+        .zip(&g.edges)
+        .map(|(n, e)| array(*n, Values::F64(e.clone())))
+        .collect();
+    doc.section("Coordinates", &coords);
+    doc.xml.push_str("    </Piece>\n  </RectilinearGrid>\n");
+    write_file(path, |w| doc.write(w))
 }
 
 fn xml_attr(s: &str) -> String {

@@ -69,6 +69,20 @@ pub struct Crossing {
     slope: [f64; 2],
 }
 
+impl Crossing {
+    /// A crossing with no slope (tests of code that walks crossings).
+    #[cfg(test)]
+    pub(crate) fn new(z: f64, face: FaceId, below: RegionId, above: RegionId) -> Crossing {
+        Crossing {
+            z,
+            face,
+            below,
+            above,
+            slope: [0.0; 2],
+        }
+    }
+}
+
 /// A triangle with its projection counter-clockwise seen from above.
 #[derive(Clone, Copy, Debug)]
 struct Tri {

@@ -108,7 +108,9 @@ impl ModelLocator {
         &self.columns
     }
 
-    fn location(&self, region: RegionId) -> Location {
+    /// The location of a region: the region with its formation (the
+    /// air for the exterior, when the table has one).
+    pub fn location(&self, region: RegionId) -> Location {
         Location {
             region,
             formation: self.region_formation.get(region.index()).copied().flatten(),
@@ -116,7 +118,7 @@ impl ModelLocator {
     }
 
     /// Is `region` rock (neither the exterior nor an exterior formation)?
-    fn is_rock(&self, region: RegionId) -> bool {
+    pub fn is_rock(&self, region: RegionId) -> bool {
         region != RegionId::EXTERIOR
             && self
                 .location(region)

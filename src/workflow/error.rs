@@ -69,6 +69,9 @@ pub enum Error {
     /// The model's faces cannot be prepared for point location.
     #[error(transparent)]
     Query(#[from] QueryError),
+    /// A grid of the model (its geometry, a mask, a missing density).
+    #[error(transparent)]
+    Grid(#[from] crate::grid::GridError),
     /// A picture.
     #[error(transparent)]
     Section(#[from] SectionError),

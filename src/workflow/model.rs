@@ -251,6 +251,17 @@ impl Model {
         Ok(self.locator()?.locate(points))
     }
 
+    /// The grid `spec` labelled from this model's faces (region and
+    /// formation at each cell centre, optionally volume fractions): one
+    /// vertical ray per column of cells.
+    pub fn grid(
+        &self,
+        spec: &crate::grid::GridSpec,
+        opts: &crate::grid::LabelOptions,
+    ) -> Result<crate::grid::Grid, Error> {
+        Ok(crate::grid::label(self.locator()?, spec, opts)?)
+    }
+
     /// A picture of a vertical section or horizontal slice.
     pub fn section(&self, plane: &SectionPlane, opts: &SectionOptions) -> Result<Image, Error> {
         Ok(crate::section::render(self.locator()?, plane, opts)?)
