@@ -7,49 +7,23 @@
 
 #[path = "support/cli.rs"]
 mod cli;
+#[path = "support/fixtures.rs"]
+mod fixtures;
+use fixtures::{height, slanted, small_demo, CUT};
 #[path = "support/vtk.rs"]
 mod vtk;
 #[path = "support/winding.rs"]
 mod winding;
 
-use glam::{DVec2, DVec3};
+use glam::DVec3;
 use rayon::prelude::*;
 use terrane::data::{Formation, FormationTable};
 use terrane::geom::Aabb;
 use terrane::grid::{label, ExportOptions, Grid, GridError, GridSpec, LabelOptions, MaskExpr};
 use terrane::io::grid_export::{write_grid, GridExport, GridFormat};
-use terrane::mesh::testing::{prism_stack, Surface};
 use terrane::model_file::{save_model_dir, ModelFile, NativeFormat};
 use terrane::query::ModelLocator;
-use terrane::topology::{Model, RegionId};
-
-/// The contact `z = −250 + 0.15 x − 0.1 y` between `Lower` (below) and
-/// `Upper` in the box [0, 1000] × [0, 600] × [−500, 0].
-const CUT: Surface = Surface {
-    a: -250.0,
-    b: 0.15,
-    c: -0.1,
-};
-
-fn slanted() -> (Model, FormationTable, Aabb) {
-    let foot =
-        [(0.0, 0.0), (1000.0, 0.0), (1000.0, 600.0), (0.0, 600.0)].map(|(x, y)| DVec2::new(x, y));
-    let (m, _) = prism_stack(&foot, &[Surface::flat(-500.0), CUT, Surface::flat(0.0)]);
-    let mut t = FormationTable::new();
-    t.insert(Formation::new("Lower").with_density(2800.0))
-        .unwrap();
-    t.insert(Formation::new("Upper").with_density(2600.0))
-        .unwrap();
-    let b = Aabb {
-        min: DVec3::new(0.0, 0.0, -500.0),
-        max: DVec3::new(1000.0, 600.0, 0.0),
-    };
-    (m, t, b)
-}
-
-fn height(x: f64, y: f64) -> f64 {
-    CUT.a + CUT.b * x + CUT.c * y
-}
+use terrane::topology::RegionId;
 
 fn check_labels_against_the_plane(g: &Grid, b: &Aabb) -> usize {
     let spec = g.spec();
@@ -271,13 +245,7 @@ fn masks_select_regions_formations_and_layers() {
 
 #[test]
 fn the_demo_grid_agrees_with_point_location_and_the_winding_number() {
-    use terrane::demo::cadomian;
-    use terrane::discretize::discretize;
-    use terrane::reconstruct::{reconstruct, Config};
-    let res = cadomian::SMALL_RESOLUTION;
-    let d = discretize(&cadomian::data(res), &cadomian::config(res)).unwrap();
-    let b = cadomian::extent().bounds;
-    let r = reconstruct(&d.sites, &d.formations, &b, &Config::default()).unwrap();
+    let (r, b) = small_demo();
     let model = r.model();
     let loc = ModelLocator::new(model, r.formations(), &b).unwrap();
     let spec = GridSpec::regular(&b, [48, 32, 24]).unwrap();

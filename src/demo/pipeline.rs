@@ -335,7 +335,10 @@ pub fn run_with_progress(
     let overview = out.join("overview.png");
     // The picture of the model written (smoothed when it was smoothed).
     let loc = crate::query::ModelLocator::new(&file.model, &r.formations, &bounds)?;
-    crate::section::write_png(&overview, &crate::section::overview(&loc, 640)?)?;
+    crate::section::write_png(
+        &overview,
+        &crate::section::overview(&loc, &file.model, 640)?,
+    )?;
     files.push(overview);
     lap("write", &mut timings);
     let lo = gz.iter().copied().fold(f64::INFINITY, f64::min);

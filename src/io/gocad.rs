@@ -702,6 +702,89 @@ pub fn write_gocad_traces(
     write_objects(path, &objects, "pl", per_object, write_gocad)
 }
 
+/// An exact section as GOCAD objects: one TSurf per formation (its
+/// polygons triangulated, world coordinates) and one PLine per pair of
+/// formations in contact (`formationA__formationB`, `GEOLOGICAL_TYPE
+/// fault` for faults).
+pub fn section_objects(
+    s: &super::section_export::SectionExport,
+) -> (Vec<GocadObject>, Vec<GocadObject>) {
+    let (points, tris) = s.triangles();
+    let mut surfaces: Vec<(i32, GocadObject, HashMap<u32, u32>)> = Vec::new();
+    for (t, k) in tris {
+        let f = s.pieces[k].formation;
+        let at = match surfaces.iter().position(|x| x.0 == f) {
+            Some(i) => i,
+            None => {
+                let name = format!("{}__{}", s.name, s.legend.name(f));
+                let mut o =
+                    GocadObject::new(GocadKind::TSurf, name.replace(char::is_whitespace, "_"));
+                o.geological_type = Some("boundary".into());
+                surfaces.push((f, o, HashMap::new()));
+                surfaces.len() - 1
+            }
+        };
+        let (_, o, map) = &mut surfaces[at];
+        let tri = t.map(|p| {
+            *map.entry(p).or_insert_with(|| {
+                o.vertices.push(points[p as usize]);
+                o.vertices.len() as u32 - 1
+            })
+        });
+        o.triangles.push(tri);
+    }
+    let lines = s
+        .contact_groups()
+        .into_iter()
+        .map(|(name, kind, members)| {
+            let mut o = GocadObject::new(GocadKind::PLine, name.replace(char::is_whitespace, "_"));
+            o.geological_type = Some(if kind.is_fault() { "fault" } else { "boundary" }.into());
+            // Ends shared bit for bit are one vertex.
+            let mut map: HashMap<[u64; 3], u32> = HashMap::new();
+            let segs: Vec<(u32, u32)> = members
+                .iter()
+                .map(|&i| {
+                    let [a, b] = s.contacts[i].world.map(|p| {
+                        let key = p.to_array().map(f64::to_bits);
+                        *map.entry(key).or_insert_with(|| {
+                            o.vertices.push(p);
+                            o.vertices.len() as u32 - 1
+                        })
+                    });
+                    (a, b)
+                })
+                .collect();
+            o.polylines = chain_segments(&segs);
+            o
+        })
+        .collect();
+    (surfaces.into_iter().map(|x| x.1).collect(), lines)
+}
+
+/// Writes [`section_objects`]: the TSurfs at `path` (`.ts`) and the
+/// PLines beside it (`<stem>.pl`, when there are contacts). Returns the
+/// files written.
+pub fn write_gocad_section(
+    path: &Path,
+    s: &super::section_export::SectionExport,
+) -> Result<Vec<std::path::PathBuf>, super::export::ExportError> {
+    let (surfaces, lines) = section_objects(s);
+    let mut out = write_objects(path, &surfaces, "ts", false, write_gocad)?;
+    if !lines.is_empty() {
+        let pl = super::grid_export::sibling(path, ".pl");
+        match write_objects(&pl, &lines, "pl", false, write_gocad) {
+            Ok(p) => out.extend(p),
+            Err(e) => {
+                for p in &out {
+                    let _ = std::fs::remove_file(p);
+                }
+                return Err(e);
+            }
+        }
+    }
+    Ok(out)
+}
+
 /// One GOCAD TSolid: a named set of tetrahedra (`TETRA`, 1-based ids of
 /// its `VRTX` records).
 #[derive(Clone, Debug, PartialEq)]

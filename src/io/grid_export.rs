@@ -207,21 +207,6 @@ pub(crate) fn sibling(path: &Path, suffix: &str) -> PathBuf {
     path.with_file_name(format!("{stem}{suffix}"))
 }
 
-/// `name` as one word for file names and GOCAD keys: characters other
-/// than letters, digits, `_` and `-` become `_` (formation names hold
-/// spaces and slashes).
-pub(crate) fn one_word(name: &str) -> String {
-    name.chars()
-        .map(|c| {
-            if c.is_alphanumeric() || c == '_' || c == '-' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect()
-}
-
 /// The legend file written beside `path`: `<stem>.legend.csv`.
 pub fn legend_path(path: &Path) -> PathBuf {
     sibling(path, ".legend.csv")

@@ -15,6 +15,7 @@
 //! | drill holes ([`drillhole`]) | [`drillhole::read_drillholes`] | — |
 //! | ESRI ASCII grid ([`asc`]) | [`asc::read_asc`] | — |
 //! | labelled grids ([`grid_export`]) | — | [`grid_export::write_grid`]: [`vtk_xml::write_vti`], [`vtk_xml::write_vtr`], [`voxet::write_voxet`], [`npy::write_npy_set`], [`grid_export::write_grid_csv`] (+ legend) |
+//! | exact sections ([`section_export`]) | — | [`section_export::write_section_csv`], [`vtk_xml::write_section_vtp`], [`gocad::write_gocad_section`] |
 //! | query points `id,x,y,z` ([`points`]) | [`points::read_points`] | — |
 //!
 //! Writers of model outputs read the neutral structures of [`export`]
@@ -48,6 +49,7 @@ pub mod plg;
 pub mod points;
 
 pub mod project;
+pub mod section_export;
 pub mod stl;
 mod table;
 pub mod voxet;

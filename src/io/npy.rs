@@ -6,8 +6,8 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use super::export::{write_file, ExportError};
-use super::grid_export::{one_word, sibling, GridExport, GridValues};
+use super::export::{file_safe, write_file, ExportError};
+use super::grid_export::{sibling, GridExport, GridValues};
 
 /// The header of an array of `descr` and `shape`: magic, version 1.0,
 /// the header length, and the dictionary padded with spaces and a newline
@@ -59,7 +59,7 @@ pub fn write_npy(path: &Path, cells: [usize; 3], v: &GridValues) -> Result<PathB
 /// property takes `path` itself, the others `<stem>.<name>.npy` (in the
 /// name, characters other than letters, digits, `_` and `-` become `_`).
 pub fn property_path(path: &Path, name: &str) -> PathBuf {
-    sibling(path, &format!(".{}.npy", one_word(name)))
+    sibling(path, &format!(".{}.npy", file_safe(name)))
 }
 
 /// Writes every property of `g`: the first (the formation codes) at

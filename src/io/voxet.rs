@@ -11,8 +11,8 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use super::export::{write_file, ExportError};
-use super::grid_export::{one_word, sibling, GridExport, GridValues};
+use super::export::{file_safe, write_file, ExportError};
+use super::grid_export::{sibling, GridExport, GridValues};
 
 /// No-data value of float properties.
 pub const NO_DATA: f32 = -99999.0;
@@ -21,7 +21,7 @@ pub const NO_DATA_BYTE: u8 = 255;
 
 /// The property file of `name` for a header at `path`.
 pub fn property_path(path: &Path, name: &str) -> PathBuf {
-    sibling(path, &format!("_{}@@", one_word(name)))
+    sibling(path, &format!("_{}@@", file_safe(name)))
 }
 
 /// Writes `g` as a voxet: the property files (pushed to `written`), then
@@ -67,7 +67,7 @@ pub fn write_voxet(
     let max = |a: usize| if n[a] > 1 { 1 } else { 0 };
     let mut h = format!(
         "GOCAD Voxet 1\nHEADER {{\nname:{}\n}}\nGOCAD_ORIGINAL_COORDINATE_SYSTEM\nNAME Default\nAXIS_NAME \"X\" \"Y\" \"Z\"\nAXIS_UNIT \"m\" \"m\" \"m\"\nZPOSITIVE Elevation\nEND_ORIGINAL_COORDINATE_SYSTEM\n",
-        one_word(&g.name)
+        file_safe(&g.name)
     );
     h.push_str(&format!("AXIS_O {} {} {}\n", o.x, o.y, o.z));
     h.push_str(&format!("AXIS_U {} 0 0\n", span(0)));
@@ -82,7 +82,7 @@ pub fn write_voxet(
     let bytes_codes = g.legend.names.len() < NO_DATA_BYTE as usize;
     for (k, a) in g.arrays.iter().enumerate() {
         let id = k + 1;
-        let name = one_word(&a.name);
+        let name = file_safe(&a.name);
         let file = property_path(path, &name);
         let (esize, etype, no_data, bytes): (u8, &str, String, Vec<u8>) = match &a.values {
             GridValues::I32(v) if a.name == "formation" && bytes_codes => (

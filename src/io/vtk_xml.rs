@@ -22,6 +22,7 @@ use std::path::{Path, PathBuf};
 
 use super::export::{write_file, ExportError, Legend, SurfaceExport, SurfaceKind, VolumeExport};
 use super::grid_export::{GridExport, GridValues};
+use super::section_export::SectionExport;
 
 /// VTK cell type codes.
 const VTK_TRIANGLE: u8 = 5;
@@ -374,6 +375,81 @@ pub fn write_vtr(path: &Path, g: &GridExport) -> Result<PathBuf, ExportError> {
     doc.section("Coordinates", &coords);
     doc.xml.push_str("    </Piece>\n  </RectilinearGrid>\n");
     write_file(path, |w| doc.write(w))
+}
+
+/// Writes an exact section as VTK XML `PolyData`: the contact segments
+/// as `Lines`, then the region polygons triangulated as `Polys` (world
+/// coordinates). Cell data: `region`, `formation` (Int32; for a line, of
+/// the region on its left), `formation_right` (lines; `-1` on polygons)
+/// and `kind` (UInt8: 0 polygon, 1 contact, 2 fault, 3 fault tip).
+pub fn write_section_vtp(path: &Path, s: &SectionExport) -> Result<PathBuf, ExportError> {
+    let (mut points, tris) = s.triangles();
+    let base = points.len() as i64;
+    let mut line_conn = Vec::new();
+    let mut line_off = Vec::new();
+    for (k, c) in s.contacts.iter().enumerate() {
+        points.extend_from_slice(&c.world);
+        line_conn.extend([base + 2 * k as i64, base + 2 * k as i64 + 1]);
+        line_off.push(2 * (k as i64 + 1));
+    }
+    let mut poly_conn = Vec::new();
+    let mut poly_off = Vec::new();
+    for (t, _) in &tris {
+        poly_conn.extend(t.iter().map(|&i| i as i64));
+        poly_off.push(poly_conn.len() as i64);
+    }
+    let (mut region, mut formation, mut right, mut kind) = (vec![], vec![], vec![], vec![]);
+    for c in &s.contacts {
+        region.push(c.regions[0] as i32);
+        formation.push(c.formations[0]);
+        right.push(c.formations[1]);
+        kind.push(match c.kind {
+            SurfaceKind::Fault => 2,
+            SurfaceKind::Dangling => 3,
+            _ => 1,
+        });
+    }
+    for (_, k) in &tris {
+        let p = &s.pieces[*k];
+        region.push(p.region as i32);
+        formation.push(p.formation);
+        right.push(-1);
+        kind.push(0u8);
+    }
+    let mut d = Doc::new("PolyData", &s.legend);
+    d.xml.push_str("  <PolyData>\n");
+    d.xml.push_str(&format!(
+        "    <Piece NumberOfPoints=\"{}\" NumberOfVerts=\"0\" NumberOfLines=\"{}\" NumberOfStrips=\"0\" NumberOfPolys=\"{}\">\n",
+        points.len(),
+        line_off.len(),
+        poly_off.len()
+    ));
+    d.section("Points", &[points_array(&points)]);
+    d.section(
+        "Lines",
+        &[
+            array("connectivity", Values::I64(line_conn)),
+            array("offsets", Values::I64(line_off)),
+        ],
+    );
+    d.section(
+        "Polys",
+        &[
+            array("connectivity", Values::I64(poly_conn)),
+            array("offsets", Values::I64(poly_off)),
+        ],
+    );
+    d.section(
+        "CellData",
+        &[
+            array("region", Values::I32(region)),
+            array("formation", Values::I32(formation)),
+            array("formation_right", Values::I32(right)),
+            array("kind", Values::U8(kind)),
+        ],
+    );
+    d.xml.push_str("    </Piece>\n  </PolyData>\n");
+    write_file(path, |w| d.write(w))
 }
 
 fn xml_attr(s: &str) -> String {

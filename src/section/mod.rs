@@ -34,18 +34,26 @@
 //! let r = reconstruct(&sites, &t, &b, &Config::default()).unwrap();
 //! let loc = ModelLocator::new(r.model(), r.formations(), &b).unwrap();
 //! let plane = "x=50".parse::<SectionSpec>().unwrap().plane(&b).unwrap();
-//! let img = render(&loc, &plane, &SectionOptions::default()).unwrap();
+//! let img = render(&loc, r.model(), &plane, &SectionOptions::default()).unwrap();
 //! assert!(img.width > 400 && img.height > 100);
 //! ```
 
-use glam::{DVec2, DVec3};
+use glam::DVec2;
 use std::path::Path;
 use thiserror::Error;
+
+pub mod cut;
+mod draw;
+pub mod spec;
+
+pub use cut::{ContactSegment, Panel, PanelFrame, Section, SectionPolygon};
+pub use spec::{SectionPlane, SectionSpec};
 
 use crate::data::{FormationId, FormationKind};
 use crate::geom::Aabb;
 use crate::picture::{label, text_width, tick_step, ticks, Image, TEXT_HEIGHT};
 use crate::query::{Location, ModelLocator};
+use crate::topology::Model;
 
 /// Why a picture could not be made.
 #[derive(Debug, Error)]
@@ -60,143 +68,6 @@ pub enum SectionError {
         file: String,
         /// Why.
         source: std::io::Error,
-    },
-}
-
-/// A section as written on the command line (`terrane section --plane`):
-/// `x=VALUE` or `y=VALUE` (a vertical section at constant easting or
-/// northing across the box), `z=VALUE` (a horizontal slice at an
-/// elevation), or `line:X1,Y1,X2,Y2` (a vertical section along a line in
-/// plan).
-///
-/// ```
-/// use terrane::section::SectionSpec;
-/// assert_eq!("y=5410000".parse::<SectionSpec>().unwrap(), SectionSpec::Y(5_410_000.0));
-/// assert!("w=3".parse::<SectionSpec>().is_err());
-/// ```
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum SectionSpec {
-    /// Vertical, constant easting.
-    X(f64),
-    /// Vertical, constant northing.
-    Y(f64),
-    /// Horizontal, at an elevation.
-    Z(f64),
-    /// Vertical, along `[x1, y1, x2, y2]`.
-    Line([f64; 4]),
-}
-
-const FORMS: &str = "x=VALUE | y=VALUE | z=VALUE | line:X1,Y1,X2,Y2";
-
-impl std::str::FromStr for SectionSpec {
-    type Err = SectionError;
-
-    fn from_str(s: &str) -> Result<SectionSpec, SectionError> {
-        let bad = |why: String| {
-            SectionError::Parameter(format!("--plane `{s}`: {why}; expected {FORMS}"))
-        };
-        let num = |t: &str| {
-            t.trim()
-                .parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| bad(format!("`{t}` is not a finite number")))
-        };
-        if let Some(rest) = s.strip_prefix("line:") {
-            let v: Vec<&str> = rest.split(',').collect();
-            if v.len() != 4 {
-                return Err(bad(format!("a line takes 4 numbers, not {}", v.len())));
-            }
-            let l = [num(v[0])?, num(v[1])?, num(v[2])?, num(v[3])?];
-            if l[0] == l[2] && l[1] == l[3] {
-                return Err(bad("the line's ends coincide".into()));
-            }
-            return Ok(SectionSpec::Line(l));
-        }
-        match s.split_once('=') {
-            Some((axis, v)) => match axis.trim().to_ascii_lowercase().as_str() {
-                "x" => Ok(SectionSpec::X(num(v)?)),
-                "y" => Ok(SectionSpec::Y(num(v)?)),
-                "z" => Ok(SectionSpec::Z(num(v)?)),
-                other => Err(bad(format!("unknown axis `{other}`"))),
-            },
-            None => Err(bad("no `=` or `line:`".into())),
-        }
-    }
-}
-
-impl SectionSpec {
-    /// The section plane over the model box `b`; fails when the plane
-    /// misses the box.
-    pub fn plane(&self, b: &Aabb) -> Result<SectionPlane, SectionError> {
-        let outside = |axis: &str, v: f64, lo: f64, hi: f64| {
-            SectionError::Parameter(format!(
-                "--plane {axis}={v} misses the model box ({axis} from {lo} to {hi})"
-            ))
-        };
-        match *self {
-            SectionSpec::X(x) if x < b.min.x || x > b.max.x => {
-                Err(outside("x", x, b.min.x, b.max.x))
-            }
-            SectionSpec::Y(y) if y < b.min.y || y > b.max.y => {
-                Err(outside("y", y, b.min.y, b.max.y))
-            }
-            SectionSpec::Z(z) if z < b.min.z || z > b.max.z => {
-                Err(outside("z", z, b.min.z, b.max.z))
-            }
-            SectionSpec::X(x) => Ok(SectionPlane::Vertical {
-                from: DVec2::new(x, b.min.y),
-                to: DVec2::new(x, b.max.y),
-                z: [b.min.z, b.max.z],
-                name: format!("X = {}", trim(x)),
-            }),
-            SectionSpec::Y(y) => Ok(SectionPlane::Vertical {
-                from: DVec2::new(b.min.x, y),
-                to: DVec2::new(b.max.x, y),
-                z: [b.min.z, b.max.z],
-                name: format!("Y = {}", trim(y)),
-            }),
-            SectionSpec::Z(z) => Ok(SectionPlane::Horizontal { bounds: *b, z }),
-            SectionSpec::Line(l) => Ok(SectionPlane::Vertical {
-                from: DVec2::new(l[0], l[1]),
-                to: DVec2::new(l[2], l[3]),
-                z: [b.min.z, b.max.z],
-                name: format!(
-                    "({}, {}) TO ({}, {})",
-                    trim(l[0]),
-                    trim(l[1]),
-                    trim(l[2]),
-                    trim(l[3])
-                ),
-            }),
-        }
-    }
-}
-
-fn trim(v: f64) -> String {
-    format!("{v}")
-}
-
-/// Where a picture samples the model.
-#[derive(Clone, Debug, PartialEq)]
-pub enum SectionPlane {
-    /// A vertical section from `from` to `to` (plan), elevations `z`.
-    Vertical {
-        /// Start of the section line (x, y).
-        from: DVec2,
-        /// End of the section line.
-        to: DVec2,
-        /// Lowest and highest elevation shown.
-        z: [f64; 2],
-        /// For the title.
-        name: String,
-    },
-    /// A horizontal slice of the box at elevation `z`.
-    Horizontal {
-        /// The box (its plan extent is shown).
-        bounds: Aabb,
-        /// The elevation.
-        z: f64,
     },
 }
 
@@ -225,27 +96,15 @@ impl Default for SectionOptions {
 // Layout, pixels.
 const LEFT: u32 = 120;
 const TOP: u32 = 44;
+/// Title row; the vertical axis name sits below it, above the plot, so a
+/// long title does not run over it.
+const TITLE_Y: u32 = 6;
 const BOTTOM: u32 = 64;
 const LEGEND: u32 = 24;
 const SWATCH: u32 = 18;
 const CONTACT: [u8; 3] = [20, 20, 20];
 const AIR: [u8; 3] = [236, 244, 252];
 const OUTSIDE: [u8; 3] = [210, 210, 210];
-
-/// The formation at each pixel centre of a `pw × ph` plot, rows from the
-/// top, with `world(px, py)` the world point of a pixel centre.
-fn sample(
-    r: &ModelLocator,
-    pw: u32,
-    ph: u32,
-    world: impl Fn(f64, f64) -> DVec3,
-) -> Vec<Option<Location>> {
-    let pts: Vec<DVec3> = (0..ph)
-        .flat_map(|py| (0..pw).map(move |px| (px, py)))
-        .map(|(px, py)| world(px as f64 + 0.5, py as f64 + 0.5))
-        .collect();
-    r.locate(&pts)
-}
 
 /// Picture colour of a location: the formation's colour, pale blue for
 /// the exterior (air), grey outside the box.
@@ -287,15 +146,20 @@ fn raster(img: &mut Image, r: &ModelLocator, cells: &[Option<Location>], pw: u32
 
 /// Formations present in `cells`, in table order.
 fn present(r: &ModelLocator, cells: &[Option<Location>]) -> Vec<FormationId> {
-    let mut seen = vec![false; r.formations().len()];
-    for f in cells.iter().flatten().filter_map(|l| l.formation) {
-        if let Some(s) = seen.get_mut(f.0 as usize) {
+    in_table_order(r, cells.iter().flatten().filter_map(|l| l.formation))
+}
+
+/// The formations of `seen` (repeats allowed), once each, in table order.
+fn in_table_order(r: &ModelLocator, seen: impl Iterator<Item = FormationId>) -> Vec<FormationId> {
+    let mut mark = vec![false; r.formations().len()];
+    for f in seen {
+        if let Some(s) = mark.get_mut(f.0 as usize) {
             *s = true;
         }
     }
     r.formations()
         .iter()
-        .filter(|(id, _)| seen[id.0 as usize])
+        .filter(|(id, _)| mark[id.0 as usize])
         .map(|(id, _)| id)
         .collect()
 }
@@ -360,7 +224,7 @@ fn axes(img: &mut Image, pw: u32, ph: u32, h: [f64; 2], v: [f64; 2], names: [&st
             black,
         );
     }
-    img.text(4, 10, names[1], black);
+    img.text(4, TOP - TEXT_HEIGHT - 3, names[1], black);
 }
 
 /// The smallest of 1, 2, 5, 10, 20, … making `height · ve ≥ length / 4`.
@@ -375,16 +239,29 @@ fn auto_exaggeration(length: f64, height: f64) -> f64 {
     ve
 }
 
-/// Renders a section or slice of `r` (see the [module docs](self)).
+/// Renders a section or slice of the model behind `r` (see the
+/// [module docs](self)): the exact section of `model`'s faces, drawn.
 pub fn render(
     r: &ModelLocator,
+    model: &Model,
+    plane: &SectionPlane,
+    opts: &SectionOptions,
+) -> Result<Image, SectionError> {
+    let section = plane.cut(model, r)?;
+    render_section(r, &section, plane, opts)
+}
+
+/// Draws an exact section (made by [`SectionPlane::cut`]) of `plane`.
+pub fn render_section(
+    r: &ModelLocator,
+    section: &Section,
     plane: &SectionPlane,
     opts: &SectionOptions,
 ) -> Result<Image, SectionError> {
     let pw = opts.width.clamp(64, 4000);
     match plane {
-        SectionPlane::Vertical { from, to, z, name } => {
-            let length = from.distance(*to);
+        SectionPlane::Vertical { z, name, .. } => {
+            let length = plane.length();
             let height = z[1] - z[0];
             if !(length > 0.0 && height > 0.0) {
                 return Err(SectionError::Parameter(format!(
@@ -401,15 +278,9 @@ pub fn render(
                 None => auto_exaggeration(length, height),
             };
             let ph = ((pw as f64 * height * ve / length).round() as u32).clamp(32, 4000);
-            let dir = (*to - *from) / length;
-            let cells = sample(r, pw, ph, |x, y| {
-                let s = x / pw as f64 * length;
-                let p = *from + dir * s;
-                p.extend(z[1] - y / ph as f64 * height)
-            });
-            let mut img = picture(
+            let mut img = section_picture(
                 r,
-                &cells,
+                section,
                 (pw, ph),
                 [[0.0, length], *z],
                 ["DISTANCE ALONG SECTION (M)", "ELEVATION (M)"],
@@ -423,21 +294,49 @@ pub fn render(
                 .title
                 .clone()
                 .unwrap_or_else(|| format!("SECTION {name}{ve_text}"));
-            img.text_centered(LEFT + pw / 2, 12, &title, [0, 0, 0]);
+            img.text_centered(LEFT + pw / 2, TITLE_Y, &title, [0, 0, 0]);
             Ok(img)
         }
         SectionPlane::Horizontal { bounds, z } => {
+            let size = bounds.size();
+            if !(size.x > 0.0 && size.y > 0.0) {
+                return Err(SectionError::Parameter(
+                    "the model box has no plan extent".into(),
+                ));
+            }
             let title = opts
                 .title
                 .clone()
                 .unwrap_or_else(|| format!("SLICE AT Z = {z} M"));
-            let z = *z;
-            plan_view(r, bounds, pw, &title, |columns| {
-                let pts: Vec<DVec3> = columns.iter().map(|c| c.extend(z)).collect();
-                r.locate(&pts)
-            })
+            let dims = level_dims(bounds, pw);
+            let mut img = section_picture(
+                r,
+                section,
+                dims,
+                [[bounds.min.x, bounds.max.x], [bounds.min.y, bounds.max.y]],
+                ["X EASTING (M)", "Y NORTHING (M)"],
+            );
+            img.text_centered(LEFT + dims.0 / 2, TITLE_Y, &title, [0, 0, 0]);
+            Ok(img)
         }
     }
+}
+
+/// A section's polygons with axes and the legend of its formations.
+fn section_picture(
+    r: &ModelLocator,
+    s: &Section,
+    (pw, ph): (u32, u32),
+    extent: [[f64; 2]; 2],
+    names: [&str; 2],
+) -> Image {
+    let ids = draw::present(r, s);
+    let lw = legend_width(r, &ids);
+    let mut img = Image::new(LEFT + pw + lw, TOP + ph.max(legend_height(&ids)) + BOTTOM);
+    draw::draw(&mut img, r, s, (pw, ph), extent);
+    axes(&mut img, pw, ph, extent[0], extent[1], names);
+    legend(&mut img, r, &ids, LEFT + pw + LEGEND);
+    img
 }
 
 /// The raster of `cells` with its axes (`extent`: horizontal then vertical
@@ -495,7 +394,7 @@ fn plan_view(
         [[bounds.min.x, bounds.max.x], [bounds.min.y, bounds.max.y]],
         ["X EASTING (M)", "Y NORTHING (M)"],
     );
-    img.text_centered(LEFT + pw / 2, 12, title, [0, 0, 0]);
+    img.text_centered(LEFT + pw / 2, TITLE_Y, title, [0, 0, 0]);
     Ok(img)
 }
 
@@ -530,7 +429,7 @@ fn level_dims(b: &Aabb, width: u32) -> (u32, u32) {
 /// The overview picture `terrane build` writes: the geological map above
 /// a vertical section through the centre of the box along its longer plan
 /// axis.
-pub fn overview(r: &ModelLocator, width: u32) -> Result<Image, SectionError> {
+pub fn overview(r: &ModelLocator, model: &Model, width: u32) -> Result<Image, SectionError> {
     let b = r.bounds();
     let opts = SectionOptions {
         width,
@@ -543,7 +442,7 @@ pub fn overview(r: &ModelLocator, width: u32) -> Result<Image, SectionError> {
     } else {
         SectionSpec::X(c.x)
     };
-    let section = render(r, &spec.plane(&b)?, &opts)?;
+    let section = render(r, model, &spec.plane(&b)?, &opts)?;
     let mut img = Image::new(map.width.max(section.width), map.height + section.height);
     img.blit(&map, 0, 0);
     img.blit(&section, 0, map.height);
@@ -566,6 +465,8 @@ pub fn write_png(path: &Path, img: &Image) -> Result<(), SectionError> {
 mod tests {
     use super::*;
 
+    use glam::DVec3;
+
     #[test]
     fn specs_parse_and_resolve_against_the_box() {
         let b = Aabb {
@@ -574,10 +475,13 @@ mod tests {
         };
         let p = "x=50".parse::<SectionSpec>().unwrap().plane(&b).unwrap();
         match p {
-            SectionPlane::Vertical { from, to, z, .. } => {
+            SectionPlane::Vertical { path, z, .. } => {
                 assert_eq!(
-                    (from, to, z),
-                    (DVec2::new(50.0, 10.0), DVec2::new(50.0, 60.0), [-5.0, 5.0])
+                    (path, z),
+                    (
+                        vec![DVec2::new(50.0, 10.0), DVec2::new(50.0, 60.0)],
+                        [-5.0, 5.0]
+                    )
                 );
             }
             _ => panic!("{p:?}"),
@@ -592,7 +496,16 @@ mod tests {
             .plane(&b)
             .unwrap_err();
         assert!(e.to_string().contains("misses the model box"), "{e}");
-        for bad in ["x", "x=abc", "q=1", "line:1,2,3", "line:1,2,1,2"] {
+        for bad in [
+            "x",
+            "x=abc",
+            "q=1",
+            "line:1,2,3",
+            "line:1,2,1,2",
+            "polyline:1,2,3,4,5",
+            "polyline:1,2",
+            "polyline:0,0,1,1,1,1",
+        ] {
             let e = bad.parse::<SectionSpec>().unwrap_err().to_string();
             assert!(e.starts_with(&format!("--plane `{bad}`")), "{e}");
         }
@@ -621,7 +534,7 @@ mod tests {
             title: None,
         };
         let plane = SectionSpec::Y(b.center().y).plane(&b).unwrap();
-        let img = render(&loc, &plane, &opts).unwrap();
+        let img = render(&loc, &r.model, &plane, &opts).unwrap();
         let (pw, ph) = (400u32, 400u32);
         let colour_of = |f| r.formations.get(f).unwrap().color.0;
         assert!(colour_of(top) != colour_of(base) && colour_of(top) != AIR);

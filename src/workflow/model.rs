@@ -262,9 +262,21 @@ impl Model {
         Ok(crate::grid::label(self.locator()?, spec, opts)?)
     }
 
+    /// The exact section of this model's faces by `plane`: region
+    /// polygons (with holes) and contact segments in the section's own
+    /// coordinates.
+    pub fn cut(&self, plane: &SectionPlane) -> Result<crate::section::Section, Error> {
+        Ok(plane.cut(&self.file.model, self.locator()?)?)
+    }
+
     /// A picture of a vertical section or horizontal slice.
     pub fn section(&self, plane: &SectionPlane, opts: &SectionOptions) -> Result<Image, Error> {
-        Ok(crate::section::render(self.locator()?, plane, opts)?)
+        Ok(crate::section::render(
+            self.locator()?,
+            &self.file.model,
+            plane,
+            opts,
+        )?)
     }
 
     /// The geological map (the formation at the top of the rock).
@@ -274,7 +286,11 @@ impl Model {
 
     /// The overview picture: the map above a section through the centre.
     pub fn overview(&self, width: u32) -> Result<Image, Error> {
-        Ok(crate::section::overview(self.locator()?, width)?)
+        Ok(crate::section::overview(
+            self.locator()?,
+            &self.file.model,
+            width,
+        )?)
     }
 
     /// The stations of a layout over the model's box; a `ground:` layout
