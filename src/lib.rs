@@ -55,6 +55,7 @@ pub mod geom;
 pub mod gravity;
 pub mod grid;
 pub mod io;
+pub mod lattice;
 /// Tetrahedral meshes of regions (TetGen | pure conforming Delaunay), quality, smoothing, ordering.
 pub mod mesh;
 pub mod model_file;

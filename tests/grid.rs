@@ -9,7 +9,7 @@
 mod cli;
 #[path = "support/fixtures.rs"]
 mod fixtures;
-use fixtures::{height, slanted, small_demo, CUT};
+use fixtures::{height, saved_slanted, slanted, small_demo, CUT};
 #[path = "support/vtk.rs"]
 mod vtk;
 #[path = "support/winding.rs"]
@@ -21,7 +21,6 @@ use terrane::data::{Formation, FormationTable};
 use terrane::geom::Aabb;
 use terrane::grid::{label, ExportOptions, Grid, GridError, GridSpec, LabelOptions, MaskExpr};
 use terrane::io::grid_export::{write_grid, GridExport, GridFormat};
-use terrane::model_file::{save_model_dir, ModelFile, NativeFormat};
 use terrane::query::ModelLocator;
 use terrane::topology::RegionId;
 
@@ -478,12 +477,9 @@ fn voxet_npy_and_csv_parse_back() {
 
 #[test]
 fn terrane_grid_writes_every_format_and_refuses_bad_requests() {
-    let (m, t, b) = slanted();
     let dir = cli::scratch("grid", "cli");
     std::fs::create_dir_all(&dir).unwrap();
-    let file = ModelFile::new("slanted", b, t, m);
-    save_model_dir(&dir.join("model"), &file, NativeFormat::Json).unwrap();
-    let model = dir.join("model").display().to_string();
+    let model = saved_slanted(&dir);
     let run = |extra: &[&str]| {
         let mut a = vec!["grid", model.as_str(), "-q"];
         a.extend_from_slice(extra);

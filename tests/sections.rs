@@ -6,11 +6,12 @@
 
 #[path = "support/fixtures.rs"]
 mod fixtures;
-use fixtures::{height, slanted, small_demo};
+use fixtures::{height, saved_slanted, slanted, small_demo};
 
 use glam::{DVec2, DVec3};
 use terrane::data::{Formation, FormationKind, FormationTable};
 use terrane::demo::truth::Rng;
+use terrane::geom::polygon::inside_rings;
 use terrane::geom::Aabb;
 use terrane::query::ModelLocator;
 use terrane::section::cut::ring_area;
@@ -241,7 +242,7 @@ fn demo_section_polygons_agree_with_point_location() {
             let holder: Vec<_> = s
                 .polygons
                 .iter()
-                .filter(|q| q.panel == k && contains(&q.rings, uv))
+                .filter(|q| q.panel == k && inside_rings(uv, &q.rings))
                 .collect();
             assert_eq!(holder.len(), 1, "{spec}: {uv} in {} polygons", holder.len());
             let want = loc.locate(&[p.world(uv)])[0].unwrap();
@@ -250,21 +251,6 @@ fn demo_section_polygons_agree_with_point_location() {
         }
         assert!(judged > 1500, "{spec}: {judged}");
     }
-}
-
-/// Even–odd point in polygon with holes.
-fn contains(rings: &[Vec<DVec2>], p: DVec2) -> bool {
-    let mut c = false;
-    for r in rings {
-        let n = r.len();
-        for i in 0..n {
-            let (a, b) = (r[i], r[(i + 1) % n]);
-            if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x) {
-                c = !c;
-            }
-        }
-    }
-    c
 }
 
 #[path = "support/cli.rs"]
@@ -278,16 +264,9 @@ fn triangle_area(a: DVec3, b: DVec3, c: DVec3) -> f64 {
 
 #[test]
 fn terrane_section_writes_polygons_in_every_format() {
-    use terrane::model_file::{save_model_dir, ModelFile, NativeFormat};
-    let (m, t, b) = slanted();
     let dir = cli::scratch("sections", "cli");
-    save_model_dir(
-        &dir.join("model"),
-        &ModelFile::new("slanted", b, t, m),
-        NativeFormat::Json,
-    )
-    .unwrap();
-    let model = dir.join("model").display().to_string();
+    std::fs::create_dir_all(&dir).unwrap();
+    let model = saved_slanted(&dir);
     let run = |extra: &[&str]| {
         let mut a = vec!["section", model.as_str(), "--plane", "y=300", "-q"];
         a.extend_from_slice(extra);

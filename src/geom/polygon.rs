@@ -174,6 +174,32 @@ fn ear_clip(ring: &[u32], flat: &impl Fn(u32) -> (f64, f64)) -> Vec<[u32; 3]> {
     out
 }
 
+/// Is `p` inside the rings (even–odd rule: a point inside an outer ring
+/// and not inside its holes), floating point? For assigning triangles
+/// and holes to polygons, not for exact decisions.
+///
+/// ```
+/// use glam::DVec2;
+/// use terrane::geom::polygon::inside_rings;
+/// let sq = |a: f64, b: f64| vec![DVec2::splat(a), DVec2::new(b, a), DVec2::splat(b), DVec2::new(a, b)];
+/// let rings = [sq(0.0, 4.0), sq(1.0, 2.0)];
+/// assert!(inside_rings(DVec2::splat(3.0), &rings));
+/// assert!(!inside_rings(DVec2::splat(1.5), &rings));
+/// ```
+pub fn inside_rings(p: glam::DVec2, rings: &[Vec<glam::DVec2>]) -> bool {
+    let mut c = false;
+    for r in rings {
+        let n = r.len();
+        for i in 0..n {
+            let (a, b) = (r[i], r[(i + 1) % n]);
+            if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x) {
+                c = !c;
+            }
+        }
+    }
+    c
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

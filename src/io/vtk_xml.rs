@@ -285,27 +285,51 @@ fn unstructured(
     d
 }
 
-/// Writes a surface export as VTK XML `PolyData` (`Polys`).
-pub fn write_vtp(path: &Path, s: &SurfaceExport) -> Result<PathBuf, ExportError> {
-    s.check()?;
-    let (conn, offsets) = connectivity(s.polygons.iter().map(|p| p.as_slice()));
-    let mut d = Doc::new("PolyData", &s.legend);
+/// A `PolyData` document: points, optional lines, polygons (each as
+/// connectivity and offsets) and their cell data (lines first, as VTK
+/// orders cells).
+fn poly_data(
+    legend: &Legend,
+    points: &[glam::DVec3],
+    lines: Option<(Vec<i64>, Vec<i64>)>,
+    polys: (Vec<i64>, Vec<i64>),
+    cell_data: &[Array],
+) -> Doc {
+    let mut d = Doc::new("PolyData", legend);
     d.xml.push_str("  <PolyData>\n");
+    let nl = lines.as_ref().map_or(0, |l| l.1.len());
     d.xml.push_str(&format!(
-        "    <Piece NumberOfPoints=\"{}\" NumberOfVerts=\"0\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"{}\">\n",
-        s.points.len(),
-        s.len()
+        "    <Piece NumberOfPoints=\"{}\" NumberOfVerts=\"0\" NumberOfLines=\"{nl}\" NumberOfStrips=\"0\" NumberOfPolys=\"{}\">\n",
+        points.len(),
+        polys.1.len()
     ));
-    d.section("Points", &[points_array(&s.points)]);
+    d.section("Points", &[points_array(points)]);
+    if let Some((conn, off)) = lines {
+        d.section(
+            "Lines",
+            &[
+                array("connectivity", Values::I64(conn)),
+                array("offsets", Values::I64(off)),
+            ],
+        );
+    }
     d.section(
         "Polys",
         &[
-            array("connectivity", Values::I64(conn)),
-            array("offsets", Values::I64(offsets)),
+            array("connectivity", Values::I64(polys.0)),
+            array("offsets", Values::I64(polys.1)),
         ],
     );
-    d.section("CellData", &surface_cell_data(s));
+    d.section("CellData", cell_data);
     d.xml.push_str("    </Piece>\n  </PolyData>\n");
+    d
+}
+
+/// Writes a surface export as VTK XML `PolyData` (`Polys`).
+pub fn write_vtp(path: &Path, s: &SurfaceExport) -> Result<PathBuf, ExportError> {
+    s.check()?;
+    let polys = connectivity(s.polygons.iter().map(|p| p.as_slice()));
+    let d = poly_data(&s.legend, &s.points, None, polys, &surface_cell_data(s));
     write_file(path, |w| d.write(w))
 }
 
@@ -416,31 +440,11 @@ pub fn write_section_vtp(path: &Path, s: &SectionExport) -> Result<PathBuf, Expo
         right.push(-1);
         kind.push(0u8);
     }
-    let mut d = Doc::new("PolyData", &s.legend);
-    d.xml.push_str("  <PolyData>\n");
-    d.xml.push_str(&format!(
-        "    <Piece NumberOfPoints=\"{}\" NumberOfVerts=\"0\" NumberOfLines=\"{}\" NumberOfStrips=\"0\" NumberOfPolys=\"{}\">\n",
-        points.len(),
-        line_off.len(),
-        poly_off.len()
-    ));
-    d.section("Points", &[points_array(&points)]);
-    d.section(
-        "Lines",
-        &[
-            array("connectivity", Values::I64(line_conn)),
-            array("offsets", Values::I64(line_off)),
-        ],
-    );
-    d.section(
-        "Polys",
-        &[
-            array("connectivity", Values::I64(poly_conn)),
-            array("offsets", Values::I64(poly_off)),
-        ],
-    );
-    d.section(
-        "CellData",
+    let d = poly_data(
+        &s.legend,
+        &points,
+        Some((line_conn, line_off)),
+        (poly_conn, poly_off),
         &[
             array("region", Values::I32(region)),
             array("formation", Values::I32(formation)),
@@ -448,7 +452,54 @@ pub fn write_section_vtp(path: &Path, s: &SectionExport) -> Result<PathBuf, Expo
             array("kind", Values::U8(kind)),
         ],
     );
-    d.xml.push_str("    </Piece>\n  </PolyData>\n");
+    write_file(path, |w| d.write(w))
+}
+
+/// Writes a triangle mesh (a lattice mesh of a section) as VTK XML
+/// `PolyData` (`Polys`, world coordinates) with Int32 cell data `region`
+/// and `formation` and Float64 `min_angle` (degrees).
+pub fn write_triangles_vtp(
+    path: &Path,
+    points: &[glam::DVec3],
+    triangles: &[[u32; 3]],
+    region: Vec<i32>,
+    formation: Vec<i32>,
+    min_angle: Vec<f64>,
+    legend: &Legend,
+) -> Result<PathBuf, ExportError> {
+    for (field, n) in [
+        ("region", region.len()),
+        ("formation", formation.len()),
+        ("min_angle", min_angle.len()),
+    ] {
+        if n != triangles.len() {
+            return Err(ExportError::Invalid {
+                field: field.into(),
+                what: format!("{n} values for {} triangles", triangles.len()),
+            });
+        }
+    }
+    if let Some(t) = triangles
+        .iter()
+        .find(|t| t.iter().any(|&i| i as usize >= points.len()))
+    {
+        return Err(ExportError::Invalid {
+            field: "triangles".into(),
+            what: format!("{t:?} refers past the {} points", points.len()),
+        });
+    }
+    let polys = connectivity(triangles.iter().map(|t| t.as_slice()));
+    let d = poly_data(
+        legend,
+        points,
+        None,
+        polys,
+        &[
+            array("region", Values::I32(region)),
+            array("formation", Values::I32(formation)),
+            array("min_angle", Values::F64(min_angle)),
+        ],
+    );
     write_file(path, |w| d.write(w))
 }
 

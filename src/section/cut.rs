@@ -36,6 +36,7 @@ use glam::{DVec2, DVec3};
 
 use super::SectionError;
 use crate::data::FormationId;
+use crate::geom::polygon::inside_rings;
 use crate::geom::Aabb;
 use crate::query::ModelLocator;
 use crate::topology::{FaceId, FaceKind, Model, RegionId, VertexId};
@@ -158,10 +159,17 @@ impl Section {
     }
 }
 
-/// Signed area of a ring (positive counter-clockwise).
+/// Signed area of a ring (positive counter-clockwise), about its first
+/// vertex so that UTM coordinates keep their digits.
 pub fn ring_area(r: &[DVec2]) -> f64 {
+    let Some(&o) = r.first() else {
+        return 0.0;
+    };
     let n = r.len();
-    (0..n).map(|i| r[i].perp_dot(r[(i + 1) % n])).sum::<f64>() * 0.5
+    (1..n.saturating_sub(1))
+        .map(|i| (r[i] - o).perp_dot(r[i + 1] - o))
+        .sum::<f64>()
+        * 0.5
 }
 
 /// Where a crossing of the plane with the model lies.
@@ -706,22 +714,6 @@ fn walk(
     Ok(out)
 }
 
-/// Even-odd point in polygon (floating point; for assigning holes).
-fn inside(p: DVec2, ring: &[DVec2]) -> bool {
-    let mut c = false;
-    let n = ring.len();
-    for i in 0..n {
-        let (a, b) = (ring[i], ring[(i + 1) % n]);
-        if (a.y > p.y) != (b.y > p.y) {
-            let x = a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x);
-            if p.x < x {
-                c = !c;
-            }
-        }
-    }
-    c
-}
-
 /// Rings of one region → polygons: each hole (clockwise ring) goes to the
 /// smallest outer ring holding it.
 fn group_holes(rings: Vec<Vec<DVec2>>) -> Vec<Vec<Vec<DVec2>>> {
@@ -733,7 +725,10 @@ fn group_holes(rings: Vec<Vec<DVec2>>) -> Vec<Vec<Vec<DVec2>>> {
         let best = polys
             .iter()
             .enumerate()
-            .filter(|(_, p)| h.iter().any(|&q| inside(q, &p[0]) && !p[0].contains(&q)))
+            .filter(|(_, p)| {
+                h.iter()
+                    .any(|&q| inside_rings(q, std::slice::from_ref(&p[0])) && !p[0].contains(&q))
+            })
             .min_by(|a, b| ring_area(&a.1[0]).total_cmp(&ring_area(&b.1[0])))
             .map(|(i, _)| i);
         if let Some(i) = best {

@@ -51,3 +51,17 @@ pub fn small_demo() -> (Reconstruction, Aabb) {
     let r = reconstruct(&d.sites, &d.formations, &b, &Config::default()).unwrap();
     (r, b)
 }
+
+/// [`slanted`] saved as `dir/model` (a model directory); its path.
+pub fn saved_slanted(dir: &std::path::Path) -> String {
+    use terrane::model_file::{save_model_dir, ModelFile, NativeFormat};
+    let (m, t, b) = slanted();
+    let path = dir.join("model");
+    save_model_dir(
+        &path,
+        &ModelFile::new("slanted", b, t, m),
+        NativeFormat::Json,
+    )
+    .unwrap();
+    path.display().to_string()
+}
