@@ -275,3 +275,115 @@ fn terrane_section_meshes_a_section_from_a_lattice() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A body-centred cubic lattice grown into a two-layer box: the mesh
+/// keeps the regions' volumes, holds every lattice point, and around
+/// each point two spacings or more from the boundary it is the lattice's
+/// own Delaunay tetrahedra, whose smallest dihedral angle is 60°.
+#[test]
+fn a_bcc_lattice_mesh_conforms_and_keeps_its_tetrahedra() {
+    use terrane::mesh::lattice::{interior_points, LatticeSpec};
+    use terrane::mesh::quality::min_dihedral;
+    use terrane::mesh::testing::{prism_stack, region_volume_mismatch, Surface};
+    use terrane::mesh::{mesh_plc_reported, MeshBackend, MeshConfig, Plc};
+    let foot = [(0.0, 0.0), (10.0, 0.0), (10.0, 10.0), (0.0, 10.0)].map(|(x, y)| DVec2::new(x, y));
+    let (m, _) = prism_stack(
+        &foot,
+        &[Surface::flat(0.0), Surface::flat(5.0), Surface::flat(10.0)],
+    );
+    let plc = Plc::from_model(&m).unwrap();
+    let spec: LatticeSpec = "bcc:1".parse().unwrap();
+    let inner = interior_points(&plc, &spec).unwrap();
+    // Cubic points off the faces and the interface, centres farther than
+    // half a spacing: 9 × 9 × 8 + 8 × 8 × 6.
+    assert_eq!(inner.len(), 648 + 384);
+    let cfg = MeshConfig {
+        backend: MeshBackend::Pure,
+        lattice: Some(spec),
+        ..MeshConfig::default()
+    };
+    let (mesh, report) = mesh_plc_reported(&plc, &cfg).unwrap();
+    assert_eq!(region_volume_mismatch(&plc, &mesh), None);
+    assert_eq!(report.pure.as_ref().unwrap().lattice_points, inner.len());
+    let origin = plc.origin;
+    let have: HashSet<[u64; 3]> = mesh
+        .points
+        .iter()
+        .map(|p| (*p - origin).to_array().map(f64::to_bits))
+        .collect();
+    assert!(inner
+        .iter()
+        .all(|p| have.contains(&p.to_array().map(f64::to_bits))));
+    // Points at least two spacings from every face and the interface.
+    let deep = inner
+        .iter()
+        .filter(|p| {
+            let d = [
+                p.x,
+                10.0 - p.x,
+                p.y,
+                10.0 - p.y,
+                p.z,
+                10.0 - p.z,
+                (p.z - 5.0).abs(),
+            ];
+            d.iter().all(|&x| x >= 2.0)
+        })
+        .count();
+    let sixty = mesh
+        .tets
+        .iter()
+        .filter(|t| {
+            let q = t.map(|v| mesh.points[v as usize] - origin);
+            (min_dihedral(q) - 60.0).abs() < 1e-6
+        })
+        .count();
+    assert!(
+        sixty >= 6 * deep,
+        "{sixty} tetrahedra at 60°, {deep} deep points"
+    );
+    eprintln!("{report}");
+}
+
+#[test]
+fn terrane_mesh_grows_a_lattice_and_reports_tetgen_beside_it() {
+    let dir = cli::scratch("lattice", "mesh");
+    std::fs::create_dir_all(&dir).unwrap();
+    let model = saved_slanted(&dir);
+    let out = dir.join("m").display().to_string();
+    let o = cli::terrane(&["mesh", &model, "--lattice", "bcc:60", "-o", &out]);
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(said.contains("lattice points grown from"), "{said}");
+    if terrane::NATIVE {
+        assert!(said.contains("TetGen on the same PLC"), "{said}");
+    }
+    eprintln!("{said}");
+    assert!(dir.join("m/mesh.vtu").exists());
+    for (args, needle) in [
+        (vec!["--lattice", "fcc:60"], "bcc:SPACING"),
+        (vec!["--lattice", "bcc:0"], "bcc:SPACING"),
+    ] {
+        let mut a = vec!["mesh", model.as_str(), "-q", "-o", &out];
+        a.extend(args.iter().copied());
+        let o = cli::terrane(&a);
+        assert_eq!(o.status.code(), Some(1), "{args:?}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains(needle));
+    }
+    if terrane::NATIVE {
+        let o = cli::terrane(&[
+            "mesh",
+            &model,
+            "-q",
+            "--lattice",
+            "bcc:60",
+            "--backend",
+            "native",
+            "-o",
+            &out,
+        ]);
+        assert_eq!(o.status.code(), Some(1));
+        assert!(String::from_utf8_lossy(&o.stderr).contains("pure mesher"));
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -69,6 +69,13 @@ pub struct Args {
     /// `tetgen -pq1.4A FILE` meshes it.
     #[arg(long, value_name = "FILE")]
     pub poly: Option<PathBuf>,
+    /// Grow the mesh from a lattice's points inside the regions:
+    /// `bcc:SPACING` (body-centred cubic), `cubic:SPACING` or
+    /// `hcp:SPACING` (m); the pure mesher conforms it to the boundary.
+    /// In builds with TetGen, TetGen's mesh of the same PLC is reported
+    /// beside it.
+    #[arg(long, value_name = "KIND:SPACING")]
+    pub lattice: Option<String>,
 }
 
 /// Runs `terrane mesh`.
@@ -96,12 +103,25 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
             )))
         }
     };
+    let lattice = args
+        .lattice
+        .as_deref()
+        .map(str::parse::<terrane::mesh::lattice::LatticeSpec>)
+        .transpose()
+        .map_err(CliError::user)?;
+    // A lattice mesh is the pure mesher's, unless asked otherwise (which
+    // the library refuses with the reason).
+    let backend = match (&lattice, &args.backend) {
+        (Some(_), None) => MeshBackend::Pure,
+        _ => backend,
+    };
     let cfg = MeshConfig {
         quality: (args.quality > 0.0).then_some(args.quality),
         max_volume: args.max_volume,
         backend,
         preserve_boundary: args.preserve_boundary,
         max_steiner_per_input: args.max_steiner,
+        lattice,
     };
     let spin = Progress::spinner(ctx, "loading");
     let mut file = model_file::load_model_dir(&args.model)?;
@@ -126,6 +146,37 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     let (mut mesh, report) = meshed.map_err(mesh_error)?;
     spin.finish(format!("{} tetrahedra", mesh.tets.len()));
     ctx.say(&report);
+    if cfg.lattice.is_some() && terrane::NATIVE {
+        let spin = Progress::spinner(ctx, "meshing with TetGen for comparison");
+        // Of a like size: TetGen's volume bound is the lattice mesh's
+        // mean tetrahedron volume, unless one was given.
+        let mean = plc
+            .seeds
+            .iter()
+            .map(|s| plc.region_volume(s.region))
+            .sum::<f64>()
+            / mesh.tets.len().max(1) as f64;
+        let tg = MeshConfig {
+            backend: MeshBackend::Native,
+            lattice: None,
+            max_volume: cfg.max_volume.or(Some(mean)),
+            ..cfg
+        };
+        match mesh_plc_reported(&plc, &tg) {
+            Ok((m, r)) => {
+                spin.finish(format!("{} tetrahedra", m.tets.len()));
+                ctx.say(format!(
+                    "TetGen on the same PLC, quality bound and a volume bound of {:.4e} (the lattice mesh's mean), for comparison:",
+                    tg.max_volume.unwrap_or(0.0)
+                ));
+                ctx.say(&r);
+            }
+            Err(e) => {
+                spin.finish("failed");
+                ctx.say(format!("TetGen on the same PLC failed: {e}"));
+            }
+        }
+    }
     if args.smooth > 0 {
         let spin = Progress::spinner(ctx, "smoothing interior nodes");
         let s = smooth(

@@ -21,7 +21,7 @@ pub enum Lattice2 {
 }
 
 /// A 3-D lattice.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Lattice3 {
     /// Points `(i, j, k) h`: six neighbours at `h`.
     Cubic,
@@ -40,6 +40,18 @@ impl std::str::FromStr for Lattice2 {
             "square" | "cubic" => Ok(Lattice2::Square),
             "hex" | "hexagonal" => Ok(Lattice2::Hexagonal),
             _ => Err(format!("lattice `{s}`: expected square or hex")),
+        }
+    }
+}
+
+impl std::str::FromStr for Lattice3 {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Lattice3, String> {
+        match s {
+            "cubic" => Ok(Lattice3::Cubic),
+            "bcc" | "body-centred" => Ok(Lattice3::BodyCentred),
+            "hcp" | "close-packed" => Ok(Lattice3::ClosePacked),
+            _ => Err(format!("lattice `{s}`: expected cubic, bcc or hcp")),
         }
     }
 }

@@ -26,6 +26,7 @@
 //! ```
 
 pub mod conform;
+pub mod lattice;
 pub mod order;
 pub mod plc;
 pub mod poly;
@@ -267,6 +268,10 @@ pub struct MeshConfig {
     /// makes it end; [`QualityReport::capped`] tells when it was reached.
     #[serde(default = "default_steiner_per_input")]
     pub max_steiner_per_input: usize,
+    /// Grow the mesh from a lattice's points inside the regions (pure
+    /// mesher only; see [`lattice`]).
+    #[serde(default)]
+    pub lattice: Option<lattice::LatticeSpec>,
 }
 
 fn default_steiner_per_input() -> usize {
@@ -281,6 +286,7 @@ impl Default for MeshConfig {
             backend: MeshBackend::best(),
             preserve_boundary: false,
             max_steiner_per_input: default_steiner_per_input(),
+            lattice: None,
         }
     }
 }
@@ -478,6 +484,12 @@ pub fn mesh_plc(plc: &Plc, cfg: &MeshConfig) -> Result<(TetMesh, Option<PureRepo
         }
     }
     plc.validate()?;
+    if cfg.lattice.is_some() && cfg.backend == MeshBackend::Native {
+        return Err(MeshError::Config(
+            "a lattice mesh needs the pure mesher (--backend pure); TetGen is the comparison"
+                .into(),
+        ));
+    }
     match cfg.backend {
         MeshBackend::Native => tetgen::mesh_native(plc, cfg).map(|m| (m, None)),
         MeshBackend::Pure => {
@@ -492,7 +504,11 @@ pub fn mesh_plc(plc: &Plc, cfg: &MeshConfig) -> Result<(TetMesh, Option<PureRepo
                 max_steiner_per_input: cfg.max_steiner_per_input,
                 ..PureConfig::default()
             };
-            conform::mesh_pure(plc, &pc).map(|(m, r)| (m, Some(r)))
+            let interior = match &cfg.lattice {
+                Some(l) => lattice::interior_points(plc, l)?,
+                None => Vec::new(),
+            };
+            conform::mesh_pure_with(plc, &pc, &interior).map(|(m, r)| (m, Some(r)))
         }
     }
 }

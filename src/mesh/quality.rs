@@ -282,6 +282,13 @@ impl fmt::Display for QualityReport {
                 self.above_bound
             )?;
         }
+        if let Some(p) = self.pure.as_ref().filter(|p| p.lattice_points > 0) {
+            writeln!(
+                f,
+                "lattice points grown from: {} (inside the regions, half a spacing clear of the boundary)",
+                p.lattice_points
+            )?;
+        }
         if let Some(p) = &self.pure {
             writeln!(
                 f,

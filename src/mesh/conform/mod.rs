@@ -252,6 +252,9 @@ pub struct PureReport {
     /// `segment_points` / `facet_points`).
     #[serde(default)]
     pub sliver_splits: usize,
+    /// Lattice points inserted before recovery ([`mesh_pure_with`]).
+    #[serde(default)]
+    pub lattice_points: usize,
     /// True when sliver removal stopped at its round or point cap.
     #[serde(default)]
     pub sliver_capped: bool,
@@ -443,7 +446,26 @@ impl Snapshot {
 /// [`MeshError::RegionLeak`] / [`MeshError::SeedOutside`] if flooding
 /// finds an inconsistent region.
 pub fn mesh_pure(plc: &Plc, cfg: &PureConfig) -> Result<(TetMesh, PureReport), MeshError> {
+    mesh_pure_with(plc, cfg, &[])
+}
+
+/// [`mesh_pure`] with `interior` points (local frame, strictly inside
+/// the regions and clear of the boundary: a lattice's, see
+/// [`crate::mesh::lattice`]) inserted before boundary recovery, so the
+/// mesh grows from them.
+pub fn mesh_pure_with(
+    plc: &Plc,
+    cfg: &PureConfig,
+    interior: &[DVec3],
+) -> Result<(TetMesh, PureReport), MeshError> {
     let mut st = State::new(plc)?;
+    for &p in interior {
+        if st.try_add_point(p, Kind::Volume)?.is_some() {
+            // Counted apart from refinement's points.
+            st.report.volume_points -= 1;
+            st.report.lattice_points += 1;
+        }
+    }
     let mut snap;
     let mut region;
     let refining = cfg.radius_edge.is_some()
