@@ -6,7 +6,9 @@
 //!
 //! Before criterion's runs it prints cells per second of each and their
 //! ratio. `TERRANE_BENCH_RESOLUTION` (m, default 1000: the demo's model)
-//! and `TERRANE_BENCH_CELLS` (default 10^7) change the sizes.
+//! and `TERRANE_BENCH_CELLS` (default 10^7) change the sizes;
+//! `TERRANE_BENCH_SMOOTH=1` grids the smoothed model (the demo's
+//! `DEMO_SWEEPS` sweeps; its faces are triangles) instead of the raw one.
 
 #[path = "support/demo.rs"]
 mod demo;
@@ -22,11 +24,24 @@ fn bench(c: &mut Criterion) {
     let res = env("TERRANE_BENCH_RESOLUTION", 1000.0);
     let cells = env("TERRANE_BENCH_CELLS", 1e7);
     let (r, b) = raw_demo(res);
+    let smoothed = (env("TERRANE_BENCH_SMOOTH", 0.0) != 0.0).then(|| {
+        let cfg = terrane::smooth::SmoothConfig {
+            max_sweeps: terrane::demo::pipeline::DEMO_SWEEPS,
+            ..terrane::smooth::SmoothConfig::default()
+        };
+        terrane::smooth::smooth(&r, &cfg).unwrap().0
+    });
+    let model = smoothed.as_ref().unwrap_or(r.model());
     let t = Instant::now();
-    let loc = ModelLocator::new(r.model(), r.formations(), &b).unwrap();
+    let loc = ModelLocator::new(model, r.formations(), &b).unwrap();
     println!(
-        "demo at {res} m: {} faces, {} triangles indexed in {:.2} s",
-        r.model().topology().num_faces(),
+        "demo at {res} m ({}): {} faces, {} triangles indexed in {:.2} s",
+        if smoothed.is_some() {
+            "smoothed"
+        } else {
+            "raw"
+        },
+        model.topology().num_faces(),
         loc.columns().triangles(),
         t.elapsed().as_secs_f64()
     );
