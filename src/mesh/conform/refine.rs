@@ -121,14 +121,7 @@ impl State<'_> {
             plans.push((c, cc, target, guard));
         }
         let mut touched = vec![false; mesh.tetrahedra.len()];
-        let mark = |cell: usize, touched: &mut Vec<bool>| {
-            touched[cell] = true;
-            for &n in &mesh.neighbors[cell] {
-                if n != NO_NEIGHBOR {
-                    touched[n as usize] = true;
-                }
-            }
-        };
+        let mark = |cell: usize, touched: &mut Vec<bool>| mark_with_neighbours(mesh, cell, touched);
         let mut added = 0;
         let mut rejected = 0;
         for (c, cc, target, guard) in plans {
@@ -321,14 +314,7 @@ impl State<'_> {
         let blocked = self.subfacet_set();
         let mesh = &snap.mesh;
         let mut touched = vec![false; mesh.tetrahedra.len()];
-        let mark = |cell: usize, touched: &mut Vec<bool>| {
-            touched[cell] = true;
-            for &n in &mesh.neighbors[cell] {
-                if n != NO_NEIGHBOR {
-                    touched[n as usize] = true;
-                }
-            }
-        };
+        let mark = |cell: usize, touched: &mut Vec<bool>| mark_with_neighbours(mesh, cell, touched);
         let mut added = 0;
         for &(_, c) in slivers {
             if touched[c] || region[c] == RegionId::EXTERIOR {
@@ -498,4 +484,15 @@ pub(super) fn triangle_circumsphere(a: DVec3, b: DVec3, c: DVec3) -> Option<(DVe
     }
     let off = (n.cross(ab) * ac.length_squared() + ac.cross(n) * ab.length_squared()) / d;
     Some((a + off, off.length()))
+}
+
+/// Marks `cell` and its neighbours: a cell whose cavity an insertion of
+/// this round may change is left to the next round.
+fn mark_with_neighbours(mesh: &Tetrahedralization, cell: usize, touched: &mut [bool]) {
+    touched[cell] = true;
+    for &n in &mesh.neighbors[cell] {
+        if n != NO_NEIGHBOR {
+            touched[n as usize] = true;
+        }
+    }
 }

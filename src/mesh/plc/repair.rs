@@ -12,6 +12,19 @@ use glam::{DVec2, DVec3};
 use std::collections::{HashMap, HashSet};
 
 impl Plc {
+    /// Drops the facets marked `dead` and the points no facet uses any
+    /// more, when `removed` says some went.
+    fn drop_facets(&mut self, dead: &[bool], removed: usize) {
+        if removed > 0 {
+            let mut k = 0;
+            self.facets.retain(|_| {
+                k += 1;
+                !dead[k - 1]
+            });
+            self.compact_points();
+        }
+    }
+
     /// The clean-up of a raw PLC (one facet per model face, points not yet
     /// merged; see the module documentation): [`Plc::weld`],
     /// [`Plc::collapse_needles`], [`Plc::split_non_planar_facets`],
@@ -319,14 +332,7 @@ impl Plc {
                 }
             }
         }
-        if removed > 0 {
-            let mut k = 0;
-            self.facets.retain(|_| {
-                k += 1;
-                !dead[k - 1]
-            });
-            self.compact_points();
-        }
+        self.drop_facets(&dead, removed);
         removed
     }
 
@@ -632,14 +638,7 @@ impl Plc {
                 }
             }
         }
-        if removed > 0 {
-            let mut k = 0;
-            self.facets.retain(|_| {
-                k += 1;
-                !dead[k - 1]
-            });
-            self.compact_points();
-        }
+        self.drop_facets(&dead, removed);
         removed
     }
 
