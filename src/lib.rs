@@ -51,6 +51,7 @@ pub mod decimate;
 pub mod delaunay;
 pub mod demo;
 pub mod discretize;
+pub mod ensemble;
 pub mod geom;
 pub mod gravity;
 pub mod grid;

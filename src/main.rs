@@ -34,6 +34,7 @@ mod cli {
     pub mod build;
     pub mod common;
     pub mod demo;
+    pub mod ensemble;
     pub mod export;
     pub mod gravity;
     pub mod grid;
@@ -70,6 +71,7 @@ Examples:
   terrane gravity run1/ --stations grid:41,25   gravity anomaly map (gravity/gz.png)
   terrane locate run1/ wells.csv                formation at each point
   terrane grid run1/ --cells 200,120,60 -o g.vti   voxel grid (vti/vtr/voxet/csv/npy)
+  terrane ensemble project.toml -n 100 --cells 100,100,50 -o ens/   probability and entropy voxets
   terrane mesh run1/ --quality 1.4 -o mesh/     tetrahedral mesh (mesh.vtu, mesh.so)
   terrane section run1/ --plane y=5410000       cross-section PNG (section.png)
 
@@ -113,6 +115,10 @@ enum Command {
     /// region, volume fractions, density; masks) and write it as VTK
     /// ImageData/RectilinearGrid, GOCAD Voxet, CSV or NumPy.
     Grid(cli::grid::Args),
+    /// Many models from the data's uncertainties: per-cell formation
+    /// probability, entropy, cardinality and mode (VTI, Voxet), gravity
+    /// mean and standard deviation, optionally across MPI ranks.
+    Ensemble(cli::ensemble::Args),
     /// Give the formation and region at points read from a CSV (x,y,z),
     /// with the distance to and the provenance of the nearest site.
     Locate(cli::locate::Args),
@@ -138,6 +144,7 @@ fn dispatch(command: Command, ctx: &Context) -> Result<(), CliError> {
         Command::Export(a) => cli::export::run(a, ctx),
         Command::Gravity(a) => cli::gravity::run(a, ctx),
         Command::Grid(a) => cli::grid::run(a, ctx),
+        Command::Ensemble(a) => cli::ensemble::run(a, ctx),
         Command::Locate(a) => cli::locate::run(a, ctx),
         Command::Mesh(a) => cli::mesh::run(a, ctx),
         Command::Section(a) => cli::section::run(a, ctx),

@@ -203,6 +203,8 @@ fn map_trace_rule_b_pairs_are_horizontal_and_uncertainty_widens_delta() {
         delta: None,
         adaptive: None,
         k: None,
+        kappa: None,
+        shift: None,
     });
     let mut prov = Provenance::object("t.pl", "t", 1);
     prov.source = Some(SourceId(0));
@@ -641,6 +643,8 @@ fn bad_input_gives_typed_errors() {
         delta: None,
         adaptive: None,
         k: None,
+        kappa: None,
+        shift: None,
     });
     d2.traces[0].provenance.source = Some(SourceId(0));
     let e = bad(cfg(1.0, 1.0), &d2);

@@ -126,6 +126,10 @@ pub struct Formation {
     pub color: Rgb,
     /// Bulk density in kg/m³, for the gravity forward model.
     pub density: Option<f64>,
+    /// Standard deviation of the density (kg/m³): ensembles draw each
+    /// realisation's density from a normal of this spread.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub density_sd: Option<f64>,
     /// Relative age: smaller is younger. Formations are sorted by it to
     /// give the stratigraphic order (youngest, i.e. top, first).
     pub age: i64,
@@ -140,6 +144,7 @@ impl Formation {
             name: name.into(),
             color: Rgb([128, 128, 128]),
             density: None,
+            density_sd: None,
             age: 0,
             kind: FormationKind::Formation,
         }
@@ -148,6 +153,12 @@ impl Formation {
     /// Sets the density (kg/m³).
     pub fn with_density(mut self, density: f64) -> Formation {
         self.density = Some(density);
+        self
+    }
+
+    /// Sets the standard deviation of the density (kg/m³).
+    pub fn with_density_sd(mut self, sd: f64) -> Formation {
+        self.density_sd = Some(sd);
         self
     }
 
@@ -210,6 +221,11 @@ impl FormationTable {
                 return Err(ValueError::BadDensity(d));
             }
         }
+        if let Some(sd) = f.density_sd {
+            if !sd.is_finite() || sd < 0.0 {
+                return Err(ValueError::BadDensity(sd));
+            }
+        }
         let id = FormationId(self.formations.len() as u32);
         self.formations.push(f);
         Ok(id)
@@ -223,6 +239,24 @@ impl FormationTable {
     /// True when the table is empty.
     pub fn is_empty(&self) -> bool {
         self.formations.is_empty()
+    }
+
+    /// Replaces the density of formation `id` (a realisation's draw);
+    /// fails on an unknown id or a density that is not positive.
+    pub fn set_density(&mut self, id: FormationId, density: f64) -> Result<(), ValueError> {
+        if !density.is_finite() || density <= 0.0 {
+            return Err(ValueError::BadDensity(density));
+        }
+        let known = format!("{} formations", self.formations.len());
+        let f =
+            self.formations
+                .get_mut(id.index())
+                .ok_or_else(|| ValueError::UnknownFormation {
+                    name: format!("{id:?}"),
+                    known,
+                })?;
+        f.density = Some(density);
+        Ok(())
     }
 
     /// All formations, in id order.

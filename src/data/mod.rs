@@ -59,6 +59,14 @@ pub struct SourceInfo {
     /// Neighbours of a PCA normal for the source's contact points.
     #[serde(default)]
     pub k: Option<usize>,
+    /// Concentration κ of the von Mises–Fisher error of the source's
+    /// orientations and dips (ensembles); none means the default.
+    #[serde(default)]
+    pub kappa: Option<f64>,
+    /// Standard deviation of a whole-trace shift (ensembles: a section
+    /// drawn off its place), in user units; none means no shift.
+    #[serde(default)]
+    pub shift: Option<f64>,
 }
 
 /// Everything a model is built from.

@@ -141,6 +141,24 @@ pub fn map_size(grid: &StationGrid) -> (u32, u32) {
 /// Draws a map: raster, axes with station coordinates, colour scale with a
 /// legend in `unit`, and `title`.
 pub fn render(map: &MapGrid, title: &str, unit: &str, palette: Palette) -> Image {
+    render_with_axes(
+        map,
+        title,
+        unit,
+        palette,
+        ["X EASTING (M)", "Y NORTHING (M)"],
+    )
+}
+
+/// [`render`] with other axis names (a vertical section's second axis is
+/// the elevation).
+pub fn render_with_axes(
+    map: &MapGrid,
+    title: &str,
+    unit: &str,
+    palette: Palette,
+    axes: [&str; 2],
+) -> Image {
     let (width, height) = map_size(&map.grid);
     let (pw, ph) = plot_size(&map.grid);
     let mut img = Image::new(width, height);
@@ -192,7 +210,7 @@ pub fn render(map: &MapGrid, title: &str, unit: &str, palette: Palette) -> Image
         let s = label(t, tick_step(x0, x0 + xw));
         img.text_centered(px, TOP + ph + 10, &s, black);
     }
-    img.text_centered(LEFT + pw / 2, TOP + ph + 36, "X EASTING (M)", black);
+    img.text_centered(LEFT + pw / 2, TOP + ph + 36, axes[0], black);
     for t in ticks(y0, y0 + yw) {
         let py = TOP + ph - ((t - y0) / yw * ph as f64).round() as u32;
         img.rect(LEFT - 7, py, 6, 1, black);
@@ -205,7 +223,7 @@ pub fn render(map: &MapGrid, title: &str, unit: &str, palette: Palette) -> Image
             black,
         );
     }
-    img.text(4, 8, "Y NORTHING (M)", black);
+    img.text(4, 8, axes[1], black);
     // Title.
     img.text_centered(LEFT + pw / 2, 12, title, black);
     // Colour scale with its legend.

@@ -190,6 +190,24 @@ impl GridFormat {
             .map(|(f, _)| *f)
     }
 
+    /// The file extension of the format (`vo` for a Voxet).
+    ///
+    /// ```
+    /// use terrane::io::grid_export::GridFormat;
+    /// assert_eq!(GridFormat::Voxet.extension(), "vo");
+    /// assert_eq!(GridFormat::from_name(GridFormat::Npy.extension()), Some(GridFormat::Npy));
+    /// ```
+    pub fn extension(self) -> &'static str {
+        match self {
+            GridFormat::Voxet => "vo",
+            f => GridFormat::ALL
+                .iter()
+                .find(|(g, _)| *g == f)
+                .map(|(_, s)| *s)
+                .unwrap_or("grid"),
+        }
+    }
+
     /// The format of a file name's extension.
     pub fn from_path(path: &Path) -> Option<GridFormat> {
         path.extension()

@@ -91,6 +91,7 @@ struct FormationTableEntry {
     name: Spanned<String>,
     color: Option<Spanned<toml::Value>>,
     density: Option<Spanned<f64>>,
+    density_sd: Option<Spanned<f64>>,
     age: Option<i64>,
     #[serde(default)]
     kind: FormationKind,
@@ -150,6 +151,9 @@ struct SourceTable {
     delta: Option<Spanned<f64>>,
     adaptive: Option<bool>,
     k: Option<Spanned<i64>>,
+    // Ensembles
+    kappa: Option<Spanned<f64>>,
+    shift: Option<Spanned<f64>>,
     // GOCAD / OBJ / ASC
     role: Option<Spanned<Role>>,
     above: Option<Spanned<String>>,
@@ -370,8 +374,19 @@ pub fn read_project_str(file: &str, text: &str, base: &Path) -> Result<Project, 
         if let Some(d) = &e.density {
             fm.density = Some(*d.get_ref());
         }
+        if let Some(d) = &e.density_sd {
+            fm.density_sd = Some(*d.get_ref());
+        }
         formations.insert(fm).map_err(|err| {
             let (l, field) = match &err {
+                ValueError::BadDensity(v)
+                    if e.density_sd.as_ref().map(|d| *d.get_ref()) == Some(*v) =>
+                {
+                    (
+                        e.density_sd.as_ref().map(|d| cx.at(d)).unwrap_or(line),
+                        "density_sd",
+                    )
+                }
                 ValueError::BadDensity(_) => (
                     e.density.as_ref().map(|d| cx.at(d)).unwrap_or(line),
                     "density",
@@ -394,6 +409,8 @@ pub fn read_project_str(file: &str, text: &str, base: &Path) -> Result<Project, 
         let step = cx.positive(&s.step, "step")?;
         let delta = cx.positive(&s.delta, "delta")?;
         let k_nb = cx.neighbours(&s.k)?;
+        let kappa = cx.positive(&s.kappa, "kappa")?;
+        let shift = cx.positive(&s.shift, "shift")?;
         let fmt = *s.format.get_ref();
         let mut drape = false;
         let path_of =
@@ -465,6 +482,8 @@ pub fn read_project_str(file: &str, text: &str, base: &Path) -> Result<Project, 
             delta,
             adaptive: s.adaptive,
             k: k_nb,
+            kappa,
+            shift,
         });
         let before = data.traces.len();
         data.append(got);

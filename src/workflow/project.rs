@@ -118,6 +118,20 @@ impl Project {
         self
     }
 
+    /// The same project with other observations (a realisation of an
+    /// ensemble): name, options and box kept.
+    pub fn with_data(&self, data: GeoData) -> Project {
+        Project {
+            name: self.name.clone(),
+            crs: self.crs.clone(),
+            units: self.units,
+            data,
+            sites: self.sites.clone(),
+            bounds: self.bounds,
+            source: self.source.clone(),
+        }
+    }
+
     /// The same project with a coordinate reference label.
     pub fn with_crs(mut self, crs: impl Into<String>) -> Project {
         self.crs = Some(crs.into());

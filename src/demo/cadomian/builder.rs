@@ -109,6 +109,8 @@ impl Builder {
             delta: None,
             adaptive: None,
             k: None,
+            kappa: None,
+            shift: None,
         });
         let mut lines = vec![format!("format = {}", q(format))];
         if format != "drillholes" {
