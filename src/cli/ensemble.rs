@@ -9,7 +9,7 @@ use terrane::ensemble::{
 };
 use terrane::gravity::stations::StationSpec;
 use terrane::gravity::DEFAULT_REFERENCE_DENSITY;
-use terrane::grid::{parse_box, GridRequest, GridSize};
+use terrane::grid::GridRequest;
 use terrane::io::grid_export::GridFormat;
 use terrane::{BuildOptions, Project, SmoothingPolicy};
 
@@ -65,19 +65,9 @@ pub struct Args {
     /// Seed of the ensemble.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Grid cells NX,NY,NZ over the box.
-    #[arg(long, value_name = "NX,NY,NZ", conflicts_with = "spacing")]
-    pub cells: Option<String>,
-    /// Grid spacing DX,DY,DZ over the box.
-    #[arg(long, value_name = "DX,DY,DZ")]
-    pub spacing: Option<String>,
-    /// Grid window (default: the model box).
-    #[arg(
-        long = "box",
-        value_name = "XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX",
-        allow_hyphen_values = true
-    )]
-    pub bounds: Option<String>,
+    /// The grid the formations are counted on.
+    #[command(flatten)]
+    pub cells: super::grid::CellArgs,
     /// Gravity stations, as `terrane gravity --stations` (grid:NX,NY[,Z],
     /// ground:NX,NY, dem:…, csv:…).
     #[arg(short, long, value_name = "LAYOUT")]
@@ -89,7 +79,7 @@ pub struct Args {
     #[arg(long, default_value = "gaussian")]
     pub shape: String,
     /// Concentration of orientations whose source sets no `kappa`.
-    #[arg(long, default_value_t = ensemble::DEFAULT_KAPPA)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = ensemble::DEFAULT_KAPPA)]
     pub kappa: f64,
     /// Keep orientations and dips as measured.
     #[arg(long)]
@@ -156,21 +146,8 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     let formats = formats(&args.format)?;
     let backend = backend(&args.backend)?;
     let station_spec: Option<StationSpec> = args.stations.as_deref().map(str::parse).transpose()?;
-    let size = match (&args.cells, &args.spacing) {
-        (Some(c), _) => GridSize::parse_cells(c).map_err(CliError::user)?,
-        (None, Some(d)) => GridSize::parse_spacing(d).map_err(CliError::user)?,
-        (None, None) => {
-            return Err(CliError::user(
-                "give --cells NX,NY,NZ or --spacing DX,DY,DZ",
-            ))
-        }
-    };
-    let window = args
-        .bounds
-        .as_deref()
-        .map(parse_box)
-        .transpose()
-        .map_err(CliError::user)?;
+    let (size, window) = args.cells.request()?;
+    let size = size.ok_or_else(|| CliError::user("give --cells NX,NY,NZ or --spacing DX,DY,DZ"))?;
     let mpi_world = start_mpi(args.mpi)?;
 
     let spin = Progress::spinner(ctx, "reading the project");

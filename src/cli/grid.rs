@@ -18,6 +18,44 @@ use super::progress::Progress;
 /// The most memory a grid may ask for (bytes) before it is refused.
 const MEMORY_LIMIT: u64 = 16_000_000_000;
 
+/// The size and window of a grid of cells, shared by `terrane grid` and
+/// `terrane ensemble`.
+#[derive(clap::Args, Debug)]
+pub struct CellArgs {
+    /// Number of cells along x, y, z.
+    #[arg(long, value_name = "NX,NY,NZ", conflicts_with = "spacing")]
+    pub cells: Option<String>,
+    /// Cell size along x, y, z (m).
+    #[arg(long, value_name = "DX,DY,DZ")]
+    pub spacing: Option<String>,
+    /// The box to grid (default: the model box).
+    #[arg(
+        long = "box",
+        value_name = "XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX",
+        allow_hyphen_values = true
+    )]
+    pub bounds: Option<String>,
+}
+
+impl CellArgs {
+    /// The requested size (`None` when neither --cells nor --spacing is
+    /// given) and window.
+    pub fn request(&self) -> Result<(Option<GridSize>, Option<Aabb>), CliError> {
+        let window = self
+            .bounds
+            .as_deref()
+            .map(parse_box)
+            .transpose()
+            .map_err(CliError::user)?;
+        let size = match (&self.cells, &self.spacing) {
+            (Some(c), _) => Some(GridSize::parse_cells(c).map_err(CliError::user)?),
+            (None, Some(d)) => Some(GridSize::parse_spacing(d).map_err(CliError::user)?),
+            (None, None) => None,
+        };
+        Ok((size, window))
+    }
+}
+
 /// Arguments of `terrane grid`.
 #[derive(clap::Args, Debug)]
 #[command(after_help = "\
@@ -58,19 +96,8 @@ Examples:
 pub struct Args {
     /// The model: a model directory or a model file (.json or .bin).
     pub model: PathBuf,
-    /// Number of cells along x, y, z.
-    #[arg(long, value_name = "NX,NY,NZ", conflicts_with = "spacing")]
-    pub cells: Option<String>,
-    /// Cell size along x, y, z (m).
-    #[arg(long, value_name = "DX,DY,DZ")]
-    pub spacing: Option<String>,
-    /// The box to grid (default: the model box).
-    #[arg(
-        long = "box",
-        value_name = "XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX",
-        allow_hyphen_values = true
-    )]
-    pub bounds: Option<String>,
+    #[command(flatten)]
+    pub cells: CellArgs,
     /// Explicit cell edges along x (increasing).
     #[arg(long, value_name = "X0,X1,…", allow_hyphen_values = true)]
     pub x_edges: Option<String>,
@@ -99,18 +126,12 @@ pub struct Args {
 
 /// The grid the arguments describe, over the model box `model_box`.
 fn spec(args: &Args, model_box: &Aabb) -> Result<GridSpec, CliError> {
-    let window = args
-        .bounds
-        .as_deref()
-        .map(parse_box)
-        .transpose()
-        .map_err(CliError::user)?;
+    let (size, window) = args.cells.request()?;
     let explicit = [&args.x_edges, &args.y_edges, &args.z_edges];
-    let size = match (&args.cells, &args.spacing) {
-        (Some(c), _) => GridSize::parse_cells(c).map_err(CliError::user)?,
-        (None, Some(d)) => GridSize::parse_spacing(d).map_err(CliError::user)?,
-        (None, None) if explicit.iter().all(|e| e.is_some()) => GridSize::Cells([1, 1, 1]),
-        (None, None) => {
+    let size = match size {
+        Some(s) => s,
+        None if explicit.iter().all(|e| e.is_some()) => GridSize::Cells([1, 1, 1]),
+        None => {
             return Err(CliError::user(
                 "give --cells NX,NY,NZ or --spacing DX,DY,DZ (or all three --x/y/z-edges)",
             ))
