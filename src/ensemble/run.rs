@@ -92,13 +92,27 @@ pub fn check_size(cfg: &EnsembleConfig, formations: usize) -> Result<u64, Ensemb
 /// Builds realisation `index` of `project` (whose box must be fixed:
 /// [`Project::with_bounds`]) and labels it.
 ///
-/// ```no_run
-/// # use terrane::ensemble::{realise, EnsembleConfig, Perturbation};
-/// # fn cfg() -> EnsembleConfig { unimplemented!() }
-/// let p = terrane::Project::open("project.toml".as_ref()).unwrap();
-/// let p = p.clone().with_bounds(p.bounds().unwrap());
-/// let r = realise(&p, &cfg(), 0).unwrap();
-/// assert_eq!(r.formation.len(), cfg().grid.len());
+/// ```
+/// use terrane::ensemble::{fixed, realise, EnsembleConfig, Perturbation};
+/// use terrane::grid::GridSpec;
+/// // One drill hole: Upper above a contact at z = 50 (± 5 m), Lower below.
+/// let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/ensemble/project.toml");
+/// let p = fixed(&terrane::Project::open(&path).unwrap()).unwrap();
+/// let cfg = EnsembleConfig {
+///     realisations: 1,
+///     seed: 3,
+///     perturbation: Perturbation::default(),
+///     grid: GridSpec::regular(&p.bounds().unwrap(), [1, 1, 10]).unwrap(),
+///     stations: vec![],
+///     station_grid: None,
+///     reference_density: 2670.0,
+///     build: terrane::BuildOptions::default(),
+/// };
+/// let r = realise(&p, &cfg, 0).unwrap();
+/// assert_eq!(r.formation.len(), 10);
+/// // Far from the contact every draw agrees: Lower at the bottom, Upper on top.
+/// assert_eq!((r.formation[0], r.formation[9]), (1, 0));
+/// assert!(r.gz.is_none());
 /// ```
 pub fn realise(
     project: &Project,
