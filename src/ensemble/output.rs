@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use super::run::Ensemble;
 use super::EnsembleError;
-use crate::gravity::map::{render_with_axes, write_png, MapGrid, Palette};
+use crate::gravity::map::{write_png, write_png_with_axes, MapGrid, Palette};
 use crate::gravity::stations::StationGrid;
 use crate::io::export::{ExportError, Legend};
 use crate::io::grid_export::{write_grid, GridArray, GridExport, GridFormat, GridValues};
@@ -297,11 +297,7 @@ pub fn write_outputs(
                 let path = dir.join(name);
                 let title = format!("Entropy, {coord} = {c:.0} m");
                 let axes = ["X EASTING (M)", vertical];
-                let img = render_with_axes(&m, &title, "bits", Palette::Sequential, axes);
-                let bytes = img
-                    .png()
-                    .map_err(|x| ExportError::io(&path, std::io::Error::other(x)))?;
-                crate::atomic::write_bytes(&path, &bytes).map_err(|x| ExportError::io(&path, x))?;
+                write_png_with_axes(&path, &m, &title, "bits", Palette::Sequential, axes)?;
                 written.push(path);
             }
         }

@@ -248,14 +248,13 @@ pub fn perturb(data: &GeoData, p: &Perturbation, draws: &mut Draws) -> GeoData {
         let s = w.spread(&o.provenance, 0.0);
         o.position += w.d.error_vec(w.p.shape, s.e);
         let n = w.d.von_mises_fisher(o.attitude.normal, s.kappa);
-        // The pole stays in the upper hemisphere; a flip across the
-        // horizontal keeps the plane (the younging side comes with it).
-        o.attitude.normal = if n.z < 0.0 { -n } else { n };
-        if n.z < 0.0 {
-            o.attitude.polarity = match o.attitude.polarity {
-                crate::data::Polarity::Normal => crate::data::Polarity::Overturned,
-                crate::data::Polarity::Overturned => crate::data::Polarity::Normal,
-            };
+        // Back to the upper hemisphere by the data model's own rule (a
+        // pole drawn below the horizontal flips, and so does the
+        // younging side); an exact pole is kept as given.
+        if s.kappa.is_finite() {
+            if let Ok(a) = Attitude::from_gradient_polarity(n, o.attitude.polarity) {
+                o.attitude = a;
+            }
         }
     }
     for t in &mut out.tangents {

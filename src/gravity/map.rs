@@ -271,7 +271,22 @@ pub fn write_png(
     unit: &str,
     palette: Palette,
 ) -> Result<(u32, u32), GravityError> {
-    let img = render(map, title, unit, palette);
+    write_image(path, &render(map, title, unit, palette))
+}
+
+/// [`write_png`] with other axis names ([`render_with_axes`]).
+pub fn write_png_with_axes(
+    path: &Path,
+    map: &MapGrid,
+    title: &str,
+    unit: &str,
+    palette: Palette,
+    axes: [&str; 2],
+) -> Result<(u32, u32), GravityError> {
+    write_image(path, &render_with_axes(map, title, unit, palette, axes))
+}
+
+fn write_image(path: &Path, img: &Image) -> Result<(u32, u32), GravityError> {
     let bytes = img.png().map_err(|e| GravityError::io(path, e))?;
     write_atomic(path, &bytes)?;
     Ok((img.width, img.height))
