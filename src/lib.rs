@@ -63,6 +63,7 @@ pub mod model_file;
 /// Safe wrappers around TetGen and OpenMesh (default `native` build only).
 #[cfg(all(feature = "native", not(feature = "pure-rust")))]
 pub mod native;
+pub mod ops;
 pub mod picture;
 pub mod query;
 pub mod reconstruct;

@@ -79,7 +79,8 @@ pub fn prism_stack(footprint: &[DVec2], surfaces: &[Surface]) -> (Model, Vec<Reg
     (m, layers)
 }
 
-fn square(size: f64) -> Vec<DVec2> {
+/// The square [0, size]², counter-clockwise.
+pub fn square(size: f64) -> Vec<DVec2> {
     vec![
         DVec2::new(0.0, 0.0),
         DVec2::new(size, 0.0),

@@ -190,6 +190,11 @@ impl Reconstruction {
         let st = &mut self.state;
         st.vertex_of.clear();
         st.face_of.clear();
+        // The fault table in fault-id order, so it does not depend on the
+        // order the faces come in.
+        for name in &st.fault_names {
+            model.add_fault(name);
+        }
         for (&[a, b], ring) in &st.records {
             let Some((back, front, kind)) = st.face_kind(a, b) else {
                 continue;
@@ -203,6 +208,7 @@ impl Reconstruction {
                 })
                 .collect();
             let f = model.add_face_of_kind(&vs, front, back, kind)?;
+            st.name_fault(&mut model, f, a, b)?;
             st.face_of.insert([a, b], f);
         }
         model.sort_radial_all()?;

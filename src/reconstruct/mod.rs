@@ -201,6 +201,9 @@ pub(crate) struct State {
     pub fault: Vec<Option<(u32, Side)>>,
     /// Fault observation ids by provenance.
     pub fault_ids: HashMap<String, u32>,
+    /// A readable name of each fault id (the observation's object, else
+    /// its file; made unique), for the model's fault table.
+    pub fault_names: Vec<String>,
     /// Faces of every pair that may bound a region (different labels, an
     /// undetermined or an exterior site, a site and its mirror): their
     /// rings of Voronoi vertices, normal from the first to the second.
@@ -336,6 +339,7 @@ impl State {
             labels: Vec::new(),
             fault: Vec::new(),
             fault_ids: HashMap::new(),
+            fault_names: Vec::new(),
             records: BTreeMap::new(),
             connect: Default::default(),
             centres: HashMap::new(),
@@ -369,6 +373,17 @@ impl State {
                         let key = format!("{:?}", s.observation);
                         let n = self.fault_ids.len() as u32;
                         let id = *self.fault_ids.entry(key).or_insert(n);
+                        if id == n {
+                            let o = &s.observation;
+                            let base = o.object.clone().unwrap_or_else(|| o.file.clone());
+                            let mut name = base.clone();
+                            let mut k = 2;
+                            while self.fault_names.contains(&name) {
+                                name = format!("{base}#{k}");
+                                k += 1;
+                            }
+                            self.fault_names.push(name);
+                        }
                         (Label::Undetermined, s.side.map(|side| (id, side)))
                     }
                     _ => (Label::Formation(s.formation), None),
@@ -384,10 +399,32 @@ impl State {
     /// Whether the face between points `a` and `b` is on a fault surface:
     /// both undetermined, from one fault observation, on opposite sides.
     pub(crate) fn is_fault_face(&self, a: u32, b: u32) -> bool {
+        self.fault_of(a, b).is_some()
+    }
+
+    /// The fault id of the face between points `a` and `b`, when it is on
+    /// a fault surface.
+    pub(crate) fn fault_of(&self, a: u32, b: u32) -> Option<u32> {
         match (self.fault[a as usize], self.fault[b as usize]) {
-            (Some((fa, sa)), Some((fb, sb))) => fa == fb && sa == sb.opposite(),
-            _ => false,
+            (Some((fa, sa)), Some((fb, sb))) if fa == fb && sa == sb.opposite() => Some(fa),
+            _ => None,
         }
+    }
+
+    /// Adds face `f` (between points `a` and `b`) to its fault in the
+    /// model's fault table, when it is a fault face.
+    pub(crate) fn name_fault(
+        &self,
+        model: &mut crate::topology::Model,
+        f: crate::topology::FaceId,
+        a: u32,
+        b: u32,
+    ) -> Result<(), crate::topology::EditError> {
+        if let Some(id) = self.fault_of(a, b) {
+            let fault = model.add_fault(&self.fault_names[id as usize]);
+            model.set_face_fault(f, Some(fault))?;
+        }
+        Ok(())
     }
 }
 

@@ -227,6 +227,7 @@ pub(crate) fn insert_sites(
             })
             .collect();
         let f = r.model.add_face_of_kind(&vs, front, back, kind)?;
+        st.name_fault(&mut r.model, f, p[0], p[1])?;
         st.face_of.insert(p, f);
         added.push(f);
     }

@@ -268,6 +268,9 @@ pub enum EditError {
     /// A handle passed in is dead or out of range.
     #[error("{0} is dead or out of range")]
     Dead(Entity),
+    /// A fault id not in the model's fault table.
+    #[error("{0} is not in the model's fault table")]
+    UnknownFault(super::fault::FaultId),
     /// A face loop needs at least three vertices.
     #[error("a face loop needs at least 3 vertices, got {0}")]
     LoopTooShort(usize),

@@ -125,6 +125,7 @@
 mod compact;
 mod error;
 mod euler;
+mod fault;
 mod handles;
 mod model;
 mod query;
@@ -134,6 +135,7 @@ mod validate;
 
 pub use compact::{IdMap, Remap};
 pub use error::{EditError, Entity, TopologyError};
+pub use fault::{Fault, FaultId};
 pub use handles::{
     EdgeId, EdgeUseId, FaceId, FaceUseId, Handle, LoopId, LoopUseId, Orientation, RegionId,
     ShellId, VertexId,

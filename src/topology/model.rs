@@ -11,6 +11,7 @@
 
 use super::compact::{IdMap, Remap};
 use super::error::{EditError, TopologyError};
+use super::fault::{Fault, FaultId};
 use super::handles::*;
 use super::store::Topology;
 use crate::data::FormationId;
@@ -168,6 +169,17 @@ pub struct Attributes {
     pub region_formation: Column<RegionId, Option<FormationId>>,
     /// The kind of each face.
     pub face_kind: Column<FaceId, FaceKind>,
+    /// The fault each fault face belongs to (`None` for other faces and
+    /// for fault faces of models saved before faults were named).
+    #[serde(default = "no_faults")]
+    pub face_fault: Column<FaceId, Option<FaultId>>,
+    /// The fault table: names and activation, indexed by [`FaultId`].
+    #[serde(default)]
+    pub faults: Vec<Fault>,
+}
+
+fn no_faults() -> Column<FaceId, Option<FaultId>> {
+    Column::new(None)
 }
 
 impl Default for Attributes {
@@ -175,6 +187,8 @@ impl Default for Attributes {
         Attributes {
             region_formation: Column::new(None),
             face_kind: Column::new(FaceKind::Contact),
+            face_fault: no_faults(),
+            faults: Vec::new(),
         }
     }
 }
@@ -399,6 +413,9 @@ impl Model {
         self.attributes
             .face_kind
             .set(g, *self.attributes.face_kind.get(f));
+        self.attributes
+            .face_fault
+            .set(g, *self.attributes.face_fault.get(f));
         Ok((e, g))
     }
 
@@ -584,6 +601,7 @@ impl Model {
         self.geometry.planes.apply(&m.faces);
         self.attributes.region_formation.apply(&m.regions);
         self.attributes.face_kind.apply(&m.faces);
+        self.attributes.face_fault.apply(&m.faces);
         m
     }
 

@@ -1,0 +1,266 @@
+//! Small-region aggregation (MMT "Processing Operators"): regions below a
+//! volume or a thickness are absorbed into the neighbour they share the
+//! largest area with, which keeps its formation; faults between them stay
+//! as dangling faces ([`super::merge`]).
+//!
+//! The thickness of a region is estimated as `2V / A` (volume over half
+//! its boundary area): exact for a slab whose sides are small next to its
+//! faces, and smaller than the true thickness otherwise, so a threshold
+//! on it removes thin slivers and small blobs alike. Regions are taken
+//! smallest first; a region that grew by absorbing is measured again.
+//! The exterior never absorbs (a region touching only the box and
+//! exterior stays), and neighbours across fault faces only are skipped.
+//!
+//! ```
+//! use terrane::mesh::testing::layered_block;
+//! use terrane::ops::aggregate::{aggregate, Threshold};
+//! let (mut m, r) = layered_block(3);
+//! // Every layer holds 16 m³; ask for 20: two of them go.
+//! let a = aggregate(&mut m, &Threshold { volume: 20.0, thickness: 0.0 }).unwrap();
+//! assert_eq!(a.absorbed.len(), 2);
+//! assert_eq!(m.topology().num_regions(), 2);
+//! m.validate().unwrap();
+//! ```
+
+use std::collections::BTreeMap;
+
+use super::OpsError;
+use crate::data::FormationId;
+use crate::topology::{FaceKind, Model, RegionId};
+
+/// What is small.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Threshold {
+    /// Regions of a smaller volume (m³) are absorbed.
+    pub volume: f64,
+    /// Regions of a smaller thickness estimate `2V/A` (m) are absorbed.
+    pub thickness: f64,
+}
+
+/// One absorbed region.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Absorbed {
+    /// The region that went.
+    pub region: RegionId,
+    /// Its formation.
+    pub formation: Option<FormationId>,
+    /// Its volume.
+    pub volume: f64,
+    /// Its thickness estimate.
+    pub thickness: f64,
+    /// The region that took it in.
+    pub into: RegionId,
+    /// That region's formation, now the formation of the volume.
+    pub into_formation: Option<FormationId>,
+    /// The area they shared.
+    pub shared_area: f64,
+}
+
+/// What aggregation did.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Aggregated {
+    /// The absorbed regions, in the order they went.
+    pub absorbed: Vec<Absorbed>,
+    /// Regions below the threshold that could not go (no neighbour but
+    /// the exterior, or only across faults).
+    pub kept: Vec<RegionId>,
+    /// Volume gained (positive) or lost per formation.
+    pub volume_change: BTreeMap<Option<FormationId>, f64>,
+}
+
+impl Aggregated {
+    /// The region a region of the input model is part of now (itself
+    /// when it was not absorbed).
+    pub fn now(&self, r: RegionId) -> RegionId {
+        let mut r = r;
+        // Absorptions are in order: follow each once.
+        for a in &self.absorbed {
+            if a.region == r {
+                r = a.into;
+            }
+        }
+        r
+    }
+}
+
+/// Volume and boundary area of `r`.
+fn measure(model: &Model, r: RegionId) -> (f64, f64) {
+    let t = model.topology();
+    let area: f64 = t
+        .region_faces(r)
+        .into_iter()
+        .map(|f| {
+            let a = model.face_area(f).unwrap_or(0.0);
+            // A dangling face is boundary on both sides.
+            if t.is_dangling(f) {
+                2.0 * a
+            } else {
+                a
+            }
+        })
+        .sum();
+    (model.region_volume(r).unwrap_or(0.0), area)
+}
+
+fn small(th: &Threshold, v: f64, a: f64) -> bool {
+    v < th.volume || (a > 0.0 && 2.0 * v / a < th.thickness)
+}
+
+/// Absorbs every small region (see the module docs).
+pub fn aggregate(model: &mut Model, th: &Threshold) -> Result<Aggregated, OpsError> {
+    if !(th.volume >= 0.0
+        && th.thickness >= 0.0
+        && th.volume.is_finite()
+        && th.thickness.is_finite())
+    {
+        return Err(OpsError::Option(format!(
+            "aggregation thresholds must be finite and >= 0 (volume {}, thickness {})",
+            th.volume, th.thickness
+        )));
+    }
+    let mut out = Aggregated::default();
+    let mut stuck = std::collections::BTreeSet::new();
+    loop {
+        let t = model.topology();
+        // The smallest small region not known to be stuck.
+        let mut cand: Option<(f64, f64, RegionId)> = None;
+        for r in t
+            .regions()
+            .filter(|&r| r != RegionId::EXTERIOR && !stuck.contains(&r))
+        {
+            let (v, a) = measure(model, r);
+            if small(th, v, a) && cand.is_none_or(|c| (v, r) < (c.0, c.2)) {
+                cand = Some((v, a, r));
+            }
+        }
+        let Some((v, a, r)) = cand else { break };
+        // The neighbour sharing the largest area through non-fault faces.
+        let mut shared: BTreeMap<RegionId, f64> = BTreeMap::new();
+        for f in t.region_faces(r) {
+            let (x, y) = t.face_regions(f);
+            let other = if x == r { y } else { x };
+            if other == r
+                || other == RegionId::EXTERIOR
+                || *model.attributes().face_kind.get(f) == FaceKind::Fault
+            {
+                continue;
+            }
+            *shared.entry(other).or_default() += model.face_area(f).unwrap_or(0.0);
+        }
+        let Some((&into, &area)) = shared
+            .iter()
+            .max_by(|x, y| x.1.total_cmp(y.1).then(y.0.cmp(x.0)))
+        else {
+            stuck.insert(r);
+            continue;
+        };
+        let (fr, fi) = (model.formation(r), model.formation(into));
+        super::merge::absorb(model, into, r)?;
+        if fr != fi {
+            *out.volume_change.entry(fr).or_default() -= v;
+            *out.volume_change.entry(fi).or_default() += v;
+        }
+        out.absorbed.push(Absorbed {
+            region: r,
+            formation: fr,
+            volume: v,
+            thickness: if a > 0.0 { 2.0 * v / a } else { 0.0 },
+            into,
+            into_formation: fi,
+            shared_area: area,
+        });
+        // The grown region may have become large enough, or a region
+        // stuck before may now have a neighbour: look again.
+        stuck.clear();
+    }
+    out.kept = stuck.into_iter().collect();
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::testing::{prism_stack, square, Surface};
+    use crate::ops::Change;
+
+    /// Layers 0..3 of thickness 1, 0.01, 1 over a 4 × 4 footprint.
+    fn thin_middle() -> (Model, Vec<RegionId>) {
+        prism_stack(
+            &square(4.0),
+            &[
+                Surface::flat(0.0),
+                Surface::flat(1.0),
+                Surface::flat(1.01),
+                Surface::flat(2.01),
+            ],
+        )
+    }
+
+    #[test]
+    fn a_thin_layer_goes_into_a_neighbour_and_the_volumes_move_with_it() {
+        let (mut m, r) = thin_middle();
+        let before = Change::snapshot(&m);
+        let a = aggregate(
+            &mut m,
+            &Threshold {
+                volume: 0.0,
+                thickness: 0.05,
+            },
+        )
+        .unwrap();
+        m.validate().unwrap();
+        assert_eq!(a.absorbed.len(), 1);
+        let x = &a.absorbed[0];
+        assert_eq!(x.region, r[1]);
+        // 2V/A = 2·0.16 / (2·16 + 4·4·0.01) = 0.00998.
+        assert!(
+            (x.thickness - 0.32 / 32.16).abs() < 1e-12,
+            "{}",
+            x.thickness
+        );
+        // Both neighbours share 16 m²: the lower id wins the tie.
+        assert_eq!(x.into, r[0]);
+        assert!((a.volume_change[&Some(FormationId(1))] + 0.16).abs() < 1e-12);
+        assert!((a.volume_change[&Some(FormationId(0))] - 0.16).abs() < 1e-12);
+        assert!((m.region_volume(r[0]).unwrap() - 16.16).abs() < 1e-9);
+        assert_eq!(a.now(r[1]), r[0]);
+        let c = before.to(&m);
+        assert_eq!((c.regions, c.box_characteristic), ((3, 2), 1));
+        assert!(c.euler_ok);
+        // No region is below the threshold any more.
+        for r in m.topology().regions().filter(|&r| r != RegionId::EXTERIOR) {
+            let (v, ar) = measure(&m, r);
+            assert!(!small(
+                &Threshold {
+                    volume: 0.0,
+                    thickness: 0.05
+                },
+                v,
+                ar
+            ));
+        }
+        assert!(aggregate(
+            &mut m,
+            &Threshold {
+                volume: -1.0,
+                thickness: 0.0
+            }
+        )
+        .is_err());
+    }
+
+    #[test]
+    fn a_region_alone_in_the_box_stays() {
+        let (mut m, r) = crate::mesh::testing::unit_cube();
+        let a = aggregate(
+            &mut m,
+            &Threshold {
+                volume: 10.0,
+                thickness: 0.0,
+            },
+        )
+        .unwrap();
+        assert!(a.absorbed.is_empty());
+        assert_eq!(a.kept, vec![r]);
+    }
+}
