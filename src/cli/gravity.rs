@@ -98,11 +98,14 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     if let Some(o) = &observed {
         stations.extend_from_slice(&o.stations);
     }
-    let faces = file.model().topology().num_faces();
+    // A switched-off fault no longer separates regions (`terrane op
+    // deactivate`): gravity is of the model the queries see.
+    let active = model.active()?;
+    let faces = active.topology().num_faces();
     let bar = Progress::bar(ctx, "gravity", faces as u64);
     bar.set_message(format!("faces at {} stations", stations.len()));
     let fields = model_field(
-        file.model(),
+        active,
         file.formations(),
         args.reference_density,
         &stations,

@@ -130,7 +130,12 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
 
     let spin = Progress::spinner(ctx, &format!("meshing with {}", backend.name()));
     let mesh_error = |e| mesh_error(&args.model, e);
-    let plc = Plc::from_model(file.model()).map_err(mesh_error)?;
+    // A switched-off fault no longer separates regions (`terrane op
+    // deactivate`): the mesh is of the model the queries see.
+    let active = terrane::ops::activation::active_view(file.model())
+        .map_err(CliError::internal)?
+        .into_owned();
+    let plc = Plc::from_model(&active).map_err(mesh_error)?;
     let meshed = mesh_plc_reported(&plc, &cfg);
     // The PLC is written once it has passed validation (meshing validates
     // it first): after a mesh, or after a mesher failed on it, when the
@@ -210,7 +215,7 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
             args.out.display()
         ))
     })?;
-    let v = mesh.volume_export(file.model(), file.formations());
+    let v = mesh.volume_export(&active, file.formations());
     let mut written = vec![vtk_xml::write_vtu_volume(&args.out.join("mesh.vtu"), &v)?];
     written.extend(gocad::write_gocad_volume(
         &args.out.join("mesh.so"),

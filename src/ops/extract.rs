@@ -152,7 +152,7 @@ pub fn extract(model: &Model, sel: &Selection) -> Result<Extracted, OpsError> {
         .filter(|&(_, n)| n == 1)
         .map(|(e, _)| e)
         .collect();
-    let boundary = chains(&rim)
+    let boundary = super::chains(&rim)
         .into_iter()
         .map(|(vs, closed)| Curve {
             points: vs.iter().map(|v| points[index[v] as usize]).collect(),
@@ -230,61 +230,6 @@ fn orientation(model: &Model, sel: &Selection, faces: &[FaceId]) -> Vec<bool> {
             flip.into_iter().map(|f| f.unwrap_or(false)).collect()
         }
     }
-}
-
-/// Chains undirected edges into polylines: closed loops where every
-/// vertex has two of them, open chains from the vertices that do not.
-fn chains(edges: &[(VertexId, VertexId)]) -> Vec<(Vec<VertexId>, bool)> {
-    let mut around: HashMap<VertexId, Vec<usize>> = HashMap::new();
-    for (i, &(a, b)) in edges.iter().enumerate() {
-        around.entry(a).or_default().push(i);
-        around.entry(b).or_default().push(i);
-    }
-    let mut used = vec![false; edges.len()];
-    let mut out = Vec::new();
-    // Open chains first (from ends and branch points), then loops.
-    let mut starts: Vec<VertexId> = around
-        .iter()
-        .filter(|(_, es)| es.len() != 2)
-        .map(|(&v, _)| v)
-        .collect();
-    starts.sort_unstable();
-    let mut loops: Vec<VertexId> = edges.iter().map(|e| e.0).collect();
-    loops.sort_unstable();
-    for (v0, open) in starts
-        .into_iter()
-        .map(|v| (v, true))
-        .chain(loops.into_iter().map(|v| (v, false)))
-    {
-        while let Some(&e) = around[&v0].iter().find(|&&e| !used[e]) {
-            let mut chain = vec![v0];
-            let mut v = v0;
-            let mut e = e;
-            loop {
-                used[e] = true;
-                let (a, b) = edges[e];
-                v = if a == v { b } else { a };
-                if v == v0 {
-                    break;
-                }
-                chain.push(v);
-                let es = &around[&v];
-                if es.len() != 2 {
-                    break;
-                }
-                match es.iter().find(|&&x| !used[x]) {
-                    Some(&x) => e = x,
-                    None => break,
-                }
-            }
-            let closed = !open && v == v0;
-            out.push((chain, closed || v == v0));
-            if !open {
-                break;
-            }
-        }
-    }
-    out
 }
 
 /// The extracted surface as a [`crate::io::export::SurfaceExport`]-free

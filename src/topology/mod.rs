@@ -130,6 +130,7 @@ mod handles;
 mod model;
 mod query;
 mod raw;
+mod split;
 mod store;
 mod validate;
 

@@ -78,6 +78,9 @@ pub enum Error {
     /// Gravity.
     #[error(transparent)]
     Gravity(#[from] GravityError),
+    /// A geological operator (`crate::ops`).
+    #[error(transparent)]
+    Ops(#[from] crate::ops::OpsError),
     /// Reading or writing the native model file.
     #[error(transparent)]
     Native(#[from] NativeError),

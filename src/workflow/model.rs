@@ -49,6 +49,10 @@ pub struct Model {
     smoothing: Option<SmoothReport>,
     smoothed: bool,
     locator: OnceLock<ModelLocator>,
+    /// What the queries see when a fault is switched off
+    /// ([`crate::ops::activation::active_view`]); `None` when every fault
+    /// is active and the stored model is the view.
+    view: OnceLock<Option<crate::topology::Model>>,
 }
 
 impl Model {
@@ -61,6 +65,7 @@ impl Model {
             smoothing: None,
             smoothed: false,
             locator: OnceLock::new(),
+            view: OnceLock::new(),
         }
     }
 
@@ -73,6 +78,7 @@ impl Model {
             smoothing: None,
             smoothed: false,
             locator: OnceLock::new(),
+            view: OnceLock::new(),
         }
     }
 
@@ -233,7 +239,26 @@ impl Model {
             smoothing: Some(rep),
             smoothed: usable,
             locator: OnceLock::new(),
+            view: OnceLock::new(),
         })
+    }
+
+    /// The model the queries answer on: the stored boundary, or, when a
+    /// fault is switched off, the view in which it no longer separates
+    /// regions of one formation (computed once).
+    pub fn active(&self) -> Result<&crate::topology::Model, Error> {
+        if let Some(v) = self.view.get() {
+            return Ok(v.as_ref().unwrap_or(&self.file.model));
+        }
+        let v = match crate::ops::activation::active_view(&self.file.model)? {
+            std::borrow::Cow::Borrowed(_) => None,
+            std::borrow::Cow::Owned(m) => Some(m),
+        };
+        Ok(self
+            .view
+            .get_or_init(|| v)
+            .as_ref()
+            .unwrap_or(&self.file.model))
     }
 
     /// Point location on the model's faces, prepared once.
@@ -241,7 +266,7 @@ impl Model {
         if let Some(l) = self.locator.get() {
             return Ok(l);
         }
-        let l = ModelLocator::new(&self.file.model, &self.file.formations, &self.file.bounds)?;
+        let l = ModelLocator::new(self.active()?, &self.file.formations, &self.file.bounds)?;
         Ok(self.locator.get_or_init(|| l))
     }
 
@@ -266,14 +291,14 @@ impl Model {
     /// polygons (with holes) and contact segments in the section's own
     /// coordinates.
     pub fn cut(&self, plane: &SectionPlane) -> Result<crate::section::Section, Error> {
-        Ok(plane.cut(&self.file.model, self.locator()?)?)
+        Ok(plane.cut(self.active()?, self.locator()?)?)
     }
 
     /// A picture of a vertical section or horizontal slice.
     pub fn section(&self, plane: &SectionPlane, opts: &SectionOptions) -> Result<Image, Error> {
         Ok(crate::section::render(
             self.locator()?,
-            &self.file.model,
+            self.active()?,
             plane,
             opts,
         )?)
@@ -288,7 +313,7 @@ impl Model {
     pub fn overview(&self, width: u32) -> Result<Image, Error> {
         Ok(crate::section::overview(
             self.locator()?,
-            &self.file.model,
+            self.active()?,
             width,
         )?)
     }
@@ -317,7 +342,7 @@ impl Model {
     /// its polyhedral regions.
     pub fn gravity(&self, reference: f64, stations: &[DVec3]) -> Result<Vec<Field>, Error> {
         Ok(crate::gravity::model::model_field(
-            &self.file.model,
+            self.active()?,
             &self.file.formations,
             reference,
             stations,
