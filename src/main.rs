@@ -41,6 +41,7 @@ mod cli {
     pub mod info;
     pub mod locate;
     pub mod mesh;
+    pub mod op;
     pub mod section;
     // The API for the long-running subcommands (build, smooth, mesh,
     // gravity); not every helper has a caller yet.
@@ -74,6 +75,7 @@ Examples:
   terrane ensemble project.toml -n 100 --cells 100,100,50 -o ens/   probability and entropy voxets
   terrane mesh run1/ --quality 1.4 -o mesh/     tetrahedral mesh (mesh.vtu, mesh.so)
   terrane section run1/ --plane y=5410000       cross-section PNG (section.png)
+  terrane op faults run1/                       fault blocks and the fault tree (see `terrane op --help`)
 
 Exit codes: 0 success, 1 user error (message names the file and line),
 2 internal error (please report it)."
@@ -126,6 +128,10 @@ enum Command {
     /// (TetGen or the pure-Rust mesher), report their quality, and write
     /// VTU, GOCAD TSolid and the model with the mesh attached.
     Mesh(cli::mesh::Args),
+    /// Geological operators on a saved model: insert a surface, pave
+    /// holes, regularize, extract an interface, merge regions, aggregate
+    /// small regions, layers, blocks, the fault tree, fault activation.
+    Op(cli::op::Args),
     /// Draw a cross-section, a horizontal slice or the geological map of a
     /// saved model as a PNG, coloured by formation, with legend and axes.
     Section(cli::section::Args),
@@ -147,6 +153,7 @@ fn dispatch(command: Command, ctx: &Context) -> Result<(), CliError> {
         Command::Ensemble(a) => cli::ensemble::run(a, ctx),
         Command::Locate(a) => cli::locate::run(a, ctx),
         Command::Mesh(a) => cli::mesh::run(a, ctx),
+        Command::Op(a) => cli::op::run(a, ctx),
         Command::Section(a) => cli::section::run(a, ctx),
         Command::Smooth(a) => cli::smooth::run(a, ctx),
     }

@@ -95,6 +95,11 @@ pub struct ModelFile {
     /// absent: Euclidean), so that a rebuild from the sites is this model.
     #[serde(default, skip_serializing_if = "crate::geom::Metric::is_isotropic")]
     pub(crate) metric: crate::geom::Metric,
+    /// The geological operators applied since the model was built
+    /// (`terrane op`), oldest first: an edited model is no longer its
+    /// sites' reconstruction, so it is not rebuilt from them.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub(crate) edits: Vec<String>,
 }
 
 impl ModelFile {
@@ -116,7 +121,63 @@ impl ModelFile {
             model,
             meshes: crate::mesh::MeshSet::default(),
             metric: crate::geom::Metric::ISOTROPIC,
+            edits: Vec::new(),
         }
+    }
+
+    /// The same file with its model replaced by `model`, an edit of it by
+    /// the operator described by `what` (recorded in [`ModelFile::edits`]).
+    /// Meshes are dropped: they fill the regions of the old model.
+    ///
+    /// # Errors
+    /// [`NativeError::Inconsistent`] when `model` does not validate or a
+    /// region's formation is not in the table; the file is then unchanged.
+    ///
+    /// ```
+    /// use terrane::model_file::ModelFile;
+    /// let (m, [a, b]) = terrane::mesh::testing::stacked_boxes();
+    /// let mut t = terrane::data::FormationTable::new();
+    /// for n in ["A", "B"] {
+    ///     t.insert(terrane::data::Formation::new(n)).unwrap();
+    /// }
+    /// let file = ModelFile::new("two", terrane::geom::Aabb { min: glam::DVec3::ZERO, max: glam::DVec3::new(1.0, 1.0, 2.0) }, t, m.clone());
+    /// let mut edited = m;
+    /// terrane::ops::merge::merge_regions(&mut edited, a, b, terrane::ops::merge::Rule::Force).unwrap();
+    /// let file = file.edited(edited, "merge 1,2").unwrap();
+    /// assert_eq!(file.edits(), ["merge 1,2"]);
+    /// ```
+    pub fn edited(
+        mut self,
+        model: Model,
+        what: impl Into<String>,
+    ) -> Result<ModelFile, NativeError> {
+        let bad = |what: String| NativeError::Inconsistent {
+            file: "(memory)".into(),
+            field: "model".into(),
+            what,
+        };
+        model
+            .validate()
+            .map_err(|e| bad(format!("the edited model is invalid: {e}")))?;
+        for r in model.topology().regions() {
+            if let Some(f) = model.formation(r) {
+                if self.formations.get(f).is_none() {
+                    return Err(bad(format!(
+                        "region {} has formation id {} not in the table",
+                        r.0, f.0
+                    )));
+                }
+            }
+        }
+        self.model = model;
+        self.meshes = crate::mesh::MeshSet::default();
+        self.edits.push(what.into());
+        Ok(self)
+    }
+
+    /// The operators applied since the model was built, oldest first.
+    pub fn edits(&self) -> &[String] {
+        &self.edits
     }
 
     /// The same file with the coordinate reference system `crs`.

@@ -83,6 +83,56 @@ impl Aggregated {
     }
 }
 
+/// An observed site whose formation changed by aggregation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SiteChange {
+    /// Index of the site in the site list.
+    pub site: usize,
+    /// The region it was in.
+    pub region: RegionId,
+    /// Its formation before.
+    pub from: Option<FormationId>,
+    /// Its formation after.
+    pub to: Option<FormationId>,
+}
+
+/// The sites (world coordinates) whose formation `report` changed, found
+/// by exact point location in `before`, the model as it was before the
+/// aggregation: each site's region, followed to the region that absorbed
+/// it (aggregation moves no face, so that is exact).
+pub fn changed_sites(
+    before: &Model,
+    formations: &crate::data::FormationTable,
+    bounds: &crate::geom::Aabb,
+    sites: &[glam::DVec3],
+    report: &Aggregated,
+) -> Result<Vec<SiteChange>, OpsError> {
+    if report.absorbed.is_empty() {
+        return Ok(Vec::new());
+    }
+    let loc = crate::query::ModelLocator::new(before, formations, bounds)?;
+    let formation_now: BTreeMap<RegionId, Option<FormationId>> = report
+        .absorbed
+        .iter()
+        .map(|a| (a.region, before.formation(report.now(a.region))))
+        .collect();
+    let mut out = Vec::new();
+    for (i, l) in loc.locate(sites).into_iter().enumerate() {
+        let Some(l) = l else { continue };
+        if let Some(&to) = formation_now.get(&l.region) {
+            if to != l.formation {
+                out.push(SiteChange {
+                    site: i,
+                    region: l.region,
+                    from: l.formation,
+                    to,
+                });
+            }
+        }
+    }
+    Ok(out)
+}
+
 /// Volume and boundary area of `r`.
 fn measure(model: &Model, r: RegionId) -> (f64, f64) {
     let t = model.topology();

@@ -33,9 +33,10 @@ pub mod activation;
 pub mod aggregate;
 pub mod extract;
 pub mod geologic;
-// insert: next
+pub mod insert;
 pub mod merge;
 pub mod pave;
+pub(crate) mod radial;
 pub mod regularize;
 pub(crate) mod volumes;
 
@@ -94,6 +95,9 @@ pub enum OpsError {
     /// A geometric step failed (a missing position, a degenerate face).
     #[error("{0}")]
     Geometry(String),
+    /// The model's faces cannot be prepared for point location.
+    #[error(transparent)]
+    Query(#[from] crate::query::QueryError),
     /// An Euler operator refused an edit (a bug in the operator).
     #[error("topology edit failed: {0}")]
     Edit(#[from] EditError),
@@ -107,7 +111,7 @@ pub enum OpsError {
 ///
 /// ```
 /// let (m, r) = terrane::mesh::testing::unit_cube();
-/// assert_eq!(terrane::ops::region(&m, r.0).unwrap(), r);
+/// assert_eq!(terrane::ops::region(&m, r.index() as u32).unwrap(), r);
 /// assert!(terrane::ops::region(&m, 99).is_err());
 /// ```
 pub fn region(model: &Model, r: u32) -> Result<RegionId, OpsError> {

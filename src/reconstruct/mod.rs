@@ -202,7 +202,8 @@ pub(crate) struct State {
     /// Fault observation ids by provenance.
     pub fault_ids: HashMap<String, u32>,
     /// A readable name of each fault id (the observation's object, else
-    /// its file; made unique), for the model's fault table.
+    /// its file), for the model's fault table: ids of one name are one
+    /// fault there.
     pub fault_names: Vec<String>,
     /// Faces of every pair that may bound a region (different labels, an
     /// undetermined or an exterior site, a site and its mirror): their
@@ -374,15 +375,12 @@ impl State {
                         let n = self.fault_ids.len() as u32;
                         let id = *self.fault_ids.entry(key).or_insert(n);
                         if id == n {
+                            // Observations of one named fault (its
+                            // points, its interpolated pairs) are one
+                            // fault of the model's table.
                             let o = &s.observation;
-                            let base = o.object.clone().unwrap_or_else(|| o.file.clone());
-                            let mut name = base.clone();
-                            let mut k = 2;
-                            while self.fault_names.contains(&name) {
-                                name = format!("{base}#{k}");
-                                k += 1;
-                            }
-                            self.fault_names.push(name);
+                            self.fault_names
+                                .push(o.object.clone().unwrap_or_else(|| o.file.clone()));
                         }
                         (Label::Undetermined, s.side.map(|side| (id, side)))
                     }

@@ -873,6 +873,56 @@ impl Topology {
         Ok(relinked)
     }
 
+    /// Runs `edit` with shell upkeep deferred: the operators inside note
+    /// the regions they touch, and those regions' shells are rebuilt once
+    /// at the end (connected components of their face uses). An operator
+    /// that adds a face to a large shell otherwise searches the shell to
+    /// see whether it split; a bulk edit of many faces (an inserted
+    /// surface) would pay that per face.
+    ///
+    /// ```
+    /// use terrane::topology::{RegionId, Topology};
+    /// let mut t = Topology::new();
+    /// let r = t.make_region();
+    /// let v: Vec<_> = (0..4).map(|_| t.make_vertex()).collect();
+    /// t.bulk(|t| {
+    ///     for f in [[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]] {
+    ///         t.add_face(&[v[f[0]], v[f[1]], v[f[2]]], RegionId::EXTERIOR, r).unwrap();
+    ///     }
+    /// });
+    /// t.validate().unwrap();
+    /// assert_eq!(t.region_shells(r).len(), 1);
+    /// ```
+    pub fn bulk<T>(&mut self, edit: impl FnOnce(&mut Topology) -> T) -> T {
+        let nested = self.begin_bulk();
+        let out = edit(self);
+        self.end_bulk(nested);
+        out
+    }
+
+    /// Starts deferring shell upkeep; `true` when already deferring (a
+    /// nested bulk edit, which the outer one finishes).
+    pub(crate) fn begin_bulk(&mut self) -> bool {
+        let nested = self.deferred.is_some();
+        if !nested {
+            self.deferred = Some(BTreeSet::new());
+        }
+        nested
+    }
+
+    /// Ends a bulk edit begun by [`Topology::begin_bulk`]: rebuilds the
+    /// shells of the regions noted, unless `nested`.
+    pub(crate) fn end_bulk(&mut self, nested: bool) {
+        if nested {
+            return;
+        }
+        for r in self.deferred.take().unwrap_or_default() {
+            if self.regions.alive(r) {
+                self.rebuild_region_shells(r);
+            }
+        }
+    }
+
     /// Recomputes the shells of region `r` as the connected components of
     /// its face uses under radial adjacency.
     fn rebuild_region_shells(&mut self, r: RegionId) {
@@ -1078,6 +1128,22 @@ impl Topology {
             if self.shells.alive(s) && self.shells[s].len == 0 {
                 self.kill_empty_shell(s);
             }
+        }
+        if let Some(mut regions) = self.deferred.take() {
+            // In a bulk edit: note the regions, rebuild them at its end.
+            for &eu in &fix.touched {
+                if self.eus.alive(eu) {
+                    regions.insert(self.eu_region(eu));
+                    regions.insert(self.eu_region(self.eus[eu].radial));
+                }
+            }
+            for &fu in &fix.ends {
+                if self.fus.alive(fu) {
+                    regions.insert(self.fu_region(fu));
+                }
+            }
+            self.deferred = Some(regions);
+            return;
         }
         for &eu in &fix.touched {
             if !self.eus.alive(eu) {

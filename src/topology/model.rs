@@ -434,9 +434,27 @@ impl Model {
         self.topology.kill_faces(faces)
     }
 
+    /// [`Topology::bulk`] on the model: `edit` runs with shell upkeep
+    /// deferred to its end.
+    pub fn bulk<T>(&mut self, edit: impl FnOnce(&mut Model) -> T) -> T {
+        let nested = self.topology.begin_bulk();
+        let out = edit(self);
+        self.topology.end_bulk(nested);
+        out
+    }
+
     /// [`Topology::merge_regions`]; `keep` keeps its formation.
     pub fn merge_regions(&mut self, keep: RegionId, gone: RegionId) -> Result<(), EditError> {
         self.topology.merge_regions(keep, gone)
+    }
+
+    /// [`Topology::set_radial_order`] (shells re-derived).
+    pub fn topology_set_radial_order(
+        &mut self,
+        e: EdgeId,
+        sheets: &[EdgeUseId],
+    ) -> Result<(), EditError> {
+        self.topology.set_radial_order(e, sheets)
     }
 
     /// Sorts the faces around `e` by angle and imposes that radial order

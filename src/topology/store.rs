@@ -205,6 +205,10 @@ pub struct Topology {
     pub(crate) fus: Store<FaceUseId, FaceUseRec>,
     pub(crate) shells: Store<ShellId, ShellRec>,
     pub(crate) regions: Store<RegionId, RegionRec>,
+    /// Inside [`Topology::bulk`]: the regions whose shells are rebuilt at
+    /// its end instead of after each operator.
+    #[serde(skip)]
+    pub(crate) deferred: Option<std::collections::BTreeSet<RegionId>>,
 }
 
 impl Default for Topology {
@@ -232,6 +236,7 @@ impl Topology {
             fus: Store::default(),
             shells: Store::default(),
             regions: Store::default(),
+            deferred: None,
         };
         let ext = t.regions.push(RegionRec::default());
         debug_assert_eq!(ext, RegionId::EXTERIOR);

@@ -182,6 +182,11 @@ impl Model {
         if f.sites.is_empty() {
             return Err(not("the model file holds no sites"));
         }
+        if let Some(last) = f.edits.last() {
+            return Err(not(&format!(
+                "it was edited since it was built (last: `{last}`), and a rebuild from its sites would drop the edits; smooth before editing"
+            )));
+        }
         let r = reconstruct(
             &f.sites,
             &f.formations,
