@@ -98,29 +98,27 @@ pub fn active_view(model: &Model) -> Result<Cow<'_, Model>, OpsError> {
     }
     let mut view = model.clone();
     let regions: Vec<RegionId> = t.regions().collect();
-    for &r in &regions {
-        let keep = groups.find(r.index());
-        if keep != r.index() {
-            let keep = t.region_at(keep).ok_or(OpsError::NoRegion(keep as u32))?;
-            view.merge_regions(keep, r)?;
+    // One bulk edit: the shells of the joined regions are rebuilt once.
+    view.bulk(|view| -> Result<(), OpsError> {
+        for &r in &regions {
+            let keep = groups.find(r.index());
+            if keep != r.index() {
+                let keep = t.region_at(keep).ok_or(OpsError::NoRegion(keep as u32))?;
+                view.merge_regions(keep, r)?;
+            }
         }
-    }
-    let vt = view.topology();
-    let mut gone = Vec::new();
-    let mut contacts = Vec::new();
-    for &f in &inactive {
-        let (a, b) = vt.face_regions(f);
-        if a == b {
-            gone.push(f);
-        } else {
-            contacts.push(f);
+        let vt = view.topology();
+        let (gone, contacts): (Vec<FaceId>, Vec<FaceId>) = inactive.iter().partition(|&&f| {
+            let (a, b) = vt.face_regions(f);
+            a == b
+        });
+        view.kill_faces(&gone)?;
+        for f in contacts {
+            view.set_face_fault(f, None)?;
+            view.set_face_kind(f, FaceKind::Contact)?;
         }
-    }
-    view.kill_faces(&gone)?;
-    for f in contacts {
-        view.set_face_fault(f, None)?;
-        view.set_face_kind(f, FaceKind::Contact)?;
-    }
+        Ok(())
+    })?;
     Ok(Cow::Owned(view))
 }
 

@@ -109,8 +109,10 @@ pub(crate) fn absorb(
     let (faults, others): (Vec<FaceId>, Vec<FaceId>) = between
         .iter()
         .partition(|&&f| *model.attributes().face_kind.get(f) == FaceKind::Fault);
-    model.merge_regions(keep, gone)?;
-    model.kill_faces(&others)?;
+    model.bulk(|model| -> Result<(), crate::topology::EditError> {
+        model.merge_regions(keep, gone)?;
+        model.kill_faces(&others)
+    })?;
     let volume = model.region_volume(keep).unwrap_or(f64::NAN);
     Ok(Merged {
         kept: keep,
