@@ -227,3 +227,48 @@ fn switching_a_fault_off_joins_what_it_separated_and_back_on_restores_the_model(
     }
     assert!(m == inserted);
 }
+
+#[test]
+fn small_faces_of_the_demo_merge_into_their_neighbours_within_the_tolerance() {
+    let (r, b) = fixtures::small_demo();
+    let t = r.formations().clone();
+    let raw = r.model().clone();
+    let mut m = raw.clone();
+    let small = |m: &Model, a: f64| {
+        m.topology()
+            .faces()
+            .filter(|&f| m.face_area(f).unwrap() < a)
+            .count()
+    };
+    let (area, tol) = (100.0, 0.01);
+    let n0 = small(&m, area);
+    let got = ops::aggregate::merge_small_faces(&mut m, area, tol).unwrap();
+    m.validate().unwrap();
+    assert!(got.merged > 0, "{got:?} of {n0} small faces");
+    assert_eq!(small(&m, area), got.kept);
+    assert!(got.max_offset <= tol);
+    // The surface moved by at most `tol`: each formation's volume by at
+    // most tol × its boundary area.
+    let (v0, v1) = (volumes(&raw), volumes(&m));
+    for (f, v) in &v0 {
+        let boundary: f64 = raw
+            .topology()
+            .faces()
+            .filter(|&x| {
+                let (p, q) = raw.topology().face_regions(x);
+                raw.formation(p) == *f || raw.formation(q) == *f
+            })
+            .map(|x| raw.face_area(x).unwrap())
+            .sum();
+        assert!(
+            (v1[f] - v).abs() <= tol * boundary,
+            "{f:?}: {} vs {v}",
+            v1[f]
+        );
+    }
+    let pts = samples(&b, 2000);
+    assert_eq!(
+        formation_at(&raw, &t, &b, &pts),
+        formation_at(&m, &t, &b, &pts)
+    );
+}

@@ -165,6 +165,14 @@ pub struct AggregateArgs {
     /// Regions of a smaller thickness estimate 2V/A (m) are absorbed.
     #[arg(long, default_value_t = 0.0, value_name = "M")]
     pub min_thickness: f64,
+    /// Faces of a smaller area (m²) are merged into a neighbouring face of
+    /// the same interface (where the result stays convex and planar).
+    #[arg(long, default_value_t = 0.0, value_name = "M2")]
+    pub min_area: f64,
+    /// How far (m) a merged face may be from planar: the most the surface
+    /// moves.
+    #[arg(long, default_value_t = 0.01, value_name = "M")]
+    pub tolerance: f64,
     /// The edited model's directory.
     #[arg(short, long)]
     pub out: PathBuf,
@@ -551,9 +559,18 @@ fn aggregate(a: AggregateArgs, ctx: &Context) -> Result<(), CliError> {
             names(c.to)
         );
     }
+    if a.min_area > 0.0 || !(a.min_area >= 0.0 && a.tolerance >= 0.0) {
+        let f = ops::aggregate::merge_small_faces(&mut m, a.min_area, a.tolerance)
+            .map_err(CliError::user)?;
+        let _ = writeln!(
+            r,
+            "merged {} face(s) below {} m2 into neighbours (the surface moved <= {:.3e} m); {} left",
+            f.merged, a.min_area, f.max_offset, f.kept
+        );
+    }
     let what = format!(
-        "aggregate --min-volume {} --min-thickness {}",
-        a.min_volume, a.min_thickness
+        "aggregate --min-volume {} --min-thickness {} --min-area {} --tolerance {}",
+        a.min_volume, a.min_thickness, a.min_area, a.tolerance
     );
     save(
         ctx,

@@ -11,6 +11,11 @@
 //! The exterior never absorbs (a region touching only the box and
 //! exterior stays), and neighbours across fault faces only are skipped.
 //!
+//! Face patches below an area go the same way one level down
+//! ([`merge_small_faces`]): into the neighbouring face of the same
+//! interface they share the longest edge with, where the merged face stays
+//! convex and planar within a tolerance (the most the surface may move).
+//!
 //! ```
 //! use terrane::mesh::testing::layered_block;
 //! use terrane::ops::aggregate::{aggregate, Threshold};
@@ -27,6 +32,7 @@ use std::collections::BTreeMap;
 use super::OpsError;
 use crate::data::FormationId;
 use crate::topology::{FaceKind, Model, RegionId};
+use glam::DVec3;
 
 /// What is small.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -81,6 +87,178 @@ impl Aggregated {
         }
         r
     }
+}
+
+/// What merging small faces did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FacesMerged {
+    /// Faces absorbed into a neighbour.
+    pub merged: usize,
+    /// Faces below the area left as they are (no neighbour of the same
+    /// two regions, kind and fault that stays planar and convex with them).
+    pub kept: usize,
+    /// The largest distance of a vertex from its merged face's plane.
+    pub max_offset: f64,
+}
+
+/// Face patches below `min_area` (m²) are absorbed into the neighbouring
+/// face of the same interface (same regions on the same sides, same kind
+/// and fault) they share the longest edge with, by the Euler operator
+/// KEF ([`Model::merge_faces`]). A merge is made only where the merged
+/// face stays convex in its plane and every vertex lies within
+/// `tolerance` (m) of that plane, so point location on the model, which
+/// fans faces, sees the surface move by at most `tolerance`; a face with
+/// holes, or sharing more than one edge with the neighbour, is left.
+/// Smallest faces first, until none can go.
+///
+/// ```
+/// use terrane::ops::aggregate::merge_small_faces;
+/// let (mut m, _) = terrane::mesh::testing::stacked_boxes();
+/// let f = m.topology().faces().next().unwrap();
+/// let v = m.topology().face_vertices(f);
+/// m.split_face(f, v[0], v[2]).unwrap(); // two coplanar triangles
+/// let n = m.topology().num_faces();
+/// let r = merge_small_faces(&mut m, 1.0, 1e-9).unwrap();
+/// assert_eq!((r.merged, m.topology().num_faces()), (1, n - 1));
+/// m.validate().unwrap();
+/// ```
+pub fn merge_small_faces(
+    model: &mut Model,
+    min_area: f64,
+    tolerance: f64,
+) -> Result<FacesMerged, OpsError> {
+    if !(min_area >= 0.0 && min_area.is_finite() && tolerance >= 0.0 && tolerance.is_finite()) {
+        return Err(OpsError::Option(format!(
+            "face merging needs a finite area >= 0 and tolerance >= 0 (area {min_area}, tolerance {tolerance})"
+        )));
+    }
+    let mut out = FacesMerged::default();
+    let mut stuck = std::collections::BTreeSet::new();
+    loop {
+        let t = model.topology();
+        let mut small: Vec<(f64, crate::topology::FaceId)> = t
+            .faces()
+            .filter(|f| !stuck.contains(f))
+            .filter_map(|f| model.face_area(f).map(|a| (a, f)))
+            .filter(|&(a, _)| a < min_area)
+            .collect();
+        small.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+        let Some(&(_, f)) = small.first() else { break };
+        match best_merge(model, f, tolerance) {
+            Some((e, offset)) => {
+                let g = model.merge_faces(e)?;
+                model.refit_plane(g);
+                out.merged += 1;
+                out.max_offset = out.max_offset.max(offset);
+            }
+            None => {
+                stuck.insert(f);
+            }
+        }
+    }
+    out.kept = stuck.len();
+    Ok(out)
+}
+
+/// The edge to merge `f` across and the merged face's planarity offset,
+/// or `None` (see [`merge_small_faces`]).
+fn best_merge(
+    model: &Model,
+    f: crate::topology::FaceId,
+    tol: f64,
+) -> Option<(crate::topology::EdgeId, f64)> {
+    use crate::geom::intersect::{orient2d, Projection};
+    use crate::geom::predicates::Sign;
+    let t = model.topology();
+    let loops = t.face_loops(f);
+    if loops.len() != 1 {
+        return None;
+    }
+    let fv = &loops[0];
+    let key = |x| {
+        (
+            t.face_regions(x),
+            *model.attributes().face_kind.get(x),
+            model.face_fault(x),
+        )
+    };
+    let mut best: Option<(f64, crate::topology::EdgeId, f64)> = None;
+    for i in 0..fv.len() {
+        let (a, b) = (fv[i], fv[(i + 1) % fv.len()]);
+        let e = t.find_edge(a, b)?;
+        let faces = t.edge_faces(e);
+        if faces.len() != 2 {
+            continue;
+        }
+        let g = if faces[0] == f { faces[1] } else { faces[0] };
+        if g == f || key(g) != key(f) {
+            continue;
+        }
+        let gl = t.face_loops(g);
+        if gl.len() != 1 {
+            continue;
+        }
+        let gv = &gl[0];
+        // Exactly one shared edge.
+        let shared = (0..gv.len())
+            .filter(|&j| {
+                let (c, d) = (gv[j], gv[(j + 1) % gv.len()]);
+                (0..fv.len()).any(|k| {
+                    let (p, q) = (fv[k], fv[(k + 1) % fv.len()]);
+                    (p, q) == (c, d) || (p, q) == (d, c)
+                })
+            })
+            .count();
+        if shared != 1 {
+            continue;
+        }
+        // The merged loop: g's loop with f's other vertices spliced in
+        // across the shared edge, in g's direction.
+        let j = (0..gv.len()).find(|&j| {
+            let (c, d) = (gv[j], gv[(j + 1) % gv.len()]);
+            (c, d) == (a, b) || (c, d) == (b, a)
+        })?;
+        let (c, d) = (gv[j], gv[(j + 1) % gv.len()]);
+        // f runs the shared edge the other way (same regions, same sides).
+        let k = (0..fv.len()).find(|&k| fv[k] == d && fv[(k + 1) % fv.len()] == c)?;
+        let mut merged: Vec<_> = Vec::new();
+        for m in 0..gv.len() {
+            merged.push(gv[(j + 1 + m) % gv.len()]);
+        }
+        // merged runs d … c; append f's vertices after c up to before d.
+        for m in 2..fv.len() {
+            merged.push(fv[(k + m) % fv.len()]);
+        }
+        let pts: Option<Vec<DVec3>> = merged.iter().map(|&v| model.position(v)).collect();
+        let pts = pts?;
+        let n = crate::geom::polygon::newell(&pts);
+        if n.length_squared() == 0.0 {
+            continue;
+        }
+        let nn = n.normalize();
+        let c0 = pts.iter().copied().sum::<DVec3>() / pts.len() as f64;
+        let offset = pts
+            .iter()
+            .map(|p| (*p - c0).dot(nn).abs())
+            .fold(0.0, f64::max);
+        if offset > tol {
+            continue;
+        }
+        let proj = Projection::dominant(n);
+        let p2: Vec<_> = pts.iter().map(|&p| proj.apply(p)).collect();
+        let turns: Vec<Sign> = (0..p2.len())
+            .map(|i| orient2d(p2[i], p2[(i + 1) % p2.len()], p2[(i + 2) % p2.len()]))
+            .collect();
+        let convex = !(turns.contains(&Sign::Positive) && turns.contains(&Sign::Negative));
+        if !convex {
+            continue;
+        }
+        let len = model.position(a)?.distance(model.position(b)?);
+        if best.is_none_or(|(l, _, _)| len > l) {
+            best = Some((len, e, offset));
+        }
+    }
+    best.map(|(_, e, o)| (e, o))
 }
 
 /// An observed site whose formation changed by aggregation.

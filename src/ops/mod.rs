@@ -10,7 +10,7 @@
 //! | regularize region | [`regularize`] | removes dangling faces that separate nothing |
 //! | extract interface | [`extract`] | the surface between two formations, two regions, or a fault, with its boundary curves |
 //! | merge regions | [`merge`] | removes the faces between two adjacent regions, keeping faults as dangling faces |
-//! | small-region aggregation | [`aggregate`] | absorbs regions below a volume or thickness into the neighbour sharing the largest area |
+//! | small-region aggregation | [`aggregate`] | absorbs regions below a volume or thickness into the neighbour sharing the largest area, and faces below an area into the neighbouring face of their interface |
 //! | layer, block, fault tree | [`geologic`] | regions between two horizons, fault blocks, which fault bounds which block and which ends on which |
 //! | fault activation | [`activation`] | switches a fault off for queries, grids, meshing and gravity, and back on bit for bit |
 //!
