@@ -272,3 +272,60 @@ fn small_faces_of_the_demo_merge_into_their_neighbours_within_the_tolerance() {
         formation_at(&m, &t, &b, &pts)
     );
 }
+
+#[test]
+fn merge_regularize_extract_and_pave_on_the_demo() {
+    let (r, _) = fixtures::small_demo();
+    let raw = r.model().clone();
+    let t = r.formations().clone();
+    // Extract: every contact between two formations, its area the sum of
+    // its faces' areas (vector areas, not the triangulation extract uses).
+    let adj = raw.topology().adjacency();
+    let pair = adj
+        .iter()
+        .find(|a| a.a != RegionId::EXTERIOR && raw.formation(a.a) != raw.formation(a.b))
+        .unwrap();
+    let (fa, fb) = (
+        raw.formation(pair.a).unwrap(),
+        raw.formation(pair.b).unwrap(),
+    );
+    let sel = ops::extract::Selection::Formations(fa, fb);
+    let s = ops::extract::extract(&raw, &sel).unwrap();
+    let want: f64 = s.faces.iter().map(|&f| raw.face_area(f).unwrap()).sum();
+    assert!(
+        (s.surface.area() - want).abs() < 1e-9 * want,
+        "{} vs {want}",
+        s.surface.area()
+    );
+    assert!(!s.boundary.is_empty());
+    // Merge the two regions (forced): one region fewer, the volume adds up.
+    let mut m = raw.clone();
+    let before = Change::snapshot(&m);
+    let v = m.region_volume(pair.a).unwrap() + m.region_volume(pair.b).unwrap();
+    let g = ops::merge::merge_regions(&mut m, pair.a, pair.b, ops::merge::Rule::Force).unwrap();
+    m.validate().unwrap();
+    let c = before.to(&m);
+    assert!(c.euler_ok && c.regions.1 == c.regions.0 - 1, "{c}");
+    assert!((g.volume - v).abs() < 1e-9 * v);
+    // Regularize: dangling fault faces left by the merge go only when asked.
+    let kept =
+        ops::regularize::regularize(&mut m, None, &ops::regularize::Options::default()).unwrap();
+    m.validate().unwrap();
+    let all = ops::regularize::regularize(&mut m, None, &ops::regularize::Options { faults: true })
+        .unwrap();
+    m.validate().unwrap();
+    assert_eq!(m.topology().dangling_faces().len(), 0, "{kept:?} {all:?}");
+    // Pave: the demo's rims are fault tips and box lines, none closed in
+    // a way that a flat patch could fill without cutting a face; whatever
+    // it does keeps the model valid and the volumes.
+    let mut p = raw.clone();
+    let got = ops::pave::pave(&mut p, &ops::pave::Options::default()).unwrap();
+    p.validate().unwrap();
+    let (v0, v1) = (volumes(&raw), volumes(&p));
+    let total = |v: &BTreeMap<_, f64>| v.values().sum::<f64>();
+    assert!(
+        (total(&v0) - total(&v1)).abs() < 1e-9 * total(&v0),
+        "{got:?}"
+    );
+    let _ = t;
+}
