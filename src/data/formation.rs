@@ -318,6 +318,31 @@ impl FormationTable {
         ids
     }
 
+    /// The rock formations between `a` and `b` in the stratigraphic column,
+    /// both included, in stratigraphic order (youngest first); either may
+    /// come first. `Err` names one that is not a rock formation of the
+    /// column.
+    ///
+    /// ```
+    /// use terrane::data::{Formation, FormationTable};
+    /// let mut t = FormationTable::new();
+    /// let ids: Vec<_> = [("A", 3), ("B", 2), ("C", 1)]
+    ///     .iter()
+    ///     .map(|&(n, age)| t.insert(Formation::new(n).with_age(age)).unwrap())
+    ///     .collect();
+    /// assert_eq!(t.column_run(ids[0], ids[1]).unwrap().len(), 2);
+    /// ```
+    pub fn column_run(
+        &self,
+        a: FormationId,
+        b: FormationId,
+    ) -> Result<Vec<FormationId>, FormationId> {
+        let order = self.stratigraphic_order();
+        let pos = |f: FormationId| order.iter().position(|&o| o == f).ok_or(f);
+        let (pa, pb) = (pos(a)?, pos(b)?);
+        Ok(order[pa.min(pb)..=pa.max(pb)].to_vec())
+    }
+
     /// The formation directly above `id` in the stratigraphic order. For the
     /// youngest formation this is the exterior (air) when the table has one:
     /// a GemPy surface point on the top of the youngest unit lies on the

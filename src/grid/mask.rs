@@ -179,17 +179,13 @@ impl MaskExpr {
                 Selector::Layer { oldest, youngest } => {
                     let t = grid.formations();
                     let (a, b) = (resolve(t, oldest)?, resolve(t, youngest)?);
-                    let order = t.stratigraphic_order();
-                    let pos = |id: FormationId, n: &str| {
-                        order.iter().position(|&o| o == id).ok_or_else(|| {
-                            GridError::Mask(format!(
-                                "`{n}` is not a rock formation of the stratigraphic column"
-                            ))
-                        })
-                    };
-                    let (pa, pb) = (pos(a, oldest)?, pos(b, youngest)?);
-                    let run = &order[pa.min(pb)..=pa.max(pb)];
-                    Mask::formations(grid, run)
+                    let run = t.column_run(a, b).map_err(|bad| {
+                        let n = if bad == a { oldest } else { youngest };
+                        GridError::Mask(format!(
+                            "`{n}` is not a rock formation of the stratigraphic column"
+                        ))
+                    })?;
+                    Mask::formations(grid, &run)
                 }
             },
             MaskExpr::Not(e) => e.eval(grid)?.complement(),

@@ -34,7 +34,7 @@ use crate::topology::{FaceKind, FaultId, Model, RegionId};
 /// The regions of a run of the stratigraphic column.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Layer {
-    /// The formations, oldest first.
+    /// The formations, in stratigraphic order (youngest first).
     pub formations: Vec<FormationId>,
     /// Their regions, in id order.
     pub regions: Vec<RegionId>,
@@ -57,16 +57,12 @@ pub fn layer(
             .ok_or_else(|| OpsError::NoFormation(n.to_string()))
     };
     let (a, b) = (id(oldest)?, id(youngest)?);
-    let order = formations.stratigraphic_order();
-    let pos = |f: FormationId, n: &str| {
-        order.iter().position(|&o| o == f).ok_or_else(|| {
-            OpsError::Option(format!(
-                "{n} is not a rock formation of the stratigraphic column"
-            ))
-        })
-    };
-    let (pa, pb) = (pos(a, oldest)?, pos(b, youngest)?);
-    let run = order[pa.min(pb)..=pa.max(pb)].to_vec();
+    let run = formations.column_run(a, b).map_err(|bad| {
+        let n = if bad == a { oldest } else { youngest };
+        OpsError::Option(format!(
+            "{n} is not a rock formation of the stratigraphic column"
+        ))
+    })?;
     let regions: Vec<RegionId> = model
         .topology()
         .regions()

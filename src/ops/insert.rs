@@ -789,7 +789,7 @@ pub fn insert_surface(
                 };
                 if let Some(order) = super::radial::carried_order(model, e, *from, faces, &piece_of)
                 {
-                    model.topology_set_radial_order(e, &order)?;
+                    model.topology.set_radial_order(e, &order)?;
                 }
             }
         }
@@ -823,7 +823,7 @@ pub fn insert_surface(
             };
             let order = super::radial::crossing_order(model, e, normals, &kind_of);
             if let Some(order) = order.filter(|o| super::radial::consistent(model, o)) {
-                model.topology_set_radial_order(e, &order)?;
+                model.topology.set_radial_order(e, &order)?;
             }
         }
         Ok(())

@@ -122,6 +122,7 @@
 //! assert_eq!(t.interface(top, bottom).len(), 1);
 //! ```
 
+mod bulk;
 mod compact;
 mod error;
 mod euler;

@@ -448,15 +448,6 @@ impl Model {
         self.topology.merge_regions(keep, gone)
     }
 
-    /// [`Topology::set_radial_order`] (shells re-derived).
-    pub fn topology_set_radial_order(
-        &mut self,
-        e: EdgeId,
-        sheets: &[EdgeUseId],
-    ) -> Result<(), EditError> {
-        self.topology.set_radial_order(e, sheets)
-    }
-
     /// Sorts the faces around `e` by angle and imposes that radial order
     /// ([`Topology::set_radial_order`]). Needed only where a region owns
     /// several wedges around the edge (see the module docs, *Radial
