@@ -130,6 +130,27 @@ std::uint32_t insert(Delaunay& tri, double x, double y, double z,
   });
 }
 
+void move_vertex(Delaunay& tri, double ox, double oy, double oz, double x,
+                 double y, double z) {
+  guarded("move", [&] {
+    Triangulation& t = tri.impl().tri;
+    Triangulation::Vertex_handle v;
+    if (!t.is_vertex(Point(ox, oy, oz), v)) {
+      throw std::logic_error("no vertex at the old position");
+    }
+    // Removal then insertion, both with CGAL's symbolic perturbation, so
+    // the result is the Delaunay triangulation of the moved points.
+    const auto moved = t.move_if_no_collision(v, Point(x, y, z));
+    if (moved != v) {
+      throw std::logic_error("another vertex lies at the new position");
+    }
+    if (t.dimension() != 3) {
+      throw std::logic_error("the points no longer span a volume");
+    }
+    return 0;
+  });
+}
+
 namespace {
 
 // The facet opposite slot `i` of the finite cell `c`, as input indices in

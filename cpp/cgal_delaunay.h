@@ -43,6 +43,12 @@ std::unique_ptr<Delaunay> build(rust::Slice<const double> xyz,
 std::uint32_t insert(Delaunay& tri, double x, double y, double z,
                      std::uint32_t id);
 
+// Move the vertex at (ox, oy, oz) to (x, y, z), keeping its info. Throws
+// when no vertex is at the old position, another vertex is at the new one,
+// or the triangulation would lose its third dimension.
+void move_vertex(Delaunay& tri, double ox, double oy, double oz, double x,
+                 double y, double z);
+
 // Exact point location, vertices given as input indices.
 LocateAnswer locate(const Delaunay& tri, double x, double y, double z);
 

@@ -134,6 +134,47 @@ macro_rules! backend_suite {
             }
 
             #[test]
+            fn moves_equal_a_fresh_build() {
+                // Random points, then a UTM-shifted lattice (co-spherical
+                // and co-planar everywhere, hull vertices moved too).
+                let mut sets = vec![uniform(400, 41)];
+                sets.push(lattice(5, DVec3::new(500_000.0, 5_400_000.0, 0.0)));
+                for mut pts in sets {
+                    let mut tri = $backend.build(&pts).unwrap();
+                    let n = pts.len();
+                    let lo = pts.iter().fold(DVec3::INFINITY, |a, &b| a.min(b));
+                    let hi = pts.iter().fold(DVec3::NEG_INFINITY, |a, &b| a.max(b));
+                    for k in 0..40usize {
+                        let i = (k * 37 + 11) % n;
+                        // Half-integer steps on the lattice (still degenerate),
+                        // some of them out of the hull.
+                        let t = DVec3::new(
+                            ((k * 7) % 11) as f64 / 10.0 * 1.2 - 0.1,
+                            ((k * 3) % 7) as f64 / 6.0,
+                            ((k * 5) % 9) as f64 / 8.0 * 1.1,
+                        );
+                        let p = lo + (hi - lo) * t;
+                        if pts.contains(&p) {
+                            continue;
+                        }
+                        tri.move_point(i as u32, p).unwrap();
+                        pts[i] = p;
+                    }
+                    let moved = tri.snapshot().unwrap();
+                    moved.check_delaunay().unwrap();
+                    let fresh = build(&pts);
+                    assert_eq!(moved.canonical_cells(), fresh.canonical_cells());
+                    assert_eq!(moved.canonical_hull(), fresh.canonical_hull());
+                    // Refused moves change nothing.
+                    let err = tri.move_point(0, pts[1]).unwrap_err();
+                    assert!(matches!(err, DelaunayError::CannotMove { index: 0, .. }), "{err}");
+                    let err = tri.move_point(n as u32, DVec3::ZERO).unwrap_err();
+                    assert!(matches!(err, DelaunayError::CannotMove { .. }), "{err}");
+                    assert_eq!(tri.snapshot().unwrap().canonical_cells(), fresh.canonical_cells());
+                }
+            }
+
+            #[test]
             fn locate_agrees_with_brute_force() {
                 let pts = uniform(500, 31);
                 let tri = $backend.build(&pts).unwrap();
@@ -258,6 +299,33 @@ macro_rules! backend_suite {
                         prop_assert!(mesh.check_delaunay().is_ok());
                         prop_assert!(mesh.check_empty_sphere_brute_force().is_ok());
                         prop_assert_eq!(mesh.num_vertices(), distinct(&pts));
+                    }
+                }
+
+                #[test]
+                fn moves_on_small_grids(pts in prop::collection::vec(prop::array::uniform3(0i8..4), 8..50),
+                                        moves in prop::collection::vec((0usize..50, prop::array::uniform3(-1i8..5)), 1..12)) {
+                    // Degenerate everywhere; every move is checked against a
+                    // fresh build of the moved points.
+                    let mut pts: Vec<DVec3> = pts.into_iter().map(|p| DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64)).collect();
+                    pts.sort_by(|a, b| a.to_array().partial_cmp(&b.to_array()).unwrap());
+                    pts.dedup();
+                    let Ok(mut tri) = $backend.build(&pts) else { return Ok(()); };
+                    for (i, p) in moves {
+                        let i = i % pts.len();
+                        let p = DVec3::new(p[0] as f64 * 0.5, p[1] as f64, p[2] as f64);
+                        if pts.contains(&p) {
+                            continue;
+                        }
+                        let mut next = pts.clone();
+                        next[i] = p;
+                        let Ok(fresh) = $backend.build(&next) else { continue; };
+                        tri.move_point(i as u32, p).unwrap();
+                        pts = next;
+                        let fresh = fresh.snapshot().unwrap();
+                        let moved = tri.snapshot().unwrap();
+                        prop_assert!(moved.check_delaunay().is_ok(), "{:?}", moved.check_delaunay());
+                        prop_assert_eq!(moved.canonical_cells(), fresh.canonical_cells());
                     }
                 }
 

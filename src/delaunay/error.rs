@@ -49,6 +49,14 @@ pub enum DelaunayError {
         /// z.
         z: f64,
     },
+    /// A vertex cannot be moved (see [`crate::delaunay::Triangulation::move_point`]).
+    #[error("cannot move point {index}: {reason}")]
+    CannotMove {
+        /// Input index of the point.
+        index: u32,
+        /// Why.
+        reason: &'static str,
+    },
     /// The native (C++) back end reported an error; the message is its own.
     #[error("native back end failed: {0}")]
     Native(String),

@@ -111,6 +111,23 @@ pub trait Triangulation: Send {
     /// Locate a query point (exact predicates). Fails for a non-finite
     /// point, or when a native back end fails (out of memory).
     fn locate(&self, q: DVec3) -> Result<Location, DelaunayError>;
+    /// Move the vertex of input point `index` to `p`, keeping its index;
+    /// afterwards the tetrahedralisation is the one a fresh build of the
+    /// moved points gives. Refused ([`DelaunayError::CannotMove`], nothing
+    /// changed) for an unknown index, a point that duplicates another or is
+    /// duplicated, and a position where another point lies.
+    ///
+    /// ```
+    /// use terrane::delaunay::{Backend, DVec3};
+    /// let pts: Vec<DVec3> = (0..27)
+    ///     .map(|i| DVec3::new((i % 3) as f64, (i / 3 % 3) as f64, (i / 9) as f64))
+    ///     .collect();
+    /// let mut tri = Backend::Pure.build(&pts).unwrap();
+    /// tri.move_point(13, DVec3::new(0.5, 0.5, 0.5)).unwrap();
+    /// tri.snapshot().unwrap().check_delaunay().unwrap();
+    /// assert!(tri.move_point(13, DVec3::ZERO).is_err()); // point 0 is there
+    /// ```
+    fn move_point(&mut self, index: u32, p: DVec3) -> Result<(), DelaunayError>;
     /// A back-end-neutral snapshot of the current tetrahedralisation.
     /// Fails only when a native back end fails (out of memory).
     fn snapshot(&self) -> Result<Tetrahedralization, DelaunayError>;

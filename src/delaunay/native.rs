@@ -56,6 +56,15 @@ mod ffi {
 
         fn build(xyz: &[f64], ids: &[u32]) -> Result<UniquePtr<Delaunay>>;
         fn insert(tri: Pin<&mut Delaunay>, x: f64, y: f64, z: f64, id: u32) -> Result<u32>;
+        fn move_vertex(
+            tri: Pin<&mut Delaunay>,
+            ox: f64,
+            oy: f64,
+            oz: f64,
+            x: f64,
+            y: f64,
+            z: f64,
+        ) -> Result<()>;
         fn locate(tri: &Delaunay, x: f64, y: f64, z: f64) -> Result<LocateAnswer>;
         fn cells(tri: &Delaunay) -> Result<CellArrays>;
     }
@@ -168,6 +177,39 @@ impl Triangulation for CgalTriangulation {
         check_query(q)?;
         let answer = ffi::locate(&self.inner, q.x, q.y, q.z).map_err(native_error)?;
         Self::answer_to_location(answer)
+    }
+
+    fn move_point(&mut self, index: u32, p: DVec3) -> Result<(), DelaunayError> {
+        let cannot = |reason: &'static str| DelaunayError::CannotMove { index, reason };
+        let i = index as usize;
+        if i >= self.points.len() {
+            return Err(cannot("there is no such point"));
+        }
+        check_query(p)?;
+        // The same refusals as the pure back end, checked before CGAL is
+        // touched so that a refused move changes nothing.
+        if self.representative[i] != index {
+            return Err(cannot("it duplicates another point"));
+        }
+        if self
+            .representative
+            .iter()
+            .enumerate()
+            .any(|(k, &r)| r == index && k != i)
+        {
+            return Err(cannot("other points duplicate it"));
+        }
+        let o = self.points[i];
+        if o == p {
+            return Ok(());
+        }
+        if let Location::OnVertex(_) = self.locate(p)? {
+            return Err(cannot("another point lies at the new position"));
+        }
+        ffi::move_vertex(self.inner.pin_mut(), o.x, o.y, o.z, p.x, p.y, p.z)
+            .map_err(native_error)?;
+        self.points[i] = p;
+        Ok(())
     }
 
     fn snapshot(&self) -> Result<Tetrahedralization, DelaunayError> {

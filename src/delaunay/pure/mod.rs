@@ -25,6 +25,7 @@
 
 pub mod order;
 mod parallel;
+mod remove;
 pub mod store;
 
 use super::input::{check_finite, check_input, check_query, find_initial_tetrahedron, MAX_POINTS};
@@ -573,6 +574,10 @@ impl Triangulation for PureTriangulation {
     fn locate(&self, q: DVec3) -> Result<Location, DelaunayError> {
         check_query(q)?;
         Ok(self.locate_point(&q.to_array()))
+    }
+
+    fn move_point(&mut self, index: u32, p: DVec3) -> Result<(), DelaunayError> {
+        self.move_vertex(index, p)
     }
 
     fn snapshot(&self) -> Result<Tetrahedralization, DelaunayError> {
