@@ -469,3 +469,85 @@ proptest! {
         check_sites_located(&r);
     }
 }
+
+#[test]
+fn moving_sites_equals_a_rebuild_in_model_and_gravity() {
+    use terrane::gravity::model::ModelGravity;
+    let (mut sites, mut t, b) = layers(DVec3::new(400_000.0, 6_000_000.0, 0.0));
+    for (k, rho) in [2300.0, 2500.0, 2700.0, 2900.0].into_iter().enumerate() {
+        t.set_density(FormationId(k as u32), rho).unwrap();
+    }
+    let stations: Vec<DVec3> = (0..25)
+        .map(|k| {
+            let (i, j) = ((k % 5) as f64, (k / 5) as f64);
+            b.min + DVec3::new(10.0 + 20.0 * i, 10.0 + 20.0 * j, b.max.z - b.min.z + 5.0)
+        })
+        .collect();
+    let mut backends = vec![Backend::Pure];
+    #[cfg(all(feature = "native", not(feature = "pure-rust")))]
+    backends.push(Backend::Cgal);
+    for backend in backends {
+        let mut inc = build(&sites, &t, &b, backend);
+        let mut g = ModelGravity::new(inc.model(), &t, 2670.0, &stations).unwrap();
+        let mut rng = Rng(11);
+        let (mut local, mut rebuilt) = (0, 0);
+        for step in 0..12 {
+            // Batches of moves: small shifts of contact pairs, sites carried
+            // across a contact (new shapes of the regions), and sites pushed
+            // against the box (new mirrors).
+            let moves: Vec<(usize, DVec3)> = (0..3)
+                .map(|k| {
+                    let i = (rng.next() * sites.len() as f64) as usize;
+                    let p = sites[i].position;
+                    let d = match (step + k) % 3 {
+                        0 => DVec3::new(0.0, 0.0, 2.0 * rng.next() - 1.0),
+                        1 => DVec3::new(0.0, 0.0, 25.0 * (rng.next() - 0.5)),
+                        _ => DVec3::new(b.max.x - 0.5 - p.x, 0.0, 0.0),
+                    };
+                    let q = (p + d).clamp(b.min + 0.25, b.max - 0.25);
+                    (i, q)
+                })
+                .collect();
+            let mut distinct = moves.clone();
+            distinct.sort_by_key(|m| m.0);
+            distinct.dedup_by_key(|m| m.0);
+            let rep = inc.move_sites(&distinct).unwrap();
+            inc.model().validate().unwrap();
+            g.update(inc.model(), &rep.removed_faces, &rep.added_faces)
+                .unwrap();
+            if rep.rebuilt {
+                rebuilt += 1;
+            } else {
+                local += 1;
+            }
+            for &(i, q) in &distinct {
+                sites[i].position = q;
+            }
+            let full = build(&sites, &t, &b, backend);
+            assert_eq!(signature(&inc), signature(&full), "{backend:?} step {step}");
+            let want = ModelGravity::new(full.model(), &t, 2670.0, &stations).unwrap();
+            for (a, w) in g.gz().iter().zip(want.gz()) {
+                assert!((a - w).abs() <= 1e-9 * w.abs().max(1e-3), "{a} vs {w}");
+            }
+        }
+        check_sites_located(&inc);
+        assert!(local > 0, "local edits happen");
+        assert!(local + rebuilt == 12);
+    }
+    // Refusals change nothing.
+    let mut r = build(&sites, &t, &b, Backend::Pure);
+    let before = signature(&r);
+    let outside = b.max + DVec3::splat(1.0);
+    let onto = sites[1].position;
+    for bad in [
+        vec![(0, outside)],
+        vec![(0, DVec3::new(f64::NAN, 0.0, 0.0))],
+        vec![(sites.len(), onto)],
+        vec![(0, onto)],
+        vec![(2, onto + DVec3::X * 0.1), (2, onto)],
+    ] {
+        let err = r.move_sites(&bad).unwrap_err();
+        assert!(err.to_string().contains("cannot move site"), "{err}");
+        assert_eq!(signature(&r), before);
+    }
+}

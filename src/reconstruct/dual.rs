@@ -41,10 +41,9 @@ fn sorted(mut t: [u32; 4]) -> [u32; 4] {
     t
 }
 
-/// The cluster key of cell `c` (breadth-first over exactly co-spherical
-/// neighbours).
-pub fn cluster_key(mesh: &Tetrahedralization, c: u32) -> VertexKey {
-    let mut best = sorted(mesh.tetrahedra[c as usize]);
+/// The cells of the cluster of cell `c`: breadth-first over neighbours
+/// whose opposite vertex lies exactly on the cell's circumsphere.
+pub fn cluster_cells(mesh: &Tetrahedralization, c: u32) -> Vec<u32> {
     let mut seen = vec![c];
     let mut i = 0;
     while i < seen.len() {
@@ -65,11 +64,20 @@ pub fn cluster_key(mesh: &Tetrahedralization, c: u32) -> VertexKey {
             let q = mesh.points[opp as usize].to_array();
             if insphere_raw(&p[0], &p[1], &p[2], &p[3], &q) == Sign::Zero {
                 seen.push(n);
-                best = best.min(sorted(other));
             }
         }
     }
-    best
+    seen
+}
+
+/// The cluster key of cell `c` (the smallest sorted quadruple of
+/// [`cluster_cells`]).
+pub fn cluster_key(mesh: &Tetrahedralization, c: u32) -> VertexKey {
+    cluster_cells(mesh, c)
+        .into_iter()
+        .map(|t| sorted(mesh.tetrahedra[t as usize]))
+        .min()
+        .expect("a cluster holds its cell")
 }
 
 /// Cluster keys of every cell for which `wanted` holds (others get

@@ -59,6 +59,14 @@ pub enum ReconstructError {
     /// The model does not validate (an internal error).
     #[error("the reconstructed model is invalid: {0}")]
     Invalid(#[from] TopologyError),
+    /// A site cannot be moved as asked.
+    #[error("cannot move site {site}: {reason}")]
+    BadMove {
+        /// Index of the site.
+        site: usize,
+        /// Why.
+        reason: String,
+    },
     /// An invariant of the reconstruction does not hold (a bug).
     #[error("internal error in reconstruction: {0}")]
     Internal(String),

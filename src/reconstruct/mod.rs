@@ -615,6 +615,46 @@ impl Reconstruction {
     ) -> Result<update::UpdateReport, ReconstructError> {
         update::insert_sites(self, sites)
     }
+
+    /// Moves sites (`(site index, new position)`, world coordinates) and
+    /// updates the model locally (see [`update`]); the result equals a
+    /// reconstruction from the moved sites. Refused, with nothing changed,
+    /// for unknown sites, sites outside the box, duplicates, positions
+    /// outside the box or on another site.
+    ///
+    /// ```
+    /// # use glam::DVec3;
+    /// # use terrane::data::{Formation, FormationTable, Provenance};
+    /// # use terrane::discretize::{Rule, Site};
+    /// # use terrane::geom::Aabb;
+    /// # use terrane::reconstruct::{reconstruct, Config};
+    /// let mut table = FormationTable::new();
+    /// let top = table.insert(Formation::new("Top")).unwrap();
+    /// let base = table.insert(Formation::new("Base")).unwrap();
+    /// let mut sites = Vec::new();
+    /// for i in 0..64 {
+    ///     let p = DVec3::new((i % 4) as f64 + 0.5, (i / 4 % 4) as f64 + 0.5, (i / 16) as f64 + 0.5);
+    ///     let f = if p.z > 2.0 { top } else { base };
+    ///     sites.push(Site { position: p, formation: f, rule: Rule::Point,
+    ///                       observation: Provenance::line("s.csv", 1), side: None });
+    /// }
+    /// let bounds = Aabb { min: DVec3::ZERO, max: DVec3::splat(4.0) };
+    /// let mut r = reconstruct(&sites, &table, &bounds, &Config::default()).unwrap();
+    /// // Lift a base site by 0.8: the contact bulges up over its column.
+    /// let rep = r.move_sites(&[(21, DVec3::new(1.5, 1.5, 2.3))]).unwrap();
+    /// assert_eq!(rep.moved, 1);
+    /// r.model().validate().unwrap();
+    /// let base_volume: f64 = r.report().regions.iter()
+    ///     .filter(|g| g.formation == base).map(|g| g.volume).sum();
+    /// assert!(base_volume > 32.0);
+    /// assert!(r.move_sites(&[(21, DVec3::new(1.5, 1.5, 5.0))]).is_err()); // outside
+    /// ```
+    pub fn move_sites(
+        &mut self,
+        moves: &[(usize, DVec3)],
+    ) -> Result<update::UpdateReport, ReconstructError> {
+        update::move_sites(self, moves)
+    }
 }
 
 /// What an edge of the triangulation means for the model.

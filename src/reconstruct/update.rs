@@ -31,6 +31,7 @@ use super::labels::Label;
 use super::{dual, Point, ReconstructError, Reconstruction};
 use crate::discretize::Site;
 use crate::topology::{FaceId, RegionId};
+use glam::DVec3;
 use std::collections::{HashMap, HashSet};
 
 /// What an insertion did.
@@ -38,6 +39,8 @@ use std::collections::{HashMap, HashSet};
 pub struct UpdateReport {
     /// Sites inserted into the model.
     pub inserted: usize,
+    /// Sites moved.
+    pub moved: usize,
     /// Sites on or outside the box, not used.
     pub outside: usize,
     /// Mirrors added.
@@ -48,6 +51,13 @@ pub struct UpdateReport {
     pub faces_removed: usize,
     /// Model faces added.
     pub faces_added: usize,
+    /// The faces removed (ids of the model before the update): with
+    /// [`UpdateReport::added_faces`], what an incremental consumer such as
+    /// [`crate::gravity::model::ModelGravity::update`] must redo. Every
+    /// other face kept its geometry and its regions.
+    pub removed_faces: Vec<FaceId>,
+    /// The faces added (ids of the model after the update).
+    pub added_faces: Vec<FaceId>,
     /// Whether the model's faces had to be rebuilt (regions merged, split
     /// or created, or a fault site changed colour).
     pub rebuilt: bool,
@@ -103,20 +113,50 @@ pub(crate) fn insert_sites(
     rep.mirrors = r.report.mirrors - mirrors_before;
     r.state.mesh = r.tri_mut().snapshot()?;
     r.state.adjacency = Default::default();
-    let n = r.state.points.len();
     let is_new = |v: u32| v >= first_new;
 
     // Affected points: the new ones and their neighbours.
-    let mesh = &r.state.mesh;
-    let mut affected = vec![false; n];
-    for t in &mesh.tetrahedra {
-        if t.iter().any(|&v| is_new(v)) {
-            for &v in t {
-                affected[v as usize] = true;
+    let mut affected = vec![false; r.state.points.len()];
+    mark_stars(&r.state.mesh, is_new, &mut affected);
+    refresh(r, affected, first_new, &HashSet::new(), rep)
+}
+
+/// Marks every vertex of a cell that holds a point `changed` says, and of
+/// every cell co-spherical with one (its Voronoi vertex is one cluster:
+/// its key, and so the rings of all faces through it, may change).
+fn mark_stars(
+    mesh: &crate::delaunay::Tetrahedralization,
+    changed: impl Fn(u32) -> bool,
+    affected: &mut [bool],
+) {
+    for (c, t) in mesh.tetrahedra.iter().enumerate() {
+        if t.iter().any(|&v| changed(v)) {
+            for d in dual::cluster_cells(mesh, c as u32) {
+                for &v in &mesh.tetrahedra[d as usize] {
+                    affected[v as usize] = true;
+                }
             }
         }
     }
+}
+
+/// Re-derives the records of the `affected` points from the current
+/// snapshot and edits the model (or rebuilds its faces). Points at or
+/// above `first_new` are new; Voronoi vertices whose key holds a `moved`
+/// point have moved with it and are forgotten first.
+fn refresh(
+    r: &mut Reconstruction,
+    affected: Vec<bool>,
+    first_new: u32,
+    moved: &HashSet<u32>,
+    mut rep: UpdateReport,
+) -> Result<UpdateReport, ReconstructError> {
+    if !moved.is_empty() {
+        let stale = |k: &dual::VertexKey| k.iter().any(|v| moved.contains(v));
+        r.state.centres.retain(|k, _| !stale(k));
+    }
     rep.affected = affected.iter().filter(|&&a| a).count();
+    let mesh = &r.state.mesh;
     let cells: Vec<u32> = (0..mesh.tetrahedra.len() as u32)
         .filter(|&c| {
             mesh.tetrahedra[c as usize]
@@ -194,9 +234,11 @@ pub(crate) fn insert_sites(
         .flatten();
     let Some(map) = partition else {
         rep.rebuilt = true;
-        rep.faces_removed = r.model.topology.num_faces();
+        rep.removed_faces = r.model.topology.faces().collect();
+        rep.faces_removed = rep.removed_faces.len();
         r.assemble()?;
-        rep.faces_added = r.model.topology.num_faces();
+        rep.added_faces = r.model.topology.faces().collect();
+        rep.faces_added = rep.added_faces.len();
         return Ok(rep);
     };
     r.state.region = r.state.region.iter().map(|x| map[x]).collect();
@@ -209,8 +251,12 @@ pub(crate) fn insert_sites(
         .filter_map(|p| st.face_of.remove(p))
         .collect();
     rep.faces_removed = kill.len();
+    rep.removed_faces = kill.clone();
     r.model.kill_faces(&kill)?;
-    st.vertex_of.retain(|_, v| r.model.topology.has_vertex(*v));
+    // A moved point's Voronoi vertices lie elsewhere now, even under the
+    // same key: every face through them was killed, drop the keys too.
+    st.vertex_of
+        .retain(|k, v| r.model.topology.has_vertex(*v) && !k.iter().any(|x| moved.contains(x)));
     let mut added = Vec::new();
     new_pairs.sort_unstable();
     for p in new_pairs {
@@ -232,6 +278,7 @@ pub(crate) fn insert_sites(
         added.push(f);
     }
     rep.faces_added = added.len();
+    rep.added_faces = added.clone();
     let mut around: HashSet<crate::topology::EdgeId> = HashSet::new();
     for &f in &added {
         for lp in r.model.topology.face_loops(f) {
@@ -251,6 +298,135 @@ pub(crate) fn insert_sites(
     }
     r.finish_report();
     Ok(rep)
+}
+
+/// Moves sites to new positions (each `(site index, position)`, world
+/// coordinates): their points and mirrors move in the triangulation under
+/// the same indices, the records of every point whose cell changed (the
+/// moved points and their neighbours before and after) are re-derived and
+/// the model is edited as for an insertion. A site's formation, rule and
+/// provenance stay. Refused, before anything changes, for an unknown site,
+/// one that is not in the model (outside the box), a position that is not
+/// finite or leaves the box, and two moves of one site.
+pub(crate) fn move_sites(
+    r: &mut Reconstruction,
+    moves: &[(usize, DVec3)],
+) -> Result<UpdateReport, ReconstructError> {
+    let mut seen = HashSet::new();
+    let mut plan = Vec::with_capacity(moves.len());
+    for &(i, p) in moves {
+        let refuse = |why: &str| ReconstructError::BadMove {
+            site: i,
+            reason: why.to_string(),
+        };
+        let s = r
+            .sites
+            .get(i)
+            .ok_or_else(|| refuse("there is no such site"))?;
+        if !seen.insert(i) {
+            return Err(refuse("it is moved twice in one update"));
+        }
+        let Some(point) = r.state.site_point.get(i).copied().flatten() else {
+            return Err(refuse("it lies outside the box and is not in the model"));
+        };
+        if !p.is_finite() {
+            return Err(refuse("the new position is not finite"));
+        }
+        let mut moved = s.clone();
+        moved.position = p;
+        let local = match super::admit(&r.frame, &moved) {
+            super::Admitted::Inside(q) | super::Admitted::OnBox(q) => q,
+            super::Admitted::Outside => return Err(refuse("the new position is outside the box")),
+        };
+        plan.push((i, point, local, p));
+    }
+    // Every refusal the triangulation could make, checked first, so that
+    // a refused update changes nothing.
+    let mut targets = HashSet::new();
+    for &(i, point, local, _) in &plan {
+        let refuse = |why: &str| ReconstructError::BadMove {
+            site: i,
+            reason: why.to_string(),
+        };
+        let rep = &r.state.mesh.representative;
+        if rep[point as usize] != point
+            || rep
+                .iter()
+                .enumerate()
+                .any(|(k, &x)| x == point && k as u32 != point)
+        {
+            return Err(refuse("another site lies at its position (a duplicate)"));
+        }
+        if !targets.insert(local.to_array().map(f64::to_bits)) {
+            return Err(refuse("two sites would move to one position"));
+        }
+        if let crate::delaunay::Location::OnVertex(v) = r.tri_mut().locate(local)? {
+            if v != point && !plan.iter().any(|x| x.1 == v) {
+                return Err(refuse("another site lies at the new position"));
+            }
+        }
+    }
+    let old_mesh = std::mem::take(&mut r.state.mesh);
+    let mut moved_points = HashSet::new();
+    for &(i, point, local, p) in &plan {
+        r.tri_mut().move_point(point, local)?;
+        r.sites[i].position = p;
+        moved_points.insert(point);
+    }
+    // Mirrors follow their sites.
+    let frame = r.frame;
+    for (of, mirror) in moved_mirrors(&r.state, &moved_points) {
+        let Point::Mirror { plane, .. } = r.state.points[mirror as usize] else {
+            unreachable!("moved_mirrors lists mirrors")
+        };
+        let site_at = plan
+            .iter()
+            .find(|x| x.1 == of)
+            .map(|x| x.2)
+            .expect("a moved point");
+        r.tri_mut()
+            .move_point(mirror, frame.mirror(site_at, plane as usize))?;
+        moved_points.insert(mirror);
+    }
+    let first_new = r.state.points.len() as u32;
+    let mirrors_before = r.report.mirrors;
+    // Cells grow where a site left: the moved sites and their old and new
+    // neighbours may need mirrors they did not have.
+    let mut affected = vec![false; r.state.points.len()];
+    mark_stars(&old_mesh, |v| moved_points.contains(&v), &mut affected);
+    let snapshot = r.tri_mut().snapshot()?;
+    mark_stars(&snapshot, |v| moved_points.contains(&v), &mut affected);
+    let candidates: Vec<u32> = (0..affected.len() as u32)
+        .filter(|&v| affected[v as usize])
+        .collect();
+    r.add_mirrors(&candidates)?;
+    r.state.mesh = r.tri_mut().snapshot()?;
+    r.state.adjacency = Default::default();
+    affected.resize(r.state.points.len(), false);
+    let is_new = |v: u32| v >= first_new;
+    mark_stars(
+        &r.state.mesh,
+        |v| is_new(v) || moved_points.contains(&v),
+        &mut affected,
+    );
+    let rep = UpdateReport {
+        moved: plan.len(),
+        mirrors: r.report.mirrors - mirrors_before,
+        ..UpdateReport::default()
+    };
+    refresh(r, affected, first_new, &moved_points, rep)
+}
+
+/// The mirrors of the `moved` points, as `(point, mirror)`.
+fn moved_mirrors(st: &super::State, moved: &HashSet<u32>) -> Vec<(u32, u32)> {
+    st.points
+        .iter()
+        .enumerate()
+        .filter_map(|(m, p)| match *p {
+            Point::Mirror { of, .. } if moved.contains(&of) => Some((of, m as u32)),
+            _ => None,
+        })
+        .collect()
 }
 
 /// The map from new region ids to old ones when the new partition of the
