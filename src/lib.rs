@@ -52,6 +52,7 @@ pub mod delaunay;
 pub mod demo;
 pub mod discretize;
 pub mod ensemble;
+pub mod invert;
 pub mod geom;
 pub mod gravity;
 pub mod grid;
