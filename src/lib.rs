@@ -52,10 +52,10 @@ pub mod delaunay;
 pub mod demo;
 pub mod discretize;
 pub mod ensemble;
-pub mod invert;
 pub mod geom;
 pub mod gravity;
 pub mod grid;
+pub mod invert;
 pub mod io;
 pub mod lattice;
 /// Tetrahedral meshes of regions (TetGen | pure conforming Delaunay), quality, smoothing, ordering.

@@ -39,6 +39,7 @@ mod cli {
     pub mod gravity;
     pub mod grid;
     pub mod info;
+    pub mod invert;
     pub mod locate;
     pub mod mesh;
     pub mod op;
@@ -73,6 +74,7 @@ Examples:
   terrane locate run1/ wells.csv                formation at each point
   terrane grid run1/ --cells 200,120,60 -o g.vti   voxel grid (vti/vtr/voxet/csv/npy)
   terrane ensemble project.toml -n 100 --cells 100,100,50 -o ens/   probability and entropy voxets
+  terrane invert project.toml --observed obs.csv --sigma 0.5 -o inv/   gravity inversion (MCMC)
   terrane mesh run1/ --quality 1.4 -o mesh/     tetrahedral mesh (mesh.vtu, mesh.so)
   terrane section run1/ --plane y=5410000       cross-section PNG (section.png)
   terrane op faults run1/                       fault blocks and the fault tree (see `terrane op --help`)
@@ -121,6 +123,10 @@ enum Command {
     /// probability, entropy, cardinality and mode (VTI, Voxet), gravity
     /// mean and standard deviation, optionally across MPI ranks.
     Ensemble(cli::ensemble::Args),
+    /// Walk the geological hypotheses the data allow (uncertain contacts,
+    /// densities) by Markov chain Monte Carlo toward models whose gravity
+    /// fits an observed anomaly: misfit trace, posterior, MAP model.
+    Invert(cli::invert::Args),
     /// Give the formation and region at points read from a CSV (x,y,z),
     /// with the distance to and the provenance of the nearest site.
     Locate(cli::locate::Args),
@@ -151,6 +157,7 @@ fn dispatch(command: Command, ctx: &Context) -> Result<(), CliError> {
         Command::Gravity(a) => cli::gravity::run(a, ctx),
         Command::Grid(a) => cli::grid::run(a, ctx),
         Command::Ensemble(a) => cli::ensemble::run(a, ctx),
+        Command::Invert(a) => cli::invert::run(a, ctx),
         Command::Locate(a) => cli::locate::run(a, ctx),
         Command::Mesh(a) => cli::mesh::run(a, ctx),
         Command::Op(a) => cli::op::run(a, ctx),

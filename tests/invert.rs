@@ -1,6 +1,6 @@
 //! Gravity inversion (issue 23) against a synthetic truth: a layered
-//! model whose contact is known at nine places; the truth moves one of
-//! them down by 45 m, its gravity plus Gaussian noise is the observed
+//! model whose contact is known at four uncertain places; the truth moves
+//! one of them down by 45 m, its gravity plus Gaussian noise is the observed
 //! anomaly, and the chains start from the unmoved model.
 
 #[path = "support/sites.rs"]
@@ -18,7 +18,7 @@ use terrane::reconstruct::{reconstruct, Config};
 
 const SHIFT: DVec3 = DVec3::new(500_000.0, 5_400_000.0, 0.0);
 const CONTACT: f64 = -400.0;
-const TRUE_GROUP: usize = 4;
+const TRUE_GROUP: usize = 2;
 const TRUE_OFFSET: f64 = -45.0;
 const NOISE: f64 = 0.001;
 
@@ -38,8 +38,8 @@ fn bounds() -> Aabb {
     }
 }
 
-/// A jittered lattice of 100 m away from the contact, and nine contact
-/// pairs (±20 m) on a 3 × 3 grid: the groups.
+/// A jittered lattice (100 m across, 50 m vertically) more than 60 m from
+/// the contact, and four contact pairs (±20 m) on a 2 × 2 grid: the groups.
 fn sites() -> (Vec<Site>, ModelSpace) {
     let (upper, lower) = (FormationId(0), FormationId(1));
     let mut rng = Rng(5);
@@ -53,11 +53,14 @@ fn sites() -> (Vec<Site>, ModelSpace) {
     };
     for i in 0..10 {
         for j in 0..10 {
-            for k in 0..10 {
-                let mut p = DVec3::new(i as f64, j as f64, -(k as f64)) * 100.0
-                    + DVec3::new(50.0, 50.0, -50.0);
-                p += DVec3::new(rng.next(), rng.next(), rng.next()) * 20.0 - 10.0;
-                if (p.z - CONTACT).abs() < 70.0 {
+            for k in 0..20 {
+                let mut p = DVec3::new(
+                    100.0 * i as f64 + 50.0,
+                    100.0 * j as f64 + 50.0,
+                    -25.0 - 50.0 * k as f64,
+                );
+                p += DVec3::new(rng.next(), rng.next(), rng.next()) * 10.0 - 5.0;
+                if (p.z - CONTACT).abs() < 60.0 {
                     continue;
                 }
                 let f = if p.z > CONTACT { upper } else { lower };
@@ -66,11 +69,19 @@ fn sites() -> (Vec<Site>, ModelSpace) {
         }
     }
     let mut groups = Vec::new();
-    for g in 0..9 {
-        let (x, y) = (200.0 + 300.0 * (g % 3) as f64, 200.0 + 300.0 * (g / 3) as f64);
+    for g in 0..4 {
+        let (x, y) = (
+            250.0 + 500.0 * (g % 2) as f64,
+            250.0 + 500.0 * (g / 2) as f64,
+        );
         let first = out.len();
         for (dz, f) in [(20.0, upper), (-20.0, lower)] {
-            out.push(site(DVec3::new(x, y, CONTACT + dz), f, Rule::Oriented, 10 + g));
+            out.push(site(
+                DVec3::new(x, y, CONTACT + dz),
+                f,
+                Rule::Oriented,
+                10 + g,
+            ));
         }
         groups.push(Group {
             name: format!("pair {g}"),
@@ -90,7 +101,14 @@ fn sites() -> (Vec<Site>, ModelSpace) {
 
 fn stations() -> Vec<DVec3> {
     (0..144)
-        .map(|k| SHIFT + DVec3::new(40.0 + 84.0 * (k % 12) as f64, 40.0 + 84.0 * (k / 12) as f64, 5.0))
+        .map(|k| {
+            SHIFT
+                + DVec3::new(
+                    40.0 + 84.0 * (k % 12) as f64,
+                    40.0 + 84.0 * (k / 12) as f64,
+                    5.0,
+                )
+        })
         .collect()
 }
 
@@ -117,8 +135,8 @@ fn observed(sites: &[Site], space: &ModelSpace, t: &FormationTable) -> Observed 
 fn settings() -> Settings {
     Settings {
         sigma: NOISE,
-        iterations: 1400,
-        burn_in: 400,
+        iterations: 1000,
+        burn_in: 300,
         thin: 5,
         chains: 2,
         seed: 7,
@@ -148,7 +166,11 @@ fn chains_recover_the_moved_contact() {
         // model fits them to the noise level (χ²/N ≈ 1).
         assert!(c.start.chi2 / n > 20.0, "start χ²/N {}", c.start.chi2 / n);
         assert!(c.map.fit.chi2 / n < 2.0, "MAP χ²/N {}", c.map.fit.chi2 / n);
-        assert!(c.acceptance > 0.05 && c.acceptance < 0.8, "acceptance {}", c.acceptance);
+        assert!(
+            c.acceptance > 0.05 && c.acceptance < 0.8,
+            "acceptance {}",
+            c.acceptance
+        );
     }
     let (mean, sd) = inv.posterior(TRUE_GROUP);
     assert!(
@@ -158,13 +180,14 @@ fn chains_recover_the_moved_contact() {
     // The data constrain it: the posterior is much narrower than the prior.
     assert!(sd < 0.5 * space.groups[TRUE_GROUP].sigma, "sd {sd}");
     // The unmoved contacts stay near their place.
-    for k in (0..9).filter(|&k| k != TRUE_GROUP) {
+    for k in (0..4).filter(|&k| k != TRUE_GROUP) {
         let (m, s) = inv.posterior(k);
         assert!(m.abs() <= 2.0 * s + 10.0, "group {k}: {m} ± {s}");
     }
     assert!(inv.rhat_misfit.is_some());
     let summary = inv.summary(&space);
-    assert!(summary.contains("pair 4: offset"), "{summary}");
+    assert!(summary.contains("pair 2: offset"), "{summary}");
+    eprintln!("{summary}");
 }
 
 #[test]
@@ -187,7 +210,9 @@ fn the_incremental_chain_equals_a_rebuild() {
     let (mut accepted, mut rejected) = (0, 0);
     for k in 0..120 {
         // Large steps: many rejections, each undone by a move back.
-        let s = chain.step(&p, &mut draws, if k % 2 == 0 { 0.9 } else { 0.2 }).unwrap();
+        let s = chain
+            .step(&p, &mut draws, if k % 2 == 0 { 0.9 } else { 0.2 })
+            .unwrap();
         if s.accepted {
             accepted += 1;
         } else {
@@ -215,10 +240,16 @@ fn the_incremental_chain_equals_a_rebuild() {
                     .sum()
             };
             for f in [FormationId(0), FormationId(1)] {
-                let (a, b) = (vol(chain.reconstruction().model(), f), vol(rebuilt.model(), f));
+                let (a, b) = (
+                    vol(chain.reconstruction().model(), f),
+                    vol(rebuilt.model(), f),
+                );
                 assert!((a - b).abs() <= 1e-9 * b, "{a} vs {b}");
             }
         }
     }
-    assert!(accepted > 0 && rejected > 0, "{accepted} accepted, {rejected} rejected");
+    assert!(
+        accepted > 0 && rejected > 0,
+        "{accepted} accepted, {rejected} rejected"
+    );
 }

@@ -43,7 +43,13 @@ pub struct Fit {
 
 impl Fit {
     /// The fit of `gz` against `observed` under `likelihood`.
-    pub fn of(gz: Vec<f64>, observed: &[f64], sigma: f64, likelihood: Likelihood, constant: bool) -> Fit {
+    pub fn of(
+        gz: Vec<f64>,
+        observed: &[f64],
+        sigma: f64,
+        likelihood: Likelihood,
+        constant: bool,
+    ) -> Fit {
         let n = observed.len() as f64;
         let offset = if constant {
             observed.iter().zip(&gz).map(|(o, c)| o - c).sum::<f64>() / n
@@ -103,14 +109,21 @@ impl Chain {
         let recon = reconstruct(p.sites, p.formations, &p.bounds, &p.config)?;
         let mut unit = Vec::new();
         for (id, f) in p.formations.iter() {
-            if f.kind != FormationKind::Formation || recon.model().regions_of_formation(id).is_empty() {
+            if f.kind != FormationKind::Formation
+                || recon.model().regions_of_formation(id).is_empty()
+            {
                 continue;
             }
             if f.density.is_none() {
                 return Err(InvertError::NoDensity(f.name.clone()));
             }
             let table = unit_table(p.formations, id, p.settings.reference_density)?;
-            let g = ModelGravity::new(recon.model(), &table, p.settings.reference_density, &p.observed.stations)?;
+            let g = ModelGravity::new(
+                recon.model(),
+                &table,
+                p.settings.reference_density,
+                &p.observed.stations,
+            )?;
             unit.push((id, g));
         }
         let rho: Vec<f64> = p.space.densities.iter().map(|d| d.mean).collect();
@@ -135,17 +148,25 @@ impl Chain {
         field_fit(&self.unit, p, rho)
     }
 
-
     /// Moves group `g` to offset `theta`; `Ok(false)` when the model
     /// refuses the move (nothing changed then).
-    fn set_offset(&mut self, space: &ModelSpace, g: usize, theta: f64) -> Result<bool, InvertError> {
+    fn set_offset(
+        &mut self,
+        space: &ModelSpace,
+        g: usize,
+        theta: f64,
+    ) -> Result<bool, InvertError> {
         let moves = space.moved(g, &self.base, theta);
         let rep = match self.recon.move_sites(&moves) {
             Ok(r) => r,
             Err(ReconstructError::BadMove { .. }) => return Ok(false),
             Err(e) => return Err(e.into()),
         };
-        debug_assert!(self.recon.model().validate().is_ok(), "{:?}", self.recon.model().validate());
+        debug_assert!(
+            self.recon.model().validate().is_ok(),
+            "{:?}",
+            self.recon.model().validate()
+        );
         for (_, u) in &mut self.unit {
             u.update(self.recon.model(), &rep.removed_faces, &rep.added_faces)?;
         }
@@ -275,12 +296,17 @@ fn field_fit(unit: &[(FormationId, ModelGravity)], p: &Problem, rho: &[f64]) -> 
 
 /// `table` with every density at `reference` but formation `k`'s, one
 /// more: the gravity of `k`'s regions at unit contrast.
-fn unit_table(table: &FormationTable, k: FormationId, reference: f64) -> Result<FormationTable, InvertError> {
+fn unit_table(
+    table: &FormationTable,
+    k: FormationId,
+    reference: f64,
+) -> Result<FormationTable, InvertError> {
     let mut t = table.clone();
     let ids: Vec<FormationId> = t.iter().map(|(id, _)| id).collect();
     for id in ids {
         let d = if id == k { reference + 1.0 } else { reference };
-        t.set_density(id, d).map_err(|e| InvertError::Internal(e.to_string()))?;
+        t.set_density(id, d)
+            .map_err(|e| InvertError::Internal(e.to_string()))?;
     }
     Ok(t)
 }
@@ -293,4 +319,37 @@ fn region_counts(r: &Reconstruction, table: &FormationTable) -> BTreeMap<Formati
         .map(|(id, _)| (id, r.model().regions_of_formation(id).len()))
         .filter(|&(_, n)| n > 0)
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn likelihoods_match_their_closed_forms() {
+        let obs = [1.0, 2.0, 10.0];
+        let gz = vec![1.5, 1.0, 2.0];
+        let g = Fit::of(gz.clone(), &obs, 0.5, Likelihood::Gaussian, false);
+        // r = (−0.5, 1, 8); z² = (1, 4, 256).
+        assert_eq!(g.chi2, 261.0);
+        assert_eq!(g.nll, 130.5);
+        assert!((g.rms - (65.25f64 / 3.0).sqrt()).abs() < 1e-12);
+        let t = Fit::of(
+            gz.clone(),
+            &obs,
+            0.5,
+            Likelihood::StudentT { nu: 4.0 },
+            false,
+        );
+        let want: f64 = [1.0f64, 4.0, 256.0]
+            .iter()
+            .map(|z2| 2.5 * (1.0 + z2 / 4.0).ln())
+            .sum();
+        assert!((t.nll - want).abs() < 1e-12);
+        // The outlier weighs far less under Student-t.
+        assert!(2.5 * (1.0f64 + 64.0).ln() < 0.5 * 256.0);
+        // The best-fit constant is the mean of observed − computed.
+        let c = Fit::of(gz, &obs, 0.5, Likelihood::Gaussian, true);
+        assert!((c.offset - 8.5 / 3.0).abs() < 1e-12);
+    }
 }

@@ -191,7 +191,9 @@ pub enum InvertError {
     #[error("nothing can move: no contact observation has an uncertainty and no formation a density_sd; set `uncertainty` on a source or `density_sd` on a formation")]
     EmptySpace,
     /// A formation of the model has no density.
-    #[error("formation `{0}` has no density: the gravity of the model needs one for every formation")]
+    #[error(
+        "formation `{0}` has no density: the gravity of the model needs one for every formation"
+    )]
     NoDensity(String),
     /// The observed anomaly has no station.
     #[error("the observed anomaly has no station")]

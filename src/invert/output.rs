@@ -20,7 +20,12 @@ use crate::model_file::{save_model_dir, ModelFile, NativeFormat};
 
 /// Writes every output of `inv` into `dir` (see the module docs) and
 /// returns the paths written.
-pub fn write_outputs(dir: &Path, name: &str, p: &Problem, inv: &Inversion) -> Result<Vec<PathBuf>, InvertError> {
+pub fn write_outputs(
+    dir: &Path,
+    name: &str,
+    p: &Problem,
+    inv: &Inversion,
+) -> Result<Vec<PathBuf>, InvertError> {
     std::fs::create_dir_all(dir).map_err(|e| ExportError::io(dir, e))?;
     let mut written = Vec::new();
     let result = write_all(dir, name, p, inv, &mut written);
@@ -38,7 +43,13 @@ fn text(path: PathBuf, body: &str, written: &mut Vec<PathBuf>) -> Result<(), Inv
     Ok(())
 }
 
-fn write_all(dir: &Path, name: &str, p: &Problem, inv: &Inversion, written: &mut Vec<PathBuf>) -> Result<(), InvertError> {
+fn write_all(
+    dir: &Path,
+    name: &str,
+    p: &Problem,
+    inv: &Inversion,
+    written: &mut Vec<PathBuf>,
+) -> Result<(), InvertError> {
     let space = p.space;
     // The trace.
     let mut t = String::from("chain,iteration,chi2,rms,parameter,accepted,inadmissible,step\n");
@@ -112,8 +123,18 @@ fn write_all(dir: &Path, name: &str, p: &Problem, inv: &Inversion, written: &mut
     let start = &inv.chains[0].start;
     let obs = &p.observed;
     let mut t = String::from("x,y,z,gz_obs,gz_start,gz_map,residual_start,residual_map\n");
-    let res_start: Vec<f64> = obs.gz.iter().zip(&start.gz).map(|(o, c)| o - c - start.offset).collect();
-    let res_map: Vec<f64> = obs.gz.iter().zip(&map.fit.gz).map(|(o, c)| o - c - map.fit.offset).collect();
+    let res_start: Vec<f64> = obs
+        .gz
+        .iter()
+        .zip(&start.gz)
+        .map(|(o, c)| o - c - start.offset)
+        .collect();
+    let res_map: Vec<f64> = obs
+        .gz
+        .iter()
+        .zip(&map.fit.gz)
+        .map(|(o, c)| o - c - map.fit.offset)
+        .collect();
     for i in 0..obs.gz.len() {
         let s = obs.stations[i];
         let _ = writeln!(
@@ -142,7 +163,8 @@ fn write_all(dir: &Path, name: &str, p: &Problem, inv: &Inversion, written: &mut
             .set_density(d.formation, rho)
             .map_err(|e| InvertError::Internal(e.to_string()))?;
     }
-    let file = ModelFile::new(name, p.bounds, table.clone(), map.model.clone()).with_sites(map.sites.clone());
+    let file = ModelFile::new(name, p.bounds, table.clone(), map.model.clone())
+        .with_sites(map.sites.clone());
     let path = save_model_dir(&dir.join("map"), &file, NativeFormat::Json)?;
     written.push(path);
 
@@ -174,7 +196,11 @@ fn write_all(dir: &Path, name: &str, p: &Problem, inv: &Inversion, written: &mut
             stations: obs.stations.clone(),
             station_grid: None,
         };
-        written.extend(crate::ensemble::write_outputs(&dir.join("posterior"), &e, &OutputOptions::default())?);
+        written.extend(crate::ensemble::write_outputs(
+            &dir.join("posterior"),
+            &e,
+            &OutputOptions::default(),
+        )?);
     }
     Ok(())
 }

@@ -92,7 +92,10 @@ pub struct Inversion {
 
 /// Runs every chain of `p` (in parallel), calling `progress(chain,
 /// iteration)` as they go.
-pub fn run(p: &Problem, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<Inversion, InvertError> {
+pub fn run(
+    p: &Problem,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Inversion, InvertError> {
     p.settings.check()?;
     if p.observed.stations.is_empty() {
         return Err(InvertError::NoStations);
@@ -104,7 +107,8 @@ pub fn run(p: &Problem, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<Inve
         .into_par_iter()
         .map(|c| run_chain(p, c, progress))
         .collect::<Result<_, _>>()?;
-    let series = |f: &dyn Fn(&ChainResult) -> Vec<f64>| -> Vec<Vec<f64>> { chains.iter().map(f).collect() };
+    let series =
+        |f: &dyn Fn(&ChainResult) -> Vec<f64>| -> Vec<Vec<f64>> { chains.iter().map(f).collect() };
     let rhat_misfit = gelman_rubin(&series(&|c| c.sample_chi2.clone()));
     let rhat = (0..p.space.len())
         .map(|k| gelman_rubin(&series(&|c| c.samples.iter().map(|s| s[k]).collect())))
@@ -116,7 +120,11 @@ pub fn run(p: &Problem, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<Inve
     })
 }
 
-fn run_chain(p: &Problem, index: usize, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<ChainResult, InvertError> {
+fn run_chain(
+    p: &Problem,
+    index: usize,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<ChainResult, InvertError> {
     let s = &p.settings;
     let mut chain = Chain::new(p)?;
     let mut draws = Draws::new(s.seed, index as u64);
@@ -225,7 +233,10 @@ pub fn gelman_rubin(chains: &[Vec<f64>]) -> Option<f64> {
     }
     let m = chains.len() as f64;
     let nf = n as f64;
-    let means: Vec<f64> = chains.iter().map(|c| c[..n].iter().sum::<f64>() / nf).collect();
+    let means: Vec<f64> = chains
+        .iter()
+        .map(|c| c[..n].iter().sum::<f64>() / nf)
+        .collect();
     let grand = means.iter().sum::<f64>() / m;
     let b = nf / (m - 1.0) * means.iter().map(|x| (x - grand).powi(2)).sum::<f64>();
     let w = chains

@@ -118,7 +118,8 @@ impl ModelSpace {
         }
         let mut groups: Vec<Group> = by_obs.into_values().collect();
         for g in &mut groups {
-            g.depth = g.sites.iter().map(|&i| sites[i].position.z).sum::<f64>() / g.sites.len() as f64;
+            g.depth =
+                g.sites.iter().map(|&i| sites[i].position.z).sum::<f64>() / g.sites.len() as f64;
         }
         let mut densities = Vec::new();
         for (id, f) in formations.iter() {

@@ -254,51 +254,54 @@ fn refresh(
         .collect();
     rep.faces_removed = kill.len();
     rep.removed_faces = kill.clone();
-    let added = r.model.bulk(|model| -> Result<Vec<FaceId>, ReconstructError> {
-        model.kill_faces(&kill)?;
-        // A moved point's Voronoi vertices lie elsewhere now, even under
-        // the same key: every face through them was killed, drop the keys.
-        st.vertex_of
-            .retain(|k, v| model.topology.has_vertex(*v) && !k.iter().any(|x| moved.contains(x)));
-        let mut added = Vec::new();
-        new_pairs.sort_unstable();
-        for p in new_pairs {
-            let Some((back, front, kind)) = st.face_kind(p[0], p[1]) else {
-                continue;
-            };
-            let ring = &st.records[&p];
-            let vs: Vec<_> = ring
-                .iter()
-                .map(|k| {
-                    *st.vertex_of
-                        .entry(*k)
-                        .or_insert_with(|| model.add_vertex(frame.to_model(st.centres[k])))
-                })
-                .collect();
-            let f = model.add_face_of_kind(&vs, front, back, kind)?;
-            st.name_fault(model, f, p[0], p[1])?;
-            st.face_of.insert(p, f);
-            added.push(f);
-        }
-        let mut around: HashSet<crate::topology::EdgeId> = HashSet::new();
-        for &f in &added {
-            for lp in model.topology.face_loops(f) {
-                for i in 0..lp.len() {
-                    if let Some(e) = model.topology.find_edge(lp[i], lp[(i + 1) % lp.len()]) {
-                        around.insert(e);
+    let added = r
+        .model
+        .bulk(|model| -> Result<Vec<FaceId>, ReconstructError> {
+            model.kill_faces(&kill)?;
+            // A moved point's Voronoi vertices lie elsewhere now, even under
+            // the same key: every face through them was killed, drop the keys.
+            st.vertex_of.retain(|k, v| {
+                model.topology.has_vertex(*v) && !k.iter().any(|x| moved.contains(x))
+            });
+            let mut added = Vec::new();
+            new_pairs.sort_unstable();
+            for p in new_pairs {
+                let Some((back, front, kind)) = st.face_kind(p[0], p[1]) else {
+                    continue;
+                };
+                let ring = &st.records[&p];
+                let vs: Vec<_> = ring
+                    .iter()
+                    .map(|k| {
+                        *st.vertex_of
+                            .entry(*k)
+                            .or_insert_with(|| model.add_vertex(frame.to_model(st.centres[k])))
+                    })
+                    .collect();
+                let f = model.add_face_of_kind(&vs, front, back, kind)?;
+                st.name_fault(model, f, p[0], p[1])?;
+                st.face_of.insert(p, f);
+                added.push(f);
+            }
+            let mut around: HashSet<crate::topology::EdgeId> = HashSet::new();
+            for &f in &added {
+                for lp in model.topology.face_loops(f) {
+                    for i in 0..lp.len() {
+                        if let Some(e) = model.topology.find_edge(lp[i], lp[(i + 1) % lp.len()]) {
+                            around.insert(e);
+                        }
                     }
                 }
             }
-        }
-        let mut around: Vec<_> = around.into_iter().collect();
-        around.sort_unstable();
-        for e in around {
-            if model.topology.edge_faces(e).len() >= 3 {
-                model.sort_radial(e)?;
+            let mut around: Vec<_> = around.into_iter().collect();
+            around.sort_unstable();
+            for e in around {
+                if model.topology.edge_faces(e).len() >= 3 {
+                    model.sort_radial(e)?;
+                }
             }
-        }
-        Ok(added)
-    })?;
+            Ok(added)
+        })?;
     rep.faces_added = added.len();
     rep.added_faces = added;
     r.finish_report();
