@@ -30,14 +30,17 @@ fn bench(c: &mut Criterion) {
     let side = env("TERRANE_BENCH_STATIONS", 32.0) as usize;
     let steps = env("TERRANE_BENCH_STEPS", 200.0) as usize;
     let b = cadomian::extent().bounds;
-    let project = Project::from_data("demo", cadomian::data(res), cadomian::config(res)).with_bounds(b);
+    let project =
+        Project::from_data("demo", cadomian::data(res), cadomian::config(res)).with_bounds(b);
     let d = project.sites().unwrap();
     let space = ModelSpace::from_data(project.data(), &d.sites, &d.formations, None).unwrap();
     let grid = StationGrid::spanning([b.min.x, b.min.y], [b.max.x, b.max.y], [side, side]).unwrap();
     let stations = grid.at_height(b.max.z + 100.0);
-    let mut backends = vec![Backend::Pure];
-    #[cfg(all(feature = "native", not(feature = "pure-rust")))]
-    backends.push(Backend::Cgal);
+    // PureParallel differs from Pure only in bulk insertion.
+    let backends: Vec<Backend> = Backend::all()
+        .into_iter()
+        .filter(|&b| b != Backend::PureParallel)
+        .collect();
     println!(
         "demo at {res} m: {} sites, {} contact groups, {} densities, {} stations, {} threads",
         d.sites.len(),

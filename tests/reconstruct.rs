@@ -483,9 +483,11 @@ fn moving_sites_equals_a_rebuild_in_model_and_gravity() {
             b.min + DVec3::new(10.0 + 20.0 * i, 10.0 + 20.0 * j, b.max.z - b.min.z + 5.0)
         })
         .collect();
-    let mut backends = vec![Backend::Pure];
-    #[cfg(all(feature = "native", not(feature = "pure-rust")))]
-    backends.push(Backend::Cgal);
+    // PureParallel differs from Pure only in bulk insertion.
+    let backends: Vec<Backend> = Backend::all()
+        .into_iter()
+        .filter(|&b| b != Backend::PureParallel)
+        .collect();
     for backend in backends {
         let mut inc = build(&sites, &t, &b, backend);
         let mut g = ModelGravity::new(inc.model(), &t, 2670.0, &stations).unwrap();

@@ -135,7 +135,7 @@ impl ModelSpace {
             }
         }
         let space = ModelSpace { groups, densities };
-        if space.len() == 0 {
+        if space.is_empty() {
             return Err(InvertError::EmptySpace);
         }
         Ok(space)

@@ -1,6 +1,7 @@
 //! Coloured-site fixtures shared by the reconstruction and smoothing
 //! tests: a seeded generator, plain and fault sites, and the formation
 //! table A, B, C + undetermined.
+#![allow(dead_code)] // each test file uses a part
 
 use glam::DVec3;
 use terrane::data::{Formation, FormationId, FormationKind, FormationTable, Provenance};
