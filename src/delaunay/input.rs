@@ -35,6 +35,38 @@ pub fn check_finite(points: &[DVec3]) -> Result<(), DelaunayError> {
     Ok(())
 }
 
+/// The refusals shared by both back ends' `move_point`, checked before
+/// anything changes: `index` must name a point that duplicates no other
+/// and that no other duplicates, and `p` must be finite.
+///
+/// ```
+/// use terrane::delaunay::{input::check_movable, DVec3};
+/// let rep = [0, 1, 1]; // point 2 repeats point 1
+/// assert!(check_movable(&rep, 0, DVec3::ONE).is_ok());
+/// assert!(check_movable(&rep, 1, DVec3::ONE).is_err()); // duplicated
+/// assert!(check_movable(&rep, 2, DVec3::ONE).is_err()); // a duplicate
+/// assert!(check_movable(&rep, 3, DVec3::ONE).is_err()); // no such point
+/// ```
+pub fn check_movable(representative: &[u32], index: u32, p: DVec3) -> Result<(), DelaunayError> {
+    let cannot = |reason: &'static str| DelaunayError::CannotMove { index, reason };
+    let i = index as usize;
+    if i >= representative.len() {
+        return Err(cannot("there is no such point"));
+    }
+    check_query(p)?;
+    if representative[i] != index {
+        return Err(cannot("it duplicates another point"));
+    }
+    if representative
+        .iter()
+        .enumerate()
+        .any(|(k, &r)| r == index && k != i)
+    {
+        return Err(cannot("other points duplicate it"));
+    }
+    Ok(())
+}
+
 /// A query point must be finite: no location exists otherwise.
 ///
 /// ```

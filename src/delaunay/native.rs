@@ -16,7 +16,7 @@
 //! assert_eq!(tri.snapshot().unwrap().num_cells(), 4);
 //! ```
 
-use super::input::{check_finite, check_input, check_query, MAX_POINTS};
+use super::input::{check_finite, check_input, check_movable, check_query, MAX_POINTS};
 use super::mesh::{Tetrahedralization, NO_NEIGHBOR};
 use super::{DelaunayError, Inserted, Location, Triangulation};
 use cxx::UniquePtr;
@@ -181,24 +181,10 @@ impl Triangulation for CgalTriangulation {
 
     fn move_point(&mut self, index: u32, p: DVec3) -> Result<(), DelaunayError> {
         let cannot = |reason: &'static str| DelaunayError::CannotMove { index, reason };
-        let i = index as usize;
-        if i >= self.points.len() {
-            return Err(cannot("there is no such point"));
-        }
-        check_query(p)?;
         // The same refusals as the pure back end, checked before CGAL is
         // touched so that a refused move changes nothing.
-        if self.representative[i] != index {
-            return Err(cannot("it duplicates another point"));
-        }
-        if self
-            .representative
-            .iter()
-            .enumerate()
-            .any(|(k, &r)| r == index && k != i)
-        {
-            return Err(cannot("other points duplicate it"));
-        }
+        check_movable(&self.representative, index, p)?;
+        let i = index as usize;
         let o = self.points[i];
         if o == p {
             return Ok(());

@@ -82,22 +82,8 @@ impl PureTriangulation {
     /// the moved point set (the same as a fresh build).
     pub(super) fn move_vertex(&mut self, index: u32, p: DVec3) -> Result<(), DelaunayError> {
         let cannot = |reason: &'static str| DelaunayError::CannotMove { index, reason };
+        crate::delaunay::input::check_movable(&self.representative, index, p)?;
         let i = index as usize;
-        if i >= self.points.len() {
-            return Err(cannot("there is no such point"));
-        }
-        crate::delaunay::input::check_query(p)?;
-        if self.representative[i] != index {
-            return Err(cannot("it duplicates another point"));
-        }
-        if self
-            .representative
-            .iter()
-            .enumerate()
-            .any(|(k, &r)| r == index && k != i)
-        {
-            return Err(cannot("other points duplicate it"));
-        }
         let q = p.to_array();
         if q == self.points[i] {
             return Ok(());
