@@ -9,6 +9,13 @@
 //! model, `gravity::model`), after moving one lattice vertex: the
 //! incremental update of the 12 faces around it against a full recompute,
 //! checked equal (1e-9 relative) before timing.
+//!
+//! `demo_model`: the smoothed demo (`TERRANE_BENCH_RESOLUTION`, default
+//! 1 000 m, smoothed with the demo's sweep limit; `TERRANE_BENCH_SMOOTH=0`
+//! keeps it raw) at the demo's 41 × 25 stations, the shared-edge
+//! evaluation (`model_field`) beside every fan triangle on its own
+//! (`fan_field`, the evaluation before it) in one run, checked equal to
+//! 1e-12 of the largest field before timing, with the ratio.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use glam::DVec3;
@@ -19,6 +26,8 @@ use terrane::gravity::model::ModelGravity;
 use terrane::gravity::stations::StationGrid;
 use terrane::gravity::{Body, PolyhedralModel, G, MGAL};
 
+#[path = "support/demo.rs"]
+mod demo;
 #[path = "../tests/support/voxels.rs"]
 mod voxels;
 
@@ -195,5 +204,66 @@ fn model_update(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench, model_update);
+fn demo_model(c: &mut Criterion) {
+    use terrane::gravity::model::{fan_field, model_field};
+    let res = demo::env("TERRANE_BENCH_RESOLUTION", 1000.0);
+    let (r, b) = demo::raw_demo(res);
+    let smoothed = (demo::env("TERRANE_BENCH_SMOOTH", 1.0) != 0.0).then(|| {
+        let cfg = terrane::smooth::SmoothConfig {
+            max_sweeps: terrane::demo::pipeline::DEMO_SWEEPS,
+            ..terrane::smooth::SmoothConfig::default()
+        };
+        terrane::smooth::smooth(&r, &cfg).unwrap().0
+    });
+    let model = smoothed.as_ref().unwrap_or(r.model());
+    let table = r.formations();
+    let stations = StationGrid::spanning([b.min.x, b.min.y], [b.max.x, b.max.y], [41, 25])
+        .unwrap()
+        .at_height(b.max.z + 100.0);
+    let triangles: usize = model
+        .topology()
+        .faces()
+        .map(|f| {
+            terrane::gravity::model::face_triangles(model, f)
+                .unwrap()
+                .len()
+        })
+        .sum();
+    let time = |f: &dyn Fn() -> Vec<terrane::gravity::Field>| {
+        let t = Instant::now();
+        let out = f();
+        (t.elapsed().as_secs_f64(), out)
+    };
+    let (shared_s, shared) =
+        time(&|| model_field(model, table, 2_670.0, &stations, &mut |_, _| {}).unwrap());
+    let (fan_s, fan) = time(&|| fan_field(model, table, 2_670.0, &stations).unwrap());
+    let scale = fan.iter().map(|f| f.g.length()).fold(0.0, f64::max);
+    let worst = shared
+        .iter()
+        .zip(&fan)
+        .map(|(a, b)| (a.g - b.g).length())
+        .fold(0.0, f64::max);
+    assert!(worst <= 1e-12 * scale, "{worst} vs scale {scale}");
+    println!(
+        "gravity of the {} demo at {res} m: {} faces, {triangles} triangles x {} stations on {} threads: \
+         shared edges {shared_s:.2} s, fan triangles {fan_s:.2} s, ratio {:.2}; largest difference {:.1e} of the largest field",
+        if smoothed.is_some() { "smoothed" } else { "raw" },
+        model.topology().num_faces(),
+        stations.len(),
+        rayon::current_num_threads(),
+        shared_s / fan_s,
+        worst / scale
+    );
+    let mut group = c.benchmark_group("gravity_demo");
+    group.sample_size(10);
+    group.bench_function("model_field_shared_edges", |b| {
+        b.iter(|| model_field(model, table, 2_670.0, &stations, &mut |_, _| {}).unwrap())
+    });
+    group.bench_function("fan_field_each_triangle", |b| {
+        b.iter(|| fan_field(model, table, 2_670.0, &stations).unwrap())
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench, model_update, demo_model);
 criterion_main!(benches);

@@ -375,16 +375,51 @@ fn a_reconstructed_model_equals_its_regions_one_by_one() {
         g.gz().iter().any(|&v| v.abs() > 0.01),
         "a measurable anomaly"
     );
-    // The uncached evaluation is the same sum in the same order, reporting
-    // its progress batch by batch up to every face.
+    // The uncached evaluation shares every edge between the faces at it
+    // (the cache shares only each face's inner edges): the same sum in
+    // another order, and the same as every fan triangle on its own.
     let mut seen = Vec::new();
     let direct =
         terrane::gravity::model::model_field(r.model(), &t, REFERENCE, &st, &mut |d, n| {
             seen.push((d, n))
         })
         .unwrap();
-    assert_eq!(vectors(&direct), vectors(&g.field()));
-    let faces = r.model().topology().num_faces();
+    let fans = terrane::gravity::model::fan_field(r.model(), &t, REFERENCE, &st).unwrap();
+    assert_close(&vectors(&direct), &vectors(&g.field()), 1e-12);
+    assert_close(&vectors(&direct), &vectors(&fans), 1e-12);
     assert!(seen.windows(2).all(|w| w[0].0 < w[1].0));
-    assert_eq!(seen.last(), Some(&(faces, faces)));
+    assert_eq!(seen.last(), Some(&(st.len(), st.len())));
+
+    // Faces made non-planar (as smoothing leaves them): each is defined
+    // by its fan, and the shared evaluation still equals the closed
+    // regions one by one and the triangles one by one. Box vertices move
+    // too: the algebra of the per-face sum does not need the box.
+    let mut m = r.model().clone();
+    let verts: Vec<_> = m.topology().vertices().collect();
+    for (k, &v) in verts.iter().enumerate() {
+        let p = m.position(v).unwrap();
+        let d = DVec3::new(
+            ((k * 7) % 11) as f64,
+            ((k * 5) % 13) as f64,
+            ((k * 3) % 7) as f64,
+        );
+        m.set_position(v, p + (d - DVec3::new(5.0, 6.0, 3.0)) * 4.0)
+            .unwrap();
+    }
+    m.validate().unwrap();
+    let shared =
+        terrane::gravity::model::model_field(&m, &t, REFERENCE, &st, &mut |_, _| {}).unwrap();
+    let fans = terrane::gravity::model::fan_field(&m, &t, REFERENCE, &st).unwrap();
+    let bodies: Vec<Body> = region_bodies(&m, &t, REFERENCE)
+        .unwrap()
+        .into_iter()
+        .map(|(_, b)| b)
+        .collect();
+    let via_bodies = PolyhedralModel::new(&bodies).unwrap().field(&st);
+    assert_close(&vectors(&shared), &vectors(&fans), 1e-12);
+    assert_close(&vectors(&shared), &vectors(&via_bodies), 1e-10);
+    assert!(
+        (vectors(&shared)[0] - vectors(&direct)[0]).length() > 1e-9,
+        "the jitter changed the field"
+    );
 }

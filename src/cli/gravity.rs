@@ -102,8 +102,8 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     // deactivate`): gravity is of the model the queries see.
     let active = model.active()?;
     let faces = active.topology().num_faces();
-    let bar = Progress::bar(ctx, "gravity", faces as u64);
-    bar.set_message(format!("faces at {} stations", stations.len()));
+    let bar = Progress::bar(ctx, "gravity", stations.len() as u64);
+    bar.set_message(format!("stations, {faces} faces"));
     let fields = model_field(
         active,
         file.formations(),

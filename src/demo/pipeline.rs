@@ -137,7 +137,7 @@ pub struct PipelineReport {
 /// Where a demo run is, for a progress display: the stage (`"sites"`,
 /// `"model"`, `"locate"`, `"smooth"`, `"gravity"`, `"write"`, as in
 /// [`PipelineReport::timings`]) and, for stages of known length, the steps
-/// done of `total` (sweeps, faces); `total == 0` for the others.
+/// done of `total` (sweeps, gravity stations); `total == 0` for the others.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Step {
     /// The stage.
@@ -211,7 +211,7 @@ pub fn run(out: &Path, opts: &Options) -> Result<PipelineReport, PipelineError> 
 }
 
 /// [`run`], telling `progress` when each stage starts and how far the
-/// long ones (smoothing sweeps, gravity faces) are.
+/// long ones (smoothing sweeps, gravity stations) are.
 pub fn run_with_progress(
     out: &Path,
     opts: &Options,
@@ -289,14 +289,13 @@ pub fn run_with_progress(
     let stations = grid.at_height(b.max.z + 100.0);
     // Direct evaluation: the per-face cache of `ModelGravity` (for edits)
     // would hold one vector per face and station, gigabytes once smoothed.
-    let faces = model.topology.num_faces() as u64;
-    stage("gravity", 0, faces);
+    stage("gravity", 0, stations.len() as u64);
     let gz: Vec<f64> = model_field(
         &model,
         &r.formations,
         REFERENCE_DENSITY,
         &stations,
-        &mut |done, _| stage("gravity", done as u64, faces),
+        &mut |done, total| stage("gravity", done as u64, total as u64),
     )?
     .iter()
     .map(crate::gravity::Field::gz)

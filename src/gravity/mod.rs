@@ -42,6 +42,7 @@
 //! ```
 
 mod error;
+mod kernel;
 pub mod map;
 pub mod model;
 pub mod observed;

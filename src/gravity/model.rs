@@ -20,8 +20,7 @@
 //!
 //! with the exterior's contrast 0. `c_f` depends on the face alone. On a
 //! planar triangle t it has the closed form of the line-integral
-//! (Okabe 1979; Werner & Scheeres 1997; Tsoulis 2012) formula, with
-//! nothing shared with neighbouring faces:
+//! (Okabe 1979; Werner & Scheeres 1997; Tsoulis 2012) formula:
 //!
 //! ```text
 //! c_t = n_t [ Σ_{e ∈ t} (ν_te · r_e) L_e − (n_t · r_t) ω_t ]
@@ -29,13 +28,25 @@
 //!
 //! (`ν_te` the outward normal of edge e in the plane of t, `L_e` the line
 //! integral of 1/R along e, `ω_t` the signed solid angle of t).
-//! [`super::PolyhedralModel`] groups the edge terms of a *closed* body by
-//! edge into the dyads `E_e = Σ_{f ∋ e} n_f ν_fe^T` to evaluate each `L_e`
-//! once; that grouping only re-orders the same sum. Here each face keeps
-//! its own edge terms, at the cost of evaluating an interior edge's `L_e`
-//! once per face, so that any subset of faces can be removed or added and
-//! the total stays the sum of independent terms. The superposition tests
-//! check the two forms against each other.
+//!
+//! # What is shared
+//!
+//! `L_e` and the vertex distances depend on the edge or vertex and the
+//! station only, so the crate-private `gravity::kernel` groups the edge terms of all the
+//! triangles at an edge into one dyad and evaluates each `L_e` once:
+//!
+//! * [`model_field`] puts every face, weighted by its contrast, into one
+//!   kernel: an edge where several faces meet (a contact's edge on a fault,
+//!   a triple line) and the inner edges of each fan are evaluated once per
+//!   station, and the inner edges of a planar fan, whose dyads cancel, not
+//!   at all;
+//! * [`ModelGravity`] keeps one kernel per face (shared inner edges
+//!   only), so that any subset of faces can be removed or added and the
+//!   total stays a sum of independent terms.
+//!
+//! [`fan_field`] evaluates every triangle on its own, the simple sum both
+//! are tested against; the superposition tests check all of them against
+//! closed bodies.
 //!
 //! # Polygons
 //!
@@ -96,12 +107,16 @@ use rayon::prelude::*;
 use std::collections::HashMap;
 
 use super::error::GravityError;
+use super::kernel::{Kernel, KernelBuilder, Sums, TILE_TRIANGLES};
 use super::{density_contrast, Body, Field, G, MGAL};
 use crate::data::{FormationKind, FormationTable};
-use crate::topology::{FaceId, Model, RegionId};
+use crate::topology::{FaceId, Model, RegionId, VertexId};
 
 /// Stations per rayon task when one face is evaluated at every station.
 const CHUNK: usize = 512;
+
+/// Faces of one batch of [`fan_field`].
+const FACE_BATCH: usize = 256;
 
 /// One planar triangle of a face, precomputed in the model's local frame.
 #[derive(Clone, Debug, PartialEq)]
@@ -178,6 +193,14 @@ impl Tri {
 /// assert_eq!(t.len(), 2);
 /// ```
 pub fn face_triangles(model: &Model, f: FaceId) -> Result<Vec<[DVec3; 3]>, GravityError> {
+    Ok(face_fan(model, f)?.into_iter().map(|(_, p)| p).collect())
+}
+
+/// One fan triangle: its vertices and their positions.
+type FanTriangle = ([VertexId; 3], [DVec3; 3]);
+
+/// [`face_triangles`] with the vertices of each triangle.
+fn face_fan(model: &Model, f: FaceId) -> Result<Vec<FanTriangle>, GravityError> {
     let mut out = Vec::new();
     for lp in model.topology.face_loops(f) {
         let mut p = Vec::with_capacity(lp.len());
@@ -194,11 +217,25 @@ pub fn face_triangles(model: &Model, f: FaceId) -> Result<Vec<[DVec3; 3]>, Gravi
         for i in 1..p.len().saturating_sub(1) {
             let t = [p[0], p[i], p[i + 1]];
             if (t[1] - t[0]).cross(t[2] - t[0]).length() > 0.0 {
-                out.push(t);
+                out.push(([lp[0], lp[i], lp[i + 1]], t));
             }
         }
     }
     Ok(out)
+}
+
+/// Adds the fan of face `f` to `kernel` with contrast `weight`; vertices
+/// are keyed by their handle, so faces meeting at an edge share its `L_e`.
+fn add_face(
+    kernel: &mut KernelBuilder,
+    model: &Model,
+    f: FaceId,
+    weight: f64,
+) -> Result<(), GravityError> {
+    for (v, p) in face_fan(model, f)? {
+        kernel.triangle(v.map(|v| v.index() as u64), p, weight);
+    }
+    Ok(())
 }
 
 /// The density contrast of a region: 0 for the exterior region and for
@@ -305,12 +342,13 @@ fn weld(b: &mut Body) {
     b.vertices = vertices;
 }
 
-/// A cached face: its id, weight `ρ_back − ρ_front` and triangles.
+/// A cached face: its id, weight `ρ_back − ρ_front` and its fan at unit
+/// contrast, inner edges shared (the crate-private `gravity::kernel`).
 #[derive(Clone, Debug)]
 struct Slot {
     face: FaceId,
     weight: f64,
-    tris: Vec<Tri>,
+    kernel: Kernel,
 }
 
 impl Slot {
@@ -321,17 +359,13 @@ impl Slot {
         reference: f64,
         f: FaceId,
     ) -> Result<Slot, GravityError> {
-        let (front, back) = model.topology.face_regions(f);
-        let weight = region_contrast(model, table, reference, back)?
-            - region_contrast(model, table, reference, front)?;
-        let tris = face_triangles(model, f)?
-            .into_iter()
-            .filter_map(Tri::new)
-            .collect();
+        let weight = face_weight(model, table, reference, f)?;
+        let mut kernel = KernelBuilder::new(usize::MAX);
+        add_face(&mut kernel, model, f, 1.0)?;
         Ok(Slot {
             face: f,
             weight,
-            tris,
+            kernel: kernel.finish(),
         })
     }
 }
@@ -430,7 +464,7 @@ impl ModelGravity {
             }
         }
         for s in fresh {
-            if s.weight == 0.0 || s.tris.is_empty() {
+            if s.weight == 0.0 || s.kernel.num_triangles() == 0 {
                 continue;
             }
             self.add(s);
@@ -476,7 +510,8 @@ impl ModelGravity {
         for c in [&mut self.cx, &mut self.cy, &mut self.cz] {
             c.resize((k + 1) * n, 0.0);
         }
-        let (tris, w) = (&s.tris, s.weight);
+        let (kernel, w) = (&s.kernel, s.weight);
+        let scratch = kernel.scratch_len();
         let col = k * n..(k + 1) * n;
         self.cx[col.clone()]
             .par_chunks_mut(CHUNK)
@@ -485,8 +520,11 @@ impl ModelGravity {
             .zip(self.local.par_chunks(CHUNK))
             .zip(self.total.par_chunks_mut(CHUNK))
             .for_each(|((((x, y), z), p), t)| {
+                let mut r = vec![[0.0f64; 4]; scratch];
                 for i in 0..p.len() {
-                    let c: DVec3 = tris.iter().map(|tr| tr.contribution(p[i])).sum();
+                    let mut sums = Sums::default();
+                    kernel.add_at::<false>(p[i], &mut r, &mut sums);
+                    let c = DVec3::from_array(sums.g);
                     x[i] = c.x;
                     y[i] = c.y;
                     z[i] = c.z;
@@ -554,17 +592,16 @@ fn check_parameters(reference: f64, stations: &[DVec3]) -> Result<(), GravityErr
     Ok(())
 }
 
-/// Faces evaluated between two calls of the progress callback of
-/// [`model_field`].
-const FACE_BATCH: usize = 256;
-
 /// The attraction of `model` at `stations` (world coordinates, m; mGal,
 /// [`Field`] conventions), the same sum as [`ModelGravity::new`] but
-/// without its per-face cache: memory is one vector per station instead of
-/// one per face and station (3.4 GB for 1.4·10⁵ faces at 10³ stations).
-/// Use it when the model will not be edited. Faces are evaluated in
-/// batches, each in parallel over stations; `progress(done, total)` is
-/// called after each batch with the faces done so far.
+/// without its per-face cache: memory is one vector per station plus the
+/// model's triangles, instead of one vector per face and station (3.4 GB
+/// for 1.4·10⁵ faces at 10³ stations). Use it when the model will not be
+/// edited. Every face's fan goes into one the crate-private `gravity::kernel` weighted by
+/// the face's contrast, so an edge where faces meet (inside a fan, or
+/// between faces) has its line integral evaluated once per station, and
+/// every vertex its distance once. `progress(done, total)` is called with
+/// the stations done so far.
 ///
 /// ```
 /// use glam::DVec3;
@@ -602,29 +639,96 @@ pub fn model_field(
     check_parameters(reference, stations)?;
     let origin = model.geometry.origin;
     let local: Vec<DVec3> = stations.iter().map(|&p| p - origin).collect();
-    let faces: Vec<FaceId> = model.topology.faces().collect();
-    let mut total = vec![DVec3::ZERO; local.len()];
-    let n = faces.len();
-    for (b, batch) in faces.chunks(FACE_BATCH).enumerate() {
-        let mut slots = Vec::with_capacity(batch.len());
-        for &f in batch {
-            let slot = Slot::of(model, table, reference, f)?;
-            if slot.weight != 0.0 && !slot.tris.is_empty() {
-                slots.push(slot);
-            }
+    let mut kernel = KernelBuilder::new(TILE_TRIANGLES);
+    for f in model.topology.faces() {
+        let weight = face_weight(model, table, reference, f)?;
+        if weight != 0.0 {
+            add_face(&mut kernel, model, f, weight)?;
         }
+    }
+    let s = -G / MGAL;
+    Ok(kernel
+        .finish()
+        .evaluate::<false>(&local, progress)
+        .into_iter()
+        .map(|t| Field {
+            g: DVec3::from_array(t.g) * s,
+        })
+        .collect())
+}
+
+/// `ρ_back − ρ_front` of face `f` ([`region_contrast`]).
+fn face_weight(
+    model: &Model,
+    table: &FormationTable,
+    reference: f64,
+    f: FaceId,
+) -> Result<f64, GravityError> {
+    let (front, back) = model.topology.face_regions(f);
+    Ok(region_contrast(model, table, reference, back)?
+        - region_contrast(model, table, reference, front)?)
+}
+
+/// The field of `model` evaluated the simple way, each fan triangle of
+/// each face on its own (three `ln`, three `sqrt` and one `atan2` per
+/// triangle and station, nothing shared): the reference that
+/// [`model_field`] and [`ModelGravity`], which share edges and vertices,
+/// are tested and benchmarked against. Same arguments and units as
+/// [`model_field`], without progress.
+///
+/// ```
+/// # use glam::DVec3;
+/// # use terrane::data::{Formation, FormationTable};
+/// # use terrane::gravity::model::{fan_field, model_field};
+/// # use terrane::topology::{Model, RegionId};
+/// # let mut table = FormationTable::new();
+/// # let rock = table.insert(Formation::new("Rock").with_density(3000.0)).unwrap();
+/// # let mut m = Model::new();
+/// # let r = m.add_region(Some(rock));
+/// # let v: Vec<_> = [DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z].into_iter().map(|p| m.add_vertex(p)).collect();
+/// # for f in [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]] {
+/// #     m.add_face(&f.map(|k| v[k]), RegionId::EXTERIOR, r).unwrap();
+/// # }
+/// let st = [DVec3::new(0.3, 0.1, 1.5)];
+/// let a = fan_field(&m, &table, 2670.0, &st).unwrap()[0].gz();
+/// let b = model_field(&m, &table, 2670.0, &st, &mut |_, _| {}).unwrap()[0].gz();
+/// assert!((a - b).abs() <= 1e-12 * a.abs());
+/// ```
+pub fn fan_field(
+    model: &Model,
+    table: &FormationTable,
+    reference: f64,
+    stations: &[DVec3],
+) -> Result<Vec<Field>, GravityError> {
+    check_parameters(reference, stations)?;
+    let origin = model.geometry.origin;
+    let local: Vec<DVec3> = stations.iter().map(|&p| p - origin).collect();
+    let mut faces = Vec::new();
+    for f in model.topology.faces() {
+        let weight = face_weight(model, table, reference, f)?;
+        let tris: Vec<Tri> = face_triangles(model, f)?
+            .into_iter()
+            .filter_map(Tri::new)
+            .collect();
+        if weight != 0.0 && !tris.is_empty() {
+            faces.push((weight, tris));
+        }
+    }
+    // Faces in batches, each batch at every station in parallel: a batch's
+    // triangles stay in cache while the stations go by.
+    let mut total = vec![DVec3::ZERO; local.len()];
+    for batch in faces.chunks(FACE_BATCH) {
         total
             .par_chunks_mut(CHUNK)
             .zip(local.par_chunks(CHUNK))
             .for_each(|(t, p)| {
                 for i in 0..p.len() {
-                    for slot in &slots {
-                        let c: DVec3 = slot.tris.iter().map(|tr| tr.contribution(p[i])).sum();
-                        t[i] += c * slot.weight;
+                    for (w, tris) in batch {
+                        let c: DVec3 = tris.iter().map(|tr| tr.contribution(p[i])).sum();
+                        t[i] += c * *w;
                     }
                 }
             });
-        progress(((b + 1) * FACE_BATCH).min(n), n);
     }
     let s = -G / MGAL;
     Ok(total.into_iter().map(|t| Field { g: t * s }).collect())
