@@ -54,11 +54,49 @@ fn c3(p: &[f64; 3]) -> Coord3D<f64> {
     }
 }
 
-/// Exact orientation of four points as arrays (hot path of the triangulator).
+/// Exact orientation of four points as arrays (hot path of the
+/// triangulator and of the smoothing's fan guard).
+///
+/// The same semi-static filter as [`insphere_raw`]: Shewchuk's stage-A
+/// determinant, certified by a bound from the largest coordinate
+/// differences per axis (his permanent is at most `6·mx·my·mz`) instead of
+/// the per-call permanent; whenever the bound cannot certify the sign, the
+/// exact adaptive predicate of `robust` decides.
 #[inline]
 pub fn orient3d_raw(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Sign {
-    // robust: positive when d is *below* (a, b, c) seen counter-clockwise,
-    // which is CGAL's NEGATIVE; negate to get det(b-a, c-a, d-a).
+    let (adx, ady, adz) = (a[0] - d[0], a[1] - d[1], a[2] - d[2]);
+    let (bdx, bdy, bdz) = (b[0] - d[0], b[1] - d[1], b[2] - d[2]);
+    let (cdx, cdy, cdz) = (c[0] - d[0], c[1] - d[1], c[2] - d[2]);
+    // Shewchuk's stage-A expression, term for term: his error theorem is
+    // about this evaluation.
+    let det = adz * (bdx * cdy - cdx * bdy)
+        + bdz * (cdx * ady - adx * cdy)
+        + cdz * (adx * bdy - bdx * ady);
+    #[inline(always)]
+    fn max3(a: f64, b: f64, c: f64) -> f64 {
+        let m = if a > b { a } else { b };
+        if m > c {
+            m
+        } else {
+            c
+        }
+    }
+    let mx = max3(adx.abs(), bdx.abs(), cdx.abs());
+    let my = max3(ady.abs(), bdy.abs(), cdy.abs());
+    let mz = max3(adz.abs(), bdz.abs(), cdz.abs());
+    const EPS: f64 = f64::EPSILON / 2.0;
+    const BOUND: f64 = (7.0 + 56.0 * EPS) * EPS * 6.0 * (1.0 + 1e-12);
+    let bound = BOUND * (mx * my * mz);
+    // `is_normal` rejects underflow (a zero bound) and overflow (infinity).
+    if bound.is_normal() && det.abs() > bound {
+        // robust's positive orientation (d below a, b, c seen
+        // counter-clockwise) is CGAL's negative: det(b-a, c-a, d-a) < 0.
+        return if det > 0.0 {
+            Sign::Negative
+        } else {
+            Sign::Positive
+        };
+    }
     let v = robust::orient3d(c3(a), c3(b), c3(c), c3(d));
     Sign::of(-v)
 }
@@ -302,6 +340,23 @@ mod tests {
             let c = [x as f64, (y + k) as f64, 7.0];
             let d = [(x - 3 * k) as f64, (y + 2 * k) as f64, 7.0];
             prop_assert_eq!(orient3d_raw(&a, &b, &c, &d), Sign::Zero);
+        }
+
+        #[test]
+        fn filtered_orient_agrees_with_robust(a in arb_point(), b in arb_point(), c in arb_point(), d in arb_point(), grid in any::<bool>(), coplanar in any::<bool>(), offset in -1e7f64..1e7) {
+            // On a grid of half metres at a UTM-like offset, and with d
+            // often exactly in the plane of a, b, c (b + c − a is exact
+            // there), the test is zero or nearly so: the filter must then
+            // defer to the exact predicate.
+            let snap = |p: [f64; 3]| if grid { p.map(|x| (x * 2.0).round() / 2.0 + offset.round()) } else { p };
+            let (a, b, c) = (snap(a), snap(b), snap(c));
+            let d = if grid && coplanar {
+                [0, 1, 2].map(|k| b[k] + c[k] - a[k])
+            } else {
+                snap(d)
+            };
+            let exact = Sign::of(-robust::orient3d(c3(&a), c3(&b), c3(&c), c3(&d)));
+            prop_assert_eq!(orient3d_raw(&a, &b, &c, &d), exact);
         }
 
         #[test]

@@ -28,11 +28,17 @@ pub fn triangles(model: &Model) -> Vec<(FaceId, [u32; 3])> {
 }
 
 fn tree(pts: &[DVec3], tris: &[[u32; 3]]) -> RTree<Boxed> {
-    let items = tris
+    let all: Vec<usize> = (0..tris.len()).collect();
+    tree_of(pts, tris, &all)
+}
+
+/// An R*-tree of the bounding boxes of triangles `which`, each holding its
+/// index.
+fn tree_of(pts: &[DVec3], tris: &[[u32; 3]], which: &[usize]) -> RTree<Boxed> {
+    let items = which
         .iter()
-        .enumerate()
-        .map(|(i, t)| {
-            let p = t.map(|v| pts[v as usize]);
+        .map(|&i| {
+            let p = tris[i].map(|v| pts[v as usize]);
             let lo = p[0].min(p[1]).min(p[2]);
             let hi = p[0].max(p[1]).max(p[2]);
             GeomWithData::new(Rectangle::from_corners(lo.to_array(), hi.to_array()), i)
@@ -274,31 +280,59 @@ pub fn self_intersection_pairs_of(
     tris: &[[u32; 3]],
     some: &[usize],
 ) -> Vec<(usize, usize)> {
-    let rt = tree(pts, tris);
     let mut mine = vec![false; tris.len()];
     for &i in some {
         mine[i] = true;
     }
-    let per: Vec<Vec<(usize, usize)>> = some
-        .par_iter()
-        .map(|&i| {
-            let p = tris[i].map(|v| pts[v as usize]);
-            let env = AABB::from_corners(
-                p[0].min(p[1]).min(p[2]).to_array(),
-                p[0].max(p[1]).max(p[2]).to_array(),
-            );
-            // A pair with both triangles in `some` is reported by the
-            // smaller one only.
-            let mut out: Vec<(usize, usize)> = rt
-                .locate_in_envelope_intersecting(&env)
-                .filter(|c| c.data != i && !(mine[c.data] && c.data < i))
-                .filter(|c| triangles_meet_improperly(pts, tris[i], tris[c.data]))
-                .map(|c| (i.min(c.data), i.max(c.data)))
-                .collect();
-            out.sort_unstable();
-            out
-        })
-        .collect();
+    let envelope = |i: usize| {
+        let p = tris[i].map(|v| pts[v as usize]);
+        AABB::from_corners(
+            p[0].min(p[1]).min(p[2]).to_array(),
+            p[0].max(p[1]).max(p[2]).to_array(),
+        )
+    };
+    // A pair with both triangles in `some` is reported by the smaller one
+    // only, and tested in the order (smaller, larger) as the other pairs
+    // are tested (the one in `some` first): both strategies below see the
+    // same pairs in the same order.
+    let test = |i: usize, c: usize| triangles_meet_improperly(pts, tris[i], tris[c]);
+    let per: Vec<Vec<(usize, usize)>> = if some.len() * 8 < tris.len() {
+        // Few triangles moved (the untangling's later rounds): a tree of
+        // those alone, and every triangle looked up in it, instead of a
+        // tree of every triangle built again for each round.
+        let mut unique: Vec<usize> = some.to_vec();
+        unique.sort_unstable();
+        unique.dedup();
+        let rt = tree_of(pts, tris, &unique);
+        (0..tris.len())
+            .into_par_iter()
+            .map(|t| {
+                let mut out: Vec<(usize, usize)> = rt
+                    .locate_in_envelope_intersecting(&envelope(t))
+                    .map(|c| c.data)
+                    .filter(|&i| i != t && !(mine[t] && t < i))
+                    .filter(|&i| test(i, t))
+                    .map(|i| (i.min(t), i.max(t)))
+                    .collect();
+                out.sort_unstable();
+                out
+            })
+            .collect()
+    } else {
+        let rt = tree(pts, tris);
+        some.par_iter()
+            .map(|&i| {
+                let mut out: Vec<(usize, usize)> = rt
+                    .locate_in_envelope_intersecting(&envelope(i))
+                    .filter(|c| c.data != i && !(mine[c.data] && c.data < i))
+                    .filter(|c| test(i, c.data))
+                    .map(|c| (i.min(c.data), i.max(c.data)))
+                    .collect();
+                out.sort_unstable();
+                out
+            })
+            .collect()
+    };
     let mut out: Vec<(usize, usize)> = per.into_iter().flatten().collect();
     out.sort_unstable();
     out.dedup();
@@ -331,6 +365,42 @@ mod tests {
         }
         let regions = vec![RegionId(1); tris.len()];
         (pts, tris, regions)
+    }
+
+    #[test]
+    fn pairs_of_a_few_moved_triangles_equal_the_brute_force_pairs() {
+        // 300 random triangles in a unit box: many cross. Subsets of 5
+        // (the small-tree path) and of 200 (the whole tree) against every
+        // pair tested directly.
+        let mut rng = SplitMix64(11);
+        let mut u = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+        let mut pts = Vec::new();
+        let mut tris = Vec::new();
+        for t in 0..300u32 {
+            let c = DVec3::new(u(), u(), u());
+            for _ in 0..3 {
+                pts.push(c + DVec3::new(u() - 0.5, u() - 0.5, u() - 0.5) * 0.5);
+            }
+            tris.push([3 * t, 3 * t + 1, 3 * t + 2]);
+        }
+        for some in [
+            vec![3, 17, 17, 150, 299, 4],
+            (0..200).map(|i| (i * 7) % 300).collect(),
+        ] {
+            assert_eq!(some.len() * 8 < tris.len(), some.len() == 6);
+            let mut want = Vec::new();
+            for i in 0..tris.len() {
+                for j in i + 1..tris.len() {
+                    if (some.contains(&i) || some.contains(&j))
+                        && triangles_meet_improperly(&pts, tris[i], tris[j])
+                    {
+                        want.push((i, j));
+                    }
+                }
+            }
+            assert!(!want.is_empty());
+            assert_eq!(self_intersection_pairs_of(&pts, &tris, &some), want);
+        }
     }
 
     #[test]
