@@ -110,6 +110,7 @@ use super::error::GravityError;
 use super::kernel::{Kernel, KernelBuilder, Sums, TILE_TRIANGLES};
 use super::{density_contrast, Body, Field, G, MGAL};
 use crate::data::{FormationKind, FormationTable};
+use crate::delaunay::pure::order::hilbert_sort;
 use crate::topology::{FaceId, Model, RegionId, VertexId};
 
 /// Stations per rayon task when one face is evaluated at every station.
@@ -597,11 +598,12 @@ fn check_parameters(reference: f64, stations: &[DVec3]) -> Result<(), GravityErr
 /// without its per-face cache: memory is one vector per station plus the
 /// model's triangles, instead of one vector per face and station (3.4 GB
 /// for 1.4·10⁵ faces at 10³ stations). Use it when the model will not be
-/// edited. Every face's fan goes into one the crate-private `gravity::kernel` weighted by
-/// the face's contrast, so an edge where faces meet (inside a fan, or
-/// between faces) has its line integral evaluated once per station, and
-/// every vertex its distance once. `progress(done, total)` is called with
-/// the stations done so far.
+/// edited. Every face's fan goes into one kernel (the crate-private
+/// `gravity::kernel`) weighted by the face's contrast, faces in Hilbert
+/// order of their centroids so that neighbours share a tile, and an edge
+/// where faces meet (inside a fan, or between faces) has its line integral
+/// evaluated once per station, every vertex its distance once.
+/// `progress(done, total)` is called with the stations done so far.
 ///
 /// ```
 /// use glam::DVec3;
@@ -639,12 +641,28 @@ pub fn model_field(
     check_parameters(reference, stations)?;
     let origin = model.geometry.origin;
     let local: Vec<DVec3> = stations.iter().map(|&p| p - origin).collect();
-    let mut kernel = KernelBuilder::new(TILE_TRIANGLES);
+    // Faces along a Hilbert curve through their centroids, so that the
+    // faces of a tile are neighbours and share their edges (in face-id
+    // order a smoothed model's tiles shared few: 2.1 edges per triangle
+    // instead of about 1.5).
+    let mut weighted = Vec::new();
+    let mut centroids = Vec::new();
     for f in model.topology.faces() {
         let weight = face_weight(model, table, reference, f)?;
         if weight != 0.0 {
-            add_face(&mut kernel, model, f, weight)?;
+            let vs = model.topology.face_vertices(f);
+            let c = vs.iter().filter_map(|&v| model.position(v)).sum::<DVec3>()
+                / vs.len().max(1) as f64;
+            weighted.push((f, weight));
+            centroids.push(c.to_array());
         }
+    }
+    let mut order: Vec<u32> = (0..weighted.len() as u32).collect();
+    hilbert_sort(&centroids, &mut order);
+    let mut kernel = KernelBuilder::new(TILE_TRIANGLES);
+    for i in order {
+        let (f, weight) = weighted[i as usize];
+        add_face(&mut kernel, model, f, weight)?;
     }
     let s = -G / MGAL;
     Ok(kernel
