@@ -66,7 +66,7 @@ Examples:
   terrane demo                                  the whole pipeline on the built-in data (demo-out/)
   terrane info project.toml                     formations and observations of a project
   terrane sites project.toml -o sites.csv       discretise observations into sites
-  terrane build project.toml -o run1/           sites -> model (model.json, boundary.vtu)
+  terrane build project.toml -o run1/           sites -> model (model.bin, boundary.vtu)
   terrane build project.toml -o run1/ --smooth  ... with smoothed boundaries
   terrane validate run1/                        check a saved model
   terrane export run1/ --format vtu -o m.vtu    open it in ParaView

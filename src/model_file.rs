@@ -9,7 +9,9 @@
 //! * **Binary** (`.bin`): the 8-byte magic `TERRANE\0`, the format version
 //!   as a little-endian `u32`, then MessagePack with struct fields as named
 //!   maps. Like JSON it is self-describing, so fields added later with
-//!   `#[serde(default)]` (region meshes, …) still read old files.
+//!   `#[serde(default)]` (region meshes, …) still read old files. About a
+//!   third of the JSON's size and the default of `terrane build`, `demo`
+//!   and `invert`.
 //!
 //! [`load_model`] recognises the encoding from the content, not the name,
 //! checks the format version, then the topology ([`Model::validate`]) and

@@ -37,7 +37,7 @@ fn build_writes_a_valid_model_and_its_boundary() {
     );
     assert!(stdout.contains("topology: valid"), "{stdout}");
     assert!(stdout.contains("Granite"), "{stdout}");
-    assert!(out.join("model.json").is_file());
+    assert!(out.join("model.bin").is_file());
     // Appended raw binary after an XML header.
     let vtu = std::fs::read(out.join("boundary.vtu")).unwrap();
     let has = |w: &str| vtu.windows(w.len()).any(|x| x == w.as_bytes());
@@ -267,7 +267,7 @@ fn build_smooth_and_smooth_write_the_smoothed_model() {
         String::from_utf8_lossy(&o.stderr)
     );
     assert!(stdout.contains("smoothing: "), "{stdout}");
-    assert!(raw.join("smoothed/model.json").is_file());
+    assert!(raw.join("smoothed/model.bin").is_file());
     let o = terrane(&["smooth", &r_dir, "--method", "magic"]);
     assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);

@@ -184,7 +184,7 @@ fn the_raw_2000m_demo_meshes_at_quality_1_4_with_tetgen() {
         out.contains("refinement stopped at the Steiner cap"),
         "{out}"
     );
-    for f in ["mesh.vtu", "mesh.so", "model.json"] {
+    for f in ["mesh.vtu", "mesh.so", "model.bin"] {
         assert!(dir.join("m").join(f).is_file(), "{f}");
     }
     std::fs::remove_dir_all(&dir).unwrap();

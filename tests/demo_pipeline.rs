@@ -51,7 +51,7 @@ fn the_demo_runs_end_to_end_on_every_back_end() {
         assert!(total > 0.5 * r.report().box_volume && total < r.report().box_volume);
         assert!(rep.gz_range[0] < rep.gz_range[1], "a non-flat anomaly");
         for f in [
-            "model.json",
+            "model.bin",
             "boundary.vtu",
             "interfaces.ts",
             "gravity.csv",

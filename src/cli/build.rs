@@ -16,15 +16,15 @@ use super::progress::Progress;
 /// Arguments of `terrane build`.
 #[derive(clap::Args, Debug)]
 #[command(after_help = "\
-Writes <out>/model.json (or model.bin with --binary: the whole model, loadable
-by `terrane validate`, `terrane export`, ...), <out>/boundary.vtu (every face
+Writes <out>/model.bin (or model.json with --format json: the whole model,
+loadable by `terrane validate`, `terrane export`, ...), <out>/boundary.vtu (every face
 with cell data region, formation and kind; open it in ParaView) and
 <out>/overview.png (the geological map above a section through the box).
 
 Examples:
   terrane build project.toml -o model/
   terrane build project.toml -o model/ --smooth
-  terrane build project.toml -o model/ --backend cgal --binary")]
+  terrane build project.toml -o model/ --backend cgal --format json")]
 pub struct Args {
     /// The project file (TOML; see docs/project-file.md).
     pub project: PathBuf,
@@ -34,14 +34,18 @@ pub struct Args {
     /// Delaunay back end: `pure`, `pure-par` or `cgal` (native builds).
     #[arg(long, default_value = "pure")]
     pub backend: String,
-    /// Write the compact binary model file instead of JSON.
-    #[arg(long)]
+    /// Encoding of the model file: `bin` (compact, the default) or
+    /// `json` (readable, about three times larger).
+    #[arg(long, default_value = "bin", value_parser = ["bin", "json"])]
+    pub format: String,
+    /// The binary model file (the default; kept for older scripts).
+    #[arg(long, hide = true)]
     pub binary: bool,
     /// Do not draw overview.png (the geological map above a section).
     #[arg(long)]
     pub no_overview: bool,
     /// Smooth the formation boundaries (Courrioux et al. 2001, §3.3;
-    /// see `terrane smooth --help`): model.json holds the smoothed model.
+    /// see `terrane smooth --help`): the model file holds the smoothed model.
     #[arg(long)]
     pub smooth: bool,
     #[command(flatten)]
@@ -69,10 +73,10 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
         .reconstruction()
         .ok_or_else(|| CliError::internal("a built model keeps its reconstruction"))?;
     let spin = Progress::spinner(ctx, "writing the model");
-    let format = if args.binary {
-        NativeFormat::Binary
-    } else {
+    let format = if args.format == "json" && !args.binary {
         NativeFormat::Json
+    } else {
+        NativeFormat::Binary
     };
     std::fs::create_dir_all(&args.out).map_err(|e| {
         CliError::user(format!(

@@ -44,16 +44,17 @@ impl Context {
 }
 
 /// The native format a command writing a model next to `model` keeps:
-/// binary when the input is a `.bin` file or a directory holding
-/// `model.bin`, JSON otherwise.
+/// JSON when the input is a `.json` file or a directory holding
+/// `model.json` (and no `model.bin`), binary (the default) otherwise.
 pub fn input_format(model: &std::path::Path) -> terrane::model_file::NativeFormat {
     use terrane::model_file::{model_path, NativeFormat};
-    if NativeFormat::from_path(model) == Some(NativeFormat::Binary)
-        || model_path(model, NativeFormat::Binary).is_file()
+    if NativeFormat::from_path(model) == Some(NativeFormat::Json)
+        || (model_path(model, NativeFormat::Json).is_file()
+            && !model_path(model, NativeFormat::Binary).is_file())
     {
-        NativeFormat::Binary
-    } else {
         NativeFormat::Json
+    } else {
+        NativeFormat::Binary
     }
 }
 

@@ -42,7 +42,7 @@ a sample is kept every --thin iterations. Writes into -o:
   gravity.csv        observed, start and MAP anomalies and residuals
   residual_start.png, residual_map.png
   summary.txt        acceptance, misfits, R-hat, posterior of every parameter
-  map/model.json     the maximum a posteriori model (sites and densities included)
+  map/model.bin      the maximum a posteriori model (sites and densities included)
   posterior/         with --cells or --spacing: formation probability and entropy
                      of the kept samples (probability.vti/.vo, entropy maps)
 

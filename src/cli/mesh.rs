@@ -21,7 +21,7 @@ their interface nodes and triangles. Writes into the directory -o:
   mesh.vtu    tetrahedra with cell data region, formation, quality (the
               smallest dihedral angle, degrees): open in ParaView / PyVista
   mesh.so     GOCAD TSolid, one per region
-  model.json  (or .bin, like the input) the model with the mesh attached to
+  model.bin   (or .json, like the input) the model with the mesh attached to
               its regions under --name; `terrane validate` reads it
 
 Examples:

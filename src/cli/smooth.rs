@@ -60,7 +60,7 @@ own formation's side and the topology does not change; the faces become
 triangles. Prints roughness before and after, the sites honoured (exact
 point-in-polyhedron), self-intersections and volume changes.
 
-Writes into -o: model.json (or .bin like the input; the smoothed model) and
+Writes into -o: model.bin (or .json like the input; the smoothed model) and
 boundary.vtu.
 
 Examples:

@@ -17,7 +17,7 @@ file and the first broken invariant).
 
 Examples:
   terrane validate run1/
-  terrane validate run1/model.json")]
+  terrane validate run1/model.bin")]
 pub struct Args {
     /// The model: a model directory or a model file (.json or .bin).
     pub model: PathBuf,

@@ -307,7 +307,7 @@ pub fn run_with_progress(
     let mut file = ModelFile::new("Cadomian demo", bounds, r.formations.clone(), model);
     file.crs = Some("EPSG:32630".into());
     file.sites = r.sites.clone();
-    files.push(save_model_dir(out, &file, NativeFormat::Json)?);
+    files.push(save_model_dir(out, &file, NativeFormat::Binary)?);
     let surfaces = SurfaceExport::from_model(&file.model, &r.formations)?;
     files.push(crate::io::vtk_xml::write_vtu_surfaces(
         &out.join("boundary.vtu"),

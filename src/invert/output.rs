@@ -3,7 +3,7 @@
 //! and R̂ of each parameter; monitored depths for groups), `samples.csv`,
 //! `gravity.csv` (observed, start and MAP anomalies and residuals),
 //! `residual_start.png` / `residual_map.png`, `summary.txt`, the MAP model
-//! as `map/model.json` (sites included, MAP densities in its formation
+//! as `map/model.bin` (sites included, MAP densities in its formation
 //! table) and, with a grid, the posterior formation probability and
 //! entropy in `posterior/` (the ensemble writers). On failure the files
 //! already written are removed.
@@ -165,7 +165,7 @@ fn write_all(
     }
     let file = ModelFile::new(name, p.bounds, table.clone(), map.model.clone())
         .with_sites(map.sites.clone());
-    let path = save_model_dir(&dir.join("map"), &file, NativeFormat::Json)?;
+    let path = save_model_dir(&dir.join("map"), &file, NativeFormat::Binary)?;
     written.push(path);
 
     // The posterior grid.
