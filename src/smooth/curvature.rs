@@ -203,13 +203,15 @@ fn one_move(
     // faces over (about the raw face normal) is halved, up to four
     // times, and else not made: the current position is embedded and
     // inside the allowed ball, so every halved move stays inside too.
-    let mut ok = bm.keeps_orientation(&moves);
+    let vertices: Vec<usize> = moves.iter().map(|m| m.0).collect();
+    let guard = bm.orientation_guard(&vertices);
+    let mut ok = bm.keeps_orientation_of(&guard, &moves);
     let mut tries = 0;
     while !ok && tries < 4 {
         for m in &mut moves {
             m.1 = bm.pos[m.0] + (m.1 - bm.pos[m.0]) * 0.5;
         }
-        ok = bm.keeps_orientation(&moves);
+        ok = bm.keeps_orientation_of(&guard, &moves);
         tries += 1;
     }
     Some(if ok {

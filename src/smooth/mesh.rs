@@ -27,6 +27,13 @@ pub enum Role {
     Fixed,
 }
 
+/// The current fan signs of the faces around some vertices
+/// ([`BoundaryMesh::orientation_guard`]).
+#[derive(Clone, Debug)]
+pub struct OrientationGuard {
+    faces: Vec<(usize, u128)>,
+}
+
 /// The boundary mesh the sweeps move: one entry per model vertex.
 #[derive(Clone, Debug)]
 pub struct BoundaryMesh {
@@ -500,14 +507,33 @@ impl BoundaryMesh {
     /// moved vertices' faces that is positive now (see
     /// [`BoundaryMesh::fan_signs`]).
     pub fn keeps_orientation(&self, moved: &[(usize, DVec3)]) -> bool {
-        let mut faces: Vec<usize> = moved
+        let vertices: Vec<usize> = moved.iter().map(|m| m.0).collect();
+        self.keeps_orientation_of(&self.orientation_guard(&vertices), moved)
+    }
+
+    /// The fan signs, at the current positions, of every face around
+    /// `vertices`: what [`BoundaryMesh::keeps_orientation_of`] tests moves
+    /// of those vertices against, so that repeated tries of one move (the
+    /// halvings) evaluate the current signs once.
+    pub fn orientation_guard(&self, vertices: &[usize]) -> OrientationGuard {
+        let mut faces: Vec<usize> = vertices
             .iter()
-            .flat_map(|m| self.vert_faces[m.0].iter().copied())
+            .flat_map(|&v| self.vert_faces[v].iter().copied())
             .collect();
         faces.sort_unstable();
         faces.dedup();
-        faces.iter().all(|&f| {
-            let (now, _) = self.fan_signs(f, &[]);
+        OrientationGuard {
+            faces: faces
+                .into_iter()
+                .map(|f| (f, self.fan_signs(f, &[]).0))
+                .collect(),
+        }
+    }
+
+    /// [`BoundaryMesh::keeps_orientation`] against a guard of (at least)
+    /// the moved vertices, made since the last change of positions.
+    pub fn keeps_orientation_of(&self, guard: &OrientationGuard, moved: &[(usize, DVec3)]) -> bool {
+        guard.faces.iter().all(|&(f, now)| {
             let (then, _) = self.fan_signs(f, moved);
             then & !now == 0
         })
