@@ -46,6 +46,7 @@
 pub struct ReadmeDoctests;
 
 pub mod atomic;
+mod codec;
 pub mod data;
 pub mod decimate;
 pub mod delaunay;

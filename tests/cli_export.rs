@@ -107,7 +107,7 @@ fn validate_prints_the_euler_summary_and_volumes() {
     let o = terrane(&["validate", "run1"], &dir);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8_lossy(&o.stdout);
-    assert!(out.contains("valid (format version 1)"), "{out}");
+    assert!(out.contains("valid (format version 2)"), "{out}");
     assert!(out.contains("V 16  E 24  F 12  H 0  C 2"), "{out}");
     assert!(out.contains("dangling faces 1"), "{out}");
     // A fault sheet floating in a region adds a shell: 1 + 1.

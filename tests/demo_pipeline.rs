@@ -69,6 +69,14 @@ fn the_demo_runs_end_to_end_on_every_back_end() {
         let loaded = terrane::model_file::load_model_dir(&out).unwrap();
         loaded.model().validate().unwrap();
         assert_eq!(loaded.model().topology().num_faces(), s.triangles);
+        // The compact file (issue 21): at most 100 bytes per boundary
+        // triangle, sites and everything else included.
+        let bytes = std::fs::metadata(out.join("model.bin")).unwrap().len();
+        assert!(
+            bytes <= 100 * s.triangles as u64,
+            "{bytes} bytes for {} triangles",
+            s.triangles
+        );
         assert_eq!(
             loaded.model().topology().num_regions(),
             r.model().topology().num_regions()

@@ -265,3 +265,127 @@ fn corrupted_numbers_never_panic() {
     }
     assert!(failures > 0);
 }
+
+/// Models broken in ways the validator names: the binary file keeps the
+/// links as they are (no link is rebuilt on load), so both encodings load
+/// to the same first broken invariant.
+#[test]
+fn broken_links_load_to_the_same_error_from_both_encodings() {
+    type Edit = fn(&mut Model);
+    let edits: [(&str, Edit); 4] = [
+        ("a next link whose prev was not updated", |m| {
+            let (t, _, _) = m.raw_parts_mut();
+            let v = t.vertices().next().unwrap();
+            let u = t.vertex_edge_uses(v);
+            let n = t.eu_next(u[1]);
+            t.raw_links().set_eu_next(u[0], n);
+        }),
+        ("an origin off its edge", |m| {
+            let (t, _, _) = m.raw_parts_mut();
+            let v: Vec<_> = t.vertices().collect();
+            let u = t.vertex_edge_uses(v[0]);
+            let far = *v
+                .iter()
+                .find(|&&w| {
+                    !t.vertex_edges(v[0])
+                        .iter()
+                        .any(|&e| t.edge_vertices(e).contains(&w))
+                })
+                .unwrap();
+            t.raw_links().set_eu_origin(u[0], far);
+        }),
+        ("a killed edge use still linked", |m| {
+            let (t, _, _) = m.raw_parts_mut();
+            let v = t.vertices().nth(3).unwrap();
+            let u = t.vertex_edge_uses(v)[0];
+            t.raw_links().kill_eu(u);
+        }),
+        ("a radial link to the wrong edge", |m| {
+            let (t, _, _) = m.raw_parts_mut();
+            let v: Vec<_> = t.vertices().collect();
+            let (a, b) = (t.vertex_edge_uses(v[0])[0], t.vertex_edge_uses(v[5])[0]);
+            t.raw_links().set_eu_radial(a, b);
+        }),
+    ];
+    for (what, edit) in edits {
+        let file = with_model(&model_file(true), edit);
+        assert!(file.model().validate().is_err(), "{what}: not broken");
+        let load = |format| {
+            decode("m", &encode(&file, format).unwrap())
+                .unwrap_err()
+                .to_string()
+        };
+        let (json, binary) = (load(NativeFormat::Json), load(NativeFormat::Binary));
+        assert_eq!(json, binary, "{what}");
+        assert!(binary.contains("model.topology"), "{what}: {binary}");
+    }
+}
+
+/// Planes that are not the refit of their face, vertices without a
+/// position and tombstones in every store come back as they were.
+#[test]
+fn the_binary_file_keeps_what_it_cannot_derive() {
+    let file = with_model(&model_file(true), |m| {
+        let fault = m.topology().dangling_faces()[0];
+        m.kill_faces(&[fault]).unwrap();
+        let f = m.topology().faces().nth(2).unwrap();
+        let (_, g, _) = m.raw_parts_mut();
+        let tilted = terrane::topology::Plane {
+            normal: DVec3::new(0.6, 0.0, 0.8),
+            offset: -0.0,
+        };
+        g.planes.set(f, Some(tilted));
+        let f = m.topology().faces().nth(3).unwrap();
+        let (_, g, _) = m.raw_parts_mut();
+        g.planes.set(f, None);
+        let v = m.topology().vertices().nth(1).unwrap();
+        let (_, g, _) = m.raw_parts_mut();
+        g.positions.set(v, None);
+    });
+    let back = decode("m", &encode(&file, NativeFormat::Binary).unwrap()).unwrap();
+    assert_eq!(back, file);
+    let f = file.model().topology().faces().nth(2).unwrap();
+    let p = back.model().geometry().planes.get(f).unwrap();
+    assert_eq!(p.offset.to_bits(), (-0.0f64).to_bits());
+    assert!(back
+        .model()
+        .geometry()
+        .planes
+        .get(file.model().topology().faces().nth(3).unwrap())
+        .is_none());
+}
+
+/// Single-byte changes and truncations of a binary file (deflated
+/// columns included) load as a valid model or fail with an error: never a
+/// panic, never a hang.
+#[test]
+fn corrupted_binary_files_never_panic() {
+    let file = with_model(&model_file(true), |m| {
+        let fault = m.topology().dangling_faces()[0];
+        m.kill_faces(&[fault]).unwrap();
+    });
+    let bytes = encode(&file, NativeFormat::Binary).unwrap();
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    let mut rand = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let mut failures = 0;
+    for k in 0..600 {
+        let mut b = bytes.clone();
+        if k % 5 == 4 {
+            b.truncate(rand() as usize % bytes.len());
+        } else {
+            let i = 12 + rand() as usize % (bytes.len() - 12);
+            b[i] ^= 1 << (rand() % 8);
+        }
+        match std::panic::catch_unwind(|| decode("m.bin", &b).map(|_| ())) {
+            Ok(Ok(())) => {}
+            Ok(Err(_)) => failures += 1,
+            Err(_) => panic!("decode panicked after change {k}"),
+        }
+    }
+    assert!(failures > 100, "{failures}");
+}

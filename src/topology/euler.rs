@@ -1098,7 +1098,7 @@ impl Topology {
     }
 
     /// The radial neighbours of `fu` in its own shell.
-    fn shell_neighbours(&self, fu: FaceUseId, out: &mut Vec<FaceUseId>) {
+    pub(crate) fn shell_neighbours(&self, fu: FaceUseId, out: &mut Vec<FaceUseId>) {
         out.clear();
         let s = self.fus[fu].shell;
         for &lu in &self.fus[fu].loop_uses {
@@ -1145,27 +1145,6 @@ impl Topology {
                 }
             }
         }
-    }
-
-    /// The face uses of shell `s` reachable from `start` through radial
-    /// neighbours inside `s`.
-    pub(crate) fn shell_component(&self, s: ShellId, start: FaceUseId) -> Vec<FaceUseId> {
-        let mut seen = HashSet::from([start]);
-        let mut queue = vec![start];
-        let mut i = 0;
-        let mut nb = Vec::new();
-        while i < queue.len() {
-            let fu = queue[i];
-            i += 1;
-            debug_assert_eq!(self.fus[fu].shell, s);
-            self.shell_neighbours(fu, &mut nb);
-            for &n in &nb {
-                if seen.insert(n) {
-                    queue.push(n);
-                }
-            }
-        }
-        queue
     }
 
     fn merge_shells(&mut self, a: ShellId, b: ShellId) {

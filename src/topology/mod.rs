@@ -129,6 +129,7 @@ mod euler;
 mod fault;
 mod handles;
 mod model;
+mod pack;
 mod query;
 mod raw;
 mod split;
@@ -143,6 +144,7 @@ pub use handles::{
     ShellId, VertexId,
 };
 pub use model::{Attributes, Column, FaceKind, Geometry, Model, Plane};
+pub(crate) use pack::UnpackError;
 pub use query::{Adjacency, EulerSummary};
 #[doc(hidden)]
 pub use raw::RawLinks;

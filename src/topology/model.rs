@@ -71,6 +71,21 @@ impl<K: Handle, T: Clone> Column<K, T> {
         self.values.is_empty()
     }
 
+    /// The slots written and the default (the packed model file's view).
+    pub(crate) fn raw(&self) -> (&[T], &T) {
+        (&self.values, &self.default)
+    }
+
+    /// A column of these slots and this default (the packed model file's
+    /// loader).
+    pub(crate) fn from_raw(values: Vec<T>, default: T) -> Self {
+        Column {
+            values,
+            default,
+            _k: PhantomData,
+        }
+    }
+
     /// Applies a compaction remap: the value of old id `i` moves to its new
     /// id; values of dead ids are dropped.
     pub fn apply(&mut self, map: &IdMap<K>) {

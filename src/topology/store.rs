@@ -22,7 +22,7 @@ pub(crate) struct Store<K, T> {
     pub(crate) items: Vec<Option<T>>,
     pub(crate) live: usize,
     #[serde(skip)]
-    _k: PhantomData<K>,
+    pub(crate) _k: PhantomData<K>,
 }
 
 impl<K: Handle, T> Default for Store<K, T> {

@@ -114,8 +114,20 @@ impl Topology {
     /// ```
     pub fn validate(&self) -> R {
         self.validate_links()?;
-        self.validate_shells()?;
-        self.validate_euler()
+        // The vertex links need sound lists only, the shell counts closed
+        // shells: the links are computed beside the shell checks.
+        let (shells, links) = rayon::join(|| self.validate_shells(), || self.vertex_links());
+        shells?;
+        self.validate_euler(&links)
+    }
+
+    /// The link of every live vertex, in id order (in parallel).
+    fn vertex_links(&self) -> Vec<(VertexId, VertexLink)> {
+        use rayon::prelude::*;
+        let ids: Vec<VertexId> = self.vertices.ids().collect();
+        ids.into_par_iter()
+            .map(|v| (v, self.vertex_link(v)))
+            .collect()
     }
 
     /// The link invariants only (everything up to the radial cycles), which
@@ -126,9 +138,16 @@ impl Topology {
             return Err(Err::MissingExterior);
         }
         self.check_dead_links()?;
-        self.check_lists()?;
-        self.check_mates()?;
-        self.check_radial()
+        // Every link now names a live record, so none of the checks below
+        // can index out of bounds, and each bounds its own walks: they run
+        // side by side, and the first failing in this order is reported.
+        let (lists, (mates, radial)) = rayon::join(
+            || self.check_lists(),
+            || rayon::join(|| self.check_mates(), || self.check_radial()),
+        );
+        lists?;
+        mates?;
+        radial
     }
 
     fn check_dead_links(&self) -> R {
@@ -489,9 +508,29 @@ impl Topology {
                 });
             }
         }
+        // One mark per face-use slot for every shell: the components of
+        // different shells are disjoint (the neighbours of a use are in its
+        // shell), so no mark needs clearing, and the search costs the shell's
+        // size, not a hash per use.
+        let mut seen = vec![false; self.fus.slots()];
+        let (mut queue, mut nb) = (Vec::new(), Vec::new());
         for s in self.shells.ids() {
             let total = self.shells[s].len as usize;
-            let reached = self.shell_component(s, self.shells[s].first_fu).len();
+            let first = self.shells[s].first_fu;
+            queue.clear();
+            queue.push(first);
+            seen[first.index()] = true;
+            let mut i = 0;
+            while i < queue.len() {
+                self.shell_neighbours(queue[i], &mut nb);
+                i += 1;
+                for &n in &nb {
+                    if !std::mem::replace(&mut seen[n.index()], true) {
+                        queue.push(n);
+                    }
+                }
+            }
+            let reached = queue.len();
             if reached != total {
                 return Err(Err::ShellDisconnected {
                     shell: s,
@@ -503,10 +542,12 @@ impl Topology {
         Ok(())
     }
 
-    fn validate_euler(&self) -> R {
+    fn validate_euler(&self, links: &[(VertexId, VertexLink)]) -> R {
         let mut expected = 0i64;
+        let mut corners = self.corner_classes();
+        let mut stamp = vec![u32::MAX; self.eus.slots()];
         for s in self.shells.ids() {
-            let c = self.shell_euler(s);
+            let c = self.shell_euler_with(s, &mut corners, &mut stamp);
             if c.genus().is_none() {
                 return Err(Err::EulerShell {
                     shell: s,
@@ -520,8 +561,7 @@ impl Topology {
             expected += c.characteristic() / 2;
         }
         let mut pinches = 0i64;
-        for v in self.vertices.ids() {
-            let l = self.vertex_link(v);
+        for &(v, l) in links {
             if l.pinches() < 0 {
                 return Err(Err::VertexLink {
                     vertex: v,
@@ -573,32 +613,89 @@ impl Topology {
     /// assert_eq!((l.edges, l.corners, l.domains(), l.cones, l.pinches()), (3, 3, 2, 2, 0));
     /// ```
     pub fn vertex_link(&self, v: VertexId) -> VertexLink {
-        use std::collections::HashMap;
         let uses = self.vertex_edge_uses(v);
-        let index: HashMap<EdgeUseId, usize> =
+        // Sorted indexes, searched by bisection: a vertex has a few dozen
+        // uses at most, where hashing costs more than it saves.
+        let mut index: Vec<(EdgeUseId, usize)> =
             uses.iter().enumerate().map(|(i, &u)| (u, i)).collect();
-        let mut edge_index: HashMap<EdgeId, usize> = HashMap::new();
-        for &u in &uses {
-            let n = edge_index.len();
-            edge_index.entry(self.eus[u].edge).or_insert(n);
-        }
-        let mut edges_uf = UnionFind::new(edge_index.len());
+        index.sort_unstable();
+        let position = |u: EdgeUseId| {
+            index
+                .binary_search_by_key(&u, |&(x, _)| x)
+                .ok()
+                .map(|k| index[k].1)
+        };
+        let mut edges: Vec<EdgeId> = uses.iter().map(|&u| self.eus[u].edge).collect();
+        edges.sort_unstable();
+        edges.dedup();
+        let edge_index = |e: EdgeId| edges.binary_search(&e).expect("an edge of a use at v");
+        let mut edges_uf = UnionFind::new(edges.len());
         let mut cones_uf = UnionFind::new(uses.len());
         for (i, &u) in uses.iter().enumerate() {
             // A corner joins the edge it leaves by and the edge it came in by.
-            let a = edge_index[&self.eus[u].edge];
-            let b = edge_index[&self.eus[self.eus[u].prev].edge];
+            let a = edge_index(self.eus[u].edge);
+            let b = edge_index(self.eus[self.eus[u].prev].edge);
             edges_uf.union(a, b);
-            if let Some(&j) = index.get(&self.eus[self.eus[u].radial].next) {
+            if let Some(j) = position(self.eus[self.eus[u].radial].next) {
                 cones_uf.union(i, j);
             }
         }
         VertexLink {
-            edges: edge_index.len(),
+            edges: edges.len(),
             // Each corner has one use on either side of its face.
             corners: uses.len() / 2,
             components: edges_uf.sets(),
             cones: cones_uf.sets(),
+        }
+    }
+
+    /// Surface vertices of every shell at once: the corners (edge-use
+    /// origins) glued across each radial pair, as in
+    /// [`Topology::shell_euler`], by one union–find over the edge-use slots.
+    /// Radial pairs stay inside a shell (the closure check before), so each
+    /// class lies in one shell.
+    fn corner_classes(&self) -> UnionFind {
+        let mut uf = UnionFind::new(self.eus.slots());
+        for u in self.eus.ids() {
+            uf.union(u.index(), self.eus[self.eus[u].radial].next.index());
+        }
+        uf
+    }
+
+    /// [`Topology::shell_euler`] with the corner classes of
+    /// [`Topology::corner_classes`]; `stamp` (one entry per edge-use slot)
+    /// marks the classes met, by shell.
+    fn shell_euler_with(
+        &self,
+        s: ShellId,
+        corners: &mut UnionFind,
+        stamp: &mut [u32],
+    ) -> ShellEuler {
+        let (mut faces, mut holes, mut uses, mut vertices) = (0, 0, 0, 0);
+        for fu in self.shell_face_uses(s) {
+            faces += 1;
+            holes += self.fus[fu].loop_uses.len() - 1;
+            for &lu in &self.fus[fu].loop_uses {
+                let first = self.lus[lu].first_eu;
+                let mut eu = first;
+                loop {
+                    uses += 1;
+                    let root = corners.find(eu.index());
+                    if std::mem::replace(&mut stamp[root], s.0) != s.0 {
+                        vertices += 1;
+                    }
+                    eu = self.eus[eu].next;
+                    if eu == first {
+                        break;
+                    }
+                }
+            }
+        }
+        ShellEuler {
+            vertices,
+            edges: uses / 2,
+            faces,
+            holes,
         }
     }
 

@@ -37,8 +37,10 @@ use crate::data::{FormationTable, LengthUnit};
 use crate::geom::Aabb;
 use crate::topology::{Model, TopologyError};
 
+mod packed;
+
 /// The format version this build writes, and the newest it reads.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 /// The first bytes of a binary model file; the format version follows as
 /// a little-endian `u32`.
@@ -437,8 +439,11 @@ fn write_to(
         }
         NativeFormat::Binary => {
             w.write_all(BINARY_MAGIC).map_err(io)?;
-            w.write_all(&file.version.to_le_bytes()).map_err(io)?;
-            rmp_serde::encode::write_named(w, file).map_err(|e| match e {
+            // Whatever version the file was read as, this writes the
+            // current layout.
+            w.write_all(&FORMAT_VERSION.to_le_bytes()).map_err(io)?;
+            let packed = packed::PackedFile::pack(file);
+            rmp_serde::encode::write_named(w, &packed).map_err(|e| match e {
                 rmp_serde::encode::Error::InvalidValueWrite(v) => {
                     io(std::io::Error::other(v.to_string()))
                 }
@@ -448,23 +453,59 @@ fn write_to(
     }
 }
 
+/// The bytes each column of a binary model file takes, largest first
+/// (format version 2; older files have no columns and give an empty list).
+/// For inspecting where a file's size goes; nothing is validated.
+///
+/// ```
+/// use terrane::model_file::{binary_columns, encode, ModelFile, NativeFormat};
+/// let (m, _) = terrane::mesh::testing::stacked_boxes();
+/// let b = terrane::geom::Aabb { min: glam::DVec3::ZERO, max: glam::DVec3::ONE };
+/// let file = ModelFile::new("two", b, terrane::data::FormationTable::new(), m);
+/// let bytes = encode(&file, NativeFormat::Binary).unwrap();
+/// let columns = binary_columns("m.bin", &bytes).unwrap();
+/// assert!(columns.iter().any(|(name, _)| name == "vertex.position.0"));
+/// ```
+pub fn binary_columns(name: &str, bytes: &[u8]) -> Result<Vec<(String, usize)>, NativeError> {
+    let bad = |message: String| NativeError::Binary {
+        file: name.to_string(),
+        message,
+    };
+    let rest =
+        bytes
+            .strip_prefix(BINARY_MAGIC.as_slice())
+            .ok_or_else(|| NativeError::NotAModel {
+                file: name.to_string(),
+            })?;
+    let (v, body) = rest
+        .split_first_chunk::<4>()
+        .ok_or_else(|| bad("truncated header (no format version after the magic)".into()))?;
+    let version = u32::from_le_bytes(*v);
+    check_version(name, version)?;
+    if version < 2 {
+        return Ok(Vec::new());
+    }
+    let packed: packed::PackedFile = rmp_serde::from_slice(body).map_err(|e| bad(e.to_string()))?;
+    Ok(packed.column_sizes())
+}
+
 /// Decodes and checks a model file held in memory; `name` labels errors.
 /// The encoding is recognised from the content.
 pub fn decode(name: &str, bytes: &[u8]) -> Result<ModelFile, NativeError> {
-    let file = if let Some(rest) = bytes.strip_prefix(BINARY_MAGIC.as_slice()) {
+    let (file, validated) = if let Some(rest) = bytes.strip_prefix(BINARY_MAGIC.as_slice()) {
         decode_binary(name, rest)?
     } else if bytes
         .iter()
         .find(|b| !b.is_ascii_whitespace())
         .is_some_and(|&b| b == b'{')
     {
-        decode_json(name, bytes)?
+        (decode_json(name, bytes)?, false)
     } else {
         return Err(NativeError::NotAModel {
             file: name.to_string(),
         });
     };
-    check(name, &file)?;
+    check(name, &file, validated)?;
     Ok(file)
 }
 
@@ -479,7 +520,8 @@ fn check_version(name: &str, found: u32) -> Result<(), NativeError> {
     Ok(())
 }
 
-fn decode_binary(name: &str, rest: &[u8]) -> Result<ModelFile, NativeError> {
+/// The file and whether its topology was validated while unpacking.
+fn decode_binary(name: &str, rest: &[u8]) -> Result<(ModelFile, bool), NativeError> {
     let bad = |message: String| NativeError::Binary {
         file: name.to_string(),
         message,
@@ -489,14 +531,31 @@ fn decode_binary(name: &str, rest: &[u8]) -> Result<ModelFile, NativeError> {
         .ok_or_else(|| bad("truncated header (no format version after the magic)".into()))?;
     let header = u32::from_le_bytes(*v);
     check_version(name, header)?;
-    let file: ModelFile = rmp_serde::from_slice(body).map_err(|e| bad(e.to_string()))?;
-    if file.version != header {
-        return Err(bad(format!(
-            "header says format version {header}, body says {}",
-            file.version
-        )));
+    let version_mismatch = |body: u32| {
+        bad(format!(
+            "header says format version {header}, body says {body}"
+        ))
+    };
+    if header == 1 {
+        // Version 1: the serde schema of `ModelFile` itself.
+        let file: ModelFile = rmp_serde::from_slice(body).map_err(|e| bad(e.to_string()))?;
+        if file.version != header {
+            return Err(version_mismatch(file.version));
+        }
+        return Ok((file, false));
     }
-    Ok(file)
+    let packed: packed::PackedFile = rmp_serde::from_slice(body).map_err(|e| bad(e.to_string()))?;
+    if packed.version() != header {
+        return Err(version_mismatch(packed.version()));
+    }
+    let file = packed.unpack().map_err(|e| match e {
+        crate::topology::UnpackError::Topology(source) => NativeError::Topology {
+            file: name.to_string(),
+            source,
+        },
+        crate::topology::UnpackError::Column(e) => bad(e.to_string()),
+    })?;
+    Ok((file, true))
 }
 
 fn decode_json(name: &str, bytes: &[u8]) -> Result<ModelFile, NativeError> {
@@ -528,7 +587,7 @@ fn decode_json(name: &str, bytes: &[u8]) -> Result<ModelFile, NativeError> {
 
 /// The checks made after decoding: topology, live counts, formation ids,
 /// finite positions.
-fn check(name: &str, file: &ModelFile) -> Result<(), NativeError> {
+fn check(name: &str, file: &ModelFile, validated: bool) -> Result<(), NativeError> {
     let bad = |field: String, what: String| NativeError::Inconsistent {
         file: name.to_string(),
         field,
@@ -553,10 +612,12 @@ fn check(name: &str, file: &ModelFile) -> Result<(), NativeError> {
             ));
         }
     }
-    m.validate().map_err(|source| NativeError::Topology {
-        file: name.to_string(),
-        source,
-    })?;
+    if !validated {
+        m.validate().map_err(|source| NativeError::Topology {
+            file: name.to_string(),
+            source,
+        })?;
+    }
     let loops: usize = t.faces().map(|f| t.face_loops(f).len()).sum();
     let uses: usize = t
         .faces()
