@@ -17,7 +17,10 @@
 //! each instead of the four of a `u32`, without any model-specific rule
 //! here: the topology decides what goes in a column (`topology::pack`).
 //! Float columns hold the IEEE bits little-endian, so values come back
-//! bit for bit.
+//! bit for bit. [`Columns::deflate_all`] then deflates (miniz, fastest
+//! level) every column that gets shorter — repeated link patterns and
+//! exponent bytes go — flagging its tag and giving the raw length, and
+//! [`Columns::decode`] undoes both, column by column in parallel.
 //!
 //! Decoding never trusts the bytes: truncation, overlong varints, unknown
 //! tags, trailing bytes and wrong lengths are [`PackError`]s naming the
@@ -103,11 +106,6 @@ fn residual(tag: u8, values: &[u64], i: usize) -> u64 {
 }
 
 /// Encodes integers with the predictor that makes the shortest column.
-///
-/// ```ignore
-/// let c = encode_ints(&[5, 6, 7, 8]);
-/// assert_eq!(decode_ints("c", &c).unwrap(), vec![5, 6, 7, 8]);
-/// ```
 pub(crate) fn encode_ints(values: &[u64]) -> Vec<u8> {
     let size = |tag| {
         (0..values.len())

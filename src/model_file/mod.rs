@@ -6,12 +6,20 @@
 //!
 //! * **JSON** (`.json`), human-readable; every `f64` is printed in its
 //!   shortest round-trip form, so positions come back bit for bit.
-//! * **Binary** (`.bin`): the 8-byte magic `TERRANE\0`, the format version
-//!   as a little-endian `u32`, then MessagePack with struct fields as named
-//!   maps. Like JSON it is self-describing, so fields added later with
-//!   `#[serde(default)]` (region meshes, …) still read old files. About a
-//!   third of the JSON's size and the default of `terrane build`, `demo`
-//!   and `invert`.
+//! * **Binary** (`.bin`), the default of `terrane build`, `demo` and
+//!   `invert`: the 8-byte magic `TERRANE\0`, the format version as a
+//!   little-endian `u32`, then one MessagePack map with named fields. Since
+//!   version 2 the bulk of the model — every Radial Edge store slot for
+//!   slot, positions, planes, attribute columns, the sites — is a map from
+//!   column name to bytes (integers as predicted, zigzagged varints; floats
+//!   bit for bit; deflated), and what the other columns determine (`prev`
+//!   links, live counts, planes that are the Newell fit of their face) is
+//!   left out: about 50 bytes per boundary triangle on the smoothed demo,
+//!   against 3 KB in JSON, loaded and validated in under a second at
+//!   150 000 triangles. Still self-describing: new fields and columns can
+//!   be added with defaults. Version-1 files (the serde schema of
+//!   [`ModelFile`] in MessagePack) still load. [`binary_columns`] lists
+//!   what each column takes.
 //!
 //! [`load_model`] recognises the encoding from the content, not the name,
 //! checks the format version, then the topology ([`Model::validate`]) and
@@ -595,8 +603,9 @@ fn check(name: &str, file: &ModelFile, validated: bool) -> Result<(), NativeErro
     };
     let m = &file.model;
     let t = &m.topology;
-    // Counts are stored next to the records; a hand-edited file could make
-    // them disagree, and every `num_*` query would then lie.
+    // Counts are stored next to the records in JSON and version-1 files; a
+    // hand-edited file could make them disagree, and every `num_*` query
+    // would then lie. Unpacked files count their records (`validated`).
     let counts = [
         ("vertices", t.num_vertices(), t.vertices().count()),
         ("edges", t.num_edges(), t.edges().count()),
@@ -605,7 +614,7 @@ fn check(name: &str, file: &ModelFile, validated: bool) -> Result<(), NativeErro
         ("regions", t.num_regions(), t.regions().count()),
     ];
     for (what, stored, actual) in counts {
-        if stored != actual {
+        if !validated && stored != actual {
             return Err(bad(
                 format!("model.topology.{what}.live"),
                 format!("says {stored} live {what} but {actual} records are live"),
@@ -618,12 +627,13 @@ fn check(name: &str, file: &ModelFile, validated: bool) -> Result<(), NativeErro
             source,
         })?;
     }
-    let loops: usize = t.faces().map(|f| t.face_loops(f).len()).sum();
-    let uses: usize = t
-        .faces()
-        .flat_map(|f| t.face_loops(f))
-        .map(|l| 2 * l.len())
-        .sum();
+    let (loops, uses) = if validated {
+        (t.num_loops(), t.num_edge_uses())
+    } else {
+        let loops: usize = t.faces().map(|f| t.face_loops(f).len()).sum();
+        let uses = t.faces().flat_map(|f| t.face_loops(f)).map(|l| 2 * l.len());
+        (loops, uses.sum())
+    };
     for (what, stored, actual) in [
         ("loops", t.num_loops(), loops),
         ("eus", t.num_edge_uses(), uses),

@@ -225,10 +225,12 @@ impl Slots {
 
 /// A `u32` field of the live records.
 fn field(c: &Decoded, name: &str, s: &Slots) -> R<Vec<u32>> {
-    c.ints_n(name, s.live)?
-        .iter()
-        .map(|&v| to_u32(name, v).map_err(Into::into))
-        .collect()
+    let v = c.ints_n(name, s.live)?;
+    // One range check over the column, then a plain (vectorised) narrowing.
+    if let Some(&big) = v.iter().find(|&&x| x > u64::from(u32::MAX)) {
+        return Err(PackError::bad(name, format!("value {big} exceeds u32")).into());
+    }
+    Ok(v.iter().map(|&x| x as u32).collect())
 }
 
 /// A `Vec` field of the live records.
