@@ -185,6 +185,10 @@ impl Topology {
     /// V, E, F, H, C, shells, dangling faces, lamina edges and the shell
     /// sum of the Euler–Poincaré formula.
     pub fn euler_summary(&self) -> EulerSummary {
+        // The validator's passes: corner classes of all shells at once, the
+        // vertex links in parallel.
+        let mut corners = self.corner_classes();
+        let mut stamp = vec![u32::MAX; self.eus.slots()];
         EulerSummary {
             vertices: self.num_vertices(),
             edges: self.num_edges(),
@@ -196,9 +200,13 @@ impl Topology {
             lamina_edges: self.lamina_edges().len(),
             shell_sum: self
                 .shells()
-                .map(|s| self.shell_euler(s).characteristic() / 2)
+                .map(|s| {
+                    self.shell_euler_with(s, &mut corners, &mut stamp)
+                        .characteristic()
+                        / 2
+                })
                 .sum(),
-            vertex_pinches: self.vertices().map(|v| self.vertex_link(v).pinches()).sum(),
+            vertex_pinches: self.vertex_links().iter().map(|(_, l)| l.pinches()).sum(),
         }
     }
 }

@@ -426,3 +426,42 @@ fn model_tables_follow_the_topology() {
     );
     assert_eq!(*m.attributes.face_kind.get(FaceId(0)), FaceKind::Fault);
 }
+
+/// The Euler summary's shell sum and pinches, made by the validator's
+/// all-shell passes, agree with the per-shell and per-vertex queries on
+/// closed and open partitions (every prefix of a layered build, in two
+/// insertion orders) and on a floating dangling face.
+#[test]
+fn euler_summary_matches_the_per_shell_counts() {
+    let by_shell = |t: &Topology| {
+        let sum: i64 = t
+            .shells()
+            .map(|s| t.shell_euler(s).characteristic() / 2)
+            .sum();
+        let pinches: i64 = t.vertices().map(|v| t.vertex_link(v).pinches()).sum();
+        (sum, pinches)
+    };
+    let mut cases = Vec::new();
+    for n in [1, 3] {
+        let total = layered_faces(&vec![VertexId(0); 4 * (n + 1)], &vec![EXT; n]).len();
+        for k in 1..=total {
+            cases.push(layered(n, &identity(k)).0);
+            let reversed: Vec<usize> = (0..k).rev().collect();
+            cases.push(layered(n, &reversed).0);
+        }
+    }
+    let mut t = Topology::new();
+    let r = t.make_region();
+    tetra(&mut t, r);
+    let q: Vec<_> = (0..4).map(|_| t.make_vertex()).collect();
+    t.add_face(&q, r, r).unwrap();
+    cases.push(t);
+    let mut open = 0;
+    for t in &cases {
+        // Partial builds: open shells, vertices not used yet; links sound.
+        open += usize::from(t.validate().is_err());
+        let s = t.euler_summary();
+        assert_eq!((s.shell_sum, s.vertex_pinches), by_shell(t));
+    }
+    assert!(open > 10, "open partitions among the cases: {open}");
+}

@@ -122,7 +122,7 @@ impl Topology {
     }
 
     /// The link of every live vertex, in id order (in parallel).
-    fn vertex_links(&self) -> Vec<(VertexId, VertexLink)> {
+    pub(super) fn vertex_links(&self) -> Vec<(VertexId, VertexLink)> {
         use rayon::prelude::*;
         let ids: Vec<VertexId> = self.vertices.ids().collect();
         ids.into_par_iter()
@@ -650,14 +650,17 @@ impl Topology {
     }
 
     /// Surface vertices of every shell at once: the corners (edge-use
-    /// origins) glued across each radial pair, as in
-    /// [`Topology::shell_euler`], by one union–find over the edge-use slots.
-    /// Radial pairs stay inside a shell (the closure check before), so each
-    /// class lies in one shell.
-    fn corner_classes(&self) -> UnionFind {
+    /// origins) glued across each radial pair inside one shell, as in
+    /// [`Topology::shell_euler`], by one union–find over the edge-use slots;
+    /// so each class lies in one shell.
+    pub(super) fn corner_classes(&self) -> UnionFind {
         let mut uf = UnionFind::new(self.eus.slots());
+        let shell = |u: EdgeUseId| self.fus[self.eu_face_use(u)].shell;
         for u in self.eus.ids() {
-            uf.union(u.index(), self.eus[self.eus[u].radial].next.index());
+            let other = self.eus[self.eus[u].radial].next;
+            if shell(u) == shell(other) {
+                uf.union(u.index(), other.index());
+            }
         }
         uf
     }
@@ -665,7 +668,7 @@ impl Topology {
     /// [`Topology::shell_euler`] with the corner classes of
     /// [`Topology::corner_classes`]; `stamp` (one entry per edge-use slot)
     /// marks the classes met, by shell.
-    fn shell_euler_with(
+    pub(super) fn shell_euler_with(
         &self,
         s: ShellId,
         corners: &mut UnionFind,
