@@ -395,6 +395,11 @@ impl Decoded {
             .ok_or_else(|| PackError::Missing(name.to_string()))
     }
 
+    /// Is there a column `name`?
+    pub(crate) fn has(&self, name: &str) -> bool {
+        self.map.contains_key(name)
+    }
+
     /// The integers under `name`.
     pub(crate) fn ints(&self, name: &str) -> Result<&[u64], PackError> {
         match self.get(name)? {

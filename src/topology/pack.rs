@@ -138,26 +138,29 @@ fn put_cycle<K, T>(
     prev: impl Fn(&T) -> u32,
 ) {
     put_field(c, &format!("{name}.next"), s, |r| u64::from(next(r)));
-    let inverse = s.items.iter().flatten().all(|r| {
-        s.items
-            .get(next(r) as usize)
-            .and_then(Option::as_ref)
-            .is_some_and(|n| {
-                s.items[prev(n) as usize]
-                    .as_ref()
-                    .is_some_and(|p| next(p) == next(r))
-            })
-    }) && s.items.iter().enumerate().all(|(i, r)| {
-        r.as_ref().is_none_or(|r| {
-            s.items
-                .get(prev(r) as usize)
-                .and_then(Option::as_ref)
-                .is_some_and(|p| next(p) as usize == i)
-        })
-    });
-    if !inverse {
+    let alive: Vec<bool> = s.items.iter().map(Option::is_some).collect();
+    let nexts: Vec<u32> = s.items.iter().flatten().map(&next).collect();
+    let prevs: Vec<u32> = s.items.iter().flatten().map(&prev).collect();
+    if inverse(&alive, &nexts).as_ref() != Ok(&prevs) {
         put_field(c, &format!("{name}.prev"), s, |r| u64::from(prev(r)));
     }
+}
+
+/// The `prev` links inverting `next` (one per live slot, in order) over
+/// the live slots `alive`, or the first live slot whose `next` is dead, out
+/// of range or taken twice. Packing and loading share it, so a `prev`
+/// column is left out exactly when loading would derive the same links.
+fn inverse(alive: &[bool], next: &[u32]) -> Result<Vec<u32>, usize> {
+    let live = || (0..alive.len()).filter(|&i| alive[i]);
+    let mut prev = vec![u32::MAX; alive.len()];
+    for (i, &n) in live().zip(next) {
+        let n = n as usize;
+        if !alive.get(n).copied().unwrap_or(false) || prev[n] != u32::MAX {
+            return Err(i);
+        }
+        prev[n] = i as u32;
+    }
+    Ok(live().map(|i| prev[i]).collect())
 }
 
 /// The live slots of a store read back: `alive[i]` for every slot, and
@@ -201,11 +204,6 @@ fn get_slots(c: &Decoded, name: &str, first_field: &str) -> R<Slots> {
 }
 
 impl Slots {
-    /// The ids of the live slots in order.
-    fn ids(&self) -> impl Iterator<Item = usize> + '_ {
-        (0..self.alive.len()).filter(|&i| self.alive[i])
-    }
-
     /// A store of `records` (one per live slot, in order).
     fn store<K: Handle, T>(&self, records: Vec<T>) -> Store<K, T> {
         debug_assert_eq!(records.len(), self.live);
@@ -260,23 +258,18 @@ fn lists(c: &Decoded, name: &str, s: &Slots) -> R<Vec<Vec<u32>>> {
 /// a permutation of the live slots).
 fn get_prev(c: &Decoded, name: &str, s: &Slots, next: &[u32]) -> R<Vec<u32>> {
     let prev_name = format!("{name}.prev");
-    if let Ok(p) = field(c, &prev_name, s) {
-        return Ok(p);
+    // Present: stored because it is not the inverse (and must be read as
+    // it is, errors included); absent: derived.
+    if c.has(&prev_name) {
+        return field(c, &prev_name, s);
     }
-    let next_name = format!("{name}.next");
-    let mut prev = vec![u32::MAX; s.alive.len()];
-    for (i, &n) in s.ids().zip(next) {
-        let n = n as usize;
-        if !s.alive.get(n).copied().unwrap_or(false) || prev[n] != u32::MAX {
-            return Err(PackError::bad(
-                &next_name,
-                format!("record {i}'s next ({n}) is dead or taken twice"),
-            )
-            .into());
-        }
-        prev[n] = i as u32;
-    }
-    Ok(s.ids().map(|i| prev[i]).collect())
+    inverse(&s.alive, next).map_err(|i| {
+        PackError::bad(
+            &format!("{name}.next"),
+            format!("record {i}'s next is dead or taken twice"),
+        )
+        .into()
+    })
 }
 
 fn pack_topology(t: &Topology, c: &mut Columns) {
