@@ -133,3 +133,81 @@ proptest! {
         }
     }
 }
+
+/// Applies `ops` to the layered block with the checks of the property
+/// test after each, as plain asserts.
+fn run_checked(ops: &[Op]) -> Model {
+    let (mut m, _) = layered_block(3);
+    let v0 = rock_volume(&m);
+    for (k, o) in ops.iter().enumerate() {
+        let before = Change::snapshot(&m);
+        apply(&mut m, o, k);
+        m.validate().unwrap();
+        assert!(before.to(&m).euler_ok, "after {o:?}");
+        assert!((rock_volume(&m) - v0).abs() < 1e-9, "after {o:?}");
+    }
+    m
+}
+
+/// The minimal failing input proptest found in CI (stop 33): a small plane,
+/// a nearly flat small plane crossing it, and a large plane through the
+/// corner region.
+#[test]
+fn three_crossing_planes_from_ci() {
+    let ops = [
+        Op::Insert {
+            c: [0.7343064591299936, 3.439551484740794, 0.620616259691106],
+            az: 3.240367884145633,
+            dip: 0.6791345165858235,
+            small: true,
+        },
+        Op::Insert {
+            c: [1.0482454013629, 3.26798600944628, 0.7540339184447287],
+            az: 0.0,
+            dip: 0.05,
+            small: true,
+        },
+        Op::Insert {
+            c: [0.1, 3.310122165215107, 0.1],
+            az: 5.453336482426229,
+            dip: 0.5138075253029263,
+            small: false,
+        },
+    ];
+    let m = run_checked(&ops);
+    // The large plane crosses the box: it is in the model.
+    assert_eq!(m.faults().len(), 3);
+}
+
+/// Proptest's minimal failing input: a small gently dipping fault across
+/// the upper contact, then pave.
+#[test]
+fn pave_after_a_small_fault_across_a_contact() {
+    let ops = [
+        Op::Insert {
+            c: [2.1838302367594227, 3.2463247491177545, 2.045474914683681],
+            az: 3.6536778992476973,
+            dip: 0.1957297811356063,
+            small: true,
+        },
+        Op::Pave,
+    ];
+    run_checked(&ops);
+}
+
+/// Proptest's minimal failing input: a small steep fault in the middle
+/// layer, aggregation of every region under 19.8 m³, then pave.
+#[test]
+fn pave_after_aggregating_around_a_small_fault() {
+    let ops = [
+        Op::Insert {
+            c: [1.6251311261322292, 2.1864438007514546, 1.4111583583853082],
+            az: 0.2534142619011098,
+            dip: 1.2783581276110987,
+            small: true,
+        },
+        Op::Aggregate(19.82198993445537),
+        Op::Pave,
+    ];
+    run_checked(&ops);
+}

@@ -672,170 +672,195 @@ pub fn insert_surface(
         ));
     }
 
-    // 6. The edit.
-    let mut out = Inserted {
-        faces_cut: cut_faces.len(),
-        curve_segments: segments,
-        ..Inserted::default()
-    };
-    let saved: Vec<(FaceId, RegionId, RegionId, FaceKind, Option<FaultId>)> = cut_faces
-        .iter()
-        .map(|&f| {
-            let (front, back) = model.topology().face_regions(f);
-            (
-                f,
-                front,
-                back,
-                *model.attributes().face_kind.get(f),
-                model.face_fault(f),
-            )
-        })
-        .collect();
-    let mut touched = std::collections::BTreeSet::new();
-    model.bulk(|model| -> Result<(), OpsError> {
-        // The radial orders of the model edges the curves split, to carry
-        // over to their pieces.
-        let mut old_orders: Vec<(Key, Key, DVec3, Vec<FaceId>)> = Vec::new();
-        for &(a, b) in edge_points.keys() {
-            let t = model.topology();
-            let Some(e) = t.find_edge(a, b) else { continue };
-            if t.radial_sheets(e).len() < 3 {
-                continue;
-            }
-            let [v0, v1] = t.edge_vertices(e);
-            let from = model
-                .position(v0)
-                .ok_or_else(|| OpsError::Geometry(format!("vertex {v0:?} has no position")))?;
-            old_orders.push((Key::Model(v0), Key::Model(v1), from, t.edge_faces(e)));
-        }
-        let chain = |a: Key, b: Key| -> Vec<Key> {
-            let (Key::Model(va), Key::Model(vb)) = (a, b) else {
-                return vec![a, b];
-            };
-            let (pa, pb) = (points[&a], points[&b]);
-            let mut mid: Vec<(f64, Key)> = edge_points
-                .get(&(va.min(vb), va.max(vb)))
-                .into_iter()
-                .flatten()
-                .map(|&k| (param(pa, pb, points[&k]), k))
-                .collect();
-            mid.sort_by(|x, y| x.0.total_cmp(&y.0));
-            std::iter::once(a)
-                .chain(mid.into_iter().map(|(_, k)| k))
-                .chain(std::iter::once(b))
-                .collect()
+    // 6. The edit, undone when any step of it fails (an operator that
+    // refuses leaves the model as it was).
+    let before = model.clone();
+    let mut edit = || -> Result<Inserted, OpsError> {
+        let mut out = Inserted {
+            faces_cut: cut_faces.len(),
+            curve_segments: segments,
+            ..Inserted::default()
         };
-        let old_chains: Vec<(Vec<Key>, DVec3, Vec<FaceId>)> = old_orders
-            .into_iter()
-            .map(|(a, b, from, faces)| (chain(a, b), from, faces))
+        let saved: Vec<(FaceId, RegionId, RegionId, FaceKind, Option<FaultId>)> = cut_faces
+            .iter()
+            .map(|&f| {
+                let (front, back) = model.topology().face_regions(f);
+                (
+                    f,
+                    front,
+                    back,
+                    *model.attributes().face_kind.get(f),
+                    model.face_fault(f),
+                )
+            })
             .collect();
-        let curve_keys: Vec<(Key, Key)> = curve.iter().copied().collect();
-        let mut piece_of: HashMap<FaceId, FaceId> = HashMap::new();
-        let cut_list: Vec<FaceId> = cut_faces.iter().copied().collect();
-        model.kill_faces(&cut_list)?;
-        let mut vertex: HashMap<Key, VertexId> = HashMap::new();
-        let vid = |model: &mut Model, vertex: &mut HashMap<Key, VertexId>, k: Key| -> VertexId {
-            if let Some(&v) = vertex.get(&k) {
-                return v;
+        let mut touched = std::collections::BTreeSet::new();
+        model.bulk(|model| -> Result<(), OpsError> {
+            // The radial orders of the model edges the curves split, and of
+            // every other edge of a cut face, to carry over to their pieces:
+            // killing a face and adding its pieces puts the piece anywhere in
+            // the edge's radial cycle, which is wrong where three or more
+            // sheets meet (an earlier curve, a fault's edge on a contact).
+            let mut old_orders: Vec<(Key, Key, DVec3, Vec<FaceId>)> = Vec::new();
+            let mut cut_edges: std::collections::BTreeSet<(VertexId, VertexId)> =
+                edge_points.keys().copied().collect();
+            for &f in &cut_faces {
+                for lp in model.topology().face_loops(f) {
+                    for (i, &a) in lp.iter().enumerate() {
+                        let b = lp[(i + 1) % lp.len()];
+                        cut_edges.insert((a.min(b), a.max(b)));
+                    }
+                }
             }
-            let v = match k {
-                Key::Model(v) if model.topology().has_vertex(v) => v,
-                _ => model.add_vertex(points[&k]),
+            for &(a, b) in &cut_edges {
+                let t = model.topology();
+                let Some(e) = t.find_edge(a, b) else { continue };
+                if t.radial_sheets(e).len() < 3 {
+                    continue;
+                }
+                let [v0, v1] = t.edge_vertices(e);
+                let from = model
+                    .position(v0)
+                    .ok_or_else(|| OpsError::Geometry(format!("vertex {v0:?} has no position")))?;
+                old_orders.push((Key::Model(v0), Key::Model(v1), from, t.edge_faces(e)));
+            }
+            let chain = |a: Key, b: Key| -> Vec<Key> {
+                let (Key::Model(va), Key::Model(vb)) = (a, b) else {
+                    return vec![a, b];
+                };
+                let (pa, pb) = (points[&a], points[&b]);
+                let mut mid: Vec<(f64, Key)> = edge_points
+                    .get(&(va.min(vb), va.max(vb)))
+                    .into_iter()
+                    .flatten()
+                    .map(|&k| (param(pa, pb, points[&k]), k))
+                    .collect();
+                mid.sort_by(|x, y| x.0.total_cmp(&y.0));
+                std::iter::once(a)
+                    .chain(mid.into_iter().map(|(_, k)| k))
+                    .chain(std::iter::once(b))
+                    .collect()
             };
-            vertex.insert(k, v);
-            v
-        };
-        for (f, front, back, fkind, fault) in saved {
-            for piece in &face_pieces[&f] {
-                let vs: Vec<VertexId> = piece.iter().map(|&k| vid(model, &mut vertex, k)).collect();
-                let g = model.add_face_of_kind(&vs, front, back, fkind)?;
+            let old_chains: Vec<(Vec<Key>, DVec3, Vec<FaceId>)> = old_orders
+                .into_iter()
+                .map(|(a, b, from, faces)| (chain(a, b), from, faces))
+                .collect();
+            let curve_keys: Vec<(Key, Key)> = curve.iter().copied().collect();
+            let mut piece_of: HashMap<FaceId, FaceId> = HashMap::new();
+            let cut_list: Vec<FaceId> = cut_faces.iter().copied().collect();
+            model.kill_faces(&cut_list)?;
+            let mut vertex: HashMap<Key, VertexId> = HashMap::new();
+            let vid =
+                |model: &mut Model, vertex: &mut HashMap<Key, VertexId>, k: Key| -> VertexId {
+                    if let Some(&v) = vertex.get(&k) {
+                        return v;
+                    }
+                    let v = match k {
+                        Key::Model(v) if model.topology().has_vertex(v) => v,
+                        _ => model.add_vertex(points[&k]),
+                    };
+                    vertex.insert(k, v);
+                    v
+                };
+            for (f, front, back, fkind, fault) in saved {
+                for piece in &face_pieces[&f] {
+                    let vs: Vec<VertexId> =
+                        piece.iter().map(|&k| vid(model, &mut vertex, k)).collect();
+                    let g = model.add_face_of_kind(&vs, front, back, fkind)?;
+                    model.set_face_fault(g, fault)?;
+                    piece_of.insert(g, f);
+                    out.pieces += 1;
+                }
+            }
+            let fault = match kind {
+                Kind::Fault => Some(model.add_fault(name)),
+                Kind::Interface => None,
+            };
+            out.fault = fault;
+            let face_kind = if fault.is_some() {
+                FaceKind::Fault
+            } else {
+                FaceKind::Contact
+            };
+            for (i, t) in spieces.iter().enumerate() {
+                let Some(r) = patch_region[&uf.find(i)] else {
+                    out.dropped += 1;
+                    continue;
+                };
+                let vs: Vec<VertexId> = t.iter().map(|&k| vid(model, &mut vertex, k)).collect();
+                let g = model.add_face_of_kind(&vs, r, r, face_kind)?;
                 model.set_face_fault(g, fault)?;
-                piece_of.insert(g, f);
-                out.pieces += 1;
+                out.area += model.face_area(g).unwrap_or(0.0);
+                out.surface_faces.push(g);
+                touched.insert(r);
             }
-        }
-        let fault = match kind {
-            Kind::Fault => Some(model.add_fault(name)),
-            Kind::Interface => None,
-        };
-        out.fault = fault;
-        let face_kind = if fault.is_some() {
-            FaceKind::Fault
-        } else {
-            FaceKind::Contact
-        };
-        for (i, t) in spieces.iter().enumerate() {
-            let Some(r) = patch_region[&uf.find(i)] else {
-                out.dropped += 1;
-                continue;
-            };
-            let vs: Vec<VertexId> = t.iter().map(|&k| vid(model, &mut vertex, k)).collect();
-            let g = model.add_face_of_kind(&vs, r, r, face_kind)?;
-            model.set_face_fault(g, fault)?;
-            out.area += model.face_area(g).unwrap_or(0.0);
-            out.surface_faces.push(g);
-            touched.insert(r);
-        }
-        // Radial orders: carried over along split model edges, decided
-        // exactly along the curves (kept combinatorial where the exact one
-        // is not region-consistent).
-        for (keys, from, faces) in &old_chains {
-            for w in keys.windows(2) {
-                let (Some(&x), Some(&y)) = (vertex.get(&w[0]), vertex.get(&w[1])) else {
+            // Radial orders: carried over along split model edges, decided
+            // exactly along the curves (kept combinatorial where the exact one
+            // is not region-consistent).
+            for (keys, from, faces) in &old_chains {
+                for w in keys.windows(2) {
+                    let (Some(&x), Some(&y)) = (vertex.get(&w[0]), vertex.get(&w[1])) else {
+                        continue;
+                    };
+                    let Some(e) = model.topology().find_edge(x, y) else {
+                        continue;
+                    };
+                    if let Some(order) =
+                        super::radial::carried_order(model, e, *from, faces, &piece_of)
+                    {
+                        model.topology.set_radial_order(e, &order)?;
+                    }
+                }
+            }
+            let surface_set: std::collections::HashSet<FaceId> =
+                out.surface_faces.iter().copied().collect();
+            for &(a, b) in &curve_keys {
+                let (Some(&x), Some(&y)) = (vertex.get(&a), vertex.get(&b)) else {
                     continue;
                 };
                 let Some(e) = model.topology().find_edge(x, y) else {
                     continue;
                 };
-                if let Some(order) = super::radial::carried_order(model, e, *from, faces, &piece_of)
-                {
+                if model.topology().radial_sheets(e).len() < 3 {
+                    continue;
+                }
+                let (k, s) = curve_pair[&(a, b)];
+                let mt = &mtris[k as usize].p;
+                let st = spos(&stris[s as usize]);
+                let normals = (
+                    (mt[1] - mt[0]).cross(mt[2] - mt[0]),
+                    (st[1] - st[0]).cross(st[2] - st[0]),
+                );
+                let kind_of = |f: FaceId| {
+                    if surface_set.contains(&f) {
+                        Some(true)
+                    } else if piece_of.contains_key(&f) {
+                        Some(false)
+                    } else {
+                        None
+                    }
+                };
+                let order = super::radial::crossing_order(model, e, normals, &kind_of);
+                if let Some(order) = order.filter(|o| super::radial::consistent(model, o)) {
                     model.topology.set_radial_order(e, &order)?;
                 }
             }
-        }
-        let surface_set: std::collections::HashSet<FaceId> =
-            out.surface_faces.iter().copied().collect();
-        for &(a, b) in &curve_keys {
-            let (Some(&x), Some(&y)) = (vertex.get(&a), vertex.get(&b)) else {
-                continue;
-            };
-            let Some(e) = model.topology().find_edge(x, y) else {
-                continue;
-            };
-            if model.topology().radial_sheets(e).len() < 3 {
-                continue;
-            }
-            let (k, s) = curve_pair[&(a, b)];
-            let mt = &mtris[k as usize].p;
-            let st = spos(&stris[s as usize]);
-            let normals = (
-                (mt[1] - mt[0]).cross(mt[2] - mt[0]),
-                (st[1] - st[0]).cross(st[2] - st[0]),
-            );
-            let kind_of = |f: FaceId| {
-                if surface_set.contains(&f) {
-                    Some(true)
-                } else if piece_of.contains_key(&f) {
-                    Some(false)
-                } else {
-                    None
-                }
-            };
-            let order = super::radial::crossing_order(model, e, normals, &kind_of);
-            if let Some(order) = order.filter(|o| super::radial::consistent(model, o)) {
-                model.topology.set_radial_order(e, &order)?;
+            Ok(())
+        })?;
+        for r in touched {
+            let made = super::volumes::split_volumes(model, r)?;
+            if !made.is_empty() {
+                out.split.push((r, made));
             }
         }
-        Ok(())
-    })?;
-    for r in touched {
-        let made = super::volumes::split_volumes(model, r)?;
-        if !made.is_empty() {
-            out.split.push((r, made));
-        }
+        model.validate()?;
+        Ok(out)
+    };
+    let result = edit();
+    if result.is_err() {
+        *model = before;
     }
-    model.validate()?;
-    Ok(out)
+    result
 }
 
 impl OpsError {

@@ -70,18 +70,27 @@ pub fn pave(model: &mut Model, opts: &Options) -> Result<Paved, OpsError> {
             return Err(OpsError::NoRegion(r.0));
         }
     }
+    // Rims are chained region by region: a sheet that crosses a contact
+    // has a closed rim made of open tip lines in two regions, which is no
+    // hole of either (paving it would cut through the contact).
     let t = model.topology();
-    let rim_edges: Vec<(VertexId, VertexId)> = t
-        .lamina_edges()
-        .into_iter()
-        .map(|e| {
-            let [a, b] = t.edge_vertices(e);
-            (a.min(b), a.max(b))
-        })
+    let mut rim_edges: std::collections::BTreeMap<RegionId, Vec<(VertexId, VertexId)>> =
+        std::collections::BTreeMap::new();
+    for e in t.lamina_edges() {
+        let [a, b] = t.edge_vertices(e);
+        let (front, _) = t.face_regions(t.edge_faces(e)[0]);
+        rim_edges
+            .entry(front)
+            .or_default()
+            .push((a.min(b), a.max(b)));
+    }
+    let rims: Vec<(Vec<VertexId>, bool)> = rim_edges
+        .values()
+        .flat_map(|edges| super::chains(edges))
         .collect();
     let mut out = Paved::default();
     let mut touched = BTreeSet::new();
-    for (rim, closed) in super::chains(&rim_edges) {
+    for (rim, closed) in rims {
         if !closed || rim.len() < 3 {
             out.open_chains += 1;
             continue;
@@ -102,7 +111,14 @@ pub fn pave(model: &mut Model, opts: &Options) -> Result<Paved, OpsError> {
         } else {
             rim
         };
-        match patch(model, region, &rim)? {
+        let made = patch(model, region, &rim)?
+            .and_then(|tris| match lens_volume(model, sheet, &rim, &tris) {
+                Some((v, a)) if v.abs() <= FLAT_LENS * a.powf(1.5) => Err(format!(
+                    "the patch would cover its own sheet (sheet and patch enclose {v:.3e} m³ under {a:.3e} m² of sheet)"
+                )),
+                _ => Ok(tris),
+            });
+        match made {
             Err(why) => out.refused.push((rim, why)),
             Ok(tris) => {
                 let kind = *model.attributes().face_kind.get(sheet);
@@ -130,6 +146,93 @@ pub fn pave(model: &mut Model, opts: &Options) -> Result<Paved, OpsError> {
             .extend(super::volumes::split_volumes(model, r)?);
     }
     Ok(out)
+}
+
+/// A patch and the sheet whose whole boundary it closes enclose less
+/// than this times the sheet's area to the power 3/2: a lens thinner than
+/// 10⁻⁹ of its width is the sheet covered by itself. The exact triangle
+/// tests of [`patch`] catch that only when the sheet is exactly planar,
+/// but a sheet cut by contacts has vertices rounded off its plane.
+const FLAT_LENS: f64 = 1e-9;
+
+/// When the dangling sheet through `sheet` is bounded by `rim` alone (its
+/// faces joined by edges of two dangling faces, every lamina edge on the
+/// rim), the signed volume that the sheet and the patch `tris` enclose
+/// (the patch runs the rim opposite to the sheet, so together they are
+/// one oriented closed surface) and the sheet's area; `None` when the
+/// sheet branches (an edge of three or more faces, or one shared with a
+/// face that is not dangling) or has lamina edges off the rim.
+fn lens_volume(
+    model: &Model,
+    sheet: FaceId,
+    rim: &[VertexId],
+    tris: &[[VertexId; 3]],
+) -> Option<(f64, f64)> {
+    let t = model.topology();
+    let rim_edges: BTreeSet<(VertexId, VertexId)> = (0..rim.len())
+        .map(|k| {
+            let (a, b) = (rim[k], rim[(k + 1) % rim.len()]);
+            (a.min(b), a.max(b))
+        })
+        .collect();
+    // Faces with their orientation against `sheet` (+1 runs alike).
+    let mut sign: HashMap<FaceId, f64> = HashMap::from([(sheet, 1.0)]);
+    let mut stack = vec![sheet];
+    while let Some(f) = stack.pop() {
+        for lp in t.face_loops(f) {
+            for k in 0..lp.len() {
+                let (a, b) = (lp[k], lp[(k + 1) % lp.len()]);
+                let faces = t.edge_faces(t.find_edge(a, b)?);
+                match faces.as_slice() {
+                    [_] => {
+                        if !rim_edges.contains(&(a.min(b), a.max(b))) {
+                            return None;
+                        }
+                    }
+                    [x, y] => {
+                        let g = if *x == f { *y } else { *x };
+                        if !t.is_dangling(g) {
+                            return None;
+                        }
+                        // Consistent neighbours run a shared edge oppositely.
+                        let s = if face_runs(model, g, a, b) {
+                            -sign[&f]
+                        } else {
+                            sign[&f]
+                        };
+                        if let Some(&old) = sign.get(&g) {
+                            if old != s {
+                                return None;
+                            }
+                        } else {
+                            sign.insert(g, s);
+                            stack.push(g);
+                        }
+                    }
+                    _ => return None,
+                }
+            }
+        }
+    }
+    let o = model.position(rim[0])?;
+    let det = |p: [VertexId; 3]| -> Option<f64> {
+        let [a, b, c] = [p[0], p[1], p[2]].map(|v| model.position(v).map(|x| x - o));
+        Some(a?.dot(b?.cross(c?)) / 6.0)
+    };
+    let mut volume = 0.0;
+    let mut area = 0.0;
+    for (&f, &s) in &sign {
+        area += model.face_area(f)?;
+        for lp in t.face_loops(f) {
+            for k in 1..lp.len().saturating_sub(1) {
+                volume += s * det([lp[0], lp[k], lp[k + 1]])?;
+            }
+        }
+    }
+    for &tri in tris {
+        volume += det(tri)?;
+    }
+    Some((volume, area))
 }
 
 /// Whether face `f`'s loop runs `a → b`.
@@ -287,5 +390,74 @@ mod tests {
             }
         )
         .is_err());
+    }
+
+    /// A small fault disc across the upper contact of a layered block:
+    /// its rim is one closed curve, but in each layer it is an open tip
+    /// line ending on the contact, so there is no hole to pave.
+    #[test]
+    fn the_rim_of_a_fault_across_a_contact_is_two_tip_lines() {
+        let (mut m, _) = crate::mesh::testing::layered_block(3);
+        // Contact z = 2.125 - y/16 is at 1.9375 for y = 3; the square
+        // spans z 1.8 to 2.1 there.
+        let q = [
+            (1.5, 2.6, 1.8),
+            (2.5, 2.6, 1.8),
+            (2.5, 3.4, 2.1),
+            (1.5, 3.4, 2.1),
+        ]
+        .map(|(x, y, z)| DVec3::new(x, y, z));
+        let s = crate::data::TriSurface {
+            vertices: q.to_vec(),
+            triangles: vec![[0, 1, 2], [0, 2, 3]],
+        };
+        let bounds = crate::geom::Aabb {
+            min: DVec3::ZERO,
+            max: DVec3::new(4.0, 4.0, 3.0),
+        };
+        let kind = crate::ops::insert::Kind::Fault;
+        crate::ops::insert::insert_surface(&mut m, &s, &bounds, kind, "F").unwrap();
+        m.validate().unwrap();
+        let before = m.clone();
+        let p = pave(&mut m, &Options::default()).unwrap();
+        m.validate().unwrap();
+        assert!(p.paved.is_empty() && p.refused.is_empty());
+        assert_eq!(p.open_chains, 2);
+        assert!(m == before);
+    }
+
+    /// A floating square sheet of four triangles whose centre is rounded
+    /// off the plane of its rim by 10⁻¹³: the patch of its rim would be
+    /// the sheet again, a lens 10⁻¹³ thick, and is refused. (An exactly
+    /// planar sheet is refused by the triangle tests already.)
+    #[test]
+    fn the_rim_of_a_nearly_flat_sheet_is_not_paved() {
+        let (mut m, r) = crate::mesh::testing::unit_cube();
+        let v: Vec<_> = [(0.25, 0.25), (0.75, 0.25), (0.75, 0.75), (0.25, 0.75)]
+            .iter()
+            .map(|&(x, y)| m.add_vertex(DVec3::new(x, y, 0.5)))
+            .collect();
+        let c = m.add_vertex(DVec3::new(0.5, 0.5, 0.5 + 1e-13));
+        for k in 0..4 {
+            m.add_face(&[v[k], v[(k + 1) % 4], c], r, r).unwrap();
+        }
+        m.validate().unwrap();
+        let p = pave(&mut m, &Options::default()).unwrap();
+        assert!(p.paved.is_empty());
+        assert_eq!(p.refused.len(), 1);
+        assert!(
+            p.refused[0].1.contains("cover its own sheet"),
+            "{}",
+            p.refused[0].1
+        );
+        m.validate().unwrap();
+        // Lifted by a tenth instead, the sheet is a shallow pyramid, and
+        // the patch closes it off (volume ¼ · 0.1 / 3).
+        m.set_position(c, DVec3::new(0.5, 0.5, 0.6)).unwrap();
+        let p = pave(&mut m, &Options::default()).unwrap();
+        m.validate().unwrap();
+        assert_eq!(p.new_regions.len(), 1);
+        let v = m.region_volume(p.new_regions[0]).unwrap();
+        assert!((v - 0.25 * 0.1 / 3.0).abs() < 1e-12, "{v}");
     }
 }
