@@ -7,6 +7,9 @@ mod export_fixtures;
 #[path = "support/vtk.rs"]
 mod vtk;
 use vtk::{block, f64s, i32s, i64s, parse_vtk, Element};
+#[path = "support/stl.rs"]
+mod stl_text;
+use stl_text::parse_stl;
 
 use export_fixtures::{formations, layered_box, temp_dir, ORIGIN};
 use glam::DVec3;
@@ -527,37 +530,6 @@ fn plg_parses_back() {
     assert!(lines.next().is_none());
     assert_eq!(colours.len(), 2, "one colour per formation");
     std::fs::remove_dir_all(&dir).unwrap();
-}
-
-/// An ASCII STL parser: solids with their triangles and facet normals.
-fn parse_stl(text: &str) -> Vec<(String, Vec<[DVec3; 3]>, Vec<DVec3>)> {
-    let mut out: Vec<(String, Vec<[DVec3; 3]>, Vec<DVec3>)> = Vec::new();
-    let mut verts = Vec::new();
-    for l in text.lines() {
-        let t: Vec<&str> = l.split_whitespace().collect();
-        let v = |k: usize| {
-            DVec3::new(
-                t[k].parse().unwrap(),
-                t[k + 1].parse().unwrap(),
-                t[k + 2].parse().unwrap(),
-            )
-        };
-        match t.first().copied() {
-            Some("solid") => out.push((t[1].to_string(), Vec::new(), Vec::new())),
-            Some("facet") => out.last_mut().unwrap().2.push(v(2)),
-            Some("vertex") => verts.push(v(1)),
-            Some("endloop") => {
-                assert_eq!(verts.len(), 3);
-                out.last_mut()
-                    .unwrap()
-                    .1
-                    .push([verts[0], verts[1], verts[2]]);
-                verts.clear();
-            }
-            _ => {}
-        }
-    }
-    out
 }
 
 #[test]

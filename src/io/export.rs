@@ -239,7 +239,8 @@ impl Legend {
 /// ```
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SurfaceExport {
-    /// Vertex positions, user coordinates.
+    /// Vertex positions, user coordinates; model vertices at one point
+    /// in these coordinates share it ([`SurfaceExport::from_model`]).
     pub points: Vec<DVec3>,
     /// Polygons: indices into `points`.
     pub polygons: Vec<Vec<u32>>,
@@ -265,7 +266,9 @@ impl SurfaceExport {
     /// The faces of `model`: outer loops via `face_loops`, regions via
     /// `face_regions`, kinds from the face kinds (a face with the exterior
     /// on one side is a box face, one with the same region on both sides
-    /// is dangling).
+    /// is dangling). Vertices that are one point in world coordinates are
+    /// welded and faces left without area by that are skipped; faces with
+    /// holes are triangulated exactly ([`triangulate_with_holes`]).
     pub fn from_model(
         model: &Model,
         formations: &FormationTable,
@@ -276,11 +279,12 @@ impl SurfaceExport {
             ..SurfaceExport::default()
         };
         let mut index: HashMap<VertexId, u32> = HashMap::new();
+        let mut at_point: HashMap<[u64; 3], u32> = HashMap::new();
         for f in t.faces() {
             let loops = t.face_loops(f);
             let mut ids = Vec::with_capacity(loops.len());
             for lp in &loops {
-                let mut l = Vec::with_capacity(lp.len());
+                let mut l: Vec<u32> = Vec::with_capacity(lp.len());
                 for &v in lp {
                     let i = match index.get(&v) {
                         Some(&i) => i,
@@ -292,16 +296,34 @@ impl SurfaceExport {
                                         face: f.0,
                                         vertex: v.0,
                                     })?;
-                            let i = out.points.len() as u32;
-                            out.points.push(p);
+                            let n = out.points.len() as u32;
+                            let i = *at_point.entry(p.to_array().map(f64::to_bits)).or_insert(n);
+                            if i == n {
+                                out.points.push(p);
+                            }
                             index.insert(v, i);
                             i
                         }
                     };
-                    l.push(i);
+                    if l.last() != Some(&i) {
+                        l.push(i);
+                    }
+                }
+                while l.len() > 1 && l.first() == l.last() {
+                    l.pop();
                 }
                 ids.push(l);
             }
+            // Vertices nanometres apart (Voronoi models have such edges)
+            // are one point in world coordinates, where a metre-sized
+            // UTM value keeps only ~1e-9 m: they are welded, like an edge
+            // collapse, and a face left with fewer than three corners is
+            // not written (its neighbours now share its remaining edge, so
+            // shells stay closed); a hole that collapsed is dropped.
+            if ids[0].len() < 3 {
+                continue;
+            }
+            ids.retain(|l| l.len() >= 3);
             let (front, back) = t.face_regions(f);
             let kind = if front == back {
                 SurfaceKind::Dangling
