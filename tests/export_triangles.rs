@@ -8,6 +8,8 @@
 
 #[path = "support/stl.rs"]
 mod stl_text;
+#[path = "support/vtk.rs"]
+mod vtk;
 
 use std::collections::HashMap;
 
@@ -16,7 +18,7 @@ use terrane::geom::intersect::orient2d;
 use terrane::geom::polygon::newell;
 use terrane::geom::predicates::Sign;
 use terrane::io::export::SurfaceExport;
-use terrane::io::{gocad, stl};
+use terrane::io::{gocad, stl, vtk_xml};
 use terrane::{BuildOptions, Project};
 
 /// Exactly on one line (projections on xy, yz and zx all collinear).
@@ -117,5 +119,28 @@ fn the_project_exports_hold_no_zero_area_triangle() {
         }
     }
     assert_eq!(ts_triangles, tris.len());
+    // VTK PolyData keeps the polygons: each, read back, has three or more
+    // distinct points, not all on one line.
+    let vtp = vtk_xml::write_vtp(&dir.join("boundary.vtp"), &s).unwrap();
+    let (els, app) = vtk::parse_vtk(&vtp);
+    let coords = vtk::f64s(vtk::block(&els, &app, "Points").0);
+    let point = |i: i64| DVec3::from_slice(&coords[3 * i as usize..3 * i as usize + 3]);
+    let conn = vtk::i64s(vtk::block(&els, &app, "connectivity").0);
+    let offs = vtk::i64s(vtk::block(&els, &app, "offsets").0);
+    assert_eq!(offs.len(), s.len());
+    let mut start = 0;
+    for &end in &offs {
+        let p: Vec<DVec3> = conn[start..end as usize]
+            .iter()
+            .map(|&i| point(i))
+            .collect();
+        let n = p.len();
+        assert!(n >= 3 && (0..n).all(|k| p[k] != p[(k + 1) % n]), "{p:?}");
+        assert!(
+            (1..n - 1).any(|k| !flat([p[0], p[k], p[k + 1]])),
+            "a flat polygon {p:?}"
+        );
+        start = end as usize;
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
