@@ -100,12 +100,14 @@ mod native_build {
             "cpp/tetgen_mesh.cc",
             "cpp/tetgen_plc.cc",
             "cpp/openmesh_decimate.cc",
+            "cpp/cgal_remesh.cc",
         ];
         let bridges = [
             "src/delaunay/native.rs",
             "src/native/tetgen.rs",
             "src/native/tetgen_plc.rs",
             "src/native/openmesh.rs",
+            "src/native/remesh.rs",
         ];
         let mut build = cxx_build::bridges(bridges);
         build

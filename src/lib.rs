@@ -69,6 +69,7 @@ pub mod ops;
 pub mod picture;
 pub mod query;
 pub mod reconstruct;
+pub mod remesh;
 pub mod section;
 /// Topology-preserving smoothing of formation boundaries inside the Delaunay balls (§3.3).
 pub mod smooth;

@@ -48,6 +48,7 @@ mod cli {
     // gravity); not every helper has a caller yet.
     #[allow(dead_code)]
     pub mod progress;
+    pub mod remesh;
     pub mod sites;
     pub mod smooth;
     pub mod validate;
@@ -144,6 +145,9 @@ enum Command {
     /// Smooth the formation boundaries of a saved model inside the
     /// Delaunay balls, keeping every site on its side and the topology.
     Smooth(cli::smooth::Args),
+    /// Remesh every face of a saved model to a target edge length,
+    /// keeping its topology, curves and corners.
+    Remesh(cli::remesh::Args),
 }
 
 fn dispatch(command: Command, ctx: &Context) -> Result<(), CliError> {
@@ -163,6 +167,7 @@ fn dispatch(command: Command, ctx: &Context) -> Result<(), CliError> {
         Command::Op(a) => cli::op::run(a, ctx),
         Command::Section(a) => cli::section::run(a, ctx),
         Command::Smooth(a) => cli::smooth::run(a, ctx),
+        Command::Remesh(a) => cli::remesh::run(a, ctx),
     }
 }
 

@@ -50,6 +50,12 @@ pub struct Args {
     pub smooth: bool,
     #[command(flatten)]
     pub smoothing: super::smooth::SmoothArgs,
+    /// Remesh every face to edges of about L after building (and
+    /// smoothing): see `terrane remesh --help`.
+    #[arg(long, value_name = "L")]
+    pub remesh: Option<f64>,
+    #[command(flatten)]
+    pub remeshing: super::remesh::RemeshArgs,
 }
 
 /// Runs `terrane build`: a thin client of [`Project::build`] (a smoothing
@@ -72,6 +78,18 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
     let r = model
         .reconstruction()
         .ok_or_else(|| CliError::internal("a built model keeps its reconstruction"))?;
+    let head = summary(r, "valid");
+    let smoothing = model.smoothing().cloned();
+    let (model, remeshing) = match args.remesh {
+        Some(edge) => {
+            let cfg = args.remeshing.config(edge)?;
+            let spin = Progress::spinner(ctx, &format!("remeshing to {edge} edges"));
+            let (m, rep) = model.remesh(&cfg)?;
+            spin.finish(format!("remeshed: {} triangles", rep.triangles));
+            (m, Some(rep))
+        }
+        None => (model, None),
+    };
     let spin = Progress::spinner(ctx, "writing the model");
     let format = if args.format == "json" && !args.binary {
         NativeFormat::Json
@@ -99,9 +117,12 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
         Some(p)
     };
     if !ctx.quiet {
-        print!("{}", summary(r, "valid"));
-        if let Some(rep) = model.smoothing() {
+        print!("{head}");
+        if let Some(rep) = &smoothing {
             println!("{}", super::smooth::report_text(rep));
+        }
+        if let Some(rep) = &remeshing {
+            println!("{}", super::remesh::report_text(rep));
         }
         println!(
             "timings: sites {:.2} s, model {:.2} s, write {:.2} s, total {:.2} s",

@@ -179,3 +179,13 @@ impl From<terrane::Error> for CliError {
         }
     }
 }
+
+/// Creates the output directory `dir` (and its parents), or says why not.
+pub fn create_out_dir(dir: &std::path::Path) -> Result<(), CliError> {
+    std::fs::create_dir_all(dir).map_err(|e| {
+        CliError::user(format!(
+            "{}: cannot create the output directory: {e}",
+            dir.display()
+        ))
+    })
+}

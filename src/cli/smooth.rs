@@ -105,12 +105,7 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
         .map_or(0, |r| r.sweeps);
     bar.finish(format!("{sweeps} sweeps"));
     let smoothed = smoothed?;
-    std::fs::create_dir_all(&args.out).map_err(|e| {
-        CliError::user(format!(
-            "{}: cannot create the output directory: {e}",
-            args.out.display()
-        ))
-    })?;
+    super::common::create_out_dir(&args.out)?;
     let written = [
         smoothed.save(&args.out, format)?,
         smoothed.write_vtu(&args.out.join("boundary.vtu"))?,

@@ -141,39 +141,74 @@ pub fn tet_volume(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> f64 {
 /// assert!((d - 3.0).abs() < 1e-12);
 /// ```
 pub fn point_triangle_distance(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> f64 {
+    (p - closest_point_on_triangle(p, a, b, c)).length()
+}
+
+/// The point of triangle `abc` nearest to `p` (Ericson, Real-Time
+/// Collision Detection, §5.1.5: the Voronoi region of the triangle's
+/// vertices, edges or inside that holds `p`).
+///
+/// ```
+/// use terrane::geom::closest_point_on_triangle;
+/// use glam::DVec3;
+/// let q = closest_point_on_triangle(DVec3::new(2.0, -1.0, 3.0), DVec3::ZERO, DVec3::X, DVec3::Y);
+/// assert_eq!(q, DVec3::X);
+/// ```
+pub fn closest_point_on_triangle(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> DVec3 {
     let (ab, ac, ap) = (b - a, c - a, p - a);
     let (d1, d2) = (ab.dot(ap), ac.dot(ap));
     if d1 <= 0.0 && d2 <= 0.0 {
-        return ap.length();
+        return a;
     }
     let bp = p - b;
     let (d3, d4) = (ab.dot(bp), ac.dot(bp));
     if d3 >= 0.0 && d4 <= d3 {
-        return bp.length();
+        return b;
     }
     let vc = d1 * d4 - d3 * d2;
     if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
         let t = d1 / (d1 - d3);
-        return (p - (a + ab * t)).length();
+        return a + ab * t;
     }
     let cp = p - c;
     let (d5, d6) = (ab.dot(cp), ac.dot(cp));
     if d6 >= 0.0 && d5 <= d6 {
-        return cp.length();
+        return c;
     }
     let vb = d5 * d2 - d1 * d6;
     if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
         let t = d2 / (d2 - d6);
-        return (p - (a + ac * t)).length();
+        return a + ac * t;
     }
     let va = d3 * d6 - d5 * d4;
     if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
         let t = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-        return (p - (b + (c - b) * t)).length();
+        return b + (c - b) * t;
     }
-    let denom = 1.0 / (va + vb + vc);
-    let (v, w) = (vb * denom, vc * denom);
-    (p - (a + ab * v + ac * w)).length()
+    let denom = va + vb + vc;
+    if denom.abs() < f64::MIN_POSITIVE {
+        // A degenerate triangle that no vertex or edge region claimed
+        // (all three corners on one point): that point.
+        return a;
+    }
+    let (v, w) = (vb / denom, vc / denom);
+    a + ab * v + ac * w
+}
+
+/// The point of segment `ab` nearest to `p`.
+///
+/// ```
+/// use terrane::geom::closest_point_on_segment;
+/// use glam::DVec3;
+/// assert_eq!(closest_point_on_segment(DVec3::new(0.5, 2.0, 0.0), DVec3::ZERO, DVec3::X), DVec3::new(0.5, 0.0, 0.0));
+/// ```
+pub fn closest_point_on_segment(p: DVec3, a: DVec3, b: DVec3) -> DVec3 {
+    let d = b - a;
+    let l2 = d.length_squared();
+    if l2 == 0.0 {
+        return a;
+    }
+    a + d * ((p - a).dot(d) / l2).clamp(0.0, 1.0)
 }
 
 #[cfg(test)]

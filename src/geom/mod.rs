@@ -13,7 +13,10 @@ pub mod polyhedron;
 pub mod predicates;
 pub mod union_find;
 
-pub use frame::{circumcenter, point_triangle_distance, tet_volume, Aabb, LocalFrame};
+pub use frame::{
+    circumcenter, closest_point_on_segment, closest_point_on_triangle, point_triangle_distance,
+    tet_volume, Aabb, LocalFrame,
+};
 pub use metric::{Anisotropy, Metric, MetricError};
 pub use predicates::{insphere, orient3d, Sign};
 pub use union_find::UnionFind;

@@ -1,7 +1,8 @@
 //! Safe wrappers around the native meshing libraries of the default build:
 //! [`tetgen`] (TetGen's Delaunay tetrahedralisation), [`tetgen_plc`]
-//! (TetGen's constrained quality meshing of a PLC) and [`openmesh`]
-//! (OpenMesh's surface decimation). CGAL's triangulation lives with the
+//! (TetGen's constrained quality meshing of a PLC), [`openmesh`]
+//! (OpenMesh's surface decimation) and [`remesh`] (CGAL's isotropic
+//! remeshing of a surface patch). CGAL's triangulation lives with the
 //! other Delaunay back end, in `delaunay::native`.
 //!
 //! Each wrapper validates its input in Rust first, because the Debian
@@ -10,6 +11,7 @@
 //! [`NativeError::Cxx`].
 
 pub mod openmesh;
+pub mod remesh;
 pub mod tetgen;
 pub mod tetgen_plc;
 
@@ -53,4 +55,31 @@ pub(crate) fn points_from_xyz(xyz: &[f64]) -> Result<Vec<glam::DVec3>, NativeErr
         .chunks_exact(3)
         .map(|c| glam::DVec3::new(c[0], c[1], c[2]))
         .collect())
+}
+
+/// The triangles as index triples, each naming three distinct vertices of
+/// the `n` input vertices.
+pub(crate) fn check_triangles(n: usize, triangles: &[u32]) -> Result<Vec<[u32; 3]>, NativeError> {
+    if triangles.len() % 3 != 0 {
+        return Err(NativeError::InvalidInput(format!(
+            "the triangle array has {} indices, not a multiple of 3",
+            triangles.len()
+        )));
+    }
+    let mut faces = Vec::with_capacity(triangles.len() / 3);
+    for (t, c) in triangles.chunks_exact(3).enumerate() {
+        let f = [c[0], c[1], c[2]];
+        if let Some(&v) = f.iter().find(|&&v| v as usize >= n) {
+            return Err(NativeError::InvalidInput(format!(
+                "triangle {t} {f:?} names vertex {v}, but there are only {n} vertices"
+            )));
+        }
+        if f[0] == f[1] || f[1] == f[2] || f[0] == f[2] {
+            return Err(NativeError::InvalidInput(format!(
+                "triangle {t} {f:?} repeats a vertex"
+            )));
+        }
+        faces.push(f);
+    }
+    Ok(faces)
 }

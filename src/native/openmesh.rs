@@ -141,27 +141,9 @@ fn check_faces(points: &[DVec3], triangles: &[u32]) -> Result<Vec<[u32; 3]>, Nat
             "vertex {i} has a non-finite coordinate ({p}); remove or fix it"
         )));
     }
-    if triangles.len() % 3 != 0 {
-        return Err(NativeError::InvalidInput(format!(
-            "the triangle array has {} indices, not a multiple of 3",
-            triangles.len()
-        )));
-    }
-    let n = points.len();
-    let mut faces = Vec::with_capacity(triangles.len() / 3);
+    let faces = super::check_triangles(points.len(), triangles)?;
     let mut edges: HashMap<(u32, u32), usize> = HashMap::with_capacity(triangles.len());
-    for (t, c) in triangles.chunks_exact(3).enumerate() {
-        let f = [c[0], c[1], c[2]];
-        if let Some(&v) = f.iter().find(|&&v| v as usize >= n) {
-            return Err(NativeError::InvalidInput(format!(
-                "triangle {t} {f:?} names vertex {v}, but there are only {n} vertices"
-            )));
-        }
-        if f[0] == f[1] || f[1] == f[2] || f[0] == f[2] {
-            return Err(NativeError::InvalidInput(format!(
-                "triangle {t} {f:?} repeats a vertex"
-            )));
-        }
+    for (t, f) in faces.iter().enumerate() {
         for k in 0..3 {
             let e = (f[k], f[(k + 1) % 3]);
             if let Some(other) = edges.insert(e, t) {
@@ -173,7 +155,6 @@ fn check_faces(points: &[DVec3], triangles: &[u32]) -> Result<Vec<[u32; 3]>, Nat
                 )));
             }
         }
-        faces.push(f);
     }
     Ok(faces)
 }

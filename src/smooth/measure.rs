@@ -13,7 +13,7 @@ use rayon::prelude::*;
 use rstar::primitives::{GeomWithData, Rectangle};
 use rstar::{RTree, AABB};
 
-type Boxed = GeomWithData<Rectangle<[f64; 3]>, usize>;
+pub(crate) type Boxed = GeomWithData<Rectangle<[f64; 3]>, usize>;
 
 /// The triangles of a triangulated model: face and corner vertex indices.
 pub fn triangles(model: &Model) -> Vec<(FaceId, [u32; 3])> {
@@ -27,7 +27,7 @@ pub fn triangles(model: &Model) -> Vec<(FaceId, [u32; 3])> {
         .collect()
 }
 
-fn tree(pts: &[DVec3], tris: &[[u32; 3]]) -> RTree<Boxed> {
+pub(crate) fn tree(pts: &[DVec3], tris: &[[u32; 3]]) -> RTree<Boxed> {
     let all: Vec<usize> = (0..tris.len()).collect();
     tree_of(pts, tris, &all)
 }
@@ -116,7 +116,10 @@ pub fn roughness(model: &Model, pts: &[DVec3]) -> Roughness {
 /// Triangles of every region, oriented outward (the back region of a face
 /// takes it as given, the front one reversed; dangling faces cancel and are
 /// left out).
-fn region_triangles(model: &Model, tris: &[(FaceId, [u32; 3])]) -> (Vec<[u32; 3]>, Vec<RegionId>) {
+pub(crate) fn region_triangles(
+    model: &Model,
+    tris: &[(FaceId, [u32; 3])],
+) -> (Vec<[u32; 3]>, Vec<RegionId>) {
     let mut out = Vec::new();
     let mut region = Vec::new();
     for &(f, t) in tris {
@@ -137,7 +140,8 @@ fn region_triangles(model: &Model, tris: &[(FaceId, [u32; 3])]) -> (Vec<[u32; 3]
 }
 
 /// Whether `s` is strictly inside the closed oriented surface made of the
-/// triangles of `region`: the signed count of crossings of a segment from
+/// triangles labelled `region` (a region, or any label a caller gives the
+/// outward triangles of several regions, e.g. their formation): the signed count of crossings of a segment from
 /// `s` to a point beyond `bounds` (the box of every triangle; exact
 /// `orient3d`), retried in another direction when it meets an edge or a
 /// vertex; `false` when `s` lies on the surface or every ray was
@@ -146,12 +150,12 @@ fn region_triangles(model: &Model, tris: &[(FaceId, [u32; 3])]) -> (Vec<[u32; 3]
 /// the `rstar` candidates, stay a thin column rather than a large part of
 /// the model.
 #[allow(clippy::too_many_arguments)] // the surface's parts, borrowed as built
-fn inside(
+pub(crate) fn inside<L: PartialEq>(
     s: DVec3,
-    region: RegionId,
+    region: L,
     pts: &[DVec3],
     tris: &[[u32; 3]],
-    regions: &[RegionId],
+    regions: &[L],
     tree: &RTree<Boxed>,
     bounds: (DVec3, DVec3),
     seed: u64,

@@ -87,6 +87,9 @@ pub enum Error {
     /// Exports.
     #[error(transparent)]
     Export(#[from] ExportError),
+    /// Remeshing (`crate::remesh`).
+    #[error(transparent)]
+    Remesh(#[from] crate::remesh::RemeshError),
 }
 
 impl From<ReadError> for Error {

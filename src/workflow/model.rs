@@ -248,6 +248,47 @@ impl Model {
         })
     }
 
+    /// The model with every face remeshed to edges of `cfg.edge`
+    /// ([`crate::remesh`]), every site that is inside its formation here
+    /// still inside it; recorded as an edit (`remesh L`), so the result is
+    /// no longer rebuilt from its sites. Meshes are dropped.
+    ///
+    /// ```
+    /// use terrane::{BuildOptions, Project};
+    /// let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/project.toml");
+    /// let model = Project::open(&path).unwrap().build(&BuildOptions::default()).unwrap();
+    /// let edge = (model.bounds().max - model.bounds().min).length() / 10.0;
+    /// let mut cfg = terrane::remesh::RemeshConfig::new(edge);
+    /// (cfg.rounds, cfg.refinements) = (2, 0);
+    /// match model.remesh(&cfg) {
+    ///     Ok((remeshed, report)) => {
+    ///         assert_eq!(remeshed.file().edits().len(), 1);
+    ///         assert_eq!(report.sites_outside, 0);
+    ///     }
+    ///     // A raw Voronoi boundary may be too rough for so few rounds.
+    ///     Err(e) => assert!(e.to_string().contains("not faithful")),
+    /// }
+    /// ```
+    pub fn remesh(
+        &self,
+        cfg: &crate::remesh::RemeshConfig,
+    ) -> Result<(Model, crate::remesh::RemeshReport), Error> {
+        let m = &self.file.model;
+        let o = m.geometry().origin;
+        let sites: Vec<(DVec3, crate::data::FormationId)> = self
+            .file
+            .sites
+            .iter()
+            .map(|s| (s.position - o, s.formation))
+            .collect();
+        let (out, report) = crate::remesh::remesh(m, &sites, cfg)?;
+        let file = self
+            .file
+            .clone()
+            .edited(out, format!("remesh {}", cfg.edge))?;
+        Ok((Model::from_file(file), report))
+    }
+
     /// The model the queries answer on: the stored boundary, or, when a
     /// fault is switched off, the view in which it no longer separates
     /// regions of one formation (computed once).

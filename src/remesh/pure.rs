@@ -1,0 +1,579 @@
+//! Isotropic remeshing of the whole boundary complex at once (Botsch &
+//! Kobbelt 2004, "A remeshing approach to multiresolution modeling"): in
+//! each round, split edges longer than 4/3 of the target, collapse edges
+//! shorter than 4/5 of it, flip edges toward valence 6 (4 on curves), and
+//! relax vertices tangentially, each projected back on the input.
+//!
+//! The complex is not a manifold: a curve edge has one triangle per sheet
+//! meeting there. Every operator keeps the classes of [`Class`]: a corner
+//! never moves, a curve vertex moves along its input curve and is split or
+//! collapsed only along it, a surface vertex moves on its input patch. So
+//! the curves are resampled along themselves and every triangle keeps its
+//! patch, which is what keeps the topology: the same regions on the same
+//! sides of the same sheets.
+//!
+//! Local validity: a collapse obeys the link condition (the common
+//! neighbours of its ends are the apexes of the triangles on it), merges
+//! no two curve edges, makes no edge longer than 4/3 of the target and
+//! turns no triangle over (a normal may turn by less than 90°); a flip
+//! keeps both new triangles within 90° of both old ones; a relaxation
+//! move that would turn a triangle over is not made.
+
+use super::extract::{edge_key, Boundary, Class};
+use super::reference::{Reference, Sizing};
+use glam::DVec3;
+use rayon::prelude::*;
+use std::collections::HashMap;
+
+/// The complex being remeshed.
+#[derive(Clone, Debug)]
+pub struct Work {
+    /// Vertex positions.
+    pub pos: Vec<DVec3>,
+    /// Vertex classes.
+    pub class: Vec<Class>,
+    /// Live vertices.
+    pub live: Vec<bool>,
+    /// Triangles (dead ones are not in `vtris`).
+    pub tris: Vec<[u32; 3]>,
+    /// Patch of each triangle.
+    pub tri_patch: Vec<u32>,
+    /// Live triangles.
+    pub alive: Vec<bool>,
+    /// Live triangles around each vertex.
+    pub vtris: Vec<Vec<u32>>,
+    /// Curve of the feature edges joining two corners.
+    pub corner_edges: HashMap<(u32, u32), u32>,
+}
+
+/// Counts of the operations of one remeshing.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Counts {
+    /// Edges split.
+    pub splits: usize,
+    /// Edges collapsed.
+    pub collapses: usize,
+    /// Edges flipped.
+    pub flips: usize,
+    /// Vertices moved by relaxation.
+    pub moves: usize,
+}
+
+/// Cosine of the largest turn of a triangle's normal an operation may
+/// cause (60°): more would let a fold start between neighbours that each
+/// turned less than a right angle.
+pub const TURN: f64 = 0.5;
+
+fn normal(p: [DVec3; 3]) -> DVec3 {
+    (p[1] - p[0]).cross(p[2] - p[0])
+}
+
+impl Work {
+    /// The complex of an extracted boundary.
+    pub fn new(b: &Boundary) -> Work {
+        let n = b.pos.len();
+        Work {
+            pos: b.pos.clone(),
+            class: b.class.clone(),
+            live: b.class.iter().map(|_| true).collect(),
+            tris: b.tris.clone(),
+            tri_patch: b.tri_patch.clone(),
+            alive: vec![true; b.tris.len()],
+            vtris: super::extract::vertex_triangles(n, &b.tris),
+            corner_edges: b.corner_edges.clone(),
+        }
+    }
+
+    fn corners(&self, t: u32) -> [DVec3; 3] {
+        self.tris[t as usize].map(|v| self.pos[v as usize])
+    }
+
+    /// Live triangles on edge `ab`.
+    pub fn edge_tris(&self, a: u32, b: u32) -> Vec<u32> {
+        self.vtris[a as usize]
+            .iter()
+            .copied()
+            .filter(|&t| self.tris[t as usize].contains(&b))
+            .collect()
+    }
+
+    /// Whether `ab` is a curve edge: not exactly two triangles of one patch.
+    pub fn is_feature(&self, a: u32, b: u32) -> bool {
+        let ts = self.edge_tris(a, b);
+        !(ts.len() == 2 && self.tri_patch[ts[0] as usize] == self.tri_patch[ts[1] as usize])
+    }
+
+    /// Neighbours of `v`, sorted.
+    pub fn nbrs(&self, v: u32) -> Vec<u32> {
+        let mut out: Vec<u32> = self.vtris[v as usize]
+            .iter()
+            .flat_map(|&t| self.tris[t as usize])
+            .filter(|&x| x != v)
+            .collect();
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+
+    /// Every live edge once, as sorted pairs.
+    pub fn edges(&self) -> Vec<(u32, u32)> {
+        let mut out: Vec<(u32, u32)> = self
+            .tris
+            .iter()
+            .zip(&self.alive)
+            .filter(|(_, &a)| a)
+            .flat_map(|(t, _)| [0, 1, 2].map(|k| edge_key(t[k], t[(k + 1) % 3])))
+            .collect();
+        out.par_sort_unstable();
+        out.dedup();
+        out
+    }
+
+    fn curve_of(&self, a: u32, b: u32) -> Option<u32> {
+        match (self.class[a as usize], self.class[b as usize]) {
+            (Class::Curve(c), _) | (_, Class::Curve(c)) => Some(c),
+            _ => self.corner_edges.get(&edge_key(a, b)).copied(),
+        }
+    }
+
+    fn project(&self, r: &Reference, class: Class, x: DVec3) -> DVec3 {
+        match class {
+            Class::Corner => x,
+            Class::Curve(c) => r.on_curve(c, x),
+            Class::Surface(p) => r.on_patch(p, x),
+        }
+    }
+
+    fn length(&self, s: &Sizing, a: u32, b: u32) -> (f64, f64) {
+        let (pa, pb) = (self.pos[a as usize], self.pos[b as usize]);
+        ((pa - pb).length(), s.at(0.5 * (pa + pb)))
+    }
+
+    fn add_tri(&mut self, t: [u32; 3], patch: u32) -> u32 {
+        let i = self.tris.len() as u32;
+        self.tris.push(t);
+        self.tri_patch.push(patch);
+        self.alive.push(true);
+        for v in t {
+            self.vtris[v as usize].push(i);
+        }
+        i
+    }
+
+    fn unhook(&mut self, v: u32, t: u32) {
+        let l = &mut self.vtris[v as usize];
+        if let Some(k) = l.iter().position(|&x| x == t) {
+            l.swap_remove(k);
+        }
+    }
+
+    /// Splits edge `ab` at its midpoint projected on the input (at the
+    /// midpoint itself if the projection would turn a triangle over).
+    /// Returns the new vertex, `None` for a curve edge of unknown curve.
+    pub fn split(&mut self, r: &Reference, a: u32, b: u32) -> Option<u32> {
+        let ts = self.edge_tris(a, b);
+        let feature =
+            !(ts.len() == 2 && self.tri_patch[ts[0] as usize] == self.tri_patch[ts[1] as usize]);
+        let class = if feature {
+            Class::Curve(self.curve_of(a, b)?)
+        } else {
+            Class::Surface(self.tri_patch[ts[0] as usize])
+        };
+        let mid = 0.5 * (self.pos[a as usize] + self.pos[b as usize]);
+        let m = self.pos.len() as u32;
+        self.pos.push(mid);
+        self.class.push(class);
+        self.live.push(true);
+        self.vtris.push(Vec::new());
+        let olds: Vec<DVec3> = ts.iter().map(|&t| normal(self.corners(t))).collect();
+        let mut made = Vec::with_capacity(2 * ts.len());
+        for &t in &ts {
+            let tri = self.tris[t as usize];
+            let mut first = tri;
+            let mut second = tri;
+            for k in 0..3 {
+                if tri[k] == b {
+                    first[k] = m;
+                }
+                if tri[k] == a {
+                    second[k] = m;
+                }
+            }
+            self.tris[t as usize] = first;
+            self.unhook(b, t);
+            self.vtris[m as usize].push(t);
+            let patch = self.tri_patch[t as usize];
+            let u = self.add_tri(second, patch);
+            made.push((t, u));
+        }
+        let p = self.project(r, class, mid);
+        self.pos[m as usize] = p;
+        let flipped = made.iter().zip(&olds).any(|(&(t, u), o)| {
+            [t, u]
+                .iter()
+                .any(|&x| o.length_squared() > 0.0 && normal(self.corners(x)).dot(*o) <= 0.0)
+        });
+        if flipped {
+            self.pos[m as usize] = mid;
+        }
+        Some(m)
+    }
+
+    /// Whether collapsing `a` into `b` is allowed (see the module docs).
+    fn can_collapse(&self, s: &Sizing, a: u32, b: u32) -> bool {
+        let (ca, cb) = (self.class[a as usize], self.class[b as usize]);
+        match ca {
+            Class::Corner => return false,
+            Class::Curve(c) => {
+                if !(cb == Class::Corner || cb == Class::Curve(c)) || !self.is_feature(a, b) {
+                    return false;
+                }
+            }
+            Class::Surface(_) => {}
+        }
+        let on = self.edge_tris(a, b);
+        let mut apex: Vec<u32> = on
+            .iter()
+            .flat_map(|&t| self.tris[t as usize])
+            .filter(|&x| x != a && x != b)
+            .collect();
+        apex.sort_unstable();
+        apex.dedup();
+        let na = self.nbrs(a);
+        let nb = self.nbrs(b);
+        let common: Vec<u32> = na
+            .iter()
+            .copied()
+            .filter(|x| nb.binary_search(x).is_ok() && *x != b)
+            .collect();
+        if common != apex {
+            return false;
+        }
+        if common
+            .iter()
+            .any(|&x| self.is_feature(a, x) && self.is_feature(b, x))
+        {
+            return false;
+        }
+        let pb = self.pos[b as usize];
+        for &x in &na {
+            if x == b {
+                continue;
+            }
+            let px = self.pos[x as usize];
+            if (pb - px).length() > 4.0 / 3.0 * s.at(0.5 * (pb + px)) {
+                return false;
+            }
+        }
+        let tiny = 1e-12 * s.at(pb).powi(2);
+        let mut sets: Vec<[u32; 3]> = Vec::new();
+        for &t in &self.vtris[a as usize] {
+            let tri = self.tris[t as usize];
+            if tri.contains(&b) {
+                continue;
+            }
+            let old = normal(self.corners(t));
+            let moved = tri.map(|v| if v == a { pb } else { self.pos[v as usize] });
+            let new = normal(moved);
+            if new.length() <= tiny {
+                return false;
+            }
+            if old.length() > tiny && new.dot(old) <= TURN * new.length() * old.length() {
+                return false;
+            }
+            let mut key = tri.map(|v| if v == a { b } else { v });
+            key.sort_unstable();
+            sets.push(key);
+        }
+        // No triangle may be made twice.
+        for &t in &self.vtris[b as usize] {
+            let mut key = self.tris[t as usize];
+            if key.contains(&a) {
+                continue;
+            }
+            key.sort_unstable();
+            if sets.contains(&key) {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// Collapses `a` into `b`.
+    fn collapse(&mut self, a: u32, b: u32) {
+        if let (Class::Curve(c), Class::Corner) = (self.class[a as usize], self.class[b as usize]) {
+            // The curve edge from `a` to a corner becomes one between two
+            // corners: remember its curve.
+            for x in self.nbrs(a) {
+                if x != b && self.class[x as usize] == Class::Corner && self.is_feature(a, x) {
+                    self.corner_edges.insert(edge_key(b, x), c);
+                }
+            }
+        }
+        let around = std::mem::take(&mut self.vtris[a as usize]);
+        for t in around {
+            let tri = self.tris[t as usize];
+            if tri.contains(&b) {
+                self.alive[t as usize] = false;
+                for v in tri {
+                    if v != a {
+                        self.unhook(v, t);
+                    }
+                }
+            } else {
+                self.tris[t as usize] = tri.map(|v| if v == a { b } else { v });
+                self.vtris[b as usize].push(t);
+            }
+        }
+        self.live[a as usize] = false;
+    }
+
+    fn valence_in(&self, v: u32, patch: u32) -> i64 {
+        let mut n: Vec<u32> = self.vtris[v as usize]
+            .iter()
+            .filter(|&&t| self.tri_patch[t as usize] == patch)
+            .flat_map(|&t| self.tris[t as usize])
+            .filter(|&x| x != v)
+            .collect();
+        n.sort_unstable();
+        n.dedup();
+        n.len() as i64
+    }
+
+    fn ideal(&self, v: u32) -> i64 {
+        match self.class[v as usize] {
+            Class::Surface(_) => 6,
+            _ => 4,
+        }
+    }
+
+    /// Flips edge `ab` if that brings its four vertices' valences nearer
+    /// their ideal and keeps the geometry (see the module docs).
+    fn try_flip(&mut self, a: u32, b: u32) -> bool {
+        let ts = self.edge_tris(a, b);
+        if ts.len() != 2 || self.tri_patch[ts[0] as usize] != self.tri_patch[ts[1] as usize] {
+            return false;
+        }
+        let patch = self.tri_patch[ts[0] as usize];
+        // Orient: t0 = (a, b, c), t1 = (b, a, d).
+        let (mut t0, mut t1) = (ts[0], ts[1]);
+        let apex = |t: u32, from: u32, to: u32| -> Option<u32> {
+            let tr = self.tris[t as usize];
+            (0..3)
+                .find(|&k| tr[k] == from && tr[(k + 1) % 3] == to)
+                .map(|k| tr[(k + 2) % 3])
+        };
+        if apex(t0, a, b).is_none() {
+            std::mem::swap(&mut t0, &mut t1);
+        }
+        let (Some(c), Some(d)) = (apex(t0, a, b), apex(t1, b, a)) else {
+            return false;
+        };
+        if c == d || self.nbrs(c).binary_search(&d).is_ok() {
+            return false;
+        }
+        let dev = |v: u32, val: i64| (val - self.ideal(v)).abs();
+        let (va, vb, vc, vd) = (
+            self.valence_in(a, patch),
+            self.valence_in(b, patch),
+            self.valence_in(c, patch),
+            self.valence_in(d, patch),
+        );
+        let before = dev(a, va) + dev(b, vb) + dev(c, vc) + dev(d, vd);
+        let after = dev(a, va - 1) + dev(b, vb - 1) + dev(c, vc + 1) + dev(d, vd + 1);
+        if after >= before {
+            return false;
+        }
+        let p = |v: u32| self.pos[v as usize];
+        let (o0, o1) = (normal(self.corners(t0)), normal(self.corners(t1)));
+        let (n0, n1) = (normal([p(a), p(d), p(c)]), normal([p(d), p(b), p(c)]));
+        let tiny = 1e-12 * (p(a) - p(b)).length_squared();
+        if n0.length() <= tiny || n1.length() <= tiny {
+            return false;
+        }
+        let turned = |n: DVec3, o: DVec3| n.dot(o) <= TURN * n.length() * o.length();
+        if [n0, n1]
+            .iter()
+            .any(|&n| [o0, o1].iter().any(|&o| o.length() > tiny && turned(n, o)))
+            || turned(n0, n1)
+        {
+            return false;
+        }
+        self.unhook(b, t0);
+        self.unhook(a, t1);
+        self.tris[t0 as usize] = [a, d, c];
+        self.tris[t1 as usize] = [d, b, c];
+        self.vtris[d as usize].push(t0);
+        self.vtris[c as usize].push(t1);
+        true
+    }
+
+    /// The relaxed position of `v`: the area-weighted centroid of its
+    /// ring moved in its tangent plane and projected on its patch, or the
+    /// midpoint of its two curve neighbours projected on its curve.
+    fn relaxed(&self, r: &Reference, v: u32) -> Option<DVec3> {
+        let p = self.pos[v as usize];
+        match self.class[v as usize] {
+            Class::Corner => None,
+            Class::Curve(c) => {
+                let along: Vec<u32> = self
+                    .nbrs(v)
+                    .into_iter()
+                    .filter(|&x| self.is_feature(v, x))
+                    .collect();
+                let [x, y] = along[..] else {
+                    return None;
+                };
+                let q = 0.5 * (self.pos[x as usize] + self.pos[y as usize]);
+                Some(r.on_curve(c, q))
+            }
+            Class::Surface(patch) => {
+                let (mut sum, mut area, mut n) = (DVec3::ZERO, 0.0, DVec3::ZERO);
+                for &t in &self.vtris[v as usize] {
+                    let c = self.corners(t);
+                    let nt = normal(c);
+                    let a = 0.5 * nt.length();
+                    sum += a * (c[0] + c[1] + c[2]) / 3.0;
+                    area += a;
+                    n += nt;
+                }
+                if area <= 0.0 || n.length_squared() == 0.0 {
+                    return None;
+                }
+                let n = n.normalize();
+                let d = sum / area - p;
+                Some(r.on_patch(patch, p + d - n * d.dot(n)))
+            }
+        }
+    }
+
+    fn move_keeps_orientation(&self, v: u32, q: DVec3) -> bool {
+        self.vtris[v as usize].iter().all(|&t| {
+            let c = self.corners(t);
+            let old = normal(c);
+            let moved =
+                self.tris[t as usize].map(|x| if x == v { q } else { self.pos[x as usize] });
+            let new = normal(moved);
+            let tiny = 1e-14 * old.length().max(new.length());
+            new.length() > tiny
+                && (old.length() <= tiny || new.dot(old) > TURN * new.length() * old.length())
+        })
+    }
+
+    /// One round of split, collapse, flip and relaxation.
+    pub fn round(&mut self, r: &Reference, s: &Sizing, counts: &mut Counts) {
+        // Split, longest first, until none is long (a split's halves may
+        // still be long: repeat).
+        for _ in 0..8 {
+            let mut long: Vec<(f64, u32, u32)> = self
+                .edges()
+                .into_iter()
+                .filter_map(|(a, b)| {
+                    let (l, t) = self.length(s, a, b);
+                    (l > 4.0 / 3.0 * t).then_some((l / t, a, b))
+                })
+                .collect();
+            if long.is_empty() {
+                break;
+            }
+            long.sort_by(|x, y| y.0.total_cmp(&x.0).then((x.1, x.2).cmp(&(y.1, y.2))));
+            for (_, a, b) in long {
+                if self.edge_tris(a, b).is_empty() {
+                    continue;
+                }
+                if self.split(r, a, b).is_some() {
+                    counts.splits += 1;
+                }
+            }
+        }
+        // Collapse, shortest first.
+        let mut short: Vec<(f64, u32, u32)> = self
+            .edges()
+            .into_iter()
+            .filter_map(|(a, b)| {
+                let (l, t) = self.length(s, a, b);
+                (l < 0.8 * t).then_some((l / t, a, b))
+            })
+            .collect();
+        short.sort_by(|x, y| x.0.total_cmp(&y.0).then((x.1, x.2).cmp(&(y.1, y.2))));
+        for (_, a, b) in short {
+            if !self.live[a as usize] || !self.live[b as usize] || self.edge_tris(a, b).is_empty() {
+                continue;
+            }
+            let (l, t) = self.length(s, a, b);
+            if l >= 0.8 * t {
+                continue;
+            }
+            // Remove the freer end (a surface vertex before a curve one).
+            let (x, y) = if self.class[a as usize] >= self.class[b as usize] {
+                (a, b)
+            } else {
+                (b, a)
+            };
+            if self.can_collapse(s, x, y) {
+                self.collapse(x, y);
+                counts.collapses += 1;
+            } else if self.can_collapse(s, y, x) {
+                self.collapse(y, x);
+                counts.collapses += 1;
+            }
+        }
+        // Flip toward ideal valence.
+        for (a, b) in self.edges() {
+            if !self.edge_tris(a, b).is_empty() && self.try_flip(a, b) {
+                counts.flips += 1;
+            }
+        }
+        // Tangential relaxation: targets in parallel, moves checked one by
+        // one against the current positions.
+        for _ in 0..2 {
+            let targets: Vec<(u32, DVec3)> = (0..self.pos.len() as u32)
+                .into_par_iter()
+                .filter(|&v| self.live[v as usize] && !self.vtris[v as usize].is_empty())
+                .filter_map(|v| self.relaxed(r, v).map(|q| (v, q)))
+                .collect();
+            for (v, q) in targets {
+                if self.move_keeps_orientation(v, q) {
+                    self.pos[v as usize] = q;
+                    counts.moves += 1;
+                }
+            }
+        }
+    }
+
+    /// The live triangles, their patches, and positions renumbered to the
+    /// live vertices used.
+    pub fn compacted(&self) -> (Vec<DVec3>, Vec<[u32; 3]>, Vec<u32>, Vec<Class>) {
+        let mut index = vec![u32::MAX; self.pos.len()];
+        let mut pos = Vec::new();
+        let mut class = Vec::new();
+        let mut tris = Vec::new();
+        let mut patch = Vec::new();
+        for (i, t) in self.tris.iter().enumerate() {
+            if !self.alive[i] {
+                continue;
+            }
+            let mapped = t.map(|v| {
+                if index[v as usize] == u32::MAX {
+                    index[v as usize] = pos.len() as u32;
+                    pos.push(self.pos[v as usize]);
+                    class.push(self.class[v as usize]);
+                }
+                index[v as usize]
+            });
+            tris.push(mapped);
+            patch.push(self.tri_patch[i]);
+        }
+        (pos, tris, patch, class)
+    }
+}
+
+/// Remeshes boundary `b` by `rounds` rounds of [`Work::round`].
+pub fn remesh(b: &Boundary, r: &Reference, s: &Sizing, rounds: usize) -> (Work, Counts) {
+    let mut w = Work::new(b);
+    let mut counts = Counts::default();
+    for _ in 0..rounds {
+        w.round(r, s, &mut counts);
+    }
+    (w, counts)
+}

@@ -1,0 +1,226 @@
+//! Remeshing (issue 17, part 1) judged against independent answers: the
+//! exact volumes of planar boxes, the corners and region pairs of the
+//! input, the sites of the `tests/data` project inside their formations.
+
+use std::collections::BTreeSet;
+
+use glam::DVec3;
+use terrane::remesh::{remesh, RemeshConfig};
+use terrane::topology::{Model, RegionId};
+
+/// The ordered region pairs of the faces, and the face kinds per pair.
+fn pairs(m: &Model) -> BTreeSet<(String, String, String)> {
+    m.topology()
+        .faces()
+        .map(|f| {
+            let (a, b) = m.topology().face_regions(f);
+            (
+                format!("{a:?}"),
+                format!("{b:?}"),
+                format!("{:?}", m.attributes().face_kind.get(f)),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn stacked_boxes_remesh_to_the_target_with_exact_volumes() {
+    let (m, [a, b]) = terrane::mesh::testing::stacked_boxes();
+    let (out, rep) = remesh(&m, &[], &RemeshConfig::new(0.2)).unwrap();
+    out.validate().unwrap();
+    assert_eq!(pairs(&out), pairs(&m));
+    // Planar faces: vertices projected on them stay on them, so the
+    // volumes are the boxes' (1 each), to rounding.
+    for r in [a, b] {
+        assert!(
+            (out.region_volume(r).unwrap() - 1.0).abs() < 1e-12,
+            "{rep:?}"
+        );
+    }
+    // Every box corner is still a vertex.
+    let pts: Vec<DVec3> = out
+        .topology()
+        .vertices()
+        .filter_map(|v| out.position(v))
+        .collect();
+    for x in [0.0, 1.0] {
+        for y in [0.0, 1.0] {
+            for z in [0.0, 1.0, 2.0] {
+                assert!(pts.contains(&DVec3::new(x, y, z)), "corner {x} {y} {z}");
+            }
+        }
+    }
+    // 10 unit squares of box faces + 1 contact, at 0.2 m edges: about
+    // 11 / (0.2² √3/4) ≈ 635 triangles.
+    assert!(rep.triangles > 400 && rep.triangles < 900, "{rep:?}");
+    assert!(rep.in_band > 0.8, "{rep:?}");
+    assert!(
+        rep.edge_lengths[1] > 0.8 * 0.2 && rep.edge_lengths[1] < 4.0 / 3.0 * 0.2,
+        "{rep:?}"
+    );
+}
+
+/// A sphere of radius `r` (an octahedron subdivided `k` times, vertices
+/// on the sphere) inside the cube [-1, 1]³: region `a` (formation 0)
+/// inside the sphere, `b` (formation 1) between it and the cube.
+fn sphere_in_cube(r: f64, k: usize) -> (Model, RegionId, RegionId) {
+    let mut pts = vec![
+        DVec3::X,
+        -DVec3::X,
+        DVec3::Y,
+        -DVec3::Y,
+        DVec3::Z,
+        -DVec3::Z,
+    ];
+    let mut tris: Vec<[usize; 3]> = vec![
+        [0, 2, 4],
+        [2, 1, 4],
+        [1, 3, 4],
+        [3, 0, 4],
+        [2, 0, 5],
+        [1, 2, 5],
+        [3, 1, 5],
+        [0, 3, 5],
+    ];
+    for _ in 0..k {
+        let mut mid = std::collections::HashMap::new();
+        let mut next = Vec::new();
+        for t in &tris {
+            let mut m = [0; 3];
+            for e in 0..3 {
+                let (a, b) = (t[e].min(t[(e + 1) % 3]), t[e].max(t[(e + 1) % 3]));
+                m[e] = *mid.entry((a, b)).or_insert_with(|| {
+                    pts.push((pts[a] + pts[b]).normalize());
+                    pts.len() - 1
+                });
+            }
+            next.extend([
+                [t[0], m[0], m[2]],
+                [m[0], t[1], m[1]],
+                [m[2], m[1], t[2]],
+                [m[0], m[1], m[2]],
+            ]);
+        }
+        tris = next;
+    }
+    let mut m = Model::new();
+    let a = m.add_region(Some(terrane::data::FormationId(0)));
+    let b = m.add_region(Some(terrane::data::FormationId(1)));
+    let vs: Vec<_> = pts.iter().map(|&p| m.add_vertex(p * r)).collect();
+    for t in &tris {
+        m.add_face(&[vs[t[0]], vs[t[1]], vs[t[2]]], b, a).unwrap();
+    }
+    let c: Vec<_> = (0..8)
+        .map(|i| {
+            let s = |bit: usize| if i & bit != 0 { 1.0 } else { -1.0 };
+            m.add_vertex(DVec3::new(s(1), s(2), s(4)))
+        })
+        .collect();
+    // Cube sides, normals out (into the exterior, their front).
+    for q in [
+        [0, 4, 6, 2],
+        [1, 3, 7, 5],
+        [0, 1, 5, 4],
+        [2, 6, 7, 3],
+        [0, 2, 3, 1],
+        [4, 5, 7, 6],
+    ] {
+        m.add_face(&q.map(|i| c[i]), RegionId::EXTERIOR, b).unwrap();
+    }
+    m.validate().unwrap();
+    assert!((m.region_volume(b).unwrap() + m.region_volume(a).unwrap() - 8.0).abs() < 1e-12);
+    (m, a, b)
+}
+
+#[test]
+fn a_sphere_remeshes_onto_its_input_and_keeps_its_volume_and_sites() {
+    let r = 0.6;
+    let (m, a, b) = sphere_in_cube(r, 5);
+    let sites = [
+        (DVec3::ZERO, terrane::data::FormationId(0)),
+        (DVec3::new(0.0, 0.0, 0.59), terrane::data::FormationId(0)),
+        (DVec3::splat(0.9), terrane::data::FormationId(1)),
+        (DVec3::new(0.0, 0.0, 0.61), terrane::data::FormationId(1)),
+    ];
+    let cfg = RemeshConfig::new(0.1);
+    let (out, rep) = remesh(&m, &sites, &cfg).unwrap();
+    out.validate().unwrap();
+    assert_eq!(pairs(&out), pairs(&m));
+    assert_eq!((rep.sites_tested, rep.sites_outside), (4, 0));
+    assert!(rep.hausdorff <= cfg.tolerance, "{rep:?}");
+    // The input's vertices are on the sphere and its triangles within the
+    // sagitta of their longest edge of it: every remeshed vertex lies
+    // between the two spheres (closed form, not the input's own mesh).
+    let longest = 2.0 * r * (std::f64::consts::PI / 64.0).sin() * 1.5;
+    // A triangle inscribed in the sphere has circumradius at most l/√3.
+    let sagitta = r - (r * r - longest * longest / 3.0).sqrt();
+    for v in out.topology().vertices() {
+        let p = out.position(v).unwrap();
+        if p.abs().max_element() < 1.0 {
+            let d = p.length();
+            assert!(d <= r + 1e-12 && d >= r - sagitta - 1e-12, "{p} at {d}");
+        }
+    }
+    // Volumes: the cube is planar and exact; the sphere moves by at most
+    // the sampled distance over its area.
+    let vin = m.region_volume(a).unwrap();
+    let vout = out.region_volume(a).unwrap();
+    let area = 4.0 * std::f64::consts::PI * r * r;
+    assert!(
+        (vout - vin).abs() <= area * rep.hausdorff.max(1e-12),
+        "{vin} {vout} {rep:?}"
+    );
+    let (va, vb) = (out.region_volume(a).unwrap(), out.region_volume(b).unwrap());
+    assert!((va + vb - 8.0).abs() < 1e-9, "{va} + {vb} {rep:?}");
+    // At 0.1 edges the sphere (area 4.52) is ~1 000 triangles and the cube
+    // (area 24) ~5 500, far fewer than the 8·4⁵ = 8 192 of the input.
+    assert!(rep.triangles < 9000 && rep.triangles > 3000, "{rep:?}");
+    assert!(rep.in_band > 0.7, "{rep:?}");
+}
+
+#[test]
+fn an_impossible_tolerance_is_refused_not_returned() {
+    let (m, _, _) = sphere_in_cube(0.6, 3);
+    let mut cfg = RemeshConfig::new(0.3);
+    cfg.tolerance = 1e-9;
+    cfg.refinements = 0;
+    let e = remesh(&m, &[], &cfg).unwrap_err();
+    assert!(e.to_string().contains("not faithful"), "{e}");
+    let e = remesh(&m, &[], &RemeshConfig::new(-1.0)).unwrap_err();
+    assert!(e.to_string().contains("positive"), "{e}");
+    let e = remesh(&m, &[], &RemeshConfig::new(1e-6)).unwrap_err();
+    assert!(e.to_string().contains("triangles"), "{e}");
+}
+
+/// Both back ends on the sphere: the same region pairs, edges in the same
+/// band around the target, the same sites inside.
+#[cfg(not(feature = "pure-rust"))]
+#[test]
+fn native_and_pure_remesh_the_sphere_alike() {
+    use terrane::remesh::RemeshBackend;
+    let (m, _, _) = sphere_in_cube(0.6, 5);
+    let sites = [(DVec3::ZERO, terrane::data::FormationId(0))];
+    let mut cfg = RemeshConfig::new(0.1);
+    let (pure, rp) = remesh(&m, &sites, &cfg).unwrap();
+    cfg.backend = RemeshBackend::Native;
+    let (native, rn) = remesh(&m, &sites, &cfg).unwrap();
+    native.validate().unwrap();
+    assert_eq!(pairs(&native), pairs(&pure));
+    assert_eq!(rn.sites_outside, 0);
+    assert!(rn.hausdorff <= cfg.tolerance, "{rn:?}");
+    for r in [&rp, &rn] {
+        assert!(
+            r.edge_lengths[1] > 0.6 * 0.1 && r.edge_lengths[1] < 4.0 / 3.0 * 0.1,
+            "{r:?}"
+        );
+    }
+    let ratio = rn.triangles as f64 / rp.triangles as f64;
+    assert!(
+        ratio > 0.6 && ratio < 1.6,
+        "{} vs {}",
+        rn.triangles,
+        rp.triangles
+    );
+    // CGAL remeshed the patches (none left pure).
+    assert_eq!(rn.pure_patches, 0, "{rn:?}");
+}
