@@ -8,12 +8,14 @@ use glam::DVec3;
 use terrane::remesh::{remesh, RemeshConfig};
 use terrane::topology::{Model, RegionId};
 
-/// The ordered region pairs of the faces, and the face kinds per pair.
+/// The region pairs of the faces (a face's two sides, in either order:
+/// which side a face is stored from is not topology) with their kinds.
 fn pairs(m: &Model) -> BTreeSet<(String, String, String)> {
     m.topology()
         .faces()
         .map(|f| {
             let (a, b) = m.topology().face_regions(f);
+            let (a, b) = (a.min(b), a.max(b));
             (
                 format!("{a:?}"),
                 format!("{b:?}"),

@@ -122,7 +122,12 @@ impl Boundary {
             if loops.is_empty() {
                 continue;
             }
+            // One interface is one patch whichever way its faces are
+            // stored: the key has the smaller region in front, and the
+            // triangles of a face stored the other way are turned over.
             let (front, back) = t.face_regions(f);
+            let turned = front > back;
+            let (front, back) = if turned { (back, front) } else { (front, back) };
             let on_box = front == RegionId::EXTERIOR || back == RegionId::EXTERIOR;
             let key = PatchKey {
                 front,
@@ -142,7 +147,11 @@ impl Boundary {
             };
             for tri in fan {
                 if tri[0] != tri[1] && tri[1] != tri[2] && tri[0] != tri[2] {
-                    tris.push(tri);
+                    tris.push(if turned {
+                        [tri[0], tri[2], tri[1]]
+                    } else {
+                        tri
+                    });
                     keys.push(key);
                 }
             }
