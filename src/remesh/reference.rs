@@ -218,7 +218,24 @@ mod tests {
             }],
         );
         assert_eq!(s.at(DVec3::new(0.5, 0.0, 0.0)), 2.0);
-        assert_eq!(s.at(DVec3::new(3.0, 0.0, 0.0)), 3.0);
+        // 2 past the ball's radius: the ball's length plus the grade.
+        assert_eq!(s.at(DVec3::new(3.0, 0.0, 0.0)), 2.0 + 2.0 * Sizing::GRADE);
         assert_eq!(s.at(DVec3::new(100.0, 0.0, 0.0)), 10.0);
+        // Two balls: the nearer, shorter one rules; refine skips a ball
+        // the field already covers.
+        let mut s = s;
+        assert!(!s.refine(Refinement {
+            centre: DVec3::new(0.2, 0.0, 0.0),
+            radius: 0.1,
+            length: 3.0,
+        }));
+        assert!(s.refine(Refinement {
+            centre: DVec3::new(50.0, 0.0, 0.0),
+            radius: 1.0,
+            length: 1.0,
+        }));
+        let s = s.rebuilt();
+        assert_eq!(s.at(DVec3::new(50.0, 0.0, 0.0)), 1.0);
+        assert_eq!(s.at(DVec3::new(0.0, 0.0, 0.0)), 2.0);
     }
 }
