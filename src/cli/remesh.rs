@@ -23,7 +23,7 @@ pub struct RemeshArgs {
     /// Back end: `pure` (Rust) or `native` (CGAL's isotropic_remeshing
     /// inside the patches; default builds only).
     #[arg(long = "remesh-backend", default_value = "pure", value_name = "NAME")]
-    pub backend: String,
+    pub remesh_backend: String,
 }
 
 impl RemeshArgs {
@@ -44,7 +44,7 @@ impl RemeshArgs {
             }
             cfg.tolerance = t;
         }
-        cfg.backend = match self.backend.as_str() {
+        cfg.backend = match self.remesh_backend.as_str() {
             "pure" => RemeshBackend::Pure,
             "native" => RemeshBackend::Native,
             other => {
