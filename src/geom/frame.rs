@@ -146,7 +146,8 @@ pub fn point_triangle_distance(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> f64 {
 
 /// The point of triangle `abc` nearest to `p` (Ericson, Real-Time
 /// Collision Detection, §5.1.5: the Voronoi region of the triangle's
-/// vertices, edges or inside that holds `p`).
+/// vertices, edges or inside that holds `p`); not finite for a degenerate
+/// triangle whose inside would hold it.
 ///
 /// ```
 /// use terrane::geom::closest_point_on_triangle;
@@ -185,13 +186,11 @@ pub fn closest_point_on_triangle(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> DVec
         let t = (d4 - d3) / ((d4 - d3) + (d5 - d6));
         return b + (c - b) * t;
     }
-    let denom = va + vb + vc;
-    if denom.abs() < f64::MIN_POSITIVE {
-        // A degenerate triangle that no vertex or edge region claimed
-        // (all three corners on one point): that point.
-        return a;
-    }
-    let (v, w) = (vb / denom, vc / denom);
+    // The arithmetic of the distance function this replaced, bit for bit
+    // (sites are kept or left out by comparing distances): a degenerate
+    // triangle that no vertex or edge region claimed gives NaN.
+    let denom = 1.0 / (va + vb + vc);
+    let (v, w) = (vb * denom, vc * denom);
     a + ab * v + ac * w
 }
 

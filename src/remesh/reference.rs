@@ -36,6 +36,10 @@ fn nearest(tree: &RTree<Boxed>, p: DVec3, closest: impl Fn(u32) -> DVec3) -> Opt
             }
         }
         let q = closest(item.data);
+        if !q.is_finite() {
+            // A degenerate input triangle: its edges are its neighbours'.
+            continue;
+        }
         let e = (q - p).length_squared();
         if best.is_none_or(|(b, _)| e < b) {
             best = Some((e, q));
