@@ -83,3 +83,19 @@ pub(crate) fn check_triangles(n: usize, triangles: &[u32]) -> Result<Vec<[u32; 3
     }
     Ok(faces)
 }
+
+/// Indices fit `u32` and every coordinate is finite.
+pub(crate) fn check_points(points: &[glam::DVec3]) -> Result<(), NativeError> {
+    if u32::try_from(points.len()).is_err() {
+        return Err(NativeError::InvalidInput(format!(
+            "{} vertices exceed the u32 index range",
+            points.len()
+        )));
+    }
+    if let Some((i, p)) = points.iter().enumerate().find(|(_, p)| !p.is_finite()) {
+        return Err(NativeError::InvalidInput(format!(
+            "vertex {i} has a non-finite coordinate ({p}); remove or fix it"
+        )));
+    }
+    Ok(())
+}

@@ -130,17 +130,7 @@ pub fn decimate(
 /// most one triangle: OpenMesh's halfedge structure cannot hold a surface
 /// that is non-manifold at an edge or inconsistently oriented.
 fn check_faces(points: &[DVec3], triangles: &[u32]) -> Result<Vec<[u32; 3]>, NativeError> {
-    if u32::try_from(points.len()).is_err() {
-        return Err(NativeError::InvalidInput(format!(
-            "{} vertices exceed the u32 index range",
-            points.len()
-        )));
-    }
-    if let Some((i, p)) = points.iter().enumerate().find(|(_, p)| !p.is_finite()) {
-        return Err(NativeError::InvalidInput(format!(
-            "vertex {i} has a non-finite coordinate ({p}); remove or fix it"
-        )));
-    }
+    super::check_points(points)?;
     let faces = super::check_triangles(points.len(), triangles)?;
     let mut edges: HashMap<(u32, u32), usize> = HashMap::with_capacity(triangles.len());
     for (t, f) in faces.iter().enumerate() {

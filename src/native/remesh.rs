@@ -119,7 +119,7 @@ pub fn remesh_patch(
     iterations: u32,
 ) -> Result<RemeshedPatch, NativeError> {
     let points = points_from_xyz(xyz)?;
-    check_points(&points)?;
+    super::check_points(&points)?;
     if !(target.is_finite() && target > 0.0) {
         return Err(NativeError::InvalidInput(format!(
             "the target edge length must be finite and positive, got {target}"
@@ -155,22 +155,6 @@ pub fn remesh_patch(
         triangles: out.triangles,
         input,
     })
-}
-
-/// Indices fit `u32` and every coordinate is finite.
-fn check_points(points: &[DVec3]) -> Result<(), NativeError> {
-    if u32::try_from(points.len()).is_err() {
-        return Err(NativeError::InvalidInput(format!(
-            "{} vertices exceed the u32 index range",
-            points.len()
-        )));
-    }
-    if let Some((i, p)) = points.iter().enumerate().find(|(_, p)| !p.is_finite()) {
-        return Err(NativeError::InvalidInput(format!(
-            "vertex {i} has a non-finite coordinate ({p}); remove or fix it"
-        )));
-    }
-    Ok(())
 }
 
 /// Every fixed vertex exists and is a corner of some triangle (a vertex of
@@ -598,23 +582,5 @@ mod tests {
             .err()
             .expect("border edges longer than 4/3 of the target");
         assert!(err.what().contains("border edge"), "{}", err.what());
-    }
-
-    /// Timing of a 100 x 100 grid (20 000 triangles) remeshed to 0.05:
-    /// `cargo test --lib native::remesh -- --ignored --nocapture`.
-    #[test]
-    #[ignore]
-    fn time_a_large_grid() {
-        let (xyz, tris) = grid(100, 1.0, DVec3::ZERO);
-        for iterations in [1, 3, 5] {
-            let start = std::time::Instant::now();
-            let out = remesh_patch(&xyz, &tris, &[], 0.05, iterations).unwrap();
-            println!(
-                "100 x 100 grid ({} triangles) -> {} triangles, {iterations} iterations: {:.3} s",
-                tris.len() / 3,
-                out.triangles.len() / 3,
-                start.elapsed().as_secs_f64()
-            );
-        }
     }
 }
