@@ -180,14 +180,29 @@ fn a_sphere_remeshes_onto_its_input_and_keeps_its_volume_and_sites() {
     assert!(rep.in_band > 0.7, "{rep:?}");
 }
 
+/// A tolerance no coarser boundary can meet: every operation that would
+/// leave the input is refused as it is made, so what comes back is the
+/// input's surface (within the tolerance) with no edge collapsed, and its
+/// volumes.
 #[test]
-fn an_impossible_tolerance_is_refused_not_returned() {
+fn an_impossible_tolerance_keeps_the_input_surface() {
     let (m, _, _) = sphere_in_cube(0.6, 3);
     let mut cfg = RemeshConfig::new(0.3);
     cfg.tolerance = 1e-9;
     cfg.refinements = 0;
-    let e = remesh(&m, &[], &cfg).unwrap_err();
-    assert!(e.to_string().contains("not faithful"), "{e}");
+    let (out, rep) = remesh(&m, &[], &cfg).unwrap();
+    out.validate().unwrap();
+    assert!(rep.hausdorff <= 1e-9, "{rep:?}");
+    // Every collapse on the sphere would move the surface by far more.
+    assert_eq!(rep.counts.collapses, 0, "{rep:?}");
+    for v in &rep.volumes {
+        assert!((v.after - v.before).abs() < 1e-12 * v.before, "{rep:?}");
+    }
+}
+
+#[test]
+fn bad_requests_are_refused() {
+    let (m, _, _) = sphere_in_cube(0.6, 3);
     let e = remesh(&m, &[], &RemeshConfig::new(-1.0)).unwrap_err();
     assert!(e.to_string().contains("positive"), "{e}");
     let e = remesh(&m, &[], &RemeshConfig::new(1e-6)).unwrap_err();
@@ -225,4 +240,48 @@ fn native_and_pure_remesh_the_sphere_alike() {
     );
     // CGAL remeshed the patches (none left pure).
     assert_eq!(rn.pure_patches, 0, "{rn:?}");
+}
+
+/// The `tests/data` project's raw Voronoi boundary (steps of a site
+/// spacing, curves and corners centimetres apart, dangling faults) remeshes
+/// to a diagonal/40 edge: the result validates, has the same region pairs,
+/// meets no triangle improperly (counted by the smoothing's independent
+/// measure), stays within the tolerance, and every site located in its
+/// formation in the input (by the point locator, not the remesher's ray
+/// parity) is located in it in the result.
+#[test]
+fn the_project_boundary_remeshes_faithfully() {
+    let project = terrane::Project::open(std::path::Path::new("tests/data/project.toml")).unwrap();
+    let model = project.build(&terrane::BuildOptions::default()).unwrap();
+    let b = model.bounds();
+    let edge = (b.max - b.min).length() / 40.0;
+    let (out, rep) = model.remesh(&RemeshConfig::new(edge)).unwrap();
+    let (m0, m1) = (model.topology(), out.topology());
+    m1.validate().unwrap();
+    assert_eq!(pairs(m0), pairs(m1));
+    assert!(rep.hausdorff <= edge / 4.0, "{rep:?}");
+    assert!(rep.triangles * 4 < rep.input_triangles, "{rep:?}");
+    let tris = terrane::smooth::measure::triangles(m1);
+    let mut pts = vec![DVec3::ZERO; m1.topology().vertex_slots()];
+    for v in m1.topology().vertices() {
+        pts[v.index()] = m1.position(v).unwrap();
+    }
+    let flat: Vec<[u32; 3]> = tris.iter().map(|x| x.1).collect();
+    assert_eq!(terrane::smooth::measure::self_intersections(&pts, &flat), 0);
+    let sites: Vec<_> = model.file().sites().to_vec();
+    let at: Vec<DVec3> = sites.iter().map(|s| s.position).collect();
+    let (before, after) = (model.locate(&at).unwrap(), out.locate(&at).unwrap());
+    let mut kept = 0;
+    for ((s, x), y) in sites.iter().zip(&before).zip(&after) {
+        if x.and_then(|l| l.formation) == Some(s.formation) {
+            kept += 1;
+            assert_eq!(
+                y.and_then(|l| l.formation),
+                Some(s.formation),
+                "{:?}",
+                s.position
+            );
+        }
+    }
+    assert!(kept > sites.len() / 2, "{kept} of {}", sites.len());
 }

@@ -171,9 +171,41 @@ fn segment_meets_triangle(p: DVec3, q: DVec3, a: DVec3, b: DVec3, c: DVec3) -> b
 /// assert!(triangles_meet_improperly(&p, [0, 1, 2], [3, 4, 5]));
 /// ```
 pub fn triangles_meet_improperly(pts: &[DVec3], t: [u32; 3], u: [u32; 3]) -> bool {
-    let shared: Vec<u32> = t.iter().copied().filter(|v| u.contains(v)).collect();
+    let mut shared = [0u32; 3];
+    let mut n = 0;
+    for v in t {
+        if u.contains(&v) {
+            shared[n] = v;
+            n += 1;
+        }
+    }
+    let shared = &shared[..n];
     let p = |v: u32| pts[v as usize];
-    match shared.len() {
+    // Early out, exact: when the vertices of one triangle not shared with
+    // the other are strictly on one side of the other's plane, they meet
+    // in their shared vertices at most (most pairs a grid or tree query
+    // gives are decided here, before six segment tests).
+    if n < 2 {
+        let one_side = |x: [u32; 3], y: [u32; 3]| {
+            let (a, b, c) = (p(y[0]).to_array(), p(y[1]).to_array(), p(y[2]).to_array());
+            let mut side = Sign::Zero;
+            for v in x {
+                if shared.contains(&v) {
+                    continue;
+                }
+                let o = orient3d_raw(&a, &b, &c, &p(v).to_array());
+                if o == Sign::Zero || (side != Sign::Zero && o != side) {
+                    return false;
+                }
+                side = o;
+            }
+            true
+        };
+        if one_side(u, t) || one_side(t, u) {
+            return false;
+        }
+    }
+    match n {
         0 => {
             (0..3).any(|k| {
                 segment_meets_triangle(p(t[k]), p(t[(k + 1) % 3]), p(u[0]), p(u[1]), p(u[2]))

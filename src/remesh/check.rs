@@ -64,15 +64,17 @@ pub fn deviation(
 /// whether it is strictly inside a region of its formation of `model`,
 /// whose faces are the triangles `tris` (positions `pos`, patch
 /// `tri_patch` into `patches`): exact ray parity over the outward
-/// triangles of the regions of that formation. Sites of formations no
-/// region has are `None`.
+/// triangles of the regions of that formation. A site of formation `air`
+/// (the exterior region's inside the box) is inside it when it is inside
+/// the box and in no region. Sites of other formations no region has are
+/// `None`.
 pub fn sites_inside(
     model: &Model,
-    pos: &[DVec3],
-    tris: &[[u32; 3]],
+    (pos, tris): (&[DVec3], &[[u32; 3]]),
     tri_patch: &[u32],
     patches: &[PatchKey],
     sites: &[(DVec3, FormationId)],
+    air: Option<FormationId>,
 ) -> Vec<Option<bool>> {
     // Outward triangles of every region: the back region takes a face as
     // given, the front one reversed; dangling faces have the region on
@@ -104,13 +106,20 @@ pub fn sites_inside(
         .filter(|&g| g != RegionId::EXTERIOR)
         .filter_map(|g| model.formation(g))
         .collect();
+    let any = vec![true; out.len()];
     sites
         .par_iter()
         .enumerate()
         .map(|(i, &(s, f))| {
-            known
-                .contains(&f)
-                .then(|| inside(s, Some(f), pos, &out, &labels, &rt, bounds, i as u64 + 1))
+            let seed = i as u64 + 1;
+            if known.contains(&f) {
+                Some(inside(s, Some(f), pos, &out, &labels, &rt, bounds, seed))
+            } else if Some(f) == air {
+                let in_box = s.cmpgt(bounds.0).all() && s.cmplt(bounds.1).all();
+                Some(in_box && !inside(s, true, pos, &out, &any, &rt, bounds, seed))
+            } else {
+                None
+            }
         })
         .collect()
 }

@@ -15,7 +15,12 @@
 //!
 //! # What is checked, and the bound
 //!
-//! After the rounds, three things are measured ([`check`]) and, where one
+//! Every operation is made only if its triangles meet no other triangle
+//! improperly, stay within the tolerance of their input patch, sweep over
+//! no kept site and keep the regions around every shared edge in order
+//! ([`guard`]): the local tests alone let folds start at the curves of a
+//! raw Voronoi boundary. After the rounds, three things are measured
+//! again over the whole result ([`check`]) and, where one
 //! fails, the sizing field is refined there (a ball of half the local edge
 //! length, graded by [`Sizing::GRADE`]) and more rounds run, up to
 //! [`RemeshConfig::refinements`] times:
@@ -47,6 +52,7 @@
 
 pub mod check;
 pub mod extract;
+pub mod guard;
 pub mod pure;
 pub mod rebuild;
 pub mod reference;
@@ -88,6 +94,10 @@ pub struct RemeshConfig {
     pub balls: Vec<Refinement>,
     /// The back end.
     pub backend: RemeshBackend,
+    /// The formation of the exterior region inside the box (the air
+    /// above a topography): its sites are kept out of every region.
+    /// `None`: sites of formations no region has are not tested.
+    pub air: Option<FormationId>,
 }
 
 impl RemeshConfig {
@@ -100,6 +110,7 @@ impl RemeshConfig {
             refinements: 4,
             balls: Vec::new(),
             backend: RemeshBackend::Pure,
+            air: None,
         }
     }
 }
@@ -237,7 +248,14 @@ pub fn remesh(
     check_config(model, cfg)?;
     let b = Boundary::extract(model);
     let r = Reference::new(&b);
-    let before = check::sites_inside(model, &b.pos, &b.tris, &b.tri_patch, &b.patches, sites);
+    let before = check::sites_inside(
+        model,
+        (&b.pos, &b.tris),
+        &b.tri_patch,
+        &b.patches,
+        sites,
+        cfg.air,
+    );
     let tested: Vec<(usize, (DVec3, FormationId))> = before
         .iter()
         .zip(sites)
@@ -248,9 +266,11 @@ pub fn remesh(
     let mut sizing = Sizing::new(cfg.edge, cfg.balls.clone());
     let mut work = pure::Work::new(&b);
     let mut counts = pure::Counts::default();
-    let rounds = |w: &mut pure::Work, s: &Sizing, n: usize, c: &mut pure::Counts| {
+    let kept: Vec<(DVec3, FormationId)> = tested.iter().map(|x| x.1).collect();
+    let mut g = guard::Guard::new(model, &b.patches, &r, cfg.tolerance, &kept, cfg.air);
+    let mut rounds = |w: &mut pure::Work, s: &Sizing, n: usize, c: &mut pure::Counts| {
         for _ in 0..n {
-            w.round(&r, s, c);
+            w.round(&r, s, &mut g, c);
         }
     };
     rounds(&mut work, &sizing, cfg.rounds, &mut counts);
@@ -273,11 +293,11 @@ pub fn remesh(
         let out = rebuild::rebuild(model, &pos, &tris, &patch, &b.patches)?;
         let now = check::sites_inside(
             model,
-            &pos,
-            &tris,
+            (&pos, &tris),
             &patch,
             &b.patches,
             &tested.iter().map(|x| x.1).collect::<Vec<_>>(),
+            cfg.air,
         );
         let outside: Vec<DVec3> = tested
             .iter()

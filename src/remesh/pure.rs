@@ -17,9 +17,12 @@
 //! no two curve edges, makes no edge longer than 4/3 of the target and
 //! turns no triangle over (a normal may turn by less than 90°); a flip
 //! keeps both new triangles within 90° of both old ones; a relaxation
-//! move that would turn a triangle over is not made.
+//! move that would turn a triangle over is not made. Beyond these, every
+//! operation must pass the [`Guard`] (no crossing, within the tolerance,
+//! no site swept over, regions in order around shared edges).
 
 use super::extract::{edge_key, Boundary, Class};
+use super::guard::Guard;
 use super::reference::{Reference, Sizing};
 use glam::DVec3;
 use rayon::prelude::*;
@@ -170,7 +173,7 @@ impl Work {
     /// Splits edge `ab` at its midpoint projected on the input (at the
     /// midpoint itself if the projection would turn a triangle over).
     /// Returns the new vertex, `None` for a curve edge of unknown curve.
-    pub fn split(&mut self, r: &Reference, a: u32, b: u32) -> Option<u32> {
+    pub fn split(&mut self, r: &Reference, g: &mut Guard, a: u32, b: u32) -> Option<u32> {
         let ts = self.edge_tris(a, b);
         let feature =
             !(ts.len() == 2 && self.tri_patch[ts[0] as usize] == self.tri_patch[ts[1] as usize]);
@@ -186,6 +189,10 @@ impl Work {
         self.live.push(true);
         self.vtris.push(Vec::new());
         let olds: Vec<DVec3> = ts.iter().map(|&t| normal(self.corners(t))).collect();
+        let before: Vec<([DVec3; 3], u32)> = ts
+            .iter()
+            .map(|&t| (self.corners(t), self.tri_patch[t as usize]))
+            .collect();
         let mut made = Vec::with_capacity(2 * ts.len());
         for &t in &ts {
             let tri = self.tris[t as usize];
@@ -213,8 +220,18 @@ impl Work {
                 .iter()
                 .any(|&x| o.length_squared() > 0.0 && normal(self.corners(x)).dot(*o) <= 0.0)
         });
-        if flipped {
+        let made_ids: Vec<u32> = made.iter().flat_map(|&(t, u)| [t, u]).collect();
+        let after: Vec<([u32; 3], u32)> = made_ids
+            .iter()
+            .map(|&t| (self.tris[t as usize], self.tri_patch[t as usize]))
+            .collect();
+        // At the midpoint itself the surface does not change: nothing to
+        // guard.
+        if flipped || !g.allows(self, &before, &after, &made_ids) {
             self.pos[m as usize] = mid;
+        }
+        for t in made_ids {
+            g.update(self, t);
         }
         Some(m)
     }
@@ -299,6 +316,22 @@ impl Work {
         true
     }
 
+    /// Whether the guard allows collapsing `a` into `b`.
+    fn guard_collapse(&self, g: &mut Guard, a: u32, b: u32) -> bool {
+        let around = &self.vtris[a as usize];
+        let old: Vec<([DVec3; 3], u32)> = around
+            .iter()
+            .map(|&t| (self.corners(t), self.tri_patch[t as usize]))
+            .collect();
+        let new: Vec<([u32; 3], u32)> = around
+            .iter()
+            .map(|&t| (self.tris[t as usize], self.tri_patch[t as usize]))
+            .filter(|(tri, _)| !tri.contains(&b))
+            .map(|(tri, p)| (tri.map(|v| if v == a { b } else { v }), p))
+            .collect();
+        g.allows(self, &old, &new, around)
+    }
+
     /// Collapses `a` into `b`.
     fn collapse(&mut self, a: u32, b: u32) {
         if let (Class::Curve(c), Class::Corner) = (self.class[a as usize], self.class[b as usize]) {
@@ -349,7 +382,7 @@ impl Work {
 
     /// Flips edge `ab` if that brings its four vertices' valences nearer
     /// their ideal and keeps the geometry (see the module docs).
-    fn try_flip(&mut self, a: u32, b: u32) -> bool {
+    fn try_flip(&mut self, g: &mut Guard, a: u32, b: u32) -> bool {
         let ts = self.edge_tris(a, b);
         if ts.len() != 2 || self.tri_patch[ts[0] as usize] != self.tri_patch[ts[1] as usize] {
             return false;
@@ -399,12 +432,23 @@ impl Work {
         {
             return false;
         }
+        let old = [t0, t1].map(|t| (self.corners(t), patch));
+        if !g.allows(
+            self,
+            &old,
+            &[([a, d, c], patch), ([d, b, c], patch)],
+            &[t0, t1],
+        ) {
+            return false;
+        }
         self.unhook(b, t0);
         self.unhook(a, t1);
         self.tris[t0 as usize] = [a, d, c];
         self.tris[t1 as usize] = [d, b, c];
         self.vtris[d as usize].push(t0);
         self.vtris[c as usize].push(t1);
+        g.update(self, t0);
+        g.update(self, t1);
         true
     }
 
@@ -460,8 +504,33 @@ impl Work {
         })
     }
 
+    /// Moves `v` to `q` if the guard allows it.
+    pub(crate) fn guarded_move(&mut self, g: &mut Guard, v: u32, q: DVec3) -> bool {
+        let around = self.vtris[v as usize].clone();
+        let old: Vec<([DVec3; 3], u32)> = around
+            .iter()
+            .map(|&t| (self.corners(t), self.tri_patch[t as usize]))
+            .collect();
+        let p = self.pos[v as usize];
+        self.pos[v as usize] = q;
+        let new: Vec<([u32; 3], u32)> = around
+            .iter()
+            .map(|&t| (self.tris[t as usize], self.tri_patch[t as usize]))
+            .collect();
+        if g.allows(self, &old, &new, &around) {
+            for t in around {
+                g.update(self, t);
+            }
+            true
+        } else {
+            self.pos[v as usize] = p;
+            false
+        }
+    }
+
     /// One round of split, collapse, flip and relaxation.
-    pub fn round(&mut self, r: &Reference, s: &Sizing, counts: &mut Counts) {
+    pub fn round(&mut self, r: &Reference, s: &Sizing, g: &mut Guard, counts: &mut Counts) {
+        g.rebuild(self);
         // Split, longest first, until none is long (a split's halves may
         // still be long: repeat).
         for _ in 0..8 {
@@ -481,11 +550,12 @@ impl Work {
                 if self.edge_tris(a, b).is_empty() {
                     continue;
                 }
-                if self.split(r, a, b).is_some() {
+                if self.split(r, g, a, b).is_some() {
                     counts.splits += 1;
                 }
             }
         }
+        g.rebuild(self);
         // Collapse, shortest first.
         let mut short: Vec<(f64, u32, u32)> = self
             .edges()
@@ -510,31 +580,43 @@ impl Work {
             } else {
                 (b, a)
             };
-            if self.can_collapse(s, x, y) {
-                self.collapse(x, y);
-                counts.collapses += 1;
-            } else if self.can_collapse(s, y, x) {
-                self.collapse(y, x);
-                counts.collapses += 1;
+            for (from, to) in [(x, y), (y, x)] {
+                if self.can_collapse(s, from, to) && self.guard_collapse(g, from, to) {
+                    let around = self.vtris[from as usize].clone();
+                    self.collapse(from, to);
+                    // The triangles on the edge died, the others moved.
+                    for t in around {
+                        g.update(self, t);
+                    }
+                    counts.collapses += 1;
+                    break;
+                }
             }
         }
+        g.rebuild(self);
         // Flip toward ideal valence.
         for (a, b) in self.edges() {
-            if !self.edge_tris(a, b).is_empty() && self.try_flip(a, b) {
+            if !self.edge_tris(a, b).is_empty() && self.try_flip(g, a, b) {
                 counts.flips += 1;
             }
         }
         // Tangential relaxation: targets in parallel, moves checked one by
         // one against the current positions.
         for _ in 0..2 {
+            g.rebuild(self);
             let targets: Vec<(u32, DVec3)> = (0..self.pos.len() as u32)
                 .into_par_iter()
                 .filter(|&v| self.live[v as usize] && !self.vtris[v as usize].is_empty())
                 .filter_map(|v| self.relaxed(r, v).map(|q| (v, q)))
+                // Moves of a hundredth of an edge improve nothing worth
+                // their guard's tests.
+                .filter(|&(v, q)| {
+                    let p = self.pos[v as usize];
+                    (q - p).length() > 0.01 * s.at(p)
+                })
                 .collect();
             for (v, q) in targets {
-                if self.move_keeps_orientation(v, q) {
-                    self.pos[v as usize] = q;
+                if self.move_keeps_orientation(v, q) && self.guarded_move(g, v, q) {
                     counts.moves += 1;
                 }
             }
@@ -569,11 +651,17 @@ impl Work {
 }
 
 /// Remeshes boundary `b` by `rounds` rounds of [`Work::round`].
-pub fn remesh(b: &Boundary, r: &Reference, s: &Sizing, rounds: usize) -> (Work, Counts) {
+pub fn remesh(
+    b: &Boundary,
+    r: &Reference,
+    s: &Sizing,
+    g: &mut Guard,
+    rounds: usize,
+) -> (Work, Counts) {
     let mut w = Work::new(b);
     let mut counts = Counts::default();
     for _ in 0..rounds {
-        w.round(r, s, &mut counts);
+        w.round(r, s, g, &mut counts);
     }
     (w, counts)
 }

@@ -100,6 +100,22 @@ impl Reference {
         .unwrap_or(x)
     }
 
+    /// Whether `x` is within `d` of patch `p` of the input (the first
+    /// input triangle found near enough decides: cheaper than the nearest).
+    pub fn within(&self, p: u32, x: DVec3, d: f64) -> bool {
+        let env = AABB::from_corners(
+            (x - DVec3::splat(d)).to_array(),
+            (x + DVec3::splat(d)).to_array(),
+        );
+        self.patch_trees[p as usize]
+            .locate_in_envelope_intersecting(&env)
+            .any(|item| {
+                let [a, b, c] = self.triangles[item.data as usize];
+                let q = closest_point_on_triangle(x, a, b, c);
+                q.is_finite() && (q - x).length() <= d
+            })
+    }
+
     /// Distance from `x` to patch `p` of the input.
     pub fn patch_distance(&self, p: u32, x: DVec3) -> f64 {
         (self.on_patch(p, x) - x).length()

@@ -281,7 +281,11 @@ impl Model {
             .iter()
             .map(|s| (s.position - o, s.formation))
             .collect();
-        let (out, report) = crate::remesh::remesh(m, &sites, cfg)?;
+        let mut cfg = cfg.clone();
+        if cfg.air.is_none() {
+            cfg.air = self.formations().exterior();
+        }
+        let (out, report) = crate::remesh::remesh(m, &sites, &cfg)?;
         let file = self
             .file
             .clone()

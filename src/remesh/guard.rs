@@ -1,0 +1,449 @@
+//! What keeps every remeshing operation faithful as it is made, not only
+//! checked afterwards: a split, collapse, flip or move of [`super::pure`]
+//! is made only if the triangles it makes
+//!
+//! * meet no other triangle improperly (exact triangle–triangle tests
+//!   against the triangles near them, found in an R*-tree kept exact);
+//! * stay within the tolerance of their input patch (sampled at their
+//!   vertices, edge midpoints and centroid, as [`super::check`] does);
+//! * sweep over no site that was inside its formation: the parity of the
+//!   crossings of a segment from the site to beyond the operation's box
+//!   with the surfaces of the site's formation is the same over the old
+//!   and the new triangles (exact), since the rest of the surface does
+//!   not change.
+//!
+//! Starting from the input, which meets all three, the result does too.
+//! On a raw Voronoi boundary (steps of a site spacing, curves and corners
+//! a few centimetres apart) the local normal tests alone let folds start
+//! at the curves; this guard is what stops them.
+
+use super::extract::PatchKey;
+use super::pure::Work;
+use super::reference::Reference;
+use crate::data::FormationId;
+use crate::geom::intersect::triangles_meet_improperly;
+use crate::geom::polyhedron::{count_crossings, RayCount};
+use crate::topology::{Model, RegionId};
+use glam::DVec3;
+use rstar::primitives::{GeomWithData, Rectangle};
+use rstar::{RTree, AABB};
+
+type Boxed = GeomWithData<Rectangle<[f64; 3]>, u32>;
+
+/// The live triangles in an R*-tree kept exact as operations are made,
+/// the sites in another, and the tolerance.
+#[derive(Debug)]
+pub struct Guard<'a> {
+    reference: &'a Reference,
+    tolerance: f64,
+    /// The live triangles by their boxes (one entry each, updated with
+    /// every change: a query returns no stale or repeated entry).
+    tree: RTree<Boxed>,
+    /// The box each triangle is in `tree` under.
+    boxes: Vec<Option<Rectangle<[f64; 3]>>>,
+    sites: Vec<(DVec3, FormationId)>,
+    site_tree: RTree<GeomWithData<[f64; 3], u32>>,
+    /// Formations in front of and behind each patch.
+    sides: Vec<[Option<FormationId>; 2]>,
+    /// Regions in front of and behind each patch.
+    regions: Vec<[RegionId; 2]>,
+    /// Operations refused, by reason: radial order, crossing, distance,
+    /// site.
+    pub refused: [usize; 4],
+}
+
+fn envelope(points: impl IntoIterator<Item = DVec3>) -> (DVec3, DVec3) {
+    points
+        .into_iter()
+        .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), p| {
+            (lo.min(p), hi.max(p))
+        })
+}
+
+fn aabb((lo, hi): (DVec3, DVec3)) -> AABB<[f64; 3]> {
+    AABB::from_corners(lo.to_array(), hi.to_array())
+}
+
+impl<'a> Guard<'a> {
+    /// A guard of tolerance `tolerance` over `reference` (the input of
+    /// `model`, whose patches are `patches`), keeping `sites` (each inside
+    /// its formation in the input) inside; `air` is the exterior region's
+    /// formation.
+    pub fn new(
+        model: &Model,
+        patches: &[PatchKey],
+        reference: &'a Reference,
+        tolerance: f64,
+        sites: &[(DVec3, FormationId)],
+        air: Option<FormationId>,
+    ) -> Guard<'a> {
+        let formation = |r: RegionId| {
+            model
+                .formation(r)
+                .or(if r == RegionId::EXTERIOR { air } else { None })
+        };
+        Guard {
+            reference,
+            tolerance,
+            tree: RTree::new(),
+            boxes: Vec::new(),
+            sites: sites.to_vec(),
+            site_tree: RTree::bulk_load(
+                sites
+                    .iter()
+                    .enumerate()
+                    .map(|(i, s)| GeomWithData::new(s.0.to_array(), i as u32))
+                    .collect(),
+            ),
+            sides: patches
+                .iter()
+                .map(|k| [formation(k.front), formation(k.back)])
+                .collect(),
+            regions: patches.iter().map(|k| [k.front, k.back]).collect(),
+            refused: [0; 4],
+        }
+    }
+
+    fn rectangle(w: &Work, t: u32) -> Rectangle<[f64; 3]> {
+        let (lo, hi) = envelope(w.tris[t as usize].map(|v| w.pos[v as usize]));
+        Rectangle::from_corners(lo.to_array(), hi.to_array())
+    }
+
+    /// Registers every live triangle of `w` afresh.
+    pub fn rebuild(&mut self, w: &Work) {
+        self.boxes = vec![None; w.tris.len()];
+        let mut items = Vec::new();
+        for t in 0..w.tris.len() as u32 {
+            if w.alive[t as usize] {
+                let r = Self::rectangle(w, t);
+                self.boxes[t as usize] = Some(r);
+                items.push(GeomWithData::new(r, t));
+            }
+        }
+        self.tree = RTree::bulk_load(items);
+    }
+
+    /// Registers triangle `t` of `w` where it is now, or removes it if it
+    /// is dead.
+    pub fn update(&mut self, w: &Work, t: u32) {
+        let i = t as usize;
+        if self.boxes.len() <= i {
+            self.boxes.resize(i + 1, None);
+        }
+        let now = w.alive[i].then(|| Self::rectangle(w, t));
+        if now == self.boxes[i] {
+            return;
+        }
+        if let Some(old) = self.boxes[i] {
+            self.tree.remove(&GeomWithData::new(old, t));
+        }
+        if let Some(r) = now {
+            self.tree.insert(GeomWithData::new(r, t));
+        }
+        self.boxes[i] = now;
+    }
+
+    /// Whether triangles `new` (vertex ids of `w`, patch each) may replace
+    /// the triangles `old` (positions, patch each) of `w`, the live
+    /// triangles `skip` being the ones they replace (their ids, which may
+    /// already hold the new ones).
+    pub fn allows(
+        &mut self,
+        w: &Work,
+        old: &[([DVec3; 3], u32)],
+        new: &[([u32; 3], u32)],
+        skip: &[u32],
+    ) -> bool {
+        let reason = if !self.radial_order_kept(w, new, skip) {
+            0
+        } else if !self.clear_of_others(w, new, skip) {
+            1
+        } else if !self.near_input(w, new) {
+            2
+        } else if !self.sites_kept(w, old, new) {
+            3
+        } else {
+            return true;
+        };
+        self.refused[reason] += 1;
+        false
+    }
+
+    /// Whether, around every edge of `new` that three or more triangles
+    /// share once they replace `skip`, each wedge between two triangles
+    /// next to each other is the same region seen from both (a triangle's
+    /// normal points to its patch's front region).
+    fn radial_order_kept(&self, w: &Work, new: &[([u32; 3], u32)], skip: &[u32]) -> bool {
+        for &(t, _) in new {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                let mut on: Vec<([u32; 3], u32)> = w.vtris[a as usize]
+                    .iter()
+                    .filter(|&&u| !skip.contains(&u) && w.tris[u as usize].contains(&b))
+                    .map(|&u| (w.tris[u as usize], w.tri_patch[u as usize]))
+                    .collect();
+                on.extend(new.iter().filter(|(u, _)| u.contains(&a) && u.contains(&b)));
+                if on.len() >= 3 && !wedges_agree(&w.pos, a, b, &on, &self.regions) {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    fn clear_of_others(&self, w: &Work, new: &[([u32; 3], u32)], skip: &[u32]) -> bool {
+        // One query for the box of all of them (an operation's triangles
+        // are a fan or a pair), then a box test per pair.
+        let boxes: Vec<(DVec3, DVec3)> = new
+            .iter()
+            .map(|&(t, _)| envelope(t.map(|v| w.pos[v as usize])))
+            .collect();
+        let all = envelope(boxes.iter().flat_map(|b| [b.0, b.1]));
+        let near: Vec<([u32; 3], (DVec3, DVec3))> = self
+            .tree
+            .locate_in_envelope_intersecting(&aabb(all))
+            .filter(|c| w.alive[c.data as usize] && !skip.contains(&c.data))
+            .map(|c| {
+                let r = c.geom();
+                let (lo, hi) = (DVec3::from_array(r.lower()), DVec3::from_array(r.upper()));
+                (w.tris[c.data as usize], (lo, hi))
+            })
+            .collect();
+        for (i, (&(t, _), env)) in new.iter().zip(&boxes).enumerate() {
+            if new[..i]
+                .iter()
+                .any(|&(u, _)| triangles_meet_improperly(&w.pos, t, u))
+            {
+                return false;
+            }
+            for &(u, (lo, hi)) in &near {
+                if lo.cmpgt(env.1).any() || hi.cmplt(env.0).any() {
+                    continue;
+                }
+                if triangles_meet_improperly(&w.pos, t, u) {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    fn near_input(&self, w: &Work, new: &[([u32; 3], u32)]) -> bool {
+        new.iter().all(|&(t, p)| {
+            let [a, b, c] = t.map(|v| w.pos[v as usize]);
+            [
+                a,
+                b,
+                c,
+                0.5 * (a + b),
+                0.5 * (b + c),
+                0.5 * (c + a),
+                (a + b + c) / 3.0,
+            ]
+            .iter()
+            .all(|&x| self.reference.within(p, x, self.tolerance))
+        })
+    }
+
+    fn sites_kept(&self, w: &Work, old: &[([DVec3; 3], u32)], new: &[([u32; 3], u32)]) -> bool {
+        if self.sites.is_empty() {
+            return true;
+        }
+        let new: Vec<([DVec3; 3], u32)> = new
+            .iter()
+            .map(|&(t, p)| (t.map(|v| w.pos[v as usize]), p))
+            .collect();
+        let (lo, hi) = envelope(old.iter().chain(&new).flat_map(|x| x.0));
+        let margin = 1e-6 * (hi - lo).length();
+        let (lo, hi) = (lo - DVec3::splat(margin), hi + DVec3::splat(margin));
+        for item in self.site_tree.locate_in_envelope(&aabb((lo, hi))) {
+            let (s, f) = self.sites[item.data as usize];
+            // The triangles of these that bound formation `f`.
+            let bounding = |set: &[([DVec3; 3], u32)]| -> Vec<[DVec3; 3]> {
+                set.iter()
+                    .filter(|(_, p)| {
+                        let [a, b] = self.sides[*p as usize];
+                        a != b && (a == Some(f) || b == Some(f))
+                    })
+                    .map(|x| x.0)
+                    .collect()
+            };
+            let (before, after) = (bounding(old), bounding(&new));
+            if before.is_empty() && after.is_empty() {
+                continue;
+            }
+            if !self.same_parity(s, (lo, hi), &before, &after) {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// Whether a segment from `s` out of box `env` crosses `before` and
+    /// `after` the same number of times modulo 2 (exact; a few directions
+    /// are tried when one meets an edge or vertex, and `false` when every
+    /// one does or `s` is on one of them).
+    fn same_parity(
+        &self,
+        s: DVec3,
+        (lo, hi): (DVec3, DVec3),
+        before: &[[DVec3; 3]],
+        after: &[[DVec3; 3]],
+    ) -> bool {
+        let out = 2.0 * (hi - lo).length() + self.tolerance;
+        // Fixed, irrational-looking tilts: deterministic, and unlikely to
+        // run along a lattice of sites.
+        const DIRS: [[f64; 3]; 4] = [
+            [0.013_7, 0.021_3, 1.0],
+            [-0.019_1, 0.011_9, -1.0],
+            [1.0, 0.017_3, -0.012_9],
+            [-0.014_3, -1.0, 0.022_7],
+        ];
+        for d in DIRS {
+            let q = s + DVec3::from_array(d) * out;
+            let (RayCount::Crossings { count: a, .. }, RayCount::Crossings { count: b, .. }) = (
+                count_crossings(s, q, before.iter().copied()),
+                count_crossings(s, q, after.iter().copied()),
+            ) else {
+                continue;
+            };
+            return a % 2 == b % 2;
+        }
+        false
+    }
+}
+
+/// Whether the triangles `on` (with patch) around edge `ab`, in their
+/// radial order, bound the same region on both sides of every wedge
+/// between neighbours (`regions[patch]` = front, back; the normal points
+/// to the front).
+pub fn wedges_agree(
+    pos: &[DVec3],
+    a: u32,
+    b: u32,
+    on: &[([u32; 3], u32)],
+    regions: &[[RegionId; 2]],
+) -> bool {
+    let (pa, pb) = (pos[a as usize], pos[b as usize]);
+    let d = (pb - pa).normalize_or_zero();
+    let e1 = d.any_orthonormal_vector();
+    let e2 = d.cross(e1);
+    let mut around: Vec<(f64, RegionId, RegionId)> = on
+        .iter()
+        .map(|&(t, p)| {
+            let apex = t.into_iter().find(|&v| v != a && v != b).unwrap_or(a);
+            let u = pos[apex as usize] - pa;
+            let u = u - d * u.dot(d);
+            let angle = u.dot(e2).atan2(u.dot(e1));
+            let [c0, c1, c2] = t.map(|v| pos[v as usize]);
+            let n = (c1 - c0).cross(c2 - c0);
+            // Region toward increasing angle, and toward decreasing.
+            let [front, back] = regions[p as usize];
+            if n.dot(d.cross(u)) > 0.0 {
+                (angle, front, back)
+            } else {
+                (angle, back, front)
+            }
+        })
+        .collect();
+    around.sort_by(|x, y| x.0.total_cmp(&y.0));
+    (0..around.len()).all(|i| {
+        let next = around[(i + 1) % around.len()];
+        around[i].1 == next.2
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::remesh::extract::{Boundary, Class};
+
+    /// The two stacked unit boxes with formations 0 (below z = 1) and 1,
+    /// extracted, and the interface's diagonal split: its midpoint, a
+    /// surface vertex at (½, ½, 1), is returned.
+    fn split_interface() -> (Model, Boundary, Work, Reference, u32) {
+        let (mut m, [a, b]) = crate::mesh::testing::stacked_boxes();
+        m.set_formation(a, Some(FormationId(0))).unwrap();
+        m.set_formation(b, Some(FormationId(1))).unwrap();
+        let bd = Boundary::extract(&m);
+        let r = Reference::new(&bd);
+        let mut w = Work::new(&bd);
+        let inner = bd
+            .patches
+            .iter()
+            .position(|k| k.front != RegionId::EXTERIOR && k.back != RegionId::EXTERIOR)
+            .unwrap() as u32;
+        let t = (0..w.tris.len())
+            .find(|&t| w.tri_patch[t] == inner)
+            .unwrap();
+        let tri = w.tris[t];
+        let (x, y) = (0..3)
+            .map(|k| (tri[k], tri[(k + 1) % 3]))
+            .find(|&(x, y)| !w.is_feature(x, y))
+            .unwrap();
+        let mut g = Guard::new(&m, &bd.patches, &r, 0.5, &[], None);
+        g.rebuild(&w);
+        let v = w.split(&r, &mut g, x, y).unwrap();
+        assert_eq!(w.class[v as usize], Class::Surface(inner));
+        assert!((w.pos[v as usize] - DVec3::new(0.5, 0.5, 1.0)).length() < 1e-12);
+        (m, bd, w, r, v)
+    }
+
+    /// Whether the guard lets `v` move to `q` (the move is undone).
+    fn moved(w: &mut Work, g: &mut Guard, v: u32, q: DVec3) -> bool {
+        let p = w.pos[v as usize];
+        let ok = w.guarded_move(g, v, q);
+        w.pos[v as usize] = p;
+        g.rebuild(w);
+        ok
+    }
+
+    #[test]
+    fn a_move_over_a_site_or_through_a_face_or_off_the_input_is_refused() {
+        let (m, bd, mut w, r, v) = split_interface();
+        // A site of the lower box just under the interface's middle.
+        let site = (DVec3::new(0.5, 0.5, 0.9), FormationId(0));
+        let mut g = Guard::new(&m, &bd.patches, &r, 0.5, &[site], None);
+        g.rebuild(&w);
+        // Down by 0.05: within the tolerance, over no site.
+        assert!(moved(&mut w, &mut g, v, DVec3::new(0.5, 0.5, 0.95)));
+        // Down by 0.2: over the site.
+        assert!(!moved(&mut w, &mut g, v, DVec3::new(0.5, 0.5, 0.8)));
+        assert_eq!(g.refused[3], 1, "{:?}", g.refused);
+        // Up by 1.2: through the top face of the box.
+        assert!(!moved(&mut w, &mut g, v, DVec3::new(0.5, 0.5, 2.2)));
+        assert_eq!(g.refused[1], 1, "{:?}", g.refused);
+        // Without the site, down by 0.2 is within the tolerance 0.5, but
+        // not within 0.1.
+        let mut g = Guard::new(&m, &bd.patches, &r, 0.1, &[], None);
+        g.rebuild(&w);
+        assert!(!moved(&mut w, &mut g, v, DVec3::new(0.5, 0.5, 0.8)));
+        assert_eq!(g.refused[2], 1, "{:?}", g.refused);
+    }
+
+    #[test]
+    fn the_wedges_around_an_edge_agree_only_in_the_right_order() {
+        // Three sheets around the z axis at 0°, 120° and 240°, between
+        // regions 1|2, 2|3 and 3|1: each normal (a triangle (0, 1, apex)
+        // has normal d × u) points toward increasing angle.
+        let r = RegionId;
+        let pos = vec![
+            DVec3::ZERO,
+            DVec3::Z,
+            DVec3::X,
+            DVec3::new(-0.5, 0.75f64.sqrt(), 0.0),
+            DVec3::new(-0.5, -(0.75f64.sqrt()), 0.0),
+        ];
+        // Patch k: front (toward increasing angle), back.
+        let regions = vec![[r(2), r(1)], [r(3), r(2)], [r(1), r(3)]];
+        let on = [([0, 1, 2], 0), ([0, 1, 3], 1), ([0, 1, 4], 2)];
+        assert!(wedges_agree(&pos, 0, 1, &on, &regions));
+        // The second sheet turned the other way round: its front faces
+        // backwards, the wedges disagree.
+        let turned = [([0, 1, 2], 0), ([1, 0, 3], 1), ([0, 1, 4], 2)];
+        assert!(!wedges_agree(&pos, 0, 1, &turned, &regions));
+        // The sheets of 2|3 and 3|1 swapped in angle.
+        let swapped = [([0, 1, 2], 0), ([0, 1, 4], 1), ([0, 1, 3], 2)];
+        assert!(!wedges_agree(&pos, 0, 1, &swapped, &regions));
+    }
+}
