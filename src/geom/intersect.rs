@@ -181,6 +181,44 @@ pub fn triangles_meet_improperly(pts: &[DVec3], t: [u32; 3], u: [u32; 3]) -> boo
     }
     let shared = &shared[..n];
     let p = |v: u32| pts[v as usize];
+    // Both in one axis plane (box faces: every vertex has exactly the same
+    // coordinate): exact 2-D tests in it, not the exactly-zero orient3d,
+    // the slowest case of the adaptive predicate.
+    if let Some(k) = (0..3).find(|&k| {
+        let c = p(t[0])[k];
+        t.iter().chain(&u).all(|&v| p(v)[k] == c)
+    }) {
+        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+        let q = |v: u32| DVec2::new(p(v)[i], p(v)[j]);
+        if n == 2 {
+            let third = |x: [u32; 3]| x.into_iter().find(|v| !shared.contains(v));
+            let (Some(a), Some(b)) = (third(t), third(u)) else {
+                return true;
+            };
+            let (e0, e1) = (q(shared[0]), q(shared[1]));
+            return orient2d(e0, e1, q(a)) == orient2d(e0, e1, q(b));
+        }
+        // Separated by the line of an edge of one: they meet in shared
+        // vertices on that line at most.
+        let separates = |x: [u32; 3], y: [u32; 3]| {
+            (0..3).any(|e| {
+                let (a, b, c) = (x[e], x[(e + 1) % 3], x[(e + 2) % 3]);
+                let side = orient2d(q(a), q(b), q(c));
+                side != Sign::Zero
+                    && y.iter().all(|&w| {
+                        if shared.contains(&w) {
+                            w == a || w == b
+                        } else {
+                            let o = orient2d(q(a), q(b), q(w));
+                            o != Sign::Zero && o != side
+                        }
+                    })
+            })
+        };
+        if separates(t, u) || separates(u, t) {
+            return false;
+        }
+    }
     // Early out, exact: when the vertices of one triangle not shared with
     // the other are strictly on one side of the other's plane, they meet
     // in their shared vertices at most (most pairs a grid or tree query
@@ -248,5 +286,60 @@ pub fn triangles_meet_improperly(pts: &[DVec3], t: [u32; 3], u: [u32; 3]) -> boo
             orient2d(e0, e1, proj.apply(p(a))) == orient2d(e0, e1, proj.apply(p(b)))
         }
         _ => true,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Triangles in one axis plane take the 2-D path; the same triangles
+    /// on the plane z = 5 − x − y (exact for these integers) take the 3-D
+    /// one: both give the answer worked out by hand.
+    #[test]
+    fn coplanar_pairs_are_decided_alike_in_and_off_an_axis_plane() {
+        let xy = [
+            (0.0, 0.0),
+            (2.0, 0.0),
+            (0.0, 2.0),
+            (1.0, 1.0),
+            (3.0, 1.0),
+            (1.0, 3.0),
+            (2.0, 2.0),
+            (-1.0, -1.0),
+        ];
+        let flat: Vec<DVec3> = xy.iter().map(|&(x, y)| DVec3::new(x, y, 5.0)).collect();
+        let sloped: Vec<DVec3> = xy
+            .iter()
+            .map(|&(x, y)| DVec3::new(x, y, 5.0 - x - y))
+            .collect();
+        let cases = [
+            // A vertex of one on an edge of the other: improper.
+            ([0, 1, 2], [3, 4, 5], true),
+            // Sharing vertex 1 and nothing else.
+            ([0, 1, 2], [1, 4, 6], false),
+            // Sharing vertex 0 and overlapping.
+            ([0, 1, 2], [0, 3, 4], true),
+            // Sharing edge 0-1, on either side of it.
+            ([0, 1, 2], [0, 7, 1], false),
+            // Sharing edge 1-2, on either side of it.
+            ([0, 1, 2], [1, 6, 2], false),
+            // Sharing vertex 0, an edge of one along an edge of the other.
+            ([0, 1, 6], [0, 3, 5], true),
+            // Far apart.
+            ([0, 1, 7], [4, 5, 6], false),
+        ];
+        for (t, u, expected) in cases {
+            assert_eq!(
+                triangles_meet_improperly(&flat, t, u),
+                expected,
+                "{t:?} {u:?}"
+            );
+            assert_eq!(
+                triangles_meet_improperly(&sloped, t, u),
+                expected,
+                "{t:?} {u:?}"
+            );
+        }
     }
 }

@@ -21,10 +21,11 @@ use super::extract::PatchKey;
 use super::pure::Work;
 use super::reference::Reference;
 use crate::data::FormationId;
-use crate::geom::intersect::triangles_meet_improperly;
+use crate::geom::intersect::{orient2d, triangles_meet_improperly};
 use crate::geom::polyhedron::{count_crossings, RayCount};
+use crate::geom::predicates::Sign;
 use crate::topology::{Model, RegionId};
-use glam::DVec3;
+use glam::{DVec2, DVec3};
 use rstar::primitives::{GeomWithData, Rectangle};
 use rstar::{RTree, AABB};
 
@@ -47,6 +48,8 @@ pub struct Guard<'a> {
     sides: Vec<[Option<FormationId>; 2]>,
     /// Regions in front of and behind each patch.
     regions: Vec<[RegionId; 2]>,
+    /// Axis and value of the box plane of each box patch.
+    planes: Vec<Option<(usize, f64)>>,
     /// Operations refused, by reason: radial order, crossing, distance,
     /// site.
     pub refused: [usize; 4],
@@ -100,6 +103,10 @@ impl<'a> Guard<'a> {
                 .map(|k| [formation(k.front), formation(k.back)])
                 .collect(),
             regions: patches.iter().map(|k| [k.front, k.back]).collect(),
+            planes: patches
+                .iter()
+                .map(|k| k.plane.map(|(axis, bits)| (axis, f64::from_bits(bits))))
+                .collect(),
             refused: [0; 4],
         }
     }
@@ -154,6 +161,9 @@ impl<'a> Guard<'a> {
         new: &[([u32; 3], u32)],
         skip: &[u32],
     ) -> bool {
+        if self.within_box_sides(w, old, new) {
+            return true;
+        }
         let reason = if !self.radial_order_kept(w, new, skip) {
             0
         } else if !self.clear_of_others(w, new, skip) {
@@ -167,6 +177,48 @@ impl<'a> Guard<'a> {
         };
         self.refused[reason] += 1;
         false
+    }
+
+    /// Whether the operation stays in box sides: every old and new
+    /// triangle in a box patch and exactly in its plane, the new ones of
+    /// each patch turning (exact 2-D orientation in the plane) as every
+    /// old one of it does. The new triangles then tile the same polygon of
+    /// the side as the old ones (a star with its centre in the kernel, or
+    /// a convex quad), which no other sheet enters (a sheet meeting a side
+    /// does so along a curve, the border of its patches): nothing can
+    /// cross, the surface and so the sites' sides do not change, and no
+    /// edge of theirs is shared by three triangles. Box sides are most of
+    /// a model's area, and their exactly coplanar tests the slowest.
+    fn within_box_sides(
+        &self,
+        w: &Work,
+        old: &[([DVec3; 3], u32)],
+        new: &[([u32; 3], u32)],
+    ) -> bool {
+        let sign = |c: [DVec3; 3], p: u32| -> Option<Sign> {
+            let (k, value) = self.planes[p as usize]?;
+            if c.iter().any(|x| x[k] != value) {
+                return None;
+            }
+            let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+            let q = |x: DVec3| DVec2::new(x[i], x[j]);
+            Some(orient2d(q(c[0]), q(c[1]), q(c[2]))).filter(|&s| s != Sign::Zero)
+        };
+        let mut of_patch: Vec<(u32, Sign)> = Vec::with_capacity(4);
+        for &(c, p) in old {
+            let Some(s) = sign(c, p) else {
+                return false;
+            };
+            match of_patch.iter().find(|x| x.0 == p) {
+                Some(x) if x.1 != s => return false,
+                Some(_) => {}
+                None => of_patch.push((p, s)),
+            }
+        }
+        new.iter().all(|&(t, p)| {
+            let s = sign(t.map(|v| w.pos[v as usize]), p);
+            s.is_some() && of_patch.iter().any(|x| x.0 == p && Some(x.1) == s)
+        })
     }
 
     /// Whether, around every edge of `new` that three or more triangles

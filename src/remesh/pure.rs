@@ -226,8 +226,11 @@ impl Work {
             .map(|&t| (self.tris[t as usize], self.tri_patch[t as usize]))
             .collect();
         // At the midpoint itself the surface does not change: nothing to
-        // guard.
-        if flipped || !g.allows(self, &before, &after, &made_ids) {
+        // guard (nor where the projection is the midpoint to rounding, as
+        // on every plane).
+        let moved =
+            (p - mid).length() > 1e-9 * (self.pos[a as usize] - self.pos[b as usize]).length();
+        if flipped || !moved || !g.allows(self, &before, &after, &made_ids) {
             self.pos[m as usize] = mid;
         }
         for t in made_ids {
