@@ -189,10 +189,7 @@ impl Work {
         self.live.push(true);
         self.vtris.push(Vec::new());
         let olds: Vec<DVec3> = ts.iter().map(|&t| normal(self.corners(t))).collect();
-        let before: Vec<([DVec3; 3], u32)> = ts
-            .iter()
-            .map(|&t| (self.corners(t), self.tri_patch[t as usize]))
-            .collect();
+        let before = self.placed(&ts);
         let mut made = Vec::with_capacity(2 * ts.len());
         for &t in &ts {
             let tri = self.tris[t as usize];
@@ -319,13 +316,18 @@ impl Work {
         true
     }
 
+    /// Triangles `ts` as they are now, with their patches (what an
+    /// operation replaces, for the guard).
+    fn placed(&self, ts: &[u32]) -> Vec<([DVec3; 3], u32)> {
+        ts.iter()
+            .map(|&t| (self.corners(t), self.tri_patch[t as usize]))
+            .collect()
+    }
+
     /// Whether the guard allows collapsing `a` into `b`.
     fn guard_collapse(&self, g: &mut Guard, a: u32, b: u32) -> bool {
         let around = &self.vtris[a as usize];
-        let old: Vec<([DVec3; 3], u32)> = around
-            .iter()
-            .map(|&t| (self.corners(t), self.tri_patch[t as usize]))
-            .collect();
+        let old = self.placed(around);
         let new: Vec<([u32; 3], u32)> = around
             .iter()
             .map(|&t| (self.tris[t as usize], self.tri_patch[t as usize]))
@@ -510,10 +512,7 @@ impl Work {
     /// Moves `v` to `q` if the guard allows it.
     pub(crate) fn guarded_move(&mut self, g: &mut Guard, v: u32, q: DVec3) -> bool {
         let around = self.vtris[v as usize].clone();
-        let old: Vec<([DVec3; 3], u32)> = around
-            .iter()
-            .map(|&t| (self.corners(t), self.tri_patch[t as usize]))
-            .collect();
+        let old = self.placed(&around);
         let p = self.pos[v as usize];
         self.pos[v as usize] = q;
         let new: Vec<([u32; 3], u32)> = around
@@ -533,6 +532,7 @@ impl Work {
 
     /// One round of split, collapse, flip and relaxation.
     pub fn round(&mut self, r: &Reference, s: &Sizing, g: &mut Guard, counts: &mut Counts) {
+        // Once a round: every operation keeps the guard's tree exact.
         g.rebuild(self);
         // Split, longest first, until none is long (a split's halves may
         // still be long: repeat).
@@ -558,7 +558,6 @@ impl Work {
                 }
             }
         }
-        g.rebuild(self);
         // Collapse, shortest first.
         let mut short: Vec<(f64, u32, u32)> = self
             .edges()
@@ -596,7 +595,6 @@ impl Work {
                 }
             }
         }
-        g.rebuild(self);
         // Flip toward ideal valence.
         for (a, b) in self.edges() {
             if !self.edge_tris(a, b).is_empty() && self.try_flip(g, a, b) {
@@ -606,7 +604,6 @@ impl Work {
         // Tangential relaxation: targets in parallel, moves checked one by
         // one against the current positions.
         for _ in 0..2 {
-            g.rebuild(self);
             let targets: Vec<(u32, DVec3)> = (0..self.pos.len() as u32)
                 .into_par_iter()
                 .filter(|&v| self.live[v as usize] && !self.vtris[v as usize].is_empty())
