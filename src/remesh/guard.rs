@@ -179,6 +179,17 @@ impl<'a> Guard<'a> {
         false
     }
 
+    /// Whether triangles `new` stay within the tolerance of their patch
+    /// (the only test a split at the exact midpoint needs: it keeps the
+    /// surface as it is, but its new triangles are sampled at new points).
+    pub fn allows_samples(&mut self, w: &Work, new: &[([u32; 3], u32)]) -> bool {
+        let ok = self.near_input(w, new);
+        if !ok {
+            self.refused[2] += 1;
+        }
+        ok
+    }
+
     /// Whether the operation stays in box sides: every old and new
     /// triangle in a box patch and exactly in its plane, the new ones of
     /// each patch turning (exact 2-D orientation in the plane) as every

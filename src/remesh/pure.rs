@@ -170,9 +170,12 @@ impl Work {
         }
     }
 
-    /// Splits edge `ab` at its midpoint projected on the input (at the
-    /// midpoint itself if the projection would turn a triangle over).
-    /// Returns the new vertex, `None` for a curve edge of unknown curve.
+    /// Splits edge `ab` at its midpoint projected on the input, or at the
+    /// midpoint itself if the projection would turn a triangle over or the
+    /// guard refuses it; not at all if even the midpoint's triangles would
+    /// leave the tolerance (their samples are new points). Returns the new
+    /// vertex, `None` for a curve edge of unknown curve or a split not
+    /// made.
     pub fn split(&mut self, r: &Reference, g: &mut Guard, a: u32, b: u32) -> Option<u32> {
         let ts = self.edge_tris(a, b);
         let feature =
@@ -229,11 +232,41 @@ impl Work {
             (p - mid).length() > 1e-9 * (self.pos[a as usize] - self.pos[b as usize]).length();
         if flipped || !moved || !g.allows(self, &before, &after, &made_ids) {
             self.pos[m as usize] = mid;
+            if !g.allows_samples(self, &after) {
+                self.unsplit(b, m, &made);
+                return None;
+            }
         }
         for t in made_ids {
             g.update(self, t);
         }
         Some(m)
+    }
+
+    /// Undoes the split of [`Work::split`] that made vertex `m` (the last
+    /// one) and the triangle pairs `made` (the second of each among the
+    /// last ones), `b` being the end the first triangles gave up.
+    fn unsplit(&mut self, b: u32, m: u32, made: &[(u32, u32)]) {
+        for &(t, u) in made.iter().rev() {
+            debug_assert_eq!(u as usize + 1, self.tris.len());
+            for v in self.tris[u as usize] {
+                self.unhook(v, u);
+            }
+            self.tris.pop();
+            self.tri_patch.pop();
+            self.alive.pop();
+            for v in self.tris[t as usize].iter_mut() {
+                if *v == m {
+                    *v = b;
+                }
+            }
+            self.vtris[b as usize].push(t);
+        }
+        debug_assert_eq!(m as usize + 1, self.pos.len());
+        self.pos.pop();
+        self.class.pop();
+        self.live.pop();
+        self.vtris.pop();
     }
 
     /// Whether collapsing `a` into `b` is allowed (see the module docs).
