@@ -3,7 +3,7 @@
 //! is made only if the triangles it makes
 //!
 //! * meet no other triangle improperly (exact triangle–triangle tests
-//!   against the triangles near them, found in an R*-tree kept exact);
+//!   against the triangles near them, found in a grid kept exact);
 //! * stay within the tolerance of their input patch (sampled at their
 //!   vertices, edge midpoints and centroid, as [`super::check`] does);
 //! * sweep over no site that was inside its formation: the parity of the
@@ -18,6 +18,7 @@
 //! at the curves; this guard is what stops them.
 
 use super::extract::PatchKey;
+use super::grid::{Bounds, BoxGrid};
 use super::pure::Work;
 use super::reference::Reference;
 use crate::data::FormationId;
@@ -26,22 +27,18 @@ use crate::geom::polyhedron::{count_crossings, RayCount};
 use crate::geom::predicates::Sign;
 use crate::topology::{Model, RegionId};
 use glam::{DVec2, DVec3};
-use rstar::primitives::{GeomWithData, Rectangle};
+use rstar::primitives::GeomWithData;
 use rstar::{RTree, AABB};
 
-type Boxed = GeomWithData<Rectangle<[f64; 3]>, u32>;
-
-/// The live triangles in an R*-tree kept exact as operations are made,
-/// the sites in another, and the tolerance.
+/// The live triangles in a grid kept exact as operations are made, the
+/// sites in an R*-tree, and the tolerance.
 #[derive(Debug)]
 pub struct Guard<'a> {
     reference: &'a Reference,
     tolerance: f64,
     /// The live triangles by their boxes (one entry each, updated with
     /// every change: a query returns no stale or repeated entry).
-    tree: RTree<Boxed>,
-    /// The box each triangle is in `tree` under.
-    boxes: Vec<Option<Rectangle<[f64; 3]>>>,
+    grid: BoxGrid,
     sites: Vec<(DVec3, FormationId)>,
     site_tree: RTree<GeomWithData<[f64; 3], u32>>,
     /// Formations in front of and behind each patch.
@@ -88,8 +85,7 @@ impl<'a> Guard<'a> {
         Guard {
             reference,
             tolerance,
-            tree: RTree::new(),
-            boxes: Vec::new(),
+            grid: BoxGrid::new(1.0),
             sites: sites.to_vec(),
             site_tree: RTree::bulk_load(
                 sites
@@ -111,43 +107,35 @@ impl<'a> Guard<'a> {
         }
     }
 
-    fn rectangle(w: &Work, t: u32) -> Rectangle<[f64; 3]> {
-        let (lo, hi) = envelope(w.tris[t as usize].map(|v| w.pos[v as usize]));
-        Rectangle::from_corners(lo.to_array(), hi.to_array())
+    fn bounds(w: &Work, t: u32) -> Bounds {
+        envelope(w.tris[t as usize].map(|v| w.pos[v as usize]))
     }
 
-    /// Registers every live triangle of `w` afresh.
+    /// Registers every live triangle of `w` afresh, in cells of the mean
+    /// size of their boxes (so a typical query reads a few cells).
     pub fn rebuild(&mut self, w: &Work) {
-        self.boxes = vec![None; w.tris.len()];
-        let mut items = Vec::new();
-        for t in 0..w.tris.len() as u32 {
-            if w.alive[t as usize] {
-                let r = Self::rectangle(w, t);
-                self.boxes[t as usize] = Some(r);
-                items.push(GeomWithData::new(r, t));
-            }
+        let live: Vec<u32> = (0..w.tris.len() as u32)
+            .filter(|&t| w.alive[t as usize])
+            .collect();
+        let mean = live
+            .iter()
+            .map(|&t| {
+                let (lo, hi) = Self::bounds(w, t);
+                (hi - lo).max_element()
+            })
+            .sum::<f64>()
+            / live.len().max(1) as f64;
+        self.grid = BoxGrid::new(mean);
+        for t in live {
+            self.grid.set(t, Some(Self::bounds(w, t)));
         }
-        self.tree = RTree::bulk_load(items);
     }
 
     /// Registers triangle `t` of `w` where it is now, or removes it if it
     /// is dead.
     pub fn update(&mut self, w: &Work, t: u32) {
-        let i = t as usize;
-        if self.boxes.len() <= i {
-            self.boxes.resize(i + 1, None);
-        }
-        let now = w.alive[i].then(|| Self::rectangle(w, t));
-        if now == self.boxes[i] {
-            return;
-        }
-        if let Some(old) = self.boxes[i] {
-            self.tree.remove(&GeomWithData::new(old, t));
-        }
-        if let Some(r) = now {
-            self.tree.insert(GeomWithData::new(r, t));
-        }
-        self.boxes[i] = now;
+        let now = w.alive[t as usize].then(|| Self::bounds(w, t));
+        self.grid.set(t, now);
     }
 
     /// Whether triangles `new` (vertex ids of `w`, patch each) may replace
@@ -262,15 +250,12 @@ impl<'a> Guard<'a> {
             .map(|&(t, _)| envelope(t.map(|v| w.pos[v as usize])))
             .collect();
         let all = envelope(boxes.iter().flat_map(|b| [b.0, b.1]));
-        let near: Vec<([u32; 3], (DVec3, DVec3))> = self
-            .tree
-            .locate_in_envelope_intersecting(&aabb(all))
-            .filter(|c| w.alive[c.data as usize] && !skip.contains(&c.data))
-            .map(|c| {
-                let r = c.geom();
-                let (lo, hi) = (DVec3::from_array(r.lower()), DVec3::from_array(r.upper()));
-                (w.tris[c.data as usize], (lo, hi))
-            })
+        let mut ids = Vec::new();
+        self.grid.query(all, &mut ids);
+        let near: Vec<([u32; 3], (DVec3, DVec3))> = ids
+            .into_iter()
+            .filter(|&u| w.alive[u as usize] && !skip.contains(&u))
+            .filter_map(|u| Some((w.tris[u as usize], self.grid.get(u)?)))
             .collect();
         for (i, (&(t, _), env)) in new.iter().zip(&boxes).enumerate() {
             if new[..i]
@@ -292,7 +277,12 @@ impl<'a> Guard<'a> {
     }
 
     fn near_input(&self, w: &Work, new: &[([u32; 3], u32)]) -> bool {
+        let mut hint = None;
+        let mut hint_patch = u32::MAX;
         new.iter().all(|&(t, p)| {
+            if p != hint_patch {
+                (hint, hint_patch) = (None, p);
+            }
             let [a, b, c] = t.map(|v| w.pos[v as usize]);
             [
                 a,
@@ -304,7 +294,7 @@ impl<'a> Guard<'a> {
                 (a + b + c) / 3.0,
             ]
             .iter()
-            .all(|&x| self.reference.within(p, x, self.tolerance))
+            .all(|&x| self.reference.within_from(p, x, self.tolerance, &mut hint))
         })
     }
 
@@ -482,6 +472,43 @@ mod tests {
         g.rebuild(&w);
         assert!(!moved(&mut w, &mut g, v, DVec3::new(0.5, 0.5, 0.8)));
         assert_eq!(g.refused[2], 1, "{:?}", g.refused);
+    }
+
+    #[test]
+    fn a_split_whose_triangles_would_leave_the_tolerance_is_not_made() {
+        let (m, bd, mut w, r, v) = split_interface();
+        // The interface's middle vertex 0.3 above the input (placed by
+        // hand), the tolerance 0.2: every split of an edge at it, at the
+        // projection or the midpoint, makes triangles with a far sample.
+        w.pos[v as usize].z = 1.3;
+        let mut g = Guard::new(&m, &bd.patches, &r, 0.2, &[], None);
+        g.rebuild(&w);
+        let x = w.nbrs(v)[0];
+        let before = w.clone();
+        assert_eq!(w.split(&r, &mut g, v, x), None);
+        assert_eq!(g.refused[2], 2, "{:?}", g.refused);
+        // Undone exactly: the same vertices, triangles and fans.
+        assert_eq!(w.pos, before.pos);
+        assert_eq!(w.class, before.class);
+        assert_eq!(w.live, before.live);
+        assert_eq!(w.tris, before.tris);
+        assert_eq!(w.tri_patch, before.tri_patch);
+        assert_eq!(w.alive, before.alive);
+        let fans = |w: &Work| -> Vec<Vec<u32>> {
+            w.vtris
+                .iter()
+                .map(|f| {
+                    let mut f = f.clone();
+                    f.sort_unstable();
+                    f
+                })
+                .collect()
+        };
+        assert_eq!(fans(&w), fans(&before));
+        // Within a tolerance of 0.5 the same split is made.
+        let mut g = Guard::new(&m, &bd.patches, &r, 0.5, &[], None);
+        g.rebuild(&w);
+        assert!(w.split(&r, &mut g, v, x).is_some());
     }
 
     #[test]

@@ -52,6 +52,7 @@
 
 pub mod check;
 pub mod extract;
+pub mod grid;
 pub mod guard;
 pub mod pure;
 pub mod rebuild;

@@ -103,17 +103,35 @@ impl Reference {
     /// Whether `x` is within `d` of patch `p` of the input (the first
     /// input triangle found near enough decides: cheaper than the nearest).
     pub fn within(&self, p: u32, x: DVec3, d: f64) -> bool {
+        self.within_from(p, x, d, &mut None)
+    }
+
+    /// [`Reference::within`], trying first the input triangle `hint` (one
+    /// of patch `p`'s, which the last sample near `x` was within) and
+    /// leaving in it the triangle that decided: the samples of one
+    /// operation's triangles are a fraction of an edge apart, so most are
+    /// decided without a query.
+    pub fn within_from(&self, p: u32, x: DVec3, d: f64, hint: &mut Option<u32>) -> bool {
+        let near = |i: u32| {
+            let [a, b, c] = self.triangles[i as usize];
+            let q = closest_point_on_triangle(x, a, b, c);
+            q.is_finite() && (q - x).length() <= d
+        };
+        if hint.is_some_and(near) {
+            return true;
+        }
         let env = AABB::from_corners(
             (x - DVec3::splat(d)).to_array(),
             (x + DVec3::splat(d)).to_array(),
         );
-        self.patch_trees[p as usize]
+        let found = self.patch_trees[p as usize]
             .locate_in_envelope_intersecting(&env)
-            .any(|item| {
-                let [a, b, c] = self.triangles[item.data as usize];
-                let q = closest_point_on_triangle(x, a, b, c);
-                q.is_finite() && (q - x).length() <= d
-            })
+            .map(|item| item.data)
+            .find(|&i| near(i));
+        if found.is_some() {
+            *hint = found;
+        }
+        found.is_some()
     }
 
     /// Distance from `x` to patch `p` of the input.
