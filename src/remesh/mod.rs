@@ -323,17 +323,8 @@ pub fn remesh(
             );
             return Ok((out, report));
         }
-        if attempt == cfg.refinements {
-            return Err(RemeshError::Unfaithful {
-                refinements: attempt,
-                sites_outside: outside.len(),
-                far: far.len(),
-                tolerance: cfg.tolerance,
-                intersections: crossing.len() / 2,
-            });
-        }
-        attempt += 1;
         if cfg.backend == RemeshBackend::Native {
+            let marked = keep_pure.len();
             let tree = rstar::RTree::bulk_load(
                 tris.iter()
                     .zip(&patch)
@@ -356,7 +347,24 @@ pub fn remesh(
                     keep_pure.insert(n.data);
                 }
             }
+            // A failure in a patch CGAL remeshed is cured by keeping that
+            // patch's pure triangles: try again before refining anything
+            // (this ends: the set only grows, and a failure only in pure
+            // patches goes on to the refinement).
+            if keep_pure.len() > marked {
+                continue;
+            }
         }
+        if attempt == cfg.refinements {
+            return Err(RemeshError::Unfaithful {
+                refinements: attempt,
+                sites_outside: outside.len(),
+                far: far.len(),
+                tolerance: cfg.tolerance,
+                intersections: crossing.len() / 2,
+            });
+        }
+        attempt += 1;
         let floor = cfg.edge / 256.0;
         // Balls are added against the field as it was, so a cluster of
         // failures halves the length once, not once per failure.
