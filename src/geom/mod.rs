@@ -11,6 +11,7 @@ pub mod metric;
 pub mod polygon;
 pub mod polyhedron;
 pub mod predicates;
+pub mod sparse;
 pub mod union_find;
 
 pub use frame::{

@@ -33,6 +33,7 @@ pub mod poly;
 pub mod quality;
 pub mod registry;
 pub mod smooth;
+pub mod stratigraphic;
 pub mod testing;
 mod tetgen;
 pub mod validate;

@@ -35,11 +35,9 @@
 
 use glam::DVec3;
 
-use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::sparse::linalg::cholesky::factorize_symbolic_cholesky;
 use faer::sparse::{SparseColMat, Triplet};
-use faer::{Conj, Mat, Par, Side};
 
+use crate::geom::sparse::cholesky_solve;
 use crate::geom::Aabb;
 
 /// A regular grid over a box: `n` nodes per axis, spacing `h`.
@@ -319,8 +317,9 @@ pub fn solve(
         });
     }
     let (matrix, rhs) = normal_equations(unknowns, &rows);
-    let x = cholesky_solve(&matrix, &rhs)?;
-    let sol: Vec<f64> = (0..unknowns).map(|i| x[(i, 0)]).collect();
+    // Sequential Cholesky (geom::sparse): the field must not depend on the
+    // thread count.
+    let sol = cholesky_solve(&matrix, &rhs).map_err(FieldError::Singular)?;
     if sol.iter().any(|v| !v.is_finite()) {
         return Err(FieldError::Singular("non-finite solution".into()));
     }
@@ -399,42 +398,6 @@ fn smoothness_rows(
 /// `AᵀA` (lower triangle) and `Aᵀb`, with a relative ridge of 1e-10 on the
 /// diagonal so that a block of the grid that no datum reaches (cut off by
 /// faults) keeps the matrix definite without moving the solution elsewhere.
-/// Solves the normal equations `m x = rhs` by sparse Cholesky (AMD
-/// ordering, supernodal), sequentially: faer's parallel kernels split
-/// their sums by the thread count, so a parallel solve would make the
-/// field, and every model built from it, depend on `--threads` in the
-/// last bits (ensembles promise outputs independent of it).
-fn cholesky_solve(m: &SparseColMat<usize, f64>, rhs: &[f64]) -> Result<Mat<f64>, FieldError> {
-    let singular = |e: &dyn std::fmt::Debug| FieldError::Singular(format!("{e:?}"));
-    let sym = factorize_symbolic_cholesky(
-        m.symbolic(),
-        Side::Lower,
-        Default::default(),
-        Default::default(),
-    )
-    .map_err(|e| singular(&e))?;
-    let mut values = vec![0.0f64; sym.len_val()];
-    let mut mem =
-        MemBuffer::try_new(sym.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()))
-            .map_err(|e| singular(&e))?;
-    let llt = sym
-        .factorize_numeric_llt(
-            &mut values,
-            m.as_ref(),
-            Side::Lower,
-            Default::default(),
-            Par::Seq,
-            MemStack::new(&mut mem),
-            Default::default(),
-        )
-        .map_err(|e| singular(&e))?;
-    let mut x = Mat::<f64>::from_fn(rhs.len(), 1, |i, _| rhs[i]);
-    let mut mem = MemBuffer::try_new(sym.solve_in_place_scratch::<f64>(1, Par::Seq))
-        .map_err(|e| singular(&e))?;
-    llt.solve_in_place_with_conj(Conj::No, x.as_mut(), Par::Seq, MemStack::new(&mut mem));
-    Ok(x)
-}
-
 fn normal_equations(unknowns: usize, rows: &[Row]) -> (SparseColMat<usize, f64>, Vec<f64>) {
     let mut trip: Vec<Triplet<usize, usize, f64>> = Vec::with_capacity(rows.len() * 12);
     let mut rhs = vec![0.0; unknowns];
