@@ -189,3 +189,90 @@ fn the_raw_2000m_demo_meshes_at_quality_1_4_with_tetgen() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `terrane mesh --stratigraphic N` on the layered box with its column
+/// (lower older than upper): the box top stands in for the missing top of
+/// the upper layer, the floor for the base of the lower, so the harmonic
+/// age is the closed form `2 − (z − z0)` through both layers; every cell's
+/// `relative_age` in mesh.vtu is that at its centroid (read back from the
+/// file's points and connectivity), the isochrons are written with their
+/// ages, and bad values exit 1 with one line.
+#[test]
+fn mesh_stratigraphic_writes_relative_ages_and_isochrons() {
+    use export_fixtures::{layered_box, ORIGIN};
+    #[path = "support/vtk.rs"]
+    mod vtk;
+    let dir = temp_dir("cli-mesh-strat");
+    let mut t = terrane::data::FormationTable::new();
+    t.insert(terrane::data::Formation::new("lower").with_age(2))
+        .unwrap();
+    t.insert(terrane::data::Formation::new("upper").with_age(1))
+        .unwrap();
+    let bounds = terrane::geom::Aabb {
+        min: ORIGIN,
+        max: ORIGIN + glam::DVec3::new(4.0, 4.0, 2.0),
+    };
+    let file = terrane::model_file::ModelFile::new("column", bounds, t, layered_box(false).0);
+    save_model_dir(&dir.join("run1"), &file, NativeFormat::Json).unwrap();
+    for b in backends() {
+        let out = format!("s-{b}");
+        let o = terrane(
+            &[
+                "mesh",
+                "run1",
+                "--backend",
+                b,
+                "--max-volume",
+                "0.05",
+                "--stratigraphic",
+                "3",
+                "--snap",
+                "0",
+                "-o",
+                &out,
+            ],
+            &dir,
+        );
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            o.status.success(),
+            "{b}: {stdout}{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(stdout.contains("stratigraphic mesh"), "{stdout}");
+        let (els, app) = vtk::parse_vtk(&dir.join(&out).join("mesh.vtu"));
+        let points = vtk::f64s(vtk::block(&els, &app, "Points").0);
+        let conn = vtk::i64s(vtk::block(&els, &app, "connectivity").0);
+        let ages = vtk::f64s(vtk::block(&els, &app, "relative_age").0);
+        assert_eq!(ages.len() * 4, conn.len(), "{b}");
+        for (c, &a) in conn.chunks(4).zip(&ages) {
+            let z = c.iter().map(|&v| points[3 * v as usize + 2]).sum::<f64>() / 4.0;
+            let want = 2.0 - (z - ORIGIN.z);
+            assert!(
+                (a - want).abs() < 1e-9,
+                "{b}: age {a} at z {z}, closed form {want}"
+            );
+        }
+        let (els, app) = vtk::parse_vtk(&dir.join(&out).join("isochrons.vtp"));
+        let mut levels = vtk::f64s(vtk::block(&els, &app, "relative_age").0);
+        levels.sort_by(f64::total_cmp);
+        levels.dedup();
+        assert_eq!(levels, [0.25, 0.5, 0.75, 1.25, 1.5, 1.75], "{b}");
+        let v = terrane(&["validate", &out], &dir);
+        assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stderr));
+    }
+    for (args, needle) in [
+        (vec!["mesh", "run1", "--stratigraphic", "0"], "time lines"),
+        (
+            vec!["mesh", "run1", "--stratigraphic", "2", "--snap", "0.7"],
+            "snap",
+        ),
+        (vec!["mesh", "run1", "--snap", "0.2"], "--stratigraphic"),
+    ] {
+        let o = terrane(&args, &dir);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_ne!(o.status.code(), Some(0), "{args:?}: {e}");
+        assert!(e.contains(needle), "{args:?}: {e}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

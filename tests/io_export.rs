@@ -32,6 +32,7 @@ fn volume() -> VolumeExport {
         regions: vec![1, 2],
         formations: vec![0, 1],
         quality: vec![0.9, 0.5],
+        relative_age: vec![],
         legend: Legend::from_table(&formations()),
     }
 }

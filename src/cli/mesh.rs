@@ -7,6 +7,7 @@ use terrane::io::{gocad, vtk_xml};
 use terrane::mesh::order::{renumber, Ordering};
 use terrane::mesh::poly::write_poly;
 use terrane::mesh::smooth::{smooth, SmoothConfig};
+use terrane::mesh::stratigraphic::{stratigraphic, StratigraphicConfig};
 use terrane::mesh::{mesh_plc_reported, MeshBackend, MeshConfig, MeshError, Plc};
 use terrane::model_file::{self, save_model_dir};
 
@@ -21,6 +22,8 @@ their interface nodes and triangles. Writes into the directory -o:
   mesh.vtu    tetrahedra with cell data region, formation, quality (the
               smallest dihedral angle, degrees): open in ParaView / PyVista
   mesh.so     GOCAD TSolid, one per region
+  isochrons.vtp  with --stratigraphic N: the time lines (cell data
+              relative_age, region); mesh.vtu then has relative_age too
   model.bin   (or .json, like the input) the model with the mesh attached to
               its regions under --name; `terrane validate` reads it
 
@@ -28,6 +31,7 @@ Examples:
   terrane mesh run1/ --quality 1.4 -o run1-mesh/
   terrane mesh run1/ --quality 2 --max-volume 1e9 --backend pure -o coarse/
   terrane mesh run1/ --smooth 5 --order rcm -o sim/
+  terrane mesh run1/ --stratigraphic 4 -o strat/
   terrane mesh run1/ --poly run1.poly -o m/ && tetgen -pq1.4A run1.poly")]
 pub struct Args {
     /// The model: a model directory or a model file (.json or .bin).
@@ -76,6 +80,23 @@ pub struct Args {
     /// beside it.
     #[arg(long, value_name = "KIND:SPACING")]
     pub lattice: Option<String>,
+    /// Make a stratigraphic mesh with N time lines per layer: the relative
+    /// age is solved (Laplace) on the mesh of each region between its
+    /// bounding horizons, and every tetrahedron is cut along the isochrons,
+    /// so the elements follow the time lines (cell data `relative_age`;
+    /// the isochrons are written to isochrons.vtp).
+    #[arg(long, value_name = "N")]
+    pub stratigraphic: Option<usize>,
+    /// With --stratigraphic: a node whose age is within this fraction of
+    /// a time-line spacing of a line is put on it (no slab thinner than
+    /// that); 0 for none.
+    #[arg(
+        long,
+        default_value_t = 0.1,
+        value_name = "FRACTION",
+        requires = "stratigraphic"
+    )]
+    pub snap: f64,
 }
 
 /// Runs `terrane mesh`.
@@ -201,8 +222,44 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
             ctx.say(&s.histogram_after);
         }
     }
+    // The background is smoothed first: the cut keeps every isochron
+    // point where the P1 field puts it.
+    let mut relative_age = Vec::new();
+    let mut isochrons = None;
+    if let Some(lines) = args.stratigraphic {
+        let spin = Progress::spinner(ctx, "solving relative ages and cutting along the isochrons");
+        let s = stratigraphic(
+            &mesh,
+            &active,
+            file.formations(),
+            &StratigraphicConfig {
+                lines,
+                snap: args.snap,
+            },
+        )
+        .map_err(mesh_error)?;
+        spin.finish(format!("{} tetrahedra", s.mesh.tets.len()));
+        ctx.say(&s.report);
+        mesh = s.mesh;
+        relative_age = s.relative_age;
+        isochrons = Some(s.isochrons);
+    }
     if let Some(o) = ordering {
+        let old_tets = isochrons.as_ref().map(|_| mesh.tets.clone());
         let r = renumber(&mut mesh, o);
+        // Renumbering permutes the points and keeps the tetrahedra in
+        // order: the corners give each isochron point its new index.
+        if let (Some(iso), Some(old)) = (isochrons.as_mut(), old_tets) {
+            let mut new_of = vec![0u32; mesh.points.len()];
+            for (o, n) in old.iter().zip(&mesh.tets) {
+                for c in 0..4 {
+                    new_of[o[c] as usize] = n[c];
+                }
+            }
+            for t in &mut iso.triangles {
+                *t = t.map(|v| new_of[v as usize]);
+            }
+        }
         ctx.say(format!(
             "node order {}: bandwidth {} -> {}, profile {} -> {}",
             args.order, r.bandwidth_before, r.bandwidth_after, r.profile_before, r.profile_after
@@ -215,8 +272,19 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
             args.out.display()
         ))
     })?;
-    let v = mesh.volume_export(&active, file.formations());
+    let mut v = mesh.volume_export(&active, file.formations());
+    v.relative_age = relative_age;
     let mut written = vec![vtk_xml::write_vtu_volume(&args.out.join("mesh.vtu"), &v)?];
+    if let Some(iso) = isochrons {
+        written.push(vtk_xml::write_triangle_arrays_vtp(
+            &args.out.join("isochrons.vtp"),
+            &v.points,
+            &iso.triangles,
+            vec![("region", iso.region.iter().map(|&r| r as i32).collect())],
+            vec![("relative_age", iso.age)],
+            &v.legend,
+        )?);
+    }
     written.extend(gocad::write_gocad_volume(
         &args.out.join("mesh.so"),
         &v,

@@ -625,6 +625,7 @@ pub struct SurfaceGroup {
 ///     regions: vec![1],
 ///     formations: vec![0],
 ///     quality: vec![0.8],
+///     relative_age: vec![],
 ///     legend: Default::default(),
 /// };
 /// v.check().unwrap();
@@ -642,6 +643,9 @@ pub struct VolumeExport {
     /// A quality measure per tetrahedron (e.g. radius ratio); empty when
     /// not computed.
     pub quality: Vec<f64>,
+    /// Relative geological age per tetrahedron (a stratigraphic mesh,
+    /// [`crate::mesh::stratigraphic`]); empty when not computed.
+    pub relative_age: Vec<f64>,
     /// Formation names and colours.
     pub legend: Legend,
 }
@@ -656,6 +660,7 @@ impl VolumeExport {
                 ("regions", self.regions.len(), false),
                 ("formations", self.formations.len(), false),
                 ("quality", self.quality.len(), true),
+                ("relative_age", self.relative_age.len(), true),
             ],
         )?;
         check_indices(
@@ -853,6 +858,7 @@ mod tests {
             regions: vec![1],
             formations: vec![0],
             quality: vec![],
+            relative_age: vec![],
             legend: Legend::default(),
         };
         let e = v.check().unwrap_err().to_string();

@@ -237,7 +237,8 @@ pub fn write_vtu_surfaces(path: &Path, s: &SurfaceExport) -> Result<PathBuf, Exp
 }
 
 /// Writes a tetrahedral mesh as a VTK XML `UnstructuredGrid`
-/// (`VTK_TETRA` cells with `region`, `formation` and `quality`).
+/// (`VTK_TETRA` cells with `region`, `formation`, `quality` and, for a
+/// stratigraphic mesh, `relative_age`).
 pub fn write_vtu_volume(path: &Path, v: &VolumeExport) -> Result<PathBuf, ExportError> {
     v.check()?;
     let (conn, offsets) = connectivity(v.tets.iter().map(|t| t.as_slice()));
@@ -250,6 +251,9 @@ pub fn write_vtu_volume(path: &Path, v: &VolumeExport) -> Result<PathBuf, Export
     ];
     if !v.quality.is_empty() {
         cell.push(array("quality", Values::F64(v.quality.clone())));
+    }
+    if !v.relative_age.is_empty() {
+        cell.push(array("relative_age", Values::F64(v.relative_age.clone())));
     }
     let types = vec![VTK_TETRA; v.tets.len()];
     let doc = unstructured(&v.legend, &v.points, conn, offsets, types, cell);
@@ -467,11 +471,48 @@ pub fn write_triangles_vtp(
     min_angle: Vec<f64>,
     legend: &Legend,
 ) -> Result<PathBuf, ExportError> {
-    for (field, n) in [
-        ("region", region.len()),
-        ("formation", formation.len()),
-        ("min_angle", min_angle.len()),
-    ] {
+    write_triangle_arrays_vtp(
+        path,
+        points,
+        triangles,
+        vec![("region", region), ("formation", formation)],
+        vec![("min_angle", min_angle)],
+        legend,
+    )
+}
+
+/// Writes triangles (world coordinates) as VTK XML `PolyData` with the
+/// given Int32 and Float64 cell arrays, one value per triangle each: the
+/// isochrons of a stratigraphic mesh (`relative_age`, `region`), a section's
+/// lattice mesh.
+///
+/// ```
+/// use glam::DVec3;
+/// use terrane::io::vtk_xml::write_triangle_arrays_vtp;
+/// let dir = std::env::temp_dir().join("terrane-doc-tri-arrays");
+/// std::fs::create_dir_all(&dir).unwrap();
+/// let p = [DVec3::ZERO, DVec3::X, DVec3::Y];
+/// let path = dir.join("t.vtp");
+/// write_triangle_arrays_vtp(&path, &p, &[[0, 1, 2]], vec![("region", vec![1])],
+///     vec![("relative_age", vec![0.5])], &Default::default()).unwrap();
+/// assert!(std::fs::read_to_string(&path).unwrap().contains("relative_age"));
+/// // An array of the wrong length is refused before anything is written.
+/// assert!(write_triangle_arrays_vtp(&dir.join("bad.vtp"), &p, &[[0, 1, 2]],
+///     vec![], vec![("relative_age", vec![])], &Default::default()).is_err());
+/// ```
+pub fn write_triangle_arrays_vtp(
+    path: &Path,
+    points: &[glam::DVec3],
+    triangles: &[[u32; 3]],
+    ints: Vec<(&str, Vec<i32>)>,
+    floats: Vec<(&str, Vec<f64>)>,
+    legend: &Legend,
+) -> Result<PathBuf, ExportError> {
+    let lengths = ints
+        .iter()
+        .map(|(f, v)| (*f, v.len()))
+        .chain(floats.iter().map(|(f, v)| (*f, v.len())));
+    for (field, n) in lengths {
         if n != triangles.len() {
             return Err(ExportError::Invalid {
                 field: field.into(),
@@ -489,17 +530,12 @@ pub fn write_triangles_vtp(
         });
     }
     let polys = connectivity(triangles.iter().map(|t| t.as_slice()));
-    let d = poly_data(
-        legend,
-        points,
-        None,
-        polys,
-        &[
-            array("region", Values::I32(region)),
-            array("formation", Values::I32(formation)),
-            array("min_angle", Values::F64(min_angle)),
-        ],
-    );
+    let cells: Vec<Array> = ints
+        .into_iter()
+        .map(|(f, v)| array(f, Values::I32(v)))
+        .chain(floats.into_iter().map(|(f, v)| array(f, Values::F64(v))))
+        .collect();
+    let d = poly_data(legend, points, None, polys, &cells);
     write_file(path, |w| d.write(w))
 }
 

@@ -370,6 +370,7 @@ impl TetMesh {
                 .iter()
                 .map(|t| quality::min_dihedral(corners(t)))
                 .collect(),
+            relative_age: Vec::new(),
             legend: Legend::from_table(formations),
         }
     }
