@@ -89,10 +89,11 @@ pub struct Args {
     pub stratigraphic: Option<usize>,
     /// With --stratigraphic: a node whose age is within this fraction of
     /// a time-line spacing of a line is put on it (no slab thinner than
-    /// that); 0 for none.
+    /// that, at the cost of moving the line by up to that much near
+    /// nodes); 0 for none.
     #[arg(
         long,
-        default_value_t = 0.1,
+        default_value_t = 0.25,
         value_name = "FRACTION",
         requires = "stratigraphic"
     )]

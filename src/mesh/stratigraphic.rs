@@ -80,16 +80,20 @@ pub struct StratigraphicConfig {
     /// Time lines (isochrons) per layer, between its top and base.
     pub lines: usize,
     /// A node whose age is within this fraction of a level spacing of a
-    /// level is put on it (0 for none, below 0.5): no slab thinner than
-    /// that next to a node.
+    /// level is put on it (0 for none, below 0.5; default 0.25): no slab
+    /// thinner than that next to a node, at the cost of moving the time
+    /// line by up to that much (in age) near nodes.
     pub snap: f64,
 }
 
 impl Default for StratigraphicConfig {
     fn default() -> Self {
+        // 0.25: on the 4000 m demo remeshed to 1000 m (3 lines) the share of
+        // tetrahedra under 10° is 14.4% unsnapped, 9.5% at 0.1, 7.1% at
+        // 0.25 (the background mesh: 3.1%).
         StratigraphicConfig {
             lines: 4,
-            snap: 0.1,
+            snap: 0.25,
         }
     }
 }
