@@ -280,11 +280,12 @@ pub fn remesh(
     // 5.5 remeshes to one uniform length, the refinement needs a field).
     let mut keep_pure = std::collections::HashSet::new();
     let mut pure_patches = 0;
+    let mut cache = NativeCache::default();
     loop {
         let (pos, tris, patch, _) = match cfg.backend {
             RemeshBackend::Pure => work.compacted(),
             RemeshBackend::Native => {
-                let (cols, left) = native_patches(&work, &sizing, &keep_pure)?;
+                let (cols, left) = native_patches(&work, &sizing, &keep_pure, &mut cache)?;
                 pure_patches = left;
                 cols
             }
@@ -390,7 +391,19 @@ pub fn remesh(
         }
         sizing = next.rebuilt();
         rounds(&mut work, &sizing, 3, &mut counts);
+        // New pure triangles: CGAL's results are of the old ones.
+        cache = NativeCache::default();
     }
+}
+
+/// CGAL's result for each patch, valid while the pure triangles and the
+/// sizing stay as they are: a retry that only keeps more patches pure
+/// reuses them (every other patch's input is unchanged, so the result is
+/// the one CGAL would give again).
+#[derive(Default)]
+struct NativeCache {
+    #[cfg(all(feature = "native", not(feature = "pure-rust")))]
+    patches: std::collections::HashMap<usize, Option<crate::native::remesh::RemeshedPatch>>,
 }
 
 /// The triangles of `work` with the inside of every patch not in
@@ -405,6 +418,7 @@ fn native_patches(
     work: &pure::Work,
     sizing: &Sizing,
     keep_pure: &std::collections::HashSet<u32>,
+    cache: &mut NativeCache,
 ) -> Result<((Vec<DVec3>, Vec<[u32; 3]>, Vec<u32>, Vec<Class>), usize), RemeshError> {
     use rayon::prelude::*;
     let (pos, tris, patch, class) = work.compacted();
@@ -414,13 +428,14 @@ fn native_patches(
         of_patch[p as usize].push(i);
     }
     let target = sizing.target();
-    let results: Vec<Option<crate::native::remesh::RemeshedPatch>> = of_patch
+    let wanted = |p: usize| !of_patch[p].is_empty() && !keep_pure.contains(&(p as u32));
+    let todo: Vec<usize> = (0..n_patches)
+        .filter(|&p| wanted(p) && !cache.patches.contains_key(&p))
+        .collect();
+    let fresh: Vec<(usize, Option<crate::native::remesh::RemeshedPatch>)> = todo
         .par_iter()
-        .enumerate()
-        .map(|(p, ts)| {
-            if ts.is_empty() || keep_pure.contains(&(p as u32)) {
-                return None;
-            }
+        .map(|&p| {
+            let ts = &of_patch[p];
             let mut local = std::collections::HashMap::new();
             let mut global = Vec::new();
             let mut flat = Vec::with_capacity(3 * ts.len());
@@ -443,16 +458,26 @@ fn native_patches(
                 .filter(|(_, &v)| !matches!(class[v as usize], Class::Surface(_)))
                 .map(|(l, _)| l as u32)
                 .collect();
-            crate::native::remesh::remesh_patch(&xyz, &flat, &fixed, target, 3)
+            let r = crate::native::remesh::remesh_patch(&xyz, &flat, &fixed, target, 3)
                 .ok()
-                .map(|r| (r, global))
-                .map(|(mut r, global)| {
+                .map(|mut r| {
                     // Input ids back to global vertex ids.
                     for id in r.input.iter_mut().flatten() {
                         *id = global[*id as usize];
                     }
                     r
-                })
+                });
+            (p, r)
+        })
+        .collect();
+    cache.patches.extend(fresh);
+    let results: Vec<Option<crate::native::remesh::RemeshedPatch>> = (0..n_patches)
+        .map(|p| {
+            if wanted(p) {
+                cache.patches[&p].clone()
+            } else {
+                None
+            }
         })
         .collect();
     let mut out_pos = pos.clone();
@@ -514,6 +539,7 @@ fn native_patches(
     _work: &pure::Work,
     _sizing: &Sizing,
     _keep_pure: &std::collections::HashSet<u32>,
+    _cache: &mut NativeCache,
 ) -> Result<((Vec<DVec3>, Vec<[u32; 3]>, Vec<u32>, Vec<Class>), usize), RemeshError> {
     Err(RemeshError::Native(
         "this build has no native back end (built with --features pure-rust): use the pure one"
