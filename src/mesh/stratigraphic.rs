@@ -786,6 +786,11 @@ fn solve_laplace(
         }
     }
     let free = local.len();
+    if free == 0 {
+        // Every node on a horizon (a layer one element thick).
+        age.extend(nodes.iter().map(|&n| (n, fixed[&n])));
+        return Ok(());
+    }
     let mut trip: Vec<Triplet<usize, usize, f64>> = Vec::with_capacity(tets.len() * 10);
     let mut rhs = vec![0.0; free];
     let mut diag = vec![0.0; free];
