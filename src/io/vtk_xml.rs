@@ -495,7 +495,9 @@ pub fn write_triangles_vtp(
 /// let path = dir.join("t.vtp");
 /// write_triangle_arrays_vtp(&path, &p, &[[0, 1, 2]], vec![("region", vec![1])],
 ///     vec![("relative_age", vec![0.5])], &Default::default()).unwrap();
-/// assert!(std::fs::read_to_string(&path).unwrap().contains("relative_age"));
+/// // The arrays are appended raw, after the XML header that names them.
+/// let bytes = std::fs::read(&path).unwrap();
+/// assert!(String::from_utf8_lossy(&bytes).contains("Name=\"relative_age\""));
 /// // An array of the wrong length is refused before anything is written.
 /// assert!(write_triangle_arrays_vtp(&dir.join("bad.vtp"), &p, &[[0, 1, 2]],
 ///     vec![], vec![("relative_age", vec![])], &Default::default()).is_err());
