@@ -122,24 +122,33 @@ fn check_between_lines(s: &StratigraphicMesh, lines: usize) {
     }
 }
 
+/// Lower layer z in [0, 1], upper z in [1, 3] over a 4 × 4 square.
+fn flat_layers() -> Model {
+    prism_stack(
+        &square(4.0),
+        &[Surface::flat(0.0), Surface::flat(1.0), Surface::flat(3.0)],
+    )
+    .0
+}
+
+/// Height of age `age` in [`flat_layers`]: upper a = (3 − z)/2, lower
+/// a = 2 − z.
+fn z_of(age: f64) -> f64 {
+    if age <= 1.0 {
+        3.0 - 2.0 * age
+    } else {
+        2.0 - age
+    }
+}
+
 #[test]
 fn flat_layers_get_horizontal_time_lines_at_their_closed_form_heights() {
     // Lower layer (L0, rank 1: ages 1..2) z in [0, 1]; upper (L1, rank 0:
     // ages 0..1) z in [1, 3]. Harmonic ages: upper 0 at the top z = 3 (the
     // box top stands in: no younger formation), 1 at the contact:
     // a = (3 − z)/2; lower 1 at the contact, 2 at the floor: a = 2 − z.
-    let (model, _) = prism_stack(
-        &square(4.0),
-        &[Surface::flat(0.0), Surface::flat(1.0), Surface::flat(3.0)],
-    );
+    let model = flat_layers();
     let t = table(2);
-    let z_of = |age: f64| {
-        if age <= 1.0 {
-            3.0 - 2.0 * age
-        } else {
-            2.0 - age
-        }
-    };
     let lines = 4;
     let mut areas = Vec::new();
     for backend in backends() {
@@ -221,18 +230,8 @@ fn snapping_moves_a_time_line_by_at_most_its_share_of_a_spacing() {
     // The same layers; with snap s a node within s · spacing (in age) of a
     // line is put on it, so a time line point is within s · spacing · dz/da
     // of its plane: 0.1 · 1/5 · 2 = 0.04 m in the upper layer, 0.02 below.
-    let (model, _) = prism_stack(
-        &square(4.0),
-        &[Surface::flat(0.0), Surface::flat(1.0), Surface::flat(3.0)],
-    );
+    let model = flat_layers();
     let t = table(2);
-    let z_of = |age: f64| {
-        if age <= 1.0 {
-            3.0 - 2.0 * age
-        } else {
-            2.0 - age
-        }
-    };
     let bg = background(&model, MeshBackend::Pure);
     let cfg = StratigraphicConfig {
         lines: 4,
