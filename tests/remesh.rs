@@ -284,4 +284,63 @@ fn the_project_boundary_remeshes_faithfully() {
         }
     }
     assert!(kept > sites.len() / 2, "{kept} of {}", sites.len());
+    // No vertex on the inside of an edge it is not an end of (a
+    // T-junction: a mesher must resolve a gap of zero width there, and
+    // TetGen aborts). Before the micro weld, the curve-loop rule and the
+    // flatness bound of `remesh::pure`, this remeshing had 9.
+    assert_eq!(
+        t_junctions(&pts, &flat, 1e-6),
+        Vec::<(u32, u32, u32)>::new()
+    );
+}
+
+/// The (vertex, edge end, edge end) triples where a vertex lies within
+/// `rel` × the edge's length of the inside of an edge of `tris` and
+/// farther than that from both ends, found through a uniform grid.
+fn t_junctions(pts: &[DVec3], tris: &[[u32; 3]], rel: f64) -> Vec<(u32, u32, u32)> {
+    let mut edges: Vec<(u32, u32)> = tris
+        .iter()
+        .flat_map(|t| [0, 1, 2].map(|k| (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]))))
+        .collect();
+    edges.sort_unstable();
+    edges.dedup();
+    let used: BTreeSet<u32> = tris.iter().flatten().copied().collect();
+    let mean = edges
+        .iter()
+        .map(|&(a, b)| pts[a as usize].distance(pts[b as usize]))
+        .sum::<f64>()
+        / edges.len() as f64;
+    let cell = |p: DVec3| (p / mean).floor().as_i64vec3().to_array();
+    let mut grid: std::collections::HashMap<[i64; 3], Vec<u32>> = Default::default();
+    for &v in &used {
+        grid.entry(cell(pts[v as usize])).or_default().push(v);
+    }
+    let mut out = Vec::new();
+    for &(a, b) in &edges {
+        let (pa, pb) = (pts[a as usize], pts[b as usize]);
+        let tol = rel * pa.distance(pb);
+        let (lo, hi) = (cell(pa.min(pb)), cell(pa.max(pb)));
+        for x in lo[0]..=hi[0] {
+            for y in lo[1]..=hi[1] {
+                for z in lo[2]..=hi[2] {
+                    for &v in grid.get(&[x, y, z]).into_iter().flatten() {
+                        let p = pts[v as usize];
+                        let d = pb - pa;
+                        let s = (p - pa).dot(d) / d.length_squared();
+                        if v != a
+                            && v != b
+                            && s > 0.0
+                            && s < 1.0
+                            && (pa + s * d).distance(p) < tol
+                            && p.distance(pa) > tol
+                            && p.distance(pb) > tol
+                        {
+                            out.push((v, a, b));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    out
 }

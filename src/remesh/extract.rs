@@ -7,7 +7,7 @@
 use crate::geom::polygon::triangulate_with_holes;
 use crate::topology::{FaceId, FaceKind, FaultId, Model, RegionId};
 use glam::DVec3;
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 /// What a patch is: everything one remeshed face inherits.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -156,8 +156,96 @@ impl Boundary {
                 }
             }
         }
+        let (tris, keys) = weld_micro_edges(&pos, tris, keys);
         classify(pos, tris, keys)
     }
+}
+
+/// Edges shorter than this fraction of the bounding-box diagonal are
+/// welded before the boundary is classified, in [`Boundary::extract`].
+pub const MICRO_EDGE: f64 = 1e-9;
+
+/// Merges the ends of triangle edges shorter than [`MICRO_EDGE`] of the
+/// diagonal (the smaller index is kept) and drops the triangles that
+/// become degenerate, with their keys; but no key (regions, kind, fault,
+/// box plane) may vanish: the vertices of a vanishing key's triangles
+/// are left as they are.
+///
+/// A raw Voronoi boundary has Voronoi vertices of nearly co-spherical
+/// sites 1e-10 to 1e-9 m apart, joined by micro curves and needle faces
+/// (on `tests/data` around a fault that runs along a contact). Kept, they
+/// are corners and curves the remeshing may not touch, and they end
+/// below what a tetrahedral mesher can keep apart (the PLC is refused
+/// for points 1e-9 m apart, and welding them after remeshing made faces
+/// cross). Welded here, before the curves and corners are found, they
+/// are gone from the start and the remeshing's checks see the rest. An
+/// edge whose ends lie on different box planes is not welded, so box
+/// faces stay exactly on the box. What is left are the needles whose key
+/// exists nowhere else (on `tests/data`, every fault face between R2 and
+/// R3 is one): the PLC of the remeshed project is still refused for them.
+fn weld_micro_edges(
+    pos: &[DVec3],
+    tris: Vec<[u32; 3]>,
+    keys: Vec<PatchKey>,
+) -> (Vec<[u32; 3]>, Vec<PatchKey>) {
+    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+    for t in &tris {
+        for &v in t {
+            lo = lo.min(pos[v as usize]);
+            hi = hi.max(pos[v as usize]);
+        }
+    }
+    let tol = MICRO_EDGE * (hi - lo).length();
+    let planes = |p: DVec3| [0, 1, 2].map(|k| (p[k] == lo[k], p[k] == hi[k]));
+    let all: HashSet<PatchKey> = keys.iter().copied().collect();
+    // Vertices that may not weld: those of the triangles of a key that
+    // would vanish (a fault whose only faces between two regions are
+    // needles must still be there); grown until no key vanishes.
+    let mut kept = vec![false; pos.len()];
+    for _ in 0..8 {
+        let mut uf = crate::geom::UnionFind::new(pos.len());
+        let mut welded = false;
+        for t in &tris {
+            for k in 0..3 {
+                let (a, b) = (t[k] as usize, t[(k + 1) % 3] as usize);
+                if !kept[a]
+                    && !kept[b]
+                    && pos[a].distance(pos[b]) < tol
+                    && planes(pos[a]) == planes(pos[b])
+                {
+                    uf.union(a, b);
+                    welded = true;
+                }
+            }
+        }
+        if !welded {
+            break;
+        }
+        let rep = uf.representatives();
+        let mut out = (
+            Vec::with_capacity(tris.len()),
+            Vec::with_capacity(keys.len()),
+        );
+        for (t, key) in tris.iter().zip(&keys) {
+            let t = t.map(|v| rep[v as usize] as u32);
+            if t[0] != t[1] && t[1] != t[2] && t[0] != t[2] {
+                out.0.push(t);
+                out.1.push(*key);
+            }
+        }
+        let left: HashSet<PatchKey> = out.1.iter().copied().collect();
+        if left.len() == all.len() {
+            return out;
+        }
+        for (t, key) in tris.iter().zip(&keys) {
+            if !left.contains(key) {
+                for &v in t {
+                    kept[v as usize] = true;
+                }
+            }
+        }
+    }
+    (tris, keys)
 }
 
 /// Triangles around every edge.

@@ -9,9 +9,13 @@
 //! fault tips and lamina edges, box edges), *corners* their ends and box
 //! corners. Curves are resampled along themselves (a curve vertex is
 //! projected on its input polyline), surface vertices are projected on
-//! their input patch, corners never move ([`pure`]). The remeshed
-//! triangles become the model's faces again, between the same regions,
-//! with the same kinds and faults ([`rebuild`]).
+//! their input patch, corners never move, except that two corners a
+//! rounding apart (closer than [`pure::CORNER_MERGE`] of the target)
+//! merge ([`pure`]); edges below [`extract::MICRO_EDGE`] of the diagonal
+//! are welded before anything is classified. The remeshed triangles
+//! become the model's faces again, between the same regions, with the
+//! same kinds and faults ([`rebuild`]). No new triangle is flatter than
+//! [`pure::FLATNESS`], so no vertex ends on the inside of another edge.
 //!
 //! # What is checked, and the bound
 //!

@@ -10,7 +10,10 @@
 //! collapsed only along it, a surface vertex moves on its input patch. So
 //! the curves are resampled along themselves and every triangle keeps its
 //! patch, which is what keeps the topology: the same regions on the same
-//! sides of the same sheets.
+//! sides of the same sheets. The one exception: two corners joined by a
+//! feature edge shorter than [`CORNER_MERGE`] of the target merge (a
+//! rounding of the raw Voronoi boundary, below any mesh's resolution),
+//! if no patch loses its last triangle and no box plane is left.
 //!
 //! Local validity: a collapse obeys the link condition (the common
 //! neighbours of its ends are the apexes of the triangles on it), merges
@@ -21,7 +24,7 @@
 //! operation must pass the [`Guard`] (no crossing, within the tolerance,
 //! no site swept over, regions in order around shared edges).
 
-use super::extract::{edge_key, Boundary, Class};
+use super::extract::{edge_key, Boundary, Class, PatchKey};
 use super::guard::Guard;
 use super::reference::{Reference, Sizing};
 use glam::DVec3;
@@ -47,6 +50,8 @@ pub struct Work {
     pub vtris: Vec<Vec<u32>>,
     /// Curve of the feature edges joining two corners.
     pub corner_edges: HashMap<(u32, u32), u32>,
+    /// What each patch is.
+    pub keys: Vec<PatchKey>,
 }
 
 /// Counts of the operations of one remeshing.
@@ -67,8 +72,26 @@ pub struct Counts {
 /// turned less than a right angle.
 pub const TURN: f64 = 0.5;
 
+/// Corners joined by a feature edge shorter than this fraction of the
+/// target are merged by a collapse (see the module documentation).
+pub const CORNER_MERGE: f64 = 0.01;
+
 fn normal(p: [DVec3; 3]) -> DVec3 {
     (p[1] - p[0]).cross(p[2] - p[0])
+}
+
+/// No new triangle may be flatter than this: its height over its
+/// longest edge, below which a vertex lies on the inside of the opposite
+/// edge for a tetrahedral mesher (a T-junction; TetGen aborts on them).
+pub const FLATNESS: f64 = 1e-6;
+
+/// Whether triangle `p` is flatter than [`FLATNESS`]: twice its area is
+/// its height times its longest edge.
+fn too_flat(p: [DVec3; 3]) -> bool {
+    let longest = (p[0].distance_squared(p[1]))
+        .max(p[1].distance_squared(p[2]))
+        .max(p[2].distance_squared(p[0]));
+    normal(p).length() <= FLATNESS * longest
 }
 
 impl Work {
@@ -84,6 +107,7 @@ impl Work {
             alive: vec![true; b.tris.len()],
             vtris: super::extract::vertex_triangles(n, &b.tris),
             corner_edges: b.corner_edges.clone(),
+            keys: b.patches.clone(),
         }
     }
 
@@ -216,9 +240,10 @@ impl Work {
         let p = self.project(r, class, mid);
         self.pos[m as usize] = p;
         let flipped = made.iter().zip(&olds).any(|(&(t, u), o)| {
-            [t, u]
-                .iter()
-                .any(|&x| o.length_squared() > 0.0 && normal(self.corners(x)).dot(*o) <= 0.0)
+            [t, u].iter().any(|&x| {
+                let c = self.corners(x);
+                (o.length_squared() > 0.0 && normal(c).dot(*o) <= 0.0) || too_flat(c)
+            })
         });
         let made_ids: Vec<u32> = made.iter().flat_map(|&(t, u)| [t, u]).collect();
         let after: Vec<([u32; 3], u32)> = made_ids
@@ -273,7 +298,11 @@ impl Work {
     fn can_collapse(&self, s: &Sizing, a: u32, b: u32) -> bool {
         let (ca, cb) = (self.class[a as usize], self.class[b as usize]);
         match ca {
-            Class::Corner => return false,
+            Class::Corner => {
+                if !self.can_merge_corners(s, a, b) {
+                    return false;
+                }
+            }
             Class::Curve(c) => {
                 if !(cb == Class::Corner || cb == Class::Curve(c)) || !self.is_feature(a, b) {
                     return false;
@@ -299,10 +328,19 @@ impl Work {
         if common != apex {
             return false;
         }
-        if common
-            .iter()
-            .any(|&x| self.is_feature(a, x) && self.is_feature(b, x))
-        {
+        // Two curve edges would become one; unless (merging corners) the
+        // triangle between them is a needle patch that dies, so its two
+        // sides close up.
+        let corner = ca == Class::Corner;
+        if common.iter().any(|&x| {
+            self.is_feature(a, x)
+                && self.is_feature(b, x)
+                && !(corner
+                    && on.iter().any(|&t| {
+                        self.tris[t as usize].contains(&x)
+                            && self.patch_dies(a, b, self.tri_patch[t as usize])
+                    }))
+        }) {
             return false;
         }
         let pb = self.pos[b as usize];
@@ -325,7 +363,7 @@ impl Work {
             let old = normal(self.corners(t));
             let moved = tri.map(|v| if v == a { pb } else { self.pos[v as usize] });
             let new = normal(moved);
-            if new.length() <= tiny {
+            if new.length() <= tiny || too_flat(moved) {
                 return false;
             }
             if old.length() > tiny && new.dot(old) <= TURN * new.length() * old.length() {
@@ -347,6 +385,86 @@ impl Work {
             }
         }
         true
+    }
+
+    /// Whether corner `a` may be merged into corner `b` (the rest of
+    /// [`Work::can_collapse`]'s conditions still apply).
+    ///
+    /// A raw Voronoi boundary has corners micrometres to centimetres
+    /// apart (Voronoi vertices of nearly co-spherical sites: the curve
+    /// between them is a rounding, not geology). Kept, such an edge is
+    /// below what a tetrahedral mesher can resolve: on the `tests/data`
+    /// project remeshed, corner pairs 2e-10 to 1.3e-9 m apart got the PLC
+    /// refused, and welding them after remeshing made faces cross. So two
+    /// corners joined by a feature edge shorter than [`CORNER_MERGE`] of
+    /// the target merge here, under the guard like every collapse. `a`
+    /// must stay on every box plane it lies on (a box corner never moves,
+    /// a corner on a box edge moves only along it), and a patch may lose
+    /// its last triangle only if another patch of the same key (regions,
+    /// kind, fault, box plane) remains: such a patch is a needle between
+    /// the two corners (on `tests/data`, single triangles 1e-9 m wide),
+    /// and every pair of regions that met still meets.
+    fn can_merge_corners(&self, s: &Sizing, a: u32, b: u32) -> bool {
+        if self.class[b as usize] != Class::Corner || !self.is_feature(a, b) {
+            return false;
+        }
+        let (l, t) = self.length(s, a, b);
+        if l >= CORNER_MERGE * t {
+            return false;
+        }
+        let (pa, pb) = (self.pos[a as usize], self.pos[b as usize]);
+        let on_planes = self.vtris[a as usize]
+            .iter()
+            .filter_map(|&t| self.keys[self.tri_patch[t as usize] as usize].plane);
+        if on_planes.into_iter().any(|(k, _)| pa[k] != pb[k]) {
+            return false;
+        }
+        let mut dying: Vec<u32> = self
+            .edge_tris(a, b)
+            .iter()
+            .map(|&t| self.tri_patch[t as usize])
+            .filter(|&p| self.patch_dies(a, b, p))
+            .collect();
+        dying.sort_unstable();
+        dying.dedup();
+        // Rare (a few per model), so a scan of the live triangles.
+        dying.iter().all(|&p| {
+            let key = self.keys[p as usize];
+            self.tri_patch.iter().zip(&self.alive).any(|(&q, &live)| {
+                live && q != p && dying.binary_search(&q).is_err() && self.keys[q as usize] == key
+            })
+        })
+    }
+
+    /// Whether patch `p` has no triangle left once those on edge `ab` die.
+    /// A patch is connected across edges, so if it goes on beyond the
+    /// triangles on `ab` it does so through a triangle at `a` or `b`.
+    fn patch_dies(&self, a: u32, b: u32, p: u32) -> bool {
+        !self.vtris[a as usize]
+            .iter()
+            .chain(&self.vtris[b as usize])
+            .any(|&u| {
+                let tri = self.tris[u as usize];
+                self.tri_patch[u as usize] == p && !(tri.contains(&a) && tri.contains(&b))
+            })
+    }
+
+    /// A curve vertex left with no curve edge (the needle patch it
+    /// bounded died in a corner merge) lies inside the one patch around
+    /// it: it becomes a surface vertex of that patch.
+    fn settle(&mut self, x: u32) {
+        if !matches!(self.class[x as usize], Class::Curve(_)) {
+            return;
+        }
+        let ts = &self.vtris[x as usize];
+        let Some(&t0) = ts.first() else { return };
+        let p = self.tri_patch[t0 as usize];
+        if ts.iter().any(|&t| self.tri_patch[t as usize] != p) {
+            return;
+        }
+        if self.nbrs(x).iter().all(|&y| !self.is_feature(x, y)) {
+            self.class[x as usize] = Class::Surface(p);
+        }
     }
 
     /// Triangles `ts` as they are now, with their patches (what an
@@ -372,6 +490,24 @@ impl Work {
 
     /// Collapses `a` into `b`.
     fn collapse(&mut self, a: u32, b: u32) {
+        let merged = self.class[a as usize] == Class::Corner;
+        let apexes: Vec<u32> = if merged {
+            // Edges from `a` to other corners become edges from `b` (an
+            // edge `b` had already keeps its curve).
+            self.corner_edges.remove(&edge_key(a, b));
+            for x in self.nbrs(a) {
+                if let Some(c) = self.corner_edges.remove(&edge_key(a, x)) {
+                    self.corner_edges.entry(edge_key(b, x)).or_insert(c);
+                }
+            }
+            self.edge_tris(a, b)
+                .iter()
+                .flat_map(|&t| self.tris[t as usize])
+                .filter(|&x| x != a && x != b)
+                .collect()
+        } else {
+            Vec::new()
+        };
         if let (Class::Curve(c), Class::Corner) = (self.class[a as usize], self.class[b as usize]) {
             // The curve edge from `a` to a corner becomes one between two
             // corners: remember its curve.
@@ -397,6 +533,9 @@ impl Work {
             }
         }
         self.live[a as usize] = false;
+        for x in apexes {
+            self.settle(x);
+        }
     }
 
     fn valence_in(&self, v: u32, patch: u32) -> i64 {
@@ -459,7 +598,11 @@ impl Work {
         let (o0, o1) = (normal(self.corners(t0)), normal(self.corners(t1)));
         let (n0, n1) = (normal([p(a), p(d), p(c)]), normal([p(d), p(b), p(c)]));
         let tiny = 1e-12 * (p(a) - p(b)).length_squared();
-        if n0.length() <= tiny || n1.length() <= tiny {
+        if n0.length() <= tiny
+            || n1.length() <= tiny
+            || too_flat([p(a), p(d), p(c)])
+            || too_flat([p(d), p(b), p(c)])
+        {
             return false;
         }
         let turned = |n: DVec3, o: DVec3| n.dot(o) <= TURN * n.length() * o.length();
@@ -506,6 +649,14 @@ impl Work {
                 let [x, y] = along[..] else {
                     return None;
                 };
+                // Curve edges `vx`, `vy` and `xy` close a loop: the midpoint
+                // of `xy` lies on the curve's own input (on `xy`), so the
+                // move would put `v` on the inside of that edge, a T-junction
+                // (on `tests/data`, where a dangling fault's rim runs beside
+                // a curve and a collapse joined them).
+                if !self.edge_tris(x, y).is_empty() && self.is_feature(x, y) {
+                    return None;
+                }
                 let q = 0.5 * (self.pos[x as usize] + self.pos[y as usize]);
                 Some(r.on_curve(c, q))
             }
@@ -538,6 +689,7 @@ impl Work {
             let new = normal(moved);
             let tiny = 1e-14 * old.length().max(new.length());
             new.length() > tiny
+                && !too_flat(moved)
                 && (old.length() <= tiny || new.dot(old) > TURN * new.length() * old.length())
         })
     }
