@@ -126,7 +126,7 @@ pub const MAX_TRIANGLES: f64 = 2e7;
 /// What a remeshing did and how faithful it is.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct RemeshReport {
-    /// Triangles of the input's faces.
+    /// Triangles of the input's faces (after the micro weld of [`extract`]).
     pub input_triangles: usize,
     /// Triangles (faces) of the result.
     pub triangles: usize,
@@ -590,7 +590,18 @@ fn report(
         vertices: pos.len(),
         patches: b.patches.len(),
         curves: b.curves.len(),
-        corners: b.class.iter().filter(|c| **c == Class::Corner).count(),
+        // Vertices welded away by the micro weld are in no triangle.
+        corners: {
+            let mut used = vec![false; b.class.len()];
+            for &v in b.tris.iter().flatten() {
+                used[v as usize] = true;
+            }
+            b.class
+                .iter()
+                .zip(&used)
+                .filter(|&(c, &u)| u && *c == Class::Corner)
+                .count()
+        },
         counts,
         edge_lengths: [lo, sum / n, hi],
         in_band: band as f64 / n,
