@@ -13,7 +13,8 @@
 //! sides of the same sheets. The one exception: two corners joined by a
 //! feature edge shorter than [`CORNER_MERGE`] of the target merge (a
 //! rounding of the raw Voronoi boundary, below any mesh's resolution),
-//! if no patch loses its last triangle and no box plane is left.
+//! if no box plane is left and a patch that loses its last triangle has
+//! another patch of its key.
 //!
 //! Local validity: a collapse obeys the link condition (the common
 //! neighbours of its ends are the apexes of the triangles on it), merges
@@ -413,10 +414,10 @@ impl Work {
             return false;
         }
         let (pa, pb) = (self.pos[a as usize], self.pos[b as usize]);
-        let on_planes = self.vtris[a as usize]
+        let mut on_planes = self.vtris[a as usize]
             .iter()
             .filter_map(|&t| self.keys[self.tri_patch[t as usize] as usize].plane);
-        if on_planes.into_iter().any(|(k, _)| pa[k] != pb[k]) {
+        if on_planes.any(|(k, _)| pa[k] != pb[k]) {
             return false;
         }
         let mut dying: Vec<u32> = self
