@@ -23,6 +23,7 @@
 //! assert_eq!(mesh.num_vertices(), 50);
 //! ```
 
+pub mod incidence;
 pub mod order;
 mod parallel;
 mod remove;

@@ -134,9 +134,8 @@ use super::plc::Plc;
 use super::quality::min_dihedral;
 use super::{BoundaryFace, MeshError, TetMesh};
 use crate::delaunay::mesh::FACET_VERTICES;
-use crate::delaunay::{
-    Backend, DelaunayError, Location, Tetrahedralization, Triangulation, NO_NEIGHBOR,
-};
+use crate::delaunay::pure::{incidence::Incidence, PureTriangulation};
+use crate::delaunay::{Location, Tetrahedralization, Triangulation, NO_NEIGHBOR};
 use crate::geom::polygon::newell;
 use crate::geom::predicates::Sign;
 use crate::geom::{circumcenter, insphere, orient3d};
@@ -144,7 +143,9 @@ use crate::topology::RegionId;
 use glam::{DVec2, DVec3};
 use rstar::primitives::{GeomWithData, Rectangle};
 use rstar::RTree;
-use std::collections::{HashMap, HashSet};
+// Fx hashing: the keys are vertex ids, and SipHash was a measurable
+// share of the mesher's time.
+use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
 
 mod refine;
 use refine::*;
@@ -378,63 +379,76 @@ struct State<'a> {
     /// Facets incident to each input segment.
     seg_facets: Vec<Vec<u32>>,
     facets: Vec<FacetMesh>,
-    tri: Box<dyn Triangulation>,
+    tri: PureTriangulation,
+    /// Scratch and hint of the edge and face queries of recovery.
+    inc: Incidence,
     /// Median length of the input segments (the scale of the input).
     median_segment: f64,
     report: PureReport,
 }
 
-/// A snapshot with the lookups recovery and flooding need.
+/// The tetrahedralisation after recovery, for flooding and refinement,
+/// with the map from the triangulation's cell slots to its cells. Recovery
+/// itself asks the triangulation (local edge and face queries), so a
+/// snapshot is taken once per refinement round, not once per recovery
+/// round, and holds no hashed edge or face sets.
 struct Snapshot {
     mesh: Tetrahedralization,
-    edges: HashSet<(u32, u32)>,
-    faces: HashSet<[u32; 3]>,
-    cell_index: HashMap<[u32; 4], usize>,
+    /// Cell → the triangulation's slot of it.
+    slot: Vec<u32>,
+    /// Slot → cell (`NO_NEIGHBOR` for ghosts and free slots).
+    index: Vec<u32>,
 }
 
 impl Snapshot {
-    fn of(tri: &dyn Triangulation) -> Result<Snapshot, DelaunayError> {
-        let mesh = tri.snapshot()?;
-        let mut edges = HashSet::with_capacity(mesh.tetrahedra.len() * 2);
-        let mut faces = HashSet::with_capacity(mesh.tetrahedra.len() * 3);
-        let mut cell_index = HashMap::with_capacity(mesh.tetrahedra.len());
-        for (c, t) in mesh.tetrahedra.iter().enumerate() {
-            for i in 0..4 {
-                for j in i + 1..4 {
-                    edges.insert(key2(t[i], t[j]));
-                }
-                faces.insert(key3(FACET_VERTICES[i].map(|k| t[k])));
-            }
-            let mut s = *t;
-            s.sort_unstable();
-            cell_index.insert(s, c);
-        }
-        Ok(Snapshot {
-            mesh,
-            edges,
-            faces,
-            cell_index,
-        })
+    fn of(tri: &PureTriangulation) -> Snapshot {
+        let (mesh, slot, index) = tri.snapshot_with_slots();
+        Snapshot { mesh, slot, index }
     }
 
-    /// A cell containing the located point (any incident cell when it
-    /// lies on a lower-dimensional face).
-    fn cell_of(&self, loc: Location) -> Option<usize> {
-        let want: Vec<u32> = match loc {
-            Location::InCell(c) => {
-                let mut s = c;
-                s.sort_unstable();
-                return self.cell_index.get(&s).copied();
-            }
-            Location::OnFacet(f) => f.to_vec(),
-            Location::OnEdge(e) => e.to_vec(),
-            Location::OnVertex(v) => vec![v],
-            Location::OutsideHull { .. } => return None,
+    /// The cell holding `q` in `tri` (which must be the triangulation this
+    /// snapshot was taken of), found by a walk from cell `from` when given;
+    /// `None` outside the hull. When `q` lies on a face, an edge or a
+    /// vertex, the first of the cells sharing it (in snapshot order), so
+    /// the choice does not depend on where the walk came from.
+    fn cell_at(
+        &self,
+        tri: &PureTriangulation,
+        inc: &mut Incidence,
+        q: DVec3,
+        from: Option<usize>,
+    ) -> Option<usize> {
+        let c = tri.finite_cell_at(q, from.map(|k| self.slot[k]))?;
+        let k = match self.index[c as usize] {
+            NO_NEIGHBOR => return None,
+            k => k as usize,
         };
-        self.mesh
-            .tetrahedra
-            .iter()
-            .position(|t| want.iter().all(|v| t.contains(v)))
+        let t = self.mesh.tetrahedra[k];
+        let p = t.map(|v| self.mesh.points[v as usize]);
+        let on: Vec<u32> = (0..4)
+            .filter(|&i| {
+                let mut r = p;
+                r[i] = q;
+                orient3d(r[0], r[1], r[2], r[3]) != Sign::Zero
+            })
+            .map(|i| t[i])
+            .collect();
+        if on.len() == 4 {
+            return Some(k);
+        }
+        // The cells around the shared face, edge or vertex: those of the
+        // star of its first vertex that hold the others.
+        let mut first = k;
+        tri.for_star(on[0], inc, |slot| {
+            let i = self.index[slot as usize];
+            if i != NO_NEIGHBOR {
+                let cell = self.mesh.tetrahedra[i as usize];
+                if on.iter().all(|v| cell.contains(v)) {
+                    first = first.min(i as usize);
+                }
+            }
+        });
+        Some(first)
     }
 }
 
@@ -528,7 +542,7 @@ pub fn mesh_pure_with(
 impl<'a> State<'a> {
     fn new(plc: &'a Plc) -> Result<State<'a>, MeshError> {
         let tris = plc.triangulate_facets()?;
-        let mut subsegs = HashMap::new();
+        let mut subsegs = HashMap::default();
         let mut seg_facets: Vec<Vec<u32>> = Vec::new();
         let mut facets = Vec::with_capacity(plc.facets.len());
         for (fi, (f, ts)) in plc.facets.iter().zip(&tris).enumerate() {
@@ -545,14 +559,14 @@ impl<'a> State<'a> {
             let mut fm = FacetMesh {
                 frame: Frame2::new(newell(&p), p[0]),
                 tris: Vec::new(),
-                edge: HashMap::new(),
+                edge: HashMap::default(),
             };
             for &t in ts {
                 fm.add(t);
             }
             facets.push(fm);
         }
-        let tri = Backend::Pure.build(&plc.points)?;
+        let tri = PureTriangulation::new(&plc.points)?;
         let mut lengths: Vec<f64> = subsegs
             .keys()
             .map(|&(a, b)| (plc.points[a as usize] - plc.points[b as usize]).length())
@@ -571,6 +585,7 @@ impl<'a> State<'a> {
             seg_facets,
             facets,
             tri,
+            inc: Incidence::default(),
             median_segment,
             report: PureReport::default(),
         };
@@ -718,6 +733,7 @@ impl<'a> State<'a> {
             return Ok(None);
         };
         let p = self.segment_split_point(a, b);
+        self.tri.start_walks_at(a, &self.inc);
         let Some(m) = self.try_add_point(p, Kind::Segment)? else {
             // Too short to split: left as it is, like a feature below the
             // refinement floor.
@@ -754,6 +770,7 @@ impl<'a> State<'a> {
             return Ok(None);
         };
         let p = (self.pts[a as usize] + self.pts[b as usize]) * 0.5;
+        self.tri.start_walks_at(a, &self.inc);
         let Some(m) = self.try_add_point(p, Kind::Facet)? else {
             return Ok(None);
         };
@@ -834,13 +851,7 @@ impl<'a> State<'a> {
     /// Steps 2–4 of the module docs; returns the final snapshot.
     fn recover(&mut self, max_rounds: usize) -> Result<Snapshot, MeshError> {
         for _ in 0..max_rounds {
-            let snap = Snapshot::of(self.tri.as_ref())?;
-            let mut missing: Vec<(u32, u32)> = self
-                .subsegs
-                .keys()
-                .filter(|k| !snap.edges.contains(k))
-                .copied()
-                .collect();
+            let mut missing = self.missing_subsegments();
             if !missing.is_empty() {
                 missing.sort_unstable();
                 for (a, b) in missing {
@@ -848,41 +859,39 @@ impl<'a> State<'a> {
                 }
                 continue;
             }
+            // Every facet's missing subfacets are listed before any is
+            // split, as the round's snapshot used to give them: a split
+            // here recovers faces of its neighbours too, and checking
+            // those again in the same round made more, smaller pieces.
+            let (tri, inc) = (&self.tri, &mut self.inc);
+            let lost: Vec<Vec<[u32; 3]>> = self
+                .facets
+                .iter()
+                .map(|fm| fm.live().filter(|&t| !tri.has_face(t, inc)).collect())
+                .collect();
             let mut changed = false;
-            for f in 0..self.facets.len() {
-                let lost: Vec<[u32; 3]> = self.facets[f]
-                    .live()
-                    .filter(|&t| !snap.faces.contains(&key3(t)))
-                    .collect();
+            for (f, lost) in lost.into_iter().enumerate() {
                 for t in lost {
                     if !self.is_live(f, t) {
                         continue;
                     }
                     changed = true;
-                    if self.flip_towards(f, t, &snap) {
+                    if self.flip_towards(f, t) {
                         continue;
                     }
                     self.split_longest(f, t)?;
                 }
             }
             if !changed {
-                return Ok(snap);
+                return Ok(Snapshot::of(&self.tri));
             }
         }
-        let snap = Snapshot::of(self.tri.as_ref())?;
-        let segments = self
-            .subsegs
-            .keys()
-            .filter(|k| !snap.edges.contains(k))
-            .count();
+        let segments = self.missing_subsegments().len();
+        let (tri, inc) = (&self.tri, &mut self.inc);
         let facets = self
             .facets
             .iter()
-            .map(|fm| {
-                fm.live()
-                    .filter(|&t| !snap.faces.contains(&key3(t)))
-                    .count()
-            })
+            .map(|fm| fm.live().filter(|&t| !tri.has_face(t, inc)).count())
             .sum();
         Err(MeshError::RecoveryFailed {
             rounds: max_rounds,
@@ -891,9 +900,19 @@ impl<'a> State<'a> {
         })
     }
 
+    /// The subsegments that are not edges of the tetrahedralisation.
+    fn missing_subsegments(&mut self) -> Vec<(u32, u32)> {
+        let (tri, inc) = (&self.tri, &mut self.inc);
+        self.subsegs
+            .keys()
+            .filter(|&&(a, b)| !tri.has_edge(a, b, inc))
+            .copied()
+            .collect()
+    }
+
     /// Flip an edge of the missing subfacet `t` when the tetrahedralisation
     /// holds the other diagonal of its quadrilateral (co-circular ties).
-    fn flip_towards(&mut self, f: usize, t: [u32; 3], snap: &Snapshot) -> bool {
+    fn flip_towards(&mut self, f: usize, t: [u32; 3]) -> bool {
         for k in 0..3 {
             let (a, b, c) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
             if self.subsegs.contains_key(&key2(a, b)) {
@@ -902,9 +921,10 @@ impl<'a> State<'a> {
             let Some((_, d)) = self.facets[f].across(b, a) else {
                 continue;
             };
-            if snap.edges.contains(&key2(c, d))
-                && snap.faces.contains(&key3([c, a, d]))
-                && snap.faces.contains(&key3([d, b, c]))
+            let (tri, inc) = (&self.tri, &mut self.inc);
+            if tri.has_edge(c, d, inc)
+                && tri.has_face([c, a, d], inc)
+                && tri.has_face([d, b, c], inc)
                 && self.flip(f, a, b)
             {
                 return true;
@@ -922,13 +942,13 @@ impl<'a> State<'a> {
 
     /// Region of every cell: flood fill from the seeds, never across a
     /// subfacet; `EXTERIOR` for cells no seed reaches.
-    fn flood(&self, snap: &Snapshot) -> Result<Vec<RegionId>, MeshError> {
+    fn flood(&mut self, snap: &Snapshot) -> Result<Vec<RegionId>, MeshError> {
         let blocked = self.subfacet_set();
         let mesh = &snap.mesh;
         let mut region = vec![RegionId::EXTERIOR; mesh.tetrahedra.len()];
-        for s in &self.plc.seeds {
-            let loc = self.tri.locate(s.point)?;
-            let Some(start) = snap.cell_of(loc) else {
+        let plc = self.plc;
+        for s in &plc.seeds {
+            let Some(start) = snap.cell_at(&self.tri, &mut self.inc, s.point, None) else {
                 return Err(MeshError::SeedOutside { region: s.region });
             };
             if region[start] == s.region {
@@ -1038,8 +1058,8 @@ mod tests {
         ] {
             st.add_point(p, Kind::Volume).unwrap();
         }
-        let snap = Snapshot::of(st.tri.as_ref()).unwrap();
-        let none = HashSet::new();
+        let snap = Snapshot::of(&st.tri);
+        let none = HashSet::default();
         let corners = |c: usize| snap.mesh.tetrahedra[c].map(|v| st.pts[v as usize]);
         let mut checked = 0;
         for q in [DVec3::new(0.45, 0.5, 0.45), DVec3::new(0.2, 0.8, 0.3)] {
@@ -1054,7 +1074,12 @@ mod tests {
             assert_eq!(cavity, holding);
             assert!(new_min > 0.0 && new_min < 90.0);
             // With every face blocked, no cavity of more than one cell.
-            let all: HashSet<[u32; 3]> = snap.faces.iter().copied().collect();
+            let all: HashSet<[u32; 3]> = snap
+                .mesh
+                .tetrahedra
+                .iter()
+                .flat_map(|t| FACET_VERTICES.map(|f| key3(f.map(|k| t[k]))))
+                .collect();
             assert_eq!(
                 st.cavity(&snap, &all, holding[0], q).is_none(),
                 holding.len() > 1

@@ -117,7 +117,7 @@ impl State<'_> {
             let Some(cc) = circumcenter(p[0], p[1], p[2], p[3]).or_else(|| flat_centre(p)) else {
                 continue;
             };
-            let target = snap.cell_of(self.tri.locate(cc)?);
+            let target = snap.cell_at(&self.tri, &mut self.inc, cc, Some(c));
             plans.push((c, cc, target, guard));
         }
         let mut touched = vec![false; mesh.tetrahedra.len()];
@@ -154,6 +154,7 @@ impl State<'_> {
                 }
                 None => {
                     // Located again now: a point of this round may sit there.
+                    self.tri.start_walks_in(snap.slot[c]);
                     let on_vertex = matches!(self.tri.locate(cc)?, Location::OnVertex(_));
                     if !on_vertex && target.is_some_and(|t| region[t] != RegionId::EXTERIOR) {
                         self.add_point(cc, Kind::Volume)?;
@@ -373,6 +374,7 @@ impl State<'_> {
             if new_min <= old_min {
                 continue;
             }
+            self.tri.start_walks_in(snap.slot[c]);
             self.add_point(q, Kind::Volume)?;
             self.report.sliver_points += 1;
             added += 1;
