@@ -334,6 +334,24 @@ fn level_polygon(c: &[Corner; 4], l: f64) -> Vec<SlabPoint> {
     pts
 }
 
+impl Isochrons {
+    /// Adds the triangles of one isochron piece at `age` in region `r`
+    /// (their points made in `b`) and returns their area.
+    fn add(&mut self, b: &mut Builder, piece: &[[SlabPoint; 3]], age: f64, r: u32) -> f64 {
+        let mut area = 0.0;
+        for tri in piece {
+            self.triangles.push(b.triangle(tri));
+            self.age.push(age);
+            self.region.push(r);
+            area += 0.5
+                * (tri[1].pos - tri[0].pos)
+                    .cross(tri[2].pos - tri[0].pos)
+                    .length();
+        }
+        area
+    }
+}
+
 /// Output under construction: points by key, tetrahedra, boundary pieces.
 struct Builder {
     index: FxHashMap<PointKey, u32>,
@@ -545,19 +563,21 @@ pub fn stratigraphic(
                     let top = level_polygon(&c, hi);
                     // Each isochron piece once: from the slab below it.
                     let k = cuts.iter().position(|&l| l == hi).unwrap_or(0);
-                    for tri in fan(&top) {
-                        let ids = b.triangle(&tri);
-                        layer.isochron_area[k] += 0.5
-                            * (tri[1].pos - tri[0].pos)
-                                .cross(tri[2].pos - tri[0].pos)
-                                .length();
-                        isochrons.triangles.push(ids);
-                        isochrons.age.push(hi);
-                        isochrons.region.push(r);
-                    }
+                    let piece = fan(&top);
+                    layer.isochron_area[k] += isochrons.add(&mut b, &piece, hi, r);
                     polys.push(top);
                 }
                 pull(&mut b, &polys, r);
+            }
+            // A time line through a face of this tetrahedron (its three
+            // nodes on the line, snapped or solved there) is inside no
+            // slab's range, so the slabs above add no piece for it: it is
+            // added here, from the tetrahedron below it, as the rule above.
+            if let Some(k) = cuts.iter().position(|&l| l == vmax) {
+                if c.iter().filter(|x| x.age == vmax).count() == 3 {
+                    let piece = fan(&level_polygon(&c, vmax));
+                    layer.isochron_area[k] += isochrons.add(&mut b, &piece, vmax, r);
+                }
             }
         }
         layer.tets = b.tets.len() - before;
