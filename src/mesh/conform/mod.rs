@@ -860,9 +860,9 @@ impl<'a> State<'a> {
                 continue;
             }
             // Every facet's missing subfacets are listed before any is
-            // split, as the round's snapshot used to give them: a split
-            // here recovers faces of its neighbours too, and checking
-            // those again in the same round made more, smaller pieces.
+            // split, as the round's snapshot used to list them; a listed
+            // piece that an earlier split of the round removed is skipped
+            // (`is_live`).
             let (tri, inc) = (&self.tri, &mut self.inc);
             let lost: Vec<Vec<[u32; 3]>> = self
                 .facets
