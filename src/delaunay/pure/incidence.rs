@@ -92,10 +92,8 @@ impl PureTriangulation {
     /// walks a few cells instead of from wherever the last insertion was.
     /// Only where walks start changes, never their result.
     pub fn start_walks_at(&self, p: u32, inc: &Incidence) {
-        if let Some(&c) = inc.vertex_cell.get(p as usize) {
-            if self.live_slot(c) && self.holds(c, p) {
-                self.hint.set(c);
-            }
+        if let Some(c) = self.cached_cell(p, inc) {
+            self.hint.set(c);
         }
     }
 
@@ -142,6 +140,13 @@ impl PureTriangulation {
         (mesh, slot, index)
     }
 
+    /// `inc`'s cell of input point `p`'s vertex, if it is still live and
+    /// holds the vertex.
+    fn cached_cell(&self, p: u32, inc: &Incidence) -> Option<u32> {
+        let c = *inc.vertex_cell.get(p as usize)?;
+        (self.live_slot(c) && self.holds(c, p)).then_some(c)
+    }
+
     /// Is `c` the slot of a live cell (any value is accepted)?
     fn live_slot(&self, c: u32) -> bool {
         (c as usize) < self.store.cells.len() && self.store.is_live(c)
@@ -164,12 +169,7 @@ impl PureTriangulation {
         let Some(&q) = self.points.get(p as usize) else {
             return false;
         };
-        let cached = inc
-            .vertex_cell
-            .get(p as usize)
-            .copied()
-            .filter(|&c| self.live_slot(c) && self.holds(c, p));
-        let start = match cached {
+        let start = match self.cached_cell(p, inc) {
             Some(c) => c,
             None => {
                 let hint = if self.live_slot(inc.hint) {
