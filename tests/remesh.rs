@@ -258,7 +258,27 @@ fn the_project_boundary_remeshes_faithfully() {
     let (out, rep) = model.remesh(&RemeshConfig::new(edge)).unwrap();
     let (m0, m1) = (model.topology(), out.topology());
     m1.validate().unwrap();
-    assert_eq!(pairs(m0), pairs(m1));
+    // Every region pair of the result is one of the input; a pair that is
+    // gone was the last needle face of its kind between its regions,
+    // reported, with an input area under the needle bound.
+    let (p0, p1) = (pairs(m0), pairs(m1));
+    assert!(p1.is_subset(&p0), "{:?}", p1.difference(&p0));
+    let needle = (terrane::remesh::pure::CORNER_MERGE * edge).powi(2);
+    for gone in p0.difference(&p1) {
+        let c = rep
+            .closed
+            .iter()
+            .find(|c| {
+                let (a, b) = (c.key.front.min(c.key.back), c.key.front.max(c.key.back));
+                (
+                    format!("{a:?}"),
+                    format!("{b:?}"),
+                    format!("{:?}", c.key.kind),
+                ) == *gone
+            })
+            .unwrap_or_else(|| panic!("{gone:?} is gone and not reported: {rep:?}"));
+        assert!(c.last_of_key && c.input_area < needle, "{c:?}");
+    }
     assert!(rep.hausdorff <= edge / 4.0, "{rep:?}");
     assert!(rep.triangles * 4 < rep.input_triangles, "{rep:?}");
     let tris = terrane::smooth::measure::triangles(m1);
@@ -343,4 +363,92 @@ fn t_junctions(pts: &[DVec3], tris: &[[u32; 3]], rel: f64) -> Vec<(u32, u32, u32
         }
     }
     out
+}
+
+/// The unit cube cut at z = ½ into regions `a` (below) and `b`, whose
+/// interface is a contact on y ∈ [w, 1] and a fault strip on y ∈ [0, w]
+/// along the side y = 0: with w far below any target edge, a needle face
+/// of the kind a raw Voronoi boundary has (the only fault face between
+/// the two regions).
+fn cube_with_a_fault_strip(w: f64) -> (Model, RegionId, RegionId) {
+    use terrane::topology::FaceKind;
+    let foot = [
+        (0.0, 0.0),
+        (1.0, 0.0),
+        (1.0, w),
+        (1.0, 1.0),
+        (0.0, 1.0),
+        (0.0, w),
+    ];
+    let mut m = Model::new();
+    let a = m.add_region(Some(terrane::data::FormationId(0)));
+    let b = m.add_region(Some(terrane::data::FormationId(1)));
+    let fault = m.add_fault("strip");
+    let v: Vec<Vec<_>> = [0.0, 0.5, 1.0]
+        .iter()
+        .map(|&z| {
+            foot.iter()
+                .map(|&(x, y)| m.add_vertex(DVec3::new(x, y, z)))
+                .collect()
+        })
+        .collect();
+    let ext = RegionId::EXTERIOR;
+    let side = FaceKind::ModelBox;
+    // Bottom (normal −z) and top (+z), both toward the exterior.
+    let mut bottom = v[0].clone();
+    bottom.reverse();
+    m.add_face_of_kind(&bottom, ext, a, side).unwrap();
+    m.add_face_of_kind(&v[2], ext, b, side).unwrap();
+    // Sides: the footprint runs counter-clockwise, so (k, k+1, up) faces out.
+    for (layer, r) in [(0, a), (1, b)] {
+        for k in 0..foot.len() {
+            let j = (k + 1) % foot.len();
+            let (lo, hi) = (&v[layer], &v[layer + 1]);
+            m.add_face_of_kind(&[lo[k], lo[j], hi[j], hi[k]], ext, r, side)
+                .unwrap();
+        }
+    }
+    // The interface, normals up (into b).
+    let mid = &v[1];
+    let strip = m
+        .add_face_of_kind(&[mid[0], mid[1], mid[2], mid[5]], b, a, FaceKind::Fault)
+        .unwrap();
+    m.set_face_fault(strip, Some(fault)).unwrap();
+    m.add_face_of_kind(&[mid[5], mid[2], mid[3], mid[4]], b, a, FaceKind::Contact)
+        .unwrap();
+    m.validate().unwrap();
+    (m, a, b)
+}
+
+/// A fault strip 1e-7 wide (area 1e-7, below the needle bound of
+/// (CORNER_MERGE · 0.25)² = 6.25e-6) closes up: the remeshing reports it,
+/// the regions still meet across the contact, the volumes stay exact and
+/// the result validates. A strip 0.05 wide (area 0.05) is kept.
+#[test]
+fn a_needle_face_closes_up_and_is_reported() {
+    for (w, closes) in [(1e-7, true), (0.05, false)] {
+        let (m, a, b) = cube_with_a_fault_strip(w);
+        let (out, rep) = remesh(&m, &[], &RemeshConfig::new(0.25)).unwrap();
+        out.validate().unwrap();
+        let kinds = pairs(&out);
+        let fault = (format!("{a:?}"), format!("{b:?}"), "Fault".to_string());
+        let contact = (format!("{a:?}"), format!("{b:?}"), "Contact".to_string());
+        assert!(kinds.contains(&contact), "{kinds:?}");
+        assert_eq!(kinds.contains(&fault), !closes, "w = {w}: {rep:?}");
+        if closes {
+            assert_eq!(rep.closed.len(), 1, "{rep:?}");
+            let c = rep.closed[0];
+            assert!(c.last_of_key);
+            assert_eq!(c.key.kind, terrane::topology::FaceKind::Fault);
+            assert!((c.input_area - w).abs() < 1e-12, "{c:?}");
+            // Nothing of the strip is left to mesh: no edge near its width.
+            assert!(rep.edge_lengths[0] > 100.0 * w, "{rep:?}");
+        } else {
+            assert!(rep.closed.is_empty(), "{rep:?}");
+        }
+        for v in &rep.volumes {
+            assert!((v.after - 0.5).abs() < 1e-9, "{v:?}");
+        }
+        assert_eq!(pairs(&m).len(), kinds.len() + usize::from(closes));
+    }
 }

@@ -156,5 +156,30 @@ pub fn report_text(r: &RemeshReport) -> String {
         r.self_intersections,
         100.0 * worst
     );
+    if !r.closed.is_empty() {
+        let area: f64 = r.closed.iter().map(|c| c.input_area).sum();
+        let _ = write!(
+            s,
+            "needle faces closed up: {} (input area {:.4} in all)",
+            r.closed.len(),
+            area
+        );
+        // The region pairs that no longer meet across a kind of face, with
+        // the input area of their closed needles.
+        let mut gone: Vec<(String, f64)> = Vec::new();
+        for c in r.closed.iter().filter(|c| c.last_of_key) {
+            let fault = c.key.fault.map(|f| format!(" {f:?}")).unwrap_or_default();
+            let (a, b) = (c.key.front.min(c.key.back), c.key.front.max(c.key.back));
+            let what = format!("{:?}{fault} between {a:?} and {b:?}", c.key.kind);
+            match gone.iter_mut().find(|g| g.0 == what) {
+                Some(g) => g.1 += c.input_area,
+                None => gone.push((what, c.input_area)),
+            }
+        }
+        for (what, area) in gone {
+            let _ = write!(s, "; no {what} left ({area:.4})");
+        }
+        s.push('\n');
+    }
     s.trim_end().to_string()
 }

@@ -159,6 +159,16 @@ impl Boundary {
         let (tris, keys) = weld_micro_edges(&pos, tris, keys);
         classify(pos, tris, keys)
     }
+
+    /// The area of each patch.
+    pub fn patch_areas(&self) -> Vec<f64> {
+        let mut area = vec![0.0; self.patches.len()];
+        for (t, &p) in self.tris.iter().zip(&self.tri_patch) {
+            let [a, b, c] = t.map(|v| self.pos[v as usize]);
+            area[p as usize] += 0.5 * (b - a).cross(c - a).length();
+        }
+        area
+    }
 }
 
 /// Edges shorter than this fraction of the bounding-box diagonal are

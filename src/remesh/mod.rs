@@ -11,7 +11,8 @@
 //! projected on its input polyline), surface vertices are projected on
 //! their input patch, corners never move, except that two corners a
 //! rounding apart (closer than [`pure::CORNER_MERGE`] of the target)
-//! merge ([`pure`]); edges below [`extract::MICRO_EDGE`] of the diagonal
+//! merge and a needle patch that narrow closes up when another patch
+//! between the same regions remains ([`pure`]); edges below [`extract::MICRO_EDGE`] of the diagonal
 //! are welded before anything is classified. The remeshed triangles
 //! become the model's faces again, between the same regions, with the
 //! same kinds and faults ([`rebuild`]). No new triangle is flatter than
@@ -162,6 +163,23 @@ pub struct RemeshReport {
     pub pure_patches: usize,
     /// Region volumes before and after.
     pub volumes: Vec<VolumeChange>,
+    /// Patches of the input with no triangle left, in patch order: thin
+    /// patches closed by roundings ([`pure`]'s module docs), needles or
+    /// ones with another patch of their key left.
+    pub closed: Vec<ClosedPatch>,
+}
+
+/// A patch of the input that closed up in a remeshing (a sliver of the
+/// raw boundary, below the rounding bound), so no face stands for it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClosedPatch {
+    /// Its regions, kind, fault and box plane.
+    pub key: extract::PatchKey,
+    /// Its area in the input.
+    pub input_area: f64,
+    /// Whether no face of the result has its regions, kind and fault: the
+    /// two regions no longer meet across that kind of face.
+    pub last_of_key: bool,
 }
 
 /// Why a remeshing failed.
@@ -273,6 +291,7 @@ pub fn remesh(
     let mut counts = pure::Counts::default();
     let kept: Vec<(DVec3, FormationId)> = tested.iter().map(|x| x.1).collect();
     let mut g = guard::Guard::new(model, &b.patches, &r, cfg.tolerance, &kept, cfg.air);
+    work.close_needles(&sizing, &mut g, &mut counts);
     let mut rounds = |w: &mut pure::Work, s: &Sizing, n: usize, c: &mut pure::Counts| {
         for _ in 0..n {
             w.round(&r, s, &mut g, c);
@@ -317,7 +336,7 @@ pub fn remesh(
                 model,
                 &out,
                 &b,
-                (&pos, &tris),
+                (&pos, &tris, &patch),
                 &sizing,
                 counts,
                 hausdorff,
@@ -556,7 +575,7 @@ fn report(
     input: &Model,
     out: &Model,
     b: &Boundary,
-    (pos, tris): (&[DVec3], &[[u32; 3]]),
+    (pos, tris, patch): (&[DVec3], &[[u32; 3]], &[u32]),
     sizing: &Sizing,
     counts: pure::Counts,
     hausdorff: f64,
@@ -622,5 +641,31 @@ fn report(
                 after: out.region_volume(g).unwrap_or(f64::NAN),
             })
             .collect(),
+        closed: closed_patches(b, patch),
     }
+}
+
+/// The patches of `b` with no triangle in `patch` (the result's patch of
+/// each triangle).
+fn closed_patches(b: &Boundary, patch: &[u32]) -> Vec<ClosedPatch> {
+    let mut left = vec![false; b.patches.len()];
+    for &p in patch {
+        left[p as usize] = true;
+    }
+    let same = |x: &extract::PatchKey, y: &extract::PatchKey| {
+        (x.front, x.back, x.kind, x.fault) == (y.front, y.back, y.kind, y.fault)
+            || (x.back, x.front, x.kind, x.fault) == (y.front, y.back, y.kind, y.fault)
+    };
+    let area = b.patch_areas();
+    (0..b.patches.len())
+        .filter(|&p| !left[p])
+        .map(|p| {
+            let key = b.patches[p];
+            ClosedPatch {
+                key,
+                input_area: area[p],
+                last_of_key: !(0..b.patches.len()).any(|q| left[q] && same(&b.patches[q], &key)),
+            }
+        })
+        .collect()
 }

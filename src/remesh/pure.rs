@@ -10,11 +10,14 @@
 //! collapsed only along it, a surface vertex moves on its input patch. So
 //! the curves are resampled along themselves and every triangle keeps its
 //! patch, which is what keeps the topology: the same regions on the same
-//! sides of the same sheets. The one exception: two corners joined by a
-//! feature edge shorter than [`CORNER_MERGE`] of the target merge (a
-//! rounding of the raw Voronoi boundary, below any mesh's resolution),
-//! if no box plane is left and a patch that loses its last triangle has
-//! another patch of its key.
+//! sides of the same sheets. The exceptions are roundings of the raw
+//! Voronoi boundary, below any mesh's resolution: an edge shorter than
+//! [`CORNER_MERGE`] of the target collapses where it joins two corners,
+//! closes a needle patch along a curve, or joins two curves across a
+//! patch (they weld at a point), if no box plane is left and a patch that
+//! loses its last triangle is a needle or has another patch of its key
+//! (`Work::closes_rounding`); needle patches close first, at the
+//! input's triangulation ([`Work::close_needles`]).
 //!
 //! Local validity: a collapse obeys the link condition (the common
 //! neighbours of its ends are the apexes of the triangles on it), merges
@@ -53,6 +56,8 @@ pub struct Work {
     pub corner_edges: HashMap<(u32, u32), u32>,
     /// What each patch is.
     pub keys: Vec<PatchKey>,
+    /// Area of each patch in the input.
+    pub input_area: Vec<f64>,
 }
 
 /// Counts of the operations of one remeshing.
@@ -109,6 +114,7 @@ impl Work {
             vtris: super::extract::vertex_triangles(n, &b.tris),
             corner_edges: b.corner_edges.clone(),
             keys: b.patches.clone(),
+            input_area: b.patch_areas(),
         }
     }
 
@@ -300,12 +306,16 @@ impl Work {
         let (ca, cb) = (self.class[a as usize], self.class[b as usize]);
         match ca {
             Class::Corner => {
-                if !self.can_merge_corners(s, a, b) {
+                if cb != Class::Corner || !self.closes_rounding(s, a, b) {
                     return false;
                 }
             }
             Class::Curve(c) => {
-                if !(cb == Class::Corner || cb == Class::Curve(c)) || !self.is_feature(a, b) {
+                let along = (cb == Class::Corner || cb == Class::Curve(c)) && self.is_feature(a, b);
+                // Across a patch, onto another curve a rounding away: the
+                // two curves weld at `b`.
+                let onto_curve = matches!(cb, Class::Corner | Class::Curve(_));
+                if !(along || (onto_curve && self.closes_rounding(s, a, b))) {
                     return false;
                 }
             }
@@ -329,24 +339,30 @@ impl Work {
         if common != apex {
             return false;
         }
-        // Two curve edges would become one; unless (merging corners) the
-        // triangle between them is a needle patch that dies, so its two
-        // sides close up.
-        let corner = ca == Class::Corner;
+        // Two curve edges would become one; unless the collapse closes a
+        // rounding and the triangle between them is of a needle patch or
+        // the last of its patch, so the needle's two sides close up.
+        let closes = ca == Class::Corner || self.closes_rounding(s, a, b);
         if common.iter().any(|&x| {
             self.is_feature(a, x)
                 && self.is_feature(b, x)
-                && !(corner
+                && !(closes
                     && on.iter().any(|&t| {
+                        let p = self.tri_patch[t as usize];
                         self.tris[t as usize].contains(&x)
-                            && self.patch_dies(a, b, self.tri_patch[t as usize])
+                            && (self.patch_dies(a, b, p) || self.is_needle(s, a, b, p))
                     }))
         }) {
             return false;
         }
         let pb = self.pos[b as usize];
+        // A collapse that closes a rounding moves no edge end by more than
+        // it: the edges it lengthens were long before (the input's, at the
+        // start, are split later).
+        let (l, target) = self.length(s, a, b);
+        let rounding = l < CORNER_MERGE * target;
         for &x in &na {
-            if x == b {
+            if x == b || rounding {
                 continue;
             }
             let px = self.pos[x as usize];
@@ -364,7 +380,10 @@ impl Work {
             let old = normal(self.corners(t));
             let moved = tri.map(|v| if v == a { pb } else { self.pos[v as usize] });
             let new = normal(moved);
-            if new.length() <= tiny || too_flat(moved) {
+            // A rounding's collapse may keep a triangle as flat as it was
+            // (the thin sides of a needle on its neighbours).
+            let kept_flat = rounding && too_flat(self.corners(t));
+            if new.length() <= tiny || (too_flat(moved) && !kept_flat) {
                 return false;
             }
             if old.length() > tiny && new.dot(old) <= TURN * new.length() * old.length() {
@@ -388,27 +407,35 @@ impl Work {
         true
     }
 
-    /// Whether corner `a` may be merged into corner `b` (the rest of
-    /// [`Work::can_collapse`]'s conditions still apply).
+    /// Whether collapsing `a` into `b` closes a rounding of the input (the
+    /// rest of [`Work::can_collapse`]'s conditions still apply): two
+    /// corners merge, a needle patch between two curve edges closes, or two
+    /// curves a rounding apart weld across a patch.
     ///
     /// A raw Voronoi boundary has corners micrometres to centimetres
     /// apart (Voronoi vertices of nearly co-spherical sites: the curve
     /// between them is a rounding, not geology). Kept, such an edge is
     /// below what a tetrahedral mesher can resolve: on the `tests/data`
     /// project remeshed, corner pairs 2e-10 to 1.3e-9 m apart got the PLC
-    /// refused, and welding them after remeshing made faces cross. So two
-    /// corners joined by a feature edge shorter than [`CORNER_MERGE`] of
-    /// the target merge here, under the guard like every collapse. `a`
-    /// must stay on every box plane it lies on (a box corner never moves,
-    /// a corner on a box edge moves only along it), and a patch may lose
-    /// its last triangle only if another patch of the same key (regions,
-    /// kind, fault, box plane) remains: such a patch is a needle between
-    /// the two corners (on `tests/data`, single triangles 1e-9 m wide),
-    /// and every pair of regions that met still meets.
-    fn can_merge_corners(&self, s: &Sizing, a: u32, b: u32) -> bool {
-        if self.class[b as usize] != Class::Corner || !self.is_feature(a, b) {
-            return false;
-        }
+    /// refused, and welding them after remeshing made faces cross. The
+    /// same rounding leaves needle faces: a fault or contact face a
+    /// kilometre long and millimetres to centimetres wide, which the
+    /// remeshing turns into one or two triangles with a short curve edge
+    /// (on the 4000 m demo remeshed to 1000 m, eleven of them, with curve
+    /// edges from 1 mm to 8 m), and two curves of one face may run
+    /// millimetres apart (on the 1000 m demo remeshed to 250 m, 0.5 to
+    /// 2.7 mm over four edges). So an edge shorter than [`CORNER_MERGE`]
+    /// of the target collapses here, under the guard like every collapse.
+    /// `a` must stay on every box plane it lies on (a box corner never
+    /// moves, a corner on a box edge moves only along it). A patch may
+    /// lose its last triangle only if it is a needle (`is_needle`:
+    /// the faces of the input it stands for are that small) or another
+    /// patch of the same key (regions, kind, fault, box plane) remains.
+    /// A needle that was the last face of its kind between its regions
+    /// takes that contact with it: the remeshing reports it
+    /// ([`super::RemeshReport::closed`]); every other pair of regions that
+    /// met still meets, across the same kind of face.
+    fn closes_rounding(&self, s: &Sizing, a: u32, b: u32) -> bool {
         let (l, t) = self.length(s, a, b);
         if l >= CORNER_MERGE * t {
             return false;
@@ -431,10 +458,21 @@ impl Work {
         // Rare (a few per model), so a scan of the live triangles.
         dying.iter().all(|&p| {
             let key = self.keys[p as usize];
-            self.tri_patch.iter().zip(&self.alive).any(|(&q, &live)| {
-                live && q != p && dying.binary_search(&q).is_err() && self.keys[q as usize] == key
-            })
+            self.is_needle(s, a, b, p)
+                || self.tri_patch.iter().zip(&self.alive).any(|(&q, &live)| {
+                    live && q != p
+                        && dying.binary_search(&q).is_err()
+                        && self.keys[q as usize] == key
+                })
         })
+    }
+
+    /// Whether patch `p` is a needle at edge `ab`: its input area is
+    /// below the square of [`CORNER_MERGE`] of the target there (a face a
+    /// target long and a ten-thousandth of it wide, or smaller).
+    fn is_needle(&self, s: &Sizing, a: u32, b: u32, p: u32) -> bool {
+        let (_, t) = self.length(s, a, b);
+        self.input_area[p as usize] < (CORNER_MERGE * t).powi(2)
     }
 
     /// Whether patch `p` has no triangle left once those on edge `ab` die.
@@ -491,8 +529,7 @@ impl Work {
 
     /// Collapses `a` into `b`.
     fn collapse(&mut self, a: u32, b: u32) {
-        let merged = self.class[a as usize] == Class::Corner;
-        let apexes: Vec<u32> = if merged {
+        if self.class[a as usize] == Class::Corner {
             // Edges from `a` to other corners become edges from `b` (an
             // edge `b` had already keeps its curve).
             self.corner_edges.remove(&edge_key(a, b));
@@ -501,14 +538,28 @@ impl Work {
                     self.corner_edges.entry(edge_key(b, x)).or_insert(c);
                 }
             }
-            self.edge_tris(a, b)
-                .iter()
-                .flat_map(|&t| self.tris[t as usize])
-                .filter(|&x| x != a && x != b)
-                .collect()
-        } else {
-            Vec::new()
-        };
+        }
+        if let (Class::Curve(c), Class::Curve(d)) = (self.class[a as usize], self.class[b as usize])
+        {
+            if c != d || !self.is_feature(a, b) {
+                // Across a needle: the curves of `a` and `b` meet at `b`
+                // now, which is a corner. Its edges to corners keep their
+                // curves (those of `a`'s are added below).
+                for x in self.nbrs(b) {
+                    if x != a && self.class[x as usize] == Class::Corner && self.is_feature(b, x) {
+                        self.corner_edges.insert(edge_key(b, x), d);
+                    }
+                }
+                self.class[b as usize] = Class::Corner;
+            }
+        }
+        // An apex may have bounded a needle patch that dies here.
+        let apexes: Vec<u32> = self
+            .edge_tris(a, b)
+            .iter()
+            .flat_map(|&t| self.tris[t as usize])
+            .filter(|&x| x != a && x != b)
+            .collect();
         if let (Class::Curve(c), Class::Corner) = (self.class[a as usize], self.class[b as usize]) {
             // The curve edge from `a` to a corner becomes one between two
             // corners: remember its curve.
@@ -716,6 +767,77 @@ impl Work {
         }
     }
 
+    /// Closes the needle patches (see the module docs) at the
+    /// input's triangulation, before the first round: their edges shorter
+    /// than [`CORNER_MERGE`] of the target collapse, shortest first, as
+    /// long as any does. Done later, the rounds' splits would first fill
+    /// a needle with triangles that are all too flat to collapse.
+    pub fn close_needles(&mut self, s: &Sizing, g: &mut Guard, counts: &mut Counts) {
+        g.rebuild(self);
+        loop {
+            let mut short: Vec<(f64, u32, u32)> = (0..self.tris.len())
+                .filter(|&t| self.alive[t])
+                .filter(|&t| {
+                    let [a, b, _] = self.tris[t];
+                    self.is_needle(s, a, b, self.tri_patch[t])
+                })
+                .flat_map(|t| {
+                    let tri = self.tris[t];
+                    [0, 1, 2].map(|k| edge_key(tri[k], tri[(k + 1) % 3]))
+                })
+                .filter_map(|(a, b)| {
+                    let (l, t) = self.length(s, a, b);
+                    (l < CORNER_MERGE * t).then_some((l, a, b))
+                })
+                .collect();
+            short.sort_by(|x, y| x.0.total_cmp(&y.0).then((x.1, x.2).cmp(&(y.1, y.2))));
+            short.dedup();
+            let mut any = false;
+            for (_, a, b) in short {
+                if !self.live[a as usize]
+                    || !self.live[b as usize]
+                    || self.edge_tris(a, b).is_empty()
+                {
+                    continue;
+                }
+                any |= self.collapse_either(s, g, a, b, counts);
+            }
+            if !any {
+                break;
+            }
+        }
+    }
+
+    /// Collapses edge `ab` into one of its ends if allowed, the freer end
+    /// (a surface vertex before a curve one) first; whether it did.
+    fn collapse_either(
+        &mut self,
+        s: &Sizing,
+        g: &mut Guard,
+        a: u32,
+        b: u32,
+        counts: &mut Counts,
+    ) -> bool {
+        let (x, y) = if self.class[a as usize] >= self.class[b as usize] {
+            (a, b)
+        } else {
+            (b, a)
+        };
+        for (from, to) in [(x, y), (y, x)] {
+            if self.can_collapse(s, from, to) && self.guard_collapse(g, from, to) {
+                let around = self.vtris[from as usize].clone();
+                self.collapse(from, to);
+                // The triangles on the edge died, the others moved.
+                for t in around {
+                    g.update(self, t);
+                }
+                counts.collapses += 1;
+                return true;
+            }
+        }
+        false
+    }
+
     /// One round of split, collapse, flip and relaxation.
     pub fn round(&mut self, r: &Reference, s: &Sizing, g: &mut Guard, counts: &mut Counts) {
         // Once a round: every operation keeps the guard's tree exact.
@@ -762,24 +884,7 @@ impl Work {
             if l >= 0.8 * t {
                 continue;
             }
-            // Remove the freer end (a surface vertex before a curve one).
-            let (x, y) = if self.class[a as usize] >= self.class[b as usize] {
-                (a, b)
-            } else {
-                (b, a)
-            };
-            for (from, to) in [(x, y), (y, x)] {
-                if self.can_collapse(s, from, to) && self.guard_collapse(g, from, to) {
-                    let around = self.vtris[from as usize].clone();
-                    self.collapse(from, to);
-                    // The triangles on the edge died, the others moved.
-                    for t in around {
-                        g.update(self, t);
-                    }
-                    counts.collapses += 1;
-                    break;
-                }
-            }
+            self.collapse_either(s, g, a, b, counts);
         }
         // Flip toward ideal valence.
         for (a, b) in self.edges() {
@@ -846,6 +951,7 @@ pub fn remesh(
 ) -> (Work, Counts) {
     let mut w = Work::new(b);
     let mut counts = Counts::default();
+    w.close_needles(s, g, &mut counts);
     for _ in 0..rounds {
         w.round(r, s, g, &mut counts);
     }
