@@ -141,14 +141,26 @@ pub fn report_text(r: &RemeshReport) -> String {
         100.0 * r.in_band,
         r.refinement_balls
     );
+    let change = |v: &terrane::smooth::VolumeChange| ((v.after - v.before) / v.before).abs();
+    // The largest relative change is usually that of the smallest region
+    // (a fragment a few edges across): say which, and its volume.
     let worst = r
         .volumes
         .iter()
-        .map(|v| ((v.after - v.before) / v.before).abs())
-        .fold(0.0, f64::max);
+        .max_by(|x, y| change(x).total_cmp(&change(y)));
+    let (worst, of) = match worst {
+        Some(v) => (
+            change(v),
+            format!(
+                " ({:?}, volume {:.4e} -> {:.4e})",
+                v.region, v.before, v.after
+            ),
+        ),
+        None => (0.0, String::new()),
+    };
     let _ = writeln!(
         s,
-        "distance to the input {:.4} (tolerance {:.4}); sites inside: {} of {}; self-intersections: {}; largest region volume change {:.3}%",
+        "distance to the input {:.4} (tolerance {:.4}); sites inside: {} of {}; self-intersections: {}; largest region volume change {:.3}%{of}",
         r.hausdorff,
         r.tolerance,
         r.sites_tested - r.sites_outside,
@@ -160,7 +172,7 @@ pub fn report_text(r: &RemeshReport) -> String {
         let area: f64 = r.closed.iter().map(|c| c.input_area).sum();
         let _ = write!(
             s,
-            "needle faces closed up: {} (input area {:.4} in all)",
+            "patches closed up as roundings of the input: {} (input area {:.4} in all)",
             r.closed.len(),
             area
         );
