@@ -342,16 +342,17 @@ impl Work {
         // Two curve edges would become one; unless the collapse closes a
         // rounding and the triangle between them is of a needle patch or
         // the last of its patch, so the needle's two sides close up.
-        let closes = ca == Class::Corner || self.closes_rounding(s, a, b);
+        // Asked only where two curve edges meet: its scan of the patches
+        // is for the rare short edge.
+        let closes = || ca == Class::Corner || self.closes_rounding(s, a, b);
         if common.iter().any(|&x| {
             self.is_feature(a, x)
                 && self.is_feature(b, x)
-                && !(closes
-                    && on.iter().any(|&t| {
-                        let p = self.tri_patch[t as usize];
-                        self.tris[t as usize].contains(&x)
-                            && (self.patch_dies(a, b, p) || self.is_needle(s, a, b, p))
-                    }))
+                && !(on.iter().any(|&t| {
+                    let p = self.tri_patch[t as usize];
+                    self.tris[t as usize].contains(&x)
+                        && (self.patch_dies(a, b, p) || self.is_needle(s, a, b, p))
+                }) && closes())
         }) {
             return false;
         }
