@@ -24,10 +24,11 @@
 //! umbrella step.
 
 use super::constraint;
-use super::mesh::{BoundaryMesh, Role};
+use super::mesh::{BoundaryMesh, FanSigns, Role};
 use super::{Method, SmoothConfig};
 use glam::DVec3;
 use rayon::prelude::*;
+use smallvec::{smallvec, SmallVec};
 
 /// Plane frame of three points: circumcentre, unit normal (toward `up`),
 /// circumradius.
@@ -85,15 +86,17 @@ fn three(bm: &BoundaryMesh, i: usize) -> Option<[DVec3; 3]> {
     }
     let q = [bm.pos[n[0]], bm.pos[n[1]], bm.pos[n[2]]];
     let all = [bm.pos[i], q[0], q[1], q[2]];
+    // Squared lengths, one root each for the least and the largest: the
+    // root is monotone, so these are exactly the least and largest lengths.
     let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
     for a in 0..4 {
         for b in a + 1..4 {
-            let d = (all[a] - all[b]).length();
+            let d = (all[a] - all[b]).length_squared();
             lo = lo.min(d);
             hi = hi.max(d);
         }
     }
-    (lo > WELL_SHAPED * hi).then_some(q)
+    (lo.sqrt() > WELL_SHAPED * hi.sqrt()).then_some(q)
 }
 
 /// See [`three`].
@@ -176,48 +179,52 @@ fn curvature_target(bm: &BoundaryMesh, i: usize, relax: f64) -> Option<DVec3> {
     Some(p + n * ((target - h) * relax))
 }
 
-/// A mover's constrained targets `(vertex, position)`, the number of
-/// targets the ball clamped, and whether the orientation guard shortened
-/// (or cancelled) it.
-type Move = (Vec<(usize, DVec3)>, usize, bool);
+/// A mover's targets `(vertex, position)`: inline for a lone vertex.
+type Targets = SmallVec<[(usize, DVec3); 2]>;
+
+/// A mover's constrained targets `(vertex, position)`, the fan signs of
+/// its faces after them, the number of targets the ball clamped, and
+/// whether the orientation guard shortened (or cancelled) it.
+type Move = (Targets, FanSigns, usize, bool);
 
 /// The move of mover `i` (a lone vertex or a cluster's first vertex):
-/// its constrained target(s) after the orientation guard, the number of
-/// clamped targets and whether the guard shortened it; `None` when it
-/// does not move.
+/// its constrained target(s) after the orientation guard, the fan signs
+/// of its faces after the move, the number of clamped targets and
+/// whether the guard shortened it; `None` when it does not move. `signs`
+/// holds the current fan signs of every face.
 fn one_move(
     bm: &BoundaryMesh,
     i: usize,
     factor: f64,
     step: &(impl Fn(&BoundaryMesh, usize) -> Option<DVec3> + Sync),
+    signs: &[u128],
 ) -> Option<Move> {
     let mut clamped = 0;
-    let mut moves: Vec<(usize, DVec3)> = if bm.cluster[i].len() > 1 {
+    let mut moves: Targets = if bm.cluster[i].len() > 1 {
         cluster_moves(bm, i, factor, &mut clamped)?
     } else {
         let (p, c) = constraint::apply(bm, i, step(bm, i)?);
         clamped += c as usize;
-        vec![(i, p)]
+        smallvec![(i, p)]
     };
     // A move that would turn a fan triangle of one of the vertex's
     // faces over (about the raw face normal) is halved, up to four
     // times, and else not made: the current position is embedded and
     // inside the allowed ball, so every halved move stays inside too.
-    let vertices: Vec<usize> = moves.iter().map(|m| m.0).collect();
-    let guard = bm.orientation_guard(&vertices);
-    let mut ok = bm.keeps_orientation_of(&guard, &moves);
+    let vertices: SmallVec<[usize; 2]> = moves.iter().map(|m| m.0).collect();
+    let guard = bm.guard_from(&vertices, signs);
+    let mut after = bm.signs_after(&guard, &moves);
     let mut tries = 0;
-    while !ok && tries < 4 {
+    while after.is_none() && tries < 4 {
         for m in &mut moves {
             m.1 = bm.pos[m.0] + (m.1 - bm.pos[m.0]) * 0.5;
         }
-        ok = bm.keeps_orientation_of(&guard, &moves);
+        after = bm.signs_after(&guard, &moves);
         tries += 1;
     }
-    Some(if ok {
-        (moves, clamped, tries > 0)
-    } else {
-        (Vec::new(), clamped, true)
+    Some(match after {
+        Some(after) => (moves, after, clamped, tries > 0),
+        None => (Targets::new(), FanSigns::new(), clamped, true),
     })
 }
 
@@ -225,8 +232,10 @@ fn one_move(
 /// class ([`BoundaryMesh::colour_classes`]): the moves of a class are
 /// computed in parallel from the same state and then made, which is
 /// exactly a sequential visit of the class in any order, because no
-/// member reads a position another member writes. Returns the total
-/// displacement.
+/// member reads a position another member writes. The fan signs of the
+/// faces are evaluated once per pass and then taken from each made
+/// move: members of a class share no face, so a move's signs are those
+/// of its faces after the class. Returns the total displacement.
 fn pass(
     bm: &mut BoundaryMesh,
     order: &[usize],
@@ -235,18 +244,22 @@ fn pass(
     stats: &mut MoveStats,
 ) -> f64 {
     let mut moved = 0.0;
+    let mut signs = bm.all_fan_signs();
     for class in bm.colour_classes(order) {
         let shared: &BoundaryMesh = bm;
         let moves: Vec<Option<Move>> = class
             .par_iter()
-            .map(|&i| one_move(shared, i, factor, &step))
+            .map(|&i| one_move(shared, i, factor, &step, &signs))
             .collect();
-        for (m, c, short) in moves.into_iter().flatten() {
+        for (m, after, c, short) in moves.into_iter().flatten() {
             stats.clamped += c;
             stats.shortened += short as usize;
             for (v, p) in m {
                 moved += (p - bm.pos[v]).length();
                 bm.pos[v] = p;
+            }
+            for (f, s) in after {
+                signs[f] = s;
             }
         }
     }
@@ -257,12 +270,7 @@ fn pass(
 /// displacement, `factor` × (mean of the neighbours outside the cluster −
 /// mean of the members), for every member, each clamped into its own
 /// allowed ball.
-fn cluster_moves(
-    bm: &BoundaryMesh,
-    i: usize,
-    factor: f64,
-    clamped: &mut usize,
-) -> Option<Vec<(usize, DVec3)>> {
+fn cluster_moves(bm: &BoundaryMesh, i: usize, factor: f64, clamped: &mut usize) -> Option<Targets> {
     let members = &bm.cluster[i];
     let mut outside: Vec<usize> = members
         .iter()

@@ -7,7 +7,7 @@ use crate::delaunay::pure::order::SplitMix64;
 use crate::geom::intersect::triangles_meet_improperly;
 use crate::geom::polyhedron::{count_crossings, RayCount};
 use crate::reconstruct::Reconstruction;
-use crate::topology::{FaceId, FaceKind, Model, RegionId, VertexId};
+use crate::topology::{FaceId, FaceKind, Model, RegionId};
 use glam::DVec3;
 use rayon::prelude::*;
 use rstar::primitives::{GeomWithData, Rectangle};
@@ -59,52 +59,84 @@ fn tree_of(pts: &[DVec3], tris: &[[u32; 3]], which: &[usize]) -> RTree<Boxed> {
 /// sheet, so the angle is the bend of the fault and not an artefact of
 /// how its loops happen to be stored.
 pub fn roughness(model: &Model, pts: &[DVec3]) -> Roughness {
+    roughness_at(&hinges(model), pts)
+}
+
+/// An interface edge of [`roughness`]: the first three corners of each of
+/// its two faces (by vertex slot) and whether that face's loop normal is
+/// reversed to agree with the other's. It depends on the topology alone,
+/// so one list serves the positions before and after smoothing.
+struct Hinge {
+    corners: [[usize; 3]; 2],
+    reversed: [bool; 2],
+}
+
+/// The [`Hinge`]s of `model`, in edge order.
+fn hinges(model: &Model) -> Vec<Hinge> {
     let t = &model.topology;
-    // Normal along the face's stored loop, and whether that loop runs
-    // from `a` to `b`.
-    let loop_normal = |f: FaceId, a: VertexId, b: VertexId| {
-        let v = t.face_vertices(f);
-        let p = |k: usize| pts[v[k].index()];
-        let n = (p(1) - p(0)).cross(p(2) - p(0));
-        let k = v.iter().position(|&x| x == a);
-        let forward = k.is_some_and(|k| v[(k + 1) % v.len()] == b);
-        (n, forward)
-    };
-    let (mut sum, mut max, mut n) = (0.0f64, 0.0f64, 0usize);
-    for e in t.edges() {
-        let fs = t.edge_faces(e);
-        if fs.len() != 2 || fs[0] == fs[1] {
-            continue;
-        }
-        if fs
-            .iter()
-            .any(|&f| *model.attributes.face_kind.get(f) == FaceKind::ModelBox)
-        {
-            continue;
-        }
-        let [a, b] = t.edge_vertices(e);
-        let regions = [t.face_regions(fs[0]), t.face_regions(fs[1])];
-        let dangling = regions.iter().any(|(front, back)| front == back);
-        let (n0, fw0) = loop_normal(fs[0], a, b);
-        let (n1, fw1) = loop_normal(fs[1], a, b);
-        let (n0, n1) = if dangling {
-            (n0, if fw0 == fw1 { -n1 } else { n1 })
-        } else {
-            let toward_larger = |n: DVec3, (front, back): (RegionId, RegionId)| {
-                if front > back {
-                    n
-                } else {
-                    -n
-                }
+    let edges: Vec<_> = t.edges().collect();
+    edges
+        .par_iter()
+        .filter_map(|&e| {
+            let fs = t.edge_faces(e);
+            if fs.len() != 2 || fs[0] == fs[1] {
+                return None;
+            }
+            if fs
+                .iter()
+                .any(|&f| *model.attributes.face_kind.get(f) == FaceKind::ModelBox)
+            {
+                return None;
+            }
+            let [a, b] = t.edge_vertices(e);
+            // The face's first three corners, and whether its stored loop
+            // runs from `a` to `b`.
+            let face = |f: FaceId| {
+                let v = t.face_vertices(f);
+                let k = v.iter().position(|&x| x == a);
+                let forward = k.is_some_and(|k| v[(k + 1) % v.len()] == b);
+                ([v[0].index(), v[1].index(), v[2].index()], forward)
             };
-            (toward_larger(n0, regions[0]), toward_larger(n1, regions[1]))
-        };
-        if let (Some(a), Some(b)) = (n0.try_normalize(), n1.try_normalize()) {
-            let angle = a.dot(b).clamp(-1.0, 1.0).acos();
-            sum += angle;
-            max = max.max(angle);
-            n += 1;
+            let ((c0, fw0), (c1, fw1)) = (face(fs[0]), face(fs[1]));
+            let regions = [t.face_regions(fs[0]), t.face_regions(fs[1])];
+            let reversed = if regions.iter().any(|(front, back)| front == back) {
+                [false, fw0 == fw1]
+            } else {
+                // Toward the larger region id.
+                regions.map(|(front, back)| front <= back)
+            };
+            Some(Hinge {
+                corners: [c0, c1],
+                reversed,
+            })
+        })
+        .collect()
+}
+
+/// [`roughness`] of the hinges `hs` at positions `pts`.
+fn roughness_at(hs: &[Hinge], pts: &[DVec3]) -> Roughness {
+    let normal = |h: &Hinge, s: usize| {
+        let p = h.corners[s].map(|v| pts[v]);
+        let n = (p[1] - p[0]).cross(p[2] - p[0]);
+        if h.reversed[s] {
+            -n
+        } else {
+            n
         }
+    };
+    let angles: Vec<Option<f64>> = hs
+        .par_iter()
+        .map(|h| {
+            let (a, b) = (normal(h, 0).try_normalize()?, normal(h, 1).try_normalize()?);
+            Some(a.dot(b).clamp(-1.0, 1.0).acos())
+        })
+        .collect();
+    // Summed in edge order, so the mean does not depend on the threads.
+    let (mut sum, mut max, mut n) = (0.0f64, 0.0f64, 0usize);
+    for angle in angles.into_iter().flatten() {
+        sum += angle;
+        max = max.max(angle);
+        n += 1;
     }
     Roughness {
         mean_dihedral: if n > 0 { sum / n as f64 } else { 0.0 },
@@ -203,8 +235,9 @@ pub fn measure(r: &Reconstruction, model: &Model, raw: &[DVec3], report: &mut Sm
     }
     let cb = report.before.curvature_deviation;
     let ca = report.after.curvature_deviation;
-    report.before = roughness(model, raw);
-    report.after = roughness(model, &pts);
+    let hs = hinges(model);
+    report.before = roughness_at(&hs, raw);
+    report.after = roughness_at(&hs, &pts);
     report.before.curvature_deviation = cb;
     report.after.curvature_deviation = ca;
     let all = triangles(model);
@@ -284,68 +317,88 @@ pub fn self_intersection_pairs_of(
     tris: &[[u32; 3]],
     some: &[usize],
 ) -> Vec<(usize, usize)> {
-    let mut mine = vec![false; tris.len()];
-    for &i in some {
-        mine[i] = true;
-    }
-    let envelope = |i: usize| {
-        let p = tris[i].map(|v| pts[v as usize]);
-        AABB::from_corners(
-            p[0].min(p[1]).min(p[2]).to_array(),
-            p[0].max(p[1]).max(p[2]).to_array(),
-        )
-    };
-    // A pair with both triangles in `some` is reported by the smaller one
-    // only, and tested in the order (smaller, larger) as the other pairs
-    // are tested (the one in `some` first): both strategies below see the
-    // same pairs in the same order.
-    let test = |i: usize, c: usize| triangles_meet_improperly(pts, tris[i], tris[c]);
-    let per: Vec<Vec<(usize, usize)>> = if some.len() * 8 < tris.len() {
-        // Few triangles moved (the untangling's later rounds): a tree of
-        // those alone, and every triangle looked up in it, instead of a
-        // tree of every triangle built again for each round.
-        let mut unique: Vec<usize> = some.to_vec();
-        unique.sort_unstable();
-        unique.dedup();
-        let rt = tree_of(pts, tris, &unique);
-        (0..tris.len())
-            .into_par_iter()
-            .map(|t| {
-                let mut out: Vec<(usize, usize)> = rt
-                    .locate_in_envelope_intersecting(&envelope(t))
-                    .map(|c| c.data)
-                    .filter(|&i| i != t && !(mine[t] && t < i))
-                    .filter(|&i| test(i, t))
-                    .map(|i| (i.min(t), i.max(t)))
-                    .collect();
-                out.sort_unstable();
-                out
-            })
-            .collect()
-    } else {
-        let rt = tree(pts, tris);
-        some.par_iter()
+    ContactSearch::default().pairs_of(pts, tris, some)
+}
+
+/// The improper contacts of a triangle set whose corners move a few at a
+/// time, round after round (the untangling): one R*-tree of every
+/// triangle, built once, and a small tree of the triangles that moved
+/// since (*stale* in the big one), rebuilt each round. A round then costs
+/// lookups for the moved triangles alone, not a pass over all of them.
+/// When the stale triangles pass 1/8 of all, the big tree is built again.
+#[derive(Default)]
+pub(crate) struct ContactSearch {
+    full: Option<RTree<Boxed>>,
+    stale: Vec<bool>,
+    stale_list: Vec<usize>,
+}
+
+impl ContactSearch {
+    /// [`self_intersection_pairs_of`] at the current `pts`; `some` must
+    /// hold every triangle with a corner moved since the last call (the
+    /// triangles of `tris` never change).
+    pub(crate) fn pairs_of(
+        &mut self,
+        pts: &[DVec3],
+        tris: &[[u32; 3]],
+        some: &[usize],
+    ) -> Vec<(usize, usize)> {
+        self.stale.resize(tris.len(), false);
+        for &i in some {
+            if !std::mem::replace(&mut self.stale[i], true) {
+                self.stale_list.push(i);
+            }
+        }
+        if self.full.is_none() || self.stale_list.len() * 8 >= tris.len() {
+            self.full = Some(tree(pts, tris));
+            for &i in &self.stale_list {
+                self.stale[i] = false;
+            }
+            self.stale_list.clear();
+        }
+        let (full, stale) = (self.full.as_ref().expect("built above"), &self.stale);
+        let small = tree_of(pts, tris, &self.stale_list);
+        let mut mine = vec![false; tris.len()];
+        for &i in some {
+            mine[i] = true;
+        }
+        let envelope = |i: usize| {
+            let p = tris[i].map(|v| pts[v as usize]);
+            AABB::from_corners(
+                p[0].min(p[1]).min(p[2]).to_array(),
+                p[0].max(p[1]).max(p[2]).to_array(),
+            )
+        };
+        // A pair with both triangles in `some` is reported by the smaller
+        // one only; the one in `some` is tested first.
+        let per: Vec<Vec<(usize, usize)>> = some
+            .par_iter()
             .map(|&i| {
-                let mut out: Vec<(usize, usize)> = rt
-                    .locate_in_envelope_intersecting(&envelope(i))
-                    .filter(|c| c.data != i && !(mine[c.data] && c.data < i))
-                    .filter(|c| test(i, c.data))
-                    .map(|c| (i.min(c.data), i.max(c.data)))
+                let env = envelope(i);
+                let mut out: Vec<(usize, usize)> = full
+                    .locate_in_envelope_intersecting(&env)
+                    .map(|c| c.data)
+                    .filter(|&c| !stale[c])
+                    .chain(small.locate_in_envelope_intersecting(&env).map(|c| c.data))
+                    .filter(|&c| c != i && !(mine[c] && c < i))
+                    .filter(|&c| triangles_meet_improperly(pts, tris[i], tris[c]))
+                    .map(|c| (i.min(c), i.max(c)))
                     .collect();
                 out.sort_unstable();
                 out
             })
-            .collect()
-    };
-    let mut out: Vec<(usize, usize)> = per.into_iter().flatten().collect();
-    out.sort_unstable();
-    out.dedup();
-    out
+            .collect();
+        let mut out: Vec<(usize, usize)> = per.into_iter().flatten().collect();
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::topology::VertexId;
 
     /// The unit cube as 12 outward triangles of region 1 (`region_triangles`
     /// orientation: region on the back side).
@@ -371,11 +424,28 @@ mod tests {
         (pts, tris, regions)
     }
 
+    /// Every pair of `tris` with one triangle in `some` that meets
+    /// improperly, tested directly.
+    fn brute_pairs(pts: &[DVec3], tris: &[[u32; 3]], some: &[usize]) -> Vec<(usize, usize)> {
+        let mut want = Vec::new();
+        for i in 0..tris.len() {
+            for j in i + 1..tris.len() {
+                if (some.contains(&i) || some.contains(&j))
+                    && triangles_meet_improperly(pts, tris[i], tris[j])
+                {
+                    want.push((i, j));
+                }
+            }
+        }
+        want
+    }
+
     #[test]
-    fn pairs_of_a_few_moved_triangles_equal_the_brute_force_pairs() {
-        // 300 random triangles in a unit box: many cross. Subsets of 5
-        // (the small-tree path) and of 200 (the whole tree) against every
-        // pair tested directly.
+    fn pairs_of_moved_triangles_equal_the_brute_force_pairs_round_after_round() {
+        // 300 random triangles in a unit box: many cross. One search is
+        // kept over rounds that move a few triangles (the small tree of
+        // stale ones), many (the big tree rebuilt) and a few again, and
+        // each round is checked against every pair tested directly.
         let mut rng = SplitMix64(11);
         let mut u = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
         let mut pts = Vec::new();
@@ -387,23 +457,32 @@ mod tests {
             }
             tris.push([3 * t, 3 * t + 1, 3 * t + 2]);
         }
-        for some in [
+        let mut search = ContactSearch::default();
+        let all: Vec<usize> = (0..tris.len()).collect();
+        assert_eq!(
+            search.pairs_of(&pts, &tris, &all),
+            brute_pairs(&pts, &tris, &all)
+        );
+        let rounds: Vec<Vec<usize>> = vec![
             vec![3, 17, 17, 150, 299, 4],
+            vec![5, 17, 200],
             (0..200).map(|i| (i * 7) % 300).collect(),
-        ] {
-            assert_eq!(some.len() * 8 < tris.len(), some.len() == 6);
-            let mut want = Vec::new();
-            for i in 0..tris.len() {
-                for j in i + 1..tris.len() {
-                    if (some.contains(&i) || some.contains(&j))
-                        && triangles_meet_improperly(&pts, tris[i], tris[j])
-                    {
-                        want.push((i, j));
-                    }
+            vec![3, 9],
+            vec![150],
+        ];
+        for (r, some) in rounds.iter().enumerate() {
+            // Move the triangles of this round: a shift of the first
+            // corner, and a swing of the whole triangle for every other.
+            for &t in some {
+                let shift = DVec3::new(u() - 0.5, u() - 0.5, u() - 0.5) * 0.3;
+                for k in 0..if r % 2 == 0 { 1 } else { 3 } {
+                    pts[tris[t][k] as usize] += shift;
                 }
             }
+            let want = brute_pairs(&pts, &tris, some);
             assert!(!want.is_empty());
-            assert_eq!(self_intersection_pairs_of(&pts, &tris, &some), want);
+            assert_eq!(search.pairs_of(&pts, &tris, some), want, "round {r}");
+            assert_eq!(self_intersection_pairs_of(&pts, &tris, some), want);
         }
     }
 

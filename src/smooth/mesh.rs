@@ -8,6 +8,8 @@ use crate::geom::{orient3d, Sign, UnionFind};
 use crate::reconstruct::Reconstruction;
 use crate::topology::{EdgeId, FaceId, FaceKind, Model, Plane, RegionId, VertexId};
 use glam::DVec3;
+use rayon::prelude::*;
+use smallvec::SmallVec;
 use std::collections::HashMap;
 
 /// Raw edges shorter than this fraction of the spacing join their ends
@@ -31,8 +33,12 @@ pub enum Role {
 /// ([`BoundaryMesh::orientation_guard`]).
 #[derive(Clone, Debug)]
 pub struct OrientationGuard {
-    faces: Vec<(usize, u128)>,
+    faces: FanSigns,
 }
+
+/// Faces with their fan signs ([`BoundaryMesh::fan_signs`]), inline for
+/// the few faces around one vertex.
+pub type FanSigns = SmallVec<[(usize, u128); 8]>;
 
 /// The boundary mesh the sweeps move: one entry per model vertex.
 #[derive(Clone, Debug)]
@@ -464,10 +470,17 @@ impl BoundaryMesh {
     /// than the largest of them and the ball rule ([`constraint`]) holds
     /// for every point of its fan.
     pub fn fan_point(&self, f: usize, moved: &[(usize, DVec3)]) -> DVec3 {
+        let p: SmallVec<[DVec3; 16]> = self.faces[f].iter().map(|&i| self.at(i, moved)).collect();
+        self.fan_point_at(f, &p)
+    }
+
+    /// [`BoundaryMesh::fan_point`] of face `f` with its corners at `p`.
+    fn fan_point_at(&self, f: usize, p: &[DVec3]) -> DVec3 {
         let vs = &self.faces[f];
         let shift = vs
             .iter()
-            .map(|&i| self.at(i, moved) - self.raw[i])
+            .zip(p)
+            .map(|(&i, &q)| q - self.raw[i])
             .sum::<DVec3>()
             / vs.len().max(1) as f64;
         self.anchor[f] + shift
@@ -483,20 +496,21 @@ impl BoundaryMesh {
     pub fn fan_signs(&self, f: usize, moved: &[(usize, DVec3)]) -> (u128, usize) {
         let vs = &self.faces[f];
         let n = self.face_normal[f];
-        let at = |i: usize| self.at(i, moved);
         let positive = |a: DVec3, b: DVec3, c: DVec3| {
             let scale = (b - a).length().max((c - a).length());
             orient3d(a, b, c, a + n * scale) == Sign::Positive
         };
+        // Each corner is looked up once, for the fan point and both its
+        // triangles.
+        let p: SmallVec<[DVec3; 16]> = vs.iter().map(|&i| self.at(i, moved)).collect();
         if vs.len() == 3 {
-            let bad = !positive(at(vs[0]), at(vs[1]), at(vs[2]));
+            let bad = !positive(p[0], p[1], p[2]);
             return (bad as u128, 1);
         }
-        let c = self.fan_point(f, moved);
+        let c = self.fan_point_at(f, &p);
         let mut mask = 0u128;
         for k in 0..vs.len() {
-            let (a, b) = (at(vs[k]), at(vs[(k + 1) % vs.len()]));
-            if !positive(c, a, b) {
+            if !positive(c, p[k], p[(k + 1) % vs.len()]) {
                 mask |= 1u128 << k.min(127);
             }
         }
@@ -516,27 +530,69 @@ impl BoundaryMesh {
     /// of those vertices against, so that repeated tries of one move (the
     /// halvings) evaluate the current signs once.
     pub fn orientation_guard(&self, vertices: &[usize]) -> OrientationGuard {
-        let mut faces: Vec<usize> = vertices
-            .iter()
-            .flat_map(|&v| self.vert_faces[v].iter().copied())
-            .collect();
-        faces.sort_unstable();
-        faces.dedup();
         OrientationGuard {
-            faces: faces
+            faces: self
+                .faces_around(vertices)
                 .into_iter()
                 .map(|f| (f, self.fan_signs(f, &[]).0))
                 .collect(),
         }
     }
 
+    /// The faces with a corner in `vertices`, sorted.
+    fn faces_around(&self, vertices: &[usize]) -> SmallVec<[usize; 8]> {
+        let mut faces: SmallVec<[usize; 8]> = vertices
+            .iter()
+            .flat_map(|&v| self.vert_faces[v].iter().copied())
+            .collect();
+        faces.sort_unstable();
+        faces.dedup();
+        faces
+    }
+
     /// [`BoundaryMesh::keeps_orientation`] against a guard of (at least)
     /// the moved vertices, made since the last change of positions.
     pub fn keeps_orientation_of(&self, guard: &OrientationGuard, moved: &[(usize, DVec3)]) -> bool {
-        guard.faces.iter().all(|&(f, now)| {
-            let (then, _) = self.fan_signs(f, moved);
-            then & !now == 0
-        })
+        self.signs_after(guard, moved).is_some()
+    }
+
+    /// The fan signs of every face of a [guard](BoundaryMesh::orientation_guard)
+    /// after the moves `moved`, or `None` when a move turns one of its
+    /// positive triangles over.
+    pub(crate) fn signs_after(
+        &self,
+        guard: &OrientationGuard,
+        moved: &[(usize, DVec3)],
+    ) -> Option<FanSigns> {
+        guard
+            .faces
+            .iter()
+            .map(|&(f, now)| {
+                let (then, _) = self.fan_signs(f, moved);
+                (then & !now == 0).then_some((f, then))
+            })
+            .collect()
+    }
+
+    /// The current fan signs of every face ([`BoundaryMesh::fan_signs`]),
+    /// for [`BoundaryMesh::guard_from`].
+    pub(crate) fn all_fan_signs(&self) -> Vec<u128> {
+        (0..self.faces.len())
+            .into_par_iter()
+            .map(|f| self.fan_signs(f, &[]).0)
+            .collect()
+    }
+
+    /// [`BoundaryMesh::orientation_guard`] with the current signs taken
+    /// from `signs` (kept up to date by the caller) instead of evaluated.
+    pub(crate) fn guard_from(&self, vertices: &[usize], signs: &[u128]) -> OrientationGuard {
+        OrientationGuard {
+            faces: self
+                .faces_around(vertices)
+                .into_iter()
+                .map(|f| (f, signs[f]))
+                .collect(),
+        }
     }
 
     /// The points (vertices, then one centroid per face of more than three
@@ -575,24 +631,41 @@ impl BoundaryMesh {
     pub fn untangle(&mut self, smooth_rounds: usize, back_rounds: usize) -> (usize, usize) {
         let mut rounds = 0;
         // The implied triangulation keeps its triangle numbering while
-        // vertices move, so after the first full test only the triangles
-        // of faces with a moved corner are retested; contacts between two
+        // vertices move, so after the first full test only the corners and
+        // fan points that moved are updated, only the triangles of faces
+        // with a moved corner are retested, and contacts between two
         // unmoved triangles carry over.
-        let (_, _, face) = self.implied_triangles();
+        let (mut pts, tris, face) = self.implied_triangles();
+        let mut fan = vec![None; self.faces.len()];
+        let mut first = vec![0; self.faces.len() + 1];
+        let mut next_fan = self.pos.len();
+        for (f, vs) in self.faces.iter().enumerate() {
+            if vs.len() != 3 {
+                fan[f] = Some(next_fan);
+                next_fan += 1;
+            }
+            first[f + 1] = first[f] + if vs.len() == 3 { 1 } else { vs.len() };
+        }
+        let mut search = super::measure::ContactSearch::default();
         let mut moved_faces: Vec<usize> = (0..self.faces.len()).collect();
+        let mut moved: Vec<usize> = Vec::new();
         let mut pairs: Vec<(usize, usize)> = Vec::new();
         let mut back = 0;
         loop {
-            let (pts, tris, _) = self.implied_triangles();
+            for &v in &moved {
+                pts[v] = self.pos[v];
+            }
             let mut changed = vec![false; self.faces.len()];
+            let mut some: Vec<usize> = Vec::new();
             for &f in &moved_faces {
                 changed[f] = true;
+                if let Some(c) = fan[f] {
+                    pts[c] = self.fan_point(f, &[]);
+                }
+                some.extend(first[f]..first[f + 1]);
             }
-            let some: Vec<usize> = (0..tris.len()).filter(|&t| changed[face[t]]).collect();
             pairs.retain(|&(a, b)| !changed[face[a]] && !changed[face[b]]);
-            pairs.extend(super::measure::self_intersection_pairs_of(
-                &pts, &tris, &some,
-            ));
+            pairs.extend(search.pairs_of(&pts, &tris, &some));
             pairs.sort_unstable();
             pairs.dedup();
             if pairs.is_empty() || back >= back_rounds {
@@ -608,15 +681,16 @@ impl BoundaryMesh {
                     }
                 }
             }
-            let mut touched: Vec<usize> = (0..self.pos.len())
-                .filter(|&v| mark[v])
-                .flat_map(|v| self.vert_faces[v].iter().copied())
+            moved = (0..self.pos.len()).filter(|&v| mark[v]).collect();
+            let mut touched: Vec<usize> = moved
+                .iter()
+                .flat_map(|&v| self.vert_faces[v].iter().copied())
                 .collect();
             touched.sort_unstable();
             touched.dedup();
             moved_faces = touched;
             rounds += 1;
-            for v in (0..self.pos.len()).filter(|&v| mark[v]) {
+            for &v in &moved {
                 let p = if umbrella {
                     let mean = match self.role[v] {
                         Role::Line => (self.pos[self.line[v][0]] + self.pos[self.line[v][1]]) / 2.0,
