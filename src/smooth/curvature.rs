@@ -211,7 +211,10 @@ fn one_move(
     // faces over (about the raw face normal) is halved, up to four
     // times, and else not made: the current position is embedded and
     // inside the allowed ball, so every halved move stays inside too.
-    let vertices: SmallVec<[usize; 2]> = moves.iter().map(|m| m.0).collect();
+    let mut vertices = SmallVec::<[usize; 2]>::new();
+    for m in &moves {
+        vertices.push(m.0);
+    }
     let guard = bm.guard_from(&vertices, signs);
     let mut after = bm.signs_after(&guard, &moves);
     let mut tries = 0;

@@ -38,7 +38,7 @@ pub struct OrientationGuard {
 
 /// Faces with their fan signs ([`BoundaryMesh::fan_signs`]), inline for
 /// the few faces around one vertex.
-pub type FanSigns = SmallVec<[(usize, u128); 8]>;
+pub type FanSigns = SmallVec<[(usize, u128); 4]>;
 
 /// The boundary mesh the sweeps move: one entry per model vertex.
 #[derive(Clone, Debug)]
@@ -470,8 +470,7 @@ impl BoundaryMesh {
     /// than the largest of them and the ball rule ([`constraint`]) holds
     /// for every point of its fan.
     pub fn fan_point(&self, f: usize, moved: &[(usize, DVec3)]) -> DVec3 {
-        let p: SmallVec<[DVec3; 16]> = self.faces[f].iter().map(|&i| self.at(i, moved)).collect();
-        self.fan_point_at(f, &p)
+        self.with_corners(f, moved, |p| self.fan_point_at(f, p))
     }
 
     /// [`BoundaryMesh::fan_point`] of face `f` with its corners at `p`.
@@ -502,19 +501,41 @@ impl BoundaryMesh {
         };
         // Each corner is looked up once, for the fan point and both its
         // triangles.
-        let p: SmallVec<[DVec3; 16]> = vs.iter().map(|&i| self.at(i, moved)).collect();
-        if vs.len() == 3 {
-            let bad = !positive(p[0], p[1], p[2]);
-            return (bad as u128, 1);
-        }
-        let c = self.fan_point_at(f, &p);
-        let mut mask = 0u128;
-        for k in 0..vs.len() {
-            if !positive(c, p[k], p[(k + 1) % vs.len()]) {
-                mask |= 1u128 << k.min(127);
+        let mask = self.with_corners(f, moved, |p| {
+            if vs.len() == 3 {
+                return (!positive(p[0], p[1], p[2])) as u128;
             }
+            let c = self.fan_point_at(f, p);
+            let mut mask = 0u128;
+            for k in 0..vs.len() {
+                if !positive(c, p[k], p[(k + 1) % vs.len()]) {
+                    mask |= 1u128 << k.min(127);
+                }
+            }
+            mask
+        });
+        (mask, if vs.len() == 3 { 1 } else { vs.len() })
+    }
+
+    /// `g` of the corners of face `f` with the vertices of `moved` at their
+    /// new positions, each looked up once, in a stack buffer for faces of
+    /// up to 16 corners.
+    fn with_corners<R>(
+        &self,
+        f: usize,
+        moved: &[(usize, DVec3)],
+        g: impl FnOnce(&[DVec3]) -> R,
+    ) -> R {
+        let vs = &self.faces[f];
+        if vs.len() <= 16 {
+            let mut buf = [DVec3::ZERO; 16];
+            for (b, &i) in buf.iter_mut().zip(vs) {
+                *b = self.at(i, moved);
+            }
+            g(&buf[..vs.len()])
+        } else {
+            g(&vs.iter().map(|&i| self.at(i, moved)).collect::<Vec<_>>())
         }
-        (mask, vs.len())
     }
 
     /// Whether the moves `moved` keep positive every fan triangle of the
@@ -540,11 +561,11 @@ impl BoundaryMesh {
     }
 
     /// The faces with a corner in `vertices`, sorted.
-    fn faces_around(&self, vertices: &[usize]) -> SmallVec<[usize; 8]> {
-        let mut faces: SmallVec<[usize; 8]> = vertices
-            .iter()
-            .flat_map(|&v| self.vert_faces[v].iter().copied())
-            .collect();
+    fn faces_around(&self, vertices: &[usize]) -> SmallVec<[usize; 4]> {
+        let mut faces = SmallVec::<[usize; 4]>::new();
+        for &v in vertices {
+            faces.extend_from_slice(&self.vert_faces[v]);
+        }
         faces.sort_unstable();
         faces.dedup();
         faces
@@ -564,14 +585,15 @@ impl BoundaryMesh {
         guard: &OrientationGuard,
         moved: &[(usize, DVec3)],
     ) -> Option<FanSigns> {
-        guard
-            .faces
-            .iter()
-            .map(|&(f, now)| {
-                let (then, _) = self.fan_signs(f, moved);
-                (then & !now == 0).then_some((f, then))
-            })
-            .collect()
+        let mut after = FanSigns::new();
+        for &(f, now) in &guard.faces {
+            let (then, _) = self.fan_signs(f, moved);
+            if then & !now != 0 {
+                return None;
+            }
+            after.push((f, then));
+        }
+        Some(after)
     }
 
     /// The current fan signs of every face ([`BoundaryMesh::fan_signs`]),
@@ -586,13 +608,11 @@ impl BoundaryMesh {
     /// [`BoundaryMesh::orientation_guard`] with the current signs taken
     /// from `signs` (kept up to date by the caller) instead of evaluated.
     pub(crate) fn guard_from(&self, vertices: &[usize], signs: &[u128]) -> OrientationGuard {
-        OrientationGuard {
-            faces: self
-                .faces_around(vertices)
-                .into_iter()
-                .map(|f| (f, signs[f]))
-                .collect(),
+        let mut faces = FanSigns::new();
+        for f in self.faces_around(vertices) {
+            faces.push((f, signs[f]));
         }
+        OrientationGuard { faces }
     }
 
     /// The points (vertices, then one centroid per face of more than three
