@@ -59,10 +59,8 @@ pub mod grid;
 pub mod invert;
 pub mod io;
 pub mod lattice;
-/// Tetrahedral meshes of regions (TetGen | pure conforming Delaunay), quality, smoothing, ordering.
 pub mod mesh;
 pub mod model_file;
-/// Safe wrappers around TetGen and OpenMesh (default `native` build only).
 #[cfg(all(feature = "native", not(feature = "pure-rust")))]
 pub mod native;
 pub mod ops;
@@ -71,10 +69,8 @@ pub mod query;
 pub mod reconstruct;
 pub mod remesh;
 pub mod section;
-/// Topology-preserving smoothing of formation boundaries inside the Delaunay balls (§3.3).
 pub mod smooth;
 pub mod terrain;
-/// Radial Edge topology of the model: handles, Euler operators, validator.
 pub mod topology;
 pub mod workflow;
 

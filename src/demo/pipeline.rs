@@ -1,5 +1,5 @@
 //! The whole pipeline on the built-in Cadomian-style data set
-//! ([`cadomian`](super::cadomian)): observations → sites → Voronoi
+//! ([`super::cadomian`]): observations → sites → Voronoi
 //! reconstruction → validated Radial Edge model → point-location check →
 //! smoothed boundaries (unless switched off) → gravity anomaly → files (native
 //! model, VTU boundary, GOCAD TSurfs, gravity CSV and PNG map, overview

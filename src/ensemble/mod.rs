@@ -12,7 +12,7 @@
 //!
 //! The result does not depend on the number of threads or processes:
 //! counts are integers, gravity rows are kept by realisation index and
-//! reduced in index order. With the `mpi` feature, [`mpi`] deals the
+//! reduced in index order. With the `mpi` feature, `ensemble::mpi` deals the
 //! realisations to ranks and reduces to rank 0.
 //!
 //! ```

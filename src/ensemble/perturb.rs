@@ -208,8 +208,8 @@ fn tangent(line: &[DVec3], i: usize) -> DVec3 {
     (next - prev).normalize_or_zero()
 }
 
-/// One realisation of `data`, drawn from `draws` (see the [module
-/// docs](self)). The formation table, extent and sources are kept;
+/// One realisation of `data`, drawn from `draws` (see the module
+/// docs of `ensemble::perturb`). The formation table, extent and sources are kept;
 /// formation densities are drawn when asked.
 ///
 /// ```

@@ -1,5 +1,5 @@
 //! A labelled [`Grid`] as the writers' neutral record
-//! ([`GridExport`](crate::io::grid_export::GridExport)).
+//! ([`crate::io::grid_export::GridExport`]).
 
 use super::label::Grid;
 use super::GridError;

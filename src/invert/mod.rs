@@ -9,7 +9,7 @@
 //!   (local Delaunay and Radial Edge edits) and the gravity of the faces
 //!   the edit removed and added; Metropolis acceptance on the likelihood,
 //!   proposals that sample the prior.
-//! * [`run`]: parallel chains with their own seeds, step-size adaptation
+//! * [`run()`]: parallel chains with their own seeds, step-size adaptation
 //!   during burn-in toward a target acceptance rate, samples after it,
 //!   the maximum a posteriori model, Gelman–Rubin R̂ across chains.
 //! * [`output`]: the misfit trace, parameter table, MAP model, posterior

@@ -102,7 +102,7 @@ pub fn read_obj_str(file: &str, text: &str) -> Result<Vec<ObjSurface>, ObjError>
 }
 
 /// Writes a surface export as OBJ: one group (`g`) per object of
-/// [`SurfaceExport::groups`] (`formationA__formationB`, …) with
+/// [`SurfaceExport::groups`](crate::io::export::SurfaceExport::groups) (`formationA__formationB`, …) with
 /// `usemtl <formation>`, and the material library `<stem>.mtl` next to it
 /// with one material per formation (`Kd` = its colour). Polygons are
 /// written as they are (OBJ faces may have any number of vertices);

@@ -104,7 +104,7 @@ pub fn stacked_boxes() -> (Model, [RegionId; 2]) {
     (m, [r[0], r[1]])
 }
 
-/// The box [0,1]² × [0,2] cut by the slanted plane z = 0.75 + 0.5·x
+/// The box \[0,1\]² × \[0,2\] cut by the slanted plane z = 0.75 + 0.5·x
 /// (dyadic, so midpoints of its points stay exactly on it); both parts
 /// have volume 1.
 pub fn slanted_box() -> (Model, [RegionId; 2]) {

@@ -25,7 +25,7 @@
 //!    — and the others become dangling faces of their region, of kind
 //!    fault (a new fault of the fault table) or contact.
 //! 6. Radial orders are sorted from the geometry, and a region that the
-//!    surface closes off is split ([`super::volumes`]): a fault through a
+//!    surface closes off is split (by the volumes pass of `ops`): a fault through a
 //!    layer makes two regions, a fault that dies out stays dangling.
 //!
 //! ```

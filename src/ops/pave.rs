@@ -10,7 +10,7 @@
 //! a face of its region (exact triangle–triangle test, shared vertices
 //! and edges allowed), or that covers its own sheet (the rim of a flat
 //! floating sheet), is not made and is reported. When the new faces close
-//! a volume off, the region is split ([`super::volumes`]).
+//! a volume off, the region is split (by the volumes pass of `ops`).
 //!
 //! ```
 //! use terrane::ops::pave::{pave, Options};

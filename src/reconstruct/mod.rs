@@ -607,7 +607,7 @@ impl Reconstruction {
         locate::locate_many(self, points)
     }
 
-    /// Inserts more sites and updates the model (see [`update`]); the
+    /// Inserts more sites and updates the model locally; the
     /// result equals a reconstruction from all sites.
     pub fn insert_sites(
         &mut self,
@@ -617,7 +617,7 @@ impl Reconstruction {
     }
 
     /// Moves sites (`(site index, new position)`, world coordinates) and
-    /// updates the model locally (see [`update`]); the result equals a
+    /// updates the model locally; the result equals a
     /// reconstruction from the moved sites. Refused, with nothing changed,
     /// for unknown sites, sites outside the box, duplicates, positions
     /// outside the box or on another site.

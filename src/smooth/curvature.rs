@@ -1,5 +1,5 @@
 //! Vertex moves: the curvature step of §3.3.1 and the Laplacian / Taubin
-//! alternatives, all clamped by [`constraint`](super::constraint).
+//! alternatives, all clamped by [`super::constraint`].
 //!
 //! # Curvature step
 //!
