@@ -16,7 +16,8 @@
 //! is evaluated once per edge and station, whichever faces, regions or
 //! bodies meet there; each vertex distance `R` is evaluated once per
 //! vertex and station. On a closed triangulated surface this is about one
-//! `atan2`, 1.5 `ln` and 0.5 `sqrt` per triangle and station, against one
+//! `atan` (an `atan2` where its argument's denominator is not positive),
+//! 1.5 `ln` and 0.5 `sqrt` per triangle and station, against one
 //! `atan2`, three `ln` and three `sqrt` when each triangle is evaluated on
 //! its own (`model::fan_field`, kept as the reference).
 //!
@@ -330,7 +331,17 @@ impl Tile {
             let triple = self.area2[f] * h;
             let denom =
                 a[3] * b[3] * c[3] + a[3] * dot(&b, &c) + b[3] * dot(&c, &a) + c[3] * dot(&a, &b);
-            let w = self.rho[f] * 2.0 * triple.atan2(denom);
+            // ω/2 = atan2(triple, denom); with denom > 0 (the station
+            // off the triangle's vicinity: nearly every pair) that is
+            // atan(triple/denom), which costs about 60% of atan2 and
+            // differs from it by an ulp or two, far below the 1e-12 the
+            // sums are checked to.
+            let half = if denom > 0.0 {
+                (triple / denom).atan()
+            } else {
+                triple.atan2(denom)
+            };
+            let w = self.rho[f] * 2.0 * half;
             for i in 0..3 {
                 g[i] -= w * h * n[i];
             }
