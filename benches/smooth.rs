@@ -6,6 +6,10 @@
 //! one thread and on all (the parallel colour-class sweep), with the
 //! speed-up;
 //! criterion times one sweep with extraction and measures at ~10⁴.
+//!
+//! `smooth_demo`: the whole smoothing of the raw demo model
+//! (`TERRANE_BENCH_RESOLUTION`, default 1 000 m) with the demo's sweep
+//! limit, as `terrane demo` runs it (issue 21's row: < 4 s at 1 000 m).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use glam::DVec3;
@@ -15,6 +19,9 @@ use terrane::discretize::{Rule, Site};
 use terrane::geom::Aabb;
 use terrane::reconstruct::{reconstruct, Config, Reconstruction};
 use terrane::smooth::{curvature, mesh, smooth, SmoothConfig};
+
+#[path = "support/demo.rs"]
+mod demo;
 
 /// A ball of radius `r` (centre at `r + 6` on every axis) of B in A: a
 /// grid of spacing 4 away from the surface, pairs ±0.5 on a Fibonacci
@@ -133,5 +140,32 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+fn demo_smoothing(c: &mut Criterion) {
+    let res = demo::env("TERRANE_BENCH_RESOLUTION", 1000.0);
+    let (r, _) = demo::raw_demo(res);
+    let cfg = SmoothConfig {
+        max_sweeps: terrane::demo::pipeline::DEMO_SWEEPS,
+        ..SmoothConfig::default()
+    };
+    let t0 = Instant::now();
+    let (_, rep) = smooth(&r, &cfg).unwrap();
+    let full = t0.elapsed();
+    assert_eq!(rep.sites_honoured, rep.sites_tested);
+    assert_eq!(rep.self_intersections, 0);
+    println!(
+        "smooth: the {res} m demo on {} threads, {} sweeps, {} triangles, {} untangle rounds, {full:.2?}",
+        rayon::current_num_threads(),
+        rep.sweeps,
+        rep.triangles,
+        rep.untangle_rounds
+    );
+    let mut g = c.benchmark_group("smooth_demo");
+    g.sample_size(10);
+    g.bench_function(format!("demo_{res}m_{}_sweeps", cfg.max_sweeps), |b| {
+        b.iter(|| smooth(&r, &cfg).unwrap())
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench, demo_smoothing);
 criterion_main!(benches);
