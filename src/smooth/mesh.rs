@@ -656,16 +656,16 @@ impl BoundaryMesh {
         // with a moved corner are retested, and contacts between two
         // unmoved triangles carry over.
         let (mut pts, tris, face) = self.implied_triangles();
-        let mut fan = vec![None; self.faces.len()];
+        // A face's triangles are consecutive (from `first[f]`), and a fan's
+        // centroid is the first corner of each of its triangles.
         let mut first = vec![0; self.faces.len() + 1];
-        let mut next_fan = self.pos.len();
-        for (f, vs) in self.faces.iter().enumerate() {
-            if vs.len() != 3 {
-                fan[f] = Some(next_fan);
-                next_fan += 1;
-            }
-            first[f + 1] = first[f] + if vs.len() == 3 { 1 } else { vs.len() };
+        for &f in &face {
+            first[f + 1] += 1;
         }
+        for f in 0..self.faces.len() {
+            first[f + 1] += first[f];
+        }
+        let fan = |f: usize| (self.faces[f].len() != 3).then(|| tris[first[f]][0] as usize);
         let mut search = super::measure::ContactSearch::default();
         let mut moved_faces: Vec<usize> = (0..self.faces.len()).collect();
         let mut moved: Vec<usize> = Vec::new();
@@ -679,7 +679,7 @@ impl BoundaryMesh {
             let mut some: Vec<usize> = Vec::new();
             for &f in &moved_faces {
                 changed[f] = true;
-                if let Some(c) = fan[f] {
+                if let Some(c) = fan(f) {
                     pts[c] = self.fan_point(f, &[]);
                 }
                 some.extend(first[f]..first[f + 1]);
@@ -702,13 +702,7 @@ impl BoundaryMesh {
                 }
             }
             moved = (0..self.pos.len()).filter(|&v| mark[v]).collect();
-            let mut touched: Vec<usize> = moved
-                .iter()
-                .flat_map(|&v| self.vert_faces[v].iter().copied())
-                .collect();
-            touched.sort_unstable();
-            touched.dedup();
-            moved_faces = touched;
+            moved_faces = self.faces_around(&moved).into_vec();
             rounds += 1;
             for &v in &moved {
                 let p = if umbrella {
