@@ -158,11 +158,13 @@ pub fn report_text(r: &SmoothReport) -> String {
     );
     let _ = writeln!(
         s,
-        "sites honoured: {} of {} ({:.2}%), self-intersections: {}, {} triangles, largest region volume change {:.3}%",
+        "sites honoured: {} of {} ({:.2}%), self-intersections: {}, folds under {:.0}°: {}, {} triangles, largest region volume change {:.3}%",
         r.sites_honoured,
         r.sites_tested,
         100.0 * r.honoured_fraction(),
         r.self_intersections,
+        terrane::smooth::hinge::MIN_HINGE_ANGLE.to_degrees(),
+        r.folds,
         r.triangles,
         100.0 * r.max_volume_change()
     );

@@ -413,11 +413,12 @@ impl fmt::Display for PipelineReport {
         if let Some(s) = &self.smoothing {
             writeln!(
                 f,
-                "smoothed: {} sweeps, sites inside their smoothed region {}/{}, {} self-intersections, curvature deviation {:.3e} -> {:.3e}",
+                "smoothed: {} sweeps, sites inside their smoothed region {}/{}, {} self-intersections, {} folds, curvature deviation {:.3e} -> {:.3e}",
                 s.sweeps,
                 s.sites_honoured,
                 s.sites_tested,
                 s.self_intersections,
+                s.folds,
                 s.before.curvature_deviation,
                 s.after.curvature_deviation
             )?;

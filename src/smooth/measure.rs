@@ -227,7 +227,8 @@ pub(crate) fn inside<L: PartialEq>(
 }
 
 /// Fills the measures of `report`: roughness before (raw positions `raw`,
-/// by vertex slot) and after, sites honoured, self-intersections, volumes.
+/// by vertex slot) and after, sites honoured, self-intersections, folds,
+/// volumes.
 pub fn measure(r: &Reconstruction, model: &Model, raw: &[DVec3], report: &mut SmoothReport) {
     let mut pts = vec![DVec3::ZERO; model.topology.vertex_slots()];
     for v in model.topology.vertices() {
@@ -268,8 +269,9 @@ pub fn measure(r: &Reconstruction, model: &Model, raw: &[DVec3], report: &mut Sm
             )
         })
         .count();
-    report.self_intersections =
-        self_intersections(&pts, &all.iter().map(|x| x.1).collect::<Vec<_>>());
+    let corners: Vec<[u32; 3]> = all.iter().map(|x| x.1).collect();
+    report.self_intersections = self_intersections(&pts, &corners);
+    report.folds = super::hinge::folds(&pts, &corners, super::hinge::MIN_HINGE_ANGLE);
     report.volumes = r
         .model
         .topology

@@ -81,6 +81,7 @@
 pub mod constraint;
 pub mod curvature;
 mod error;
+pub mod hinge;
 pub mod measure;
 pub mod mesh;
 
@@ -206,6 +207,10 @@ pub struct SmoothReport {
     pub sites_honoured: usize,
     /// Pairs of triangles that meet improperly (exact test).
     pub self_intersections: usize,
+    /// Pairs of triangles of the smoothed boundary that meet at an edge
+    /// under [`hinge::MIN_HINGE_ANGLE`]: folds of the surface (see
+    /// [`hinge`]).
+    pub folds: usize,
     /// Region volumes before and after.
     pub volumes: Vec<VolumeChange>,
 }
