@@ -243,10 +243,10 @@ fn smoothed_sphere() -> Vec<(Method, f64, f64, SmoothReport)> {
             let (m, rep) = check(&r, &cfg);
             let got = interface_deviation(&m, inner, outer);
             eprintln!(
-                "{method:?}: deviation {raw:.4} -> {got:.4}, sweeps {}, dihedral {:.4}/{:.4} -> {:.4}/{:.4}, curv dev {:.4} -> {:.4}, splits {}, clamped {}",
+                "{method:?}: deviation {raw:.4} -> {got:.4}, sweeps {}, dihedral {:.4}/{:.4} -> {:.4}/{:.4}, curv dev {:.4} -> {:.4}, splits {}, clamped {}, folds {}",
                 rep.sweeps, rep.before.mean_dihedral, rep.before.max_dihedral, rep.after.mean_dihedral,
                 rep.after.max_dihedral, rep.before.curvature_deviation, rep.after.curvature_deviation,
-                rep.split_vertices, rep.clamped
+                rep.split_vertices, rep.clamped, rep.folds
             );
             (method, raw, got, rep)
         })
