@@ -163,7 +163,7 @@ pub fn report_text(r: &SmoothReport) -> String {
         r.sites_tested,
         100.0 * r.honoured_fraction(),
         r.self_intersections,
-        terrane::smooth::hinge::MIN_HINGE_ANGLE.to_degrees(),
+        terrane::smooth::hinge::FOLD_ANGLE.to_degrees(),
         r.folds,
         r.triangles,
         100.0 * r.max_volume_change()

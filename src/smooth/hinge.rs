@@ -22,10 +22,18 @@ use rayon::prelude::*;
 /// The hinge angle under which a pair of triangles counts as a fold (20°,
 /// in radians). The raw 1000 m demo's boundary (each face triangulated in
 /// its plane) has 5 pairs under it.
-pub const MIN_HINGE_ANGLE: f64 = 20.0 * std::f64::consts::PI / 180.0;
+pub const FOLD_ANGLE: f64 = 20.0 * std::f64::consts::PI / 180.0;
 
 /// The cosine of the angle at the edge `ab` between the half-planes
 /// through `p` and `q`; 1 (a fold) when either is degenerate.
+///
+/// ```
+/// use glam::DVec3;
+/// use terrane::smooth::hinge::hinge_cos;
+/// // Two half-planes about the x axis at right angles.
+/// let c = hinge_cos(DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::new(0.5, 0.0, 2.0));
+/// assert!(c.abs() < 1e-15);
+/// ```
 pub fn hinge_cos(a: DVec3, b: DVec3, p: DVec3, q: DVec3) -> f64 {
     let Some(d) = (b - a).try_normalize() else {
         return 1.0;
@@ -45,6 +53,15 @@ pub fn hinge_cos(a: DVec3, b: DVec3, p: DVec3, q: DVec3) -> f64 {
 /// Pairs of triangles (corner indices into `pts`) sharing an edge whose
 /// hinge angle (see the [module docs](self)) is below `angle` radians:
 /// folds of the surface.
+///
+/// ```
+/// use glam::DVec3;
+/// use terrane::smooth::hinge::{folds, FOLD_ANGLE};
+/// // Two triangles on the edge (0, 1), 10° apart: one fold.
+/// let t = 10f64.to_radians();
+/// let pts = [DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::new(0.3, t.cos(), t.sin())];
+/// assert_eq!(folds(&pts, &[[0, 1, 2], [1, 0, 3]], FOLD_ANGLE), 1);
+/// ```
 pub fn folds(pts: &[DVec3], tris: &[[u32; 3]], angle: f64) -> usize {
     // (edge, third corner), grouped by edge.
     let mut sides: Vec<((u32, u32), u32)> = tris

@@ -271,7 +271,7 @@ pub fn measure(r: &Reconstruction, model: &Model, raw: &[DVec3], report: &mut Sm
         .count();
     let corners: Vec<[u32; 3]> = all.iter().map(|x| x.1).collect();
     report.self_intersections = self_intersections(&pts, &corners);
-    report.folds = super::hinge::folds(&pts, &corners, super::hinge::MIN_HINGE_ANGLE);
+    report.folds = super::hinge::folds(&pts, &corners, super::hinge::FOLD_ANGLE);
     report.volumes = r
         .model
         .topology

@@ -208,7 +208,7 @@ pub struct SmoothReport {
     /// Pairs of triangles that meet improperly (exact test).
     pub self_intersections: usize,
     /// Pairs of triangles of the smoothed boundary that meet at an edge
-    /// under [`hinge::MIN_HINGE_ANGLE`]: folds of the surface (see
+    /// under [`hinge::FOLD_ANGLE`]: folds of the surface (see
     /// [`hinge`]).
     pub folds: usize,
     /// Region volumes before and after.
