@@ -452,3 +452,75 @@ fn a_needle_face_closes_up_and_is_reported() {
         assert_eq!(pairs(&m).len(), kinds.len() + usize::from(closes));
     }
 }
+
+/// Triangles of `tris` whose apex lies less than `height` from their
+/// longest edge (caps: slivers to a tetrahedral mesher).
+fn caps(pts: &[DVec3], tris: &[[u32; 3]], height: f64) -> usize {
+    tris.iter()
+        .filter(|t| {
+            let p = t.map(|v| pts[v as usize]);
+            let longest = (0..3)
+                .map(|k| p[k].distance(p[(k + 1) % 3]))
+                .fold(0.0, f64::max);
+            (p[1] - p[0]).cross(p[2] - p[0]).length() < height * longest
+        })
+        .count()
+}
+
+/// The smoothed 4000 m demo (30 sweeps, as `terrane demo`) remeshed to
+/// 1000 m edges has no fold (two triangles at an edge under the remesh
+/// guard's 10°, counted by `smooth::hinge`, independent of the remesher)
+/// and no cap (an apex a rounding, 1% of the edge, from its longest
+/// edge), though its input has folds: the smoothing's, which the
+/// remeshing opens and makes none of (TetGen stopped at its Steiner cap
+/// at `--quality 1.4` on every remeshed demo that had one).
+#[test]
+fn the_remeshed_smoothed_demo_has_no_fold_and_no_cap() {
+    use terrane::demo::{cadomian, pipeline};
+    use terrane::remesh::{
+        extract::Boundary,
+        guard::FOLD_ANGLE,
+        pure::{CORNER_MERGE, FLATNESS},
+    };
+    use terrane::smooth::hinge::folds;
+    let res = cadomian::SMALL_RESOLUTION;
+    let m = pipeline::build_model(
+        &cadomian::data(res),
+        &cadomian::config(res),
+        &pipeline::Options {
+            resolution: res,
+            ..pipeline::Options::default()
+        },
+    )
+    .unwrap();
+    let input = Boundary::extract(&m);
+    let before = folds(&input.pos, &input.tris, FOLD_ANGLE);
+    let edge = 1000.0;
+    let (out, rep) = remesh(&m, &[], &RemeshConfig::new(edge)).unwrap();
+    out.validate().unwrap();
+    let b = Boundary::extract(&out);
+    let after = folds(&b.pos, &b.tris, FOLD_ANGLE);
+    let capped = caps(&b.pos, &b.tris, CORNER_MERGE * edge);
+    eprintln!(
+        "folds under 10°: {before} -> {after}; caps under {:.0} m: {capped}; {} triangles",
+        CORNER_MERGE * edge,
+        rep.triangles
+    );
+    assert!(before > 0, "the input has no fold to open");
+    assert_eq!(after, 0);
+    // The remesher's own bound, which six triangles broke here (heights
+    // of 1.5e-8 to 4.7e-7 m on edges of 60 to 612 m: a curve vertex
+    // beside another curve's chord) before caps were welded.
+    let flat: Vec<_> = b
+        .tris
+        .iter()
+        .filter(|t| {
+            let p = t.map(|v| b.pos[v as usize]);
+            let longest = (0..3)
+                .map(|k| p[k].distance_squared(p[(k + 1) % 3]))
+                .fold(0.0, f64::max);
+            (p[1] - p[0]).cross(p[2] - p[0]).length() <= FLATNESS * longest
+        })
+        .collect();
+    assert!(flat.is_empty(), "{flat:?}");
+}

@@ -11,8 +11,13 @@
 //!   with the surfaces of the site's formation is the same over the old
 //!   and the new triangles (exact), since the rest of the surface does
 //!   not change.
+//! * make no fold: every hinge at their edges (with each other and with
+//!   the triangles around them) stays open to at least [`FOLD_ANGLE`],
+//!   or to the sharpest hinge of the triangles they replace where that
+//!   was sharper: a fold of the input may stay or open, none is made.
 //!
-//! Starting from the input, which meets all three, the result does too.
+//! Starting from the input, which meets the first three, the result does
+//! too; it has no fold the input did not have.
 //! On a raw Voronoi boundary (steps of a site spacing, curves and corners
 //! a few centimetres apart) the local normal tests alone let folds start
 //! at the curves; this guard is what stops them.
@@ -48,8 +53,8 @@ pub struct Guard<'a> {
     /// Axis and value of the box plane of each box patch.
     planes: Vec<Option<(usize, f64)>>,
     /// Operations refused, by reason: radial order, crossing, distance,
-    /// site.
-    pub refused: [usize; 4],
+    /// site, fold.
+    pub refused: [usize; 5],
 }
 
 fn envelope(points: impl IntoIterator<Item = DVec3>) -> (DVec3, DVec3) {
@@ -103,7 +108,7 @@ impl<'a> Guard<'a> {
                 .iter()
                 .map(|k| k.plane.map(|(axis, bits)| (axis, f64::from_bits(bits))))
                 .collect(),
-            refused: [0; 4],
+            refused: [0; 5],
         }
     }
 
@@ -154,6 +159,8 @@ impl<'a> Guard<'a> {
         }
         let reason = if !self.radial_order_kept(w, new, skip) {
             0
+        } else if !folds_kept_open(w, old, new, skip) {
+            4
         } else if !self.clear_of_others(w, new, skip) {
             1
         } else if !self.near_input(w, new) {
@@ -406,6 +413,75 @@ pub fn wedges_agree(
     })
 }
 
+/// The sharpest hinge the remeshing may make where none was: 10°. A raw
+/// Voronoi boundary smoothed has folds (two triangles at an edge a few
+/// degrees or less apart, [`crate::smooth::hinge`]); the local tests let
+/// the operations make more, and Delaunay refinement does not end at
+/// such an input angle (TetGen reached its Steiner cap on every remeshed
+/// demo with 0° hinges in it).
+pub const FOLD_ANGLE: f64 = 10.0 * std::f64::consts::PI / 180.0;
+
+/// Whether triangles `new` (vertex ids of `w`), replacing `old`
+/// (positions) and the live triangles `skip`, keep every hinge at their
+/// edges, among themselves and with the triangles around them, open to at
+/// least [`FOLD_ANGLE`], or to the sharpest hinge of the old triangles
+/// where that was sharper already: an operation may leave a fold of the
+/// input as it was or open it, never make one or close one further.
+fn folds_kept_open(
+    w: &Work,
+    old: &[([DVec3; 3], u32)],
+    new: &[([u32; 3], u32)],
+    skip: &[u32],
+) -> bool {
+    let mut rim_ids: Vec<u32> = Vec::new();
+    for &(t, _) in new {
+        for v in t {
+            for &u in &w.vtris[v as usize] {
+                if !skip.contains(&u) && !rim_ids.contains(&u) {
+                    rim_ids.push(u);
+                }
+            }
+        }
+    }
+    let rim: Vec<[DVec3; 3]> = rim_ids
+        .iter()
+        .map(|&u| w.tris[u as usize].map(|v| w.pos[v as usize]))
+        .collect();
+    let made: Vec<[DVec3; 3]> = new
+        .iter()
+        .map(|(t, _)| t.map(|v| w.pos[v as usize]))
+        .collect();
+    let bound = FOLD_ANGLE.cos();
+    let now = sharpest_hinge(&made, &rim);
+    if now <= bound {
+        return true;
+    }
+    let was: Vec<[DVec3; 3]> = old.iter().map(|x| x.0).collect();
+    now <= sharpest_hinge(&was, &rim)
+}
+
+/// The cosine of the sharpest hinge ([`crate::smooth::hinge::hinge_cos`])
+/// at an edge of a triangle of `set` with another of `set` or one of
+/// `rim` (edges matched by their corners' coordinates, which operations
+/// copy exactly); -1 (flat) when there is none.
+pub(crate) fn sharpest_hinge(set: &[[DVec3; 3]], rim: &[[DVec3; 3]]) -> f64 {
+    let mut sharpest = -1.0f64;
+    for (i, t) in set.iter().enumerate() {
+        for k in 0..3 {
+            let (p, q, r) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+            for u in set[i + 1..].iter().chain(rim) {
+                if !(u.contains(&p) && u.contains(&q)) {
+                    continue;
+                }
+                if let Some(&s) = u.iter().find(|&&x| x != p && x != q) {
+                    sharpest = sharpest.max(crate::smooth::hinge::hinge_cos(p, q, r, s));
+                }
+            }
+        }
+    }
+    sharpest
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -472,6 +548,50 @@ mod tests {
         g.rebuild(&w);
         assert!(!moved(&mut w, &mut g, v, DVec3::new(0.5, 0.5, 0.8)));
         assert_eq!(g.refused[2], 1, "{:?}", g.refused);
+    }
+
+    #[test]
+    fn a_move_that_folds_the_surface_is_refused_one_that_opens_a_fold_is_not() {
+        let (m, bd, mut w, r, v) = split_interface();
+        let mut g = Guard::new(&m, &bd.patches, &r, 0.5, &[], None);
+        g.rebuild(&w);
+        // A vertex halfway from the interface's middle to a corner; moved
+        // in the plane past the middle, its fan folds over the middle's
+        // triangles (hinges of 0° at edges inside the patch, where no
+        // radial order is tested): the first test that fails is the fold
+        // test.
+        let x = w.nbrs(v)[0];
+        let u = w.split(&r, &mut g, v, x).unwrap();
+        let (half, past) = (
+            w.pos[u as usize],
+            2.0 * w.pos[v as usize] - w.pos[u as usize],
+        );
+        g.rebuild(&w);
+        assert!(!moved(&mut w, &mut g, u, past));
+        assert_eq!(g.refused, [0, 0, 0, 0, 1]);
+        // Placed there by hand (a fold of the input), the move back opens
+        // every hinge and is allowed.
+        w.pos[u as usize] = past;
+        g.rebuild(&w);
+        assert!(moved(&mut w, &mut g, u, half));
+        assert_eq!(g.refused, [0, 0, 0, 0, 1]);
+    }
+
+    #[test]
+    fn the_sharpest_hinge_is_the_smallest_angle_at_a_shared_edge() {
+        let t = 10f64.to_radians();
+        let (a, b) = (DVec3::ZERO, DVec3::X);
+        let p = DVec3::Y;
+        let q = DVec3::new(0.3, t.cos(), t.sin());
+        let flat = DVec3::new(0.7, -1.0, 0.0);
+        // Within the set, with the rim, and none (two triangles sharing a
+        // vertex only).
+        let c = sharpest_hinge(&[[a, b, p], [b, a, q]], &[]);
+        assert!((c - t.cos()).abs() < 1e-12, "{c}");
+        let c = sharpest_hinge(&[[a, b, p]], &[[b, a, flat], [a, b, q]]);
+        assert!((c - t.cos()).abs() < 1e-12, "{c}");
+        let c = sharpest_hinge(&[[a, b, p]], &[[a, flat, DVec3::Z]]);
+        assert_eq!(c, -1.0);
     }
 
     #[test]

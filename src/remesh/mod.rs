@@ -22,8 +22,8 @@
 //!
 //! Every operation is made only if its triangles meet no other triangle
 //! improperly, stay within the tolerance of their input patch, sweep over
-//! no kept site and keep the regions around every shared edge in order
-//! ([`guard`]): the local tests alone let folds start at the curves of a
+//! no kept site, keep the regions around every shared edge in order and
+//! make no fold sharper than [`guard::FOLD_ANGLE`] ([`guard`]): the local tests alone let folds start at the curves of a
 //! raw Voronoi boundary. After the rounds, three things are measured
 //! again over the whole result ([`check`]) and, where one
 //! fails, the sizing field is refined there (a ball of half the local edge

@@ -19,6 +19,15 @@
 //! (`Work::closes_rounding`); needle patches close first, at the
 //! input's triangulation ([`Work::close_needles`]).
 //!
+//! Two steps remove what the four operators cannot: a *cap* (a triangle
+//! whose apex lies a rounding from its longest edge: a vertex of one
+//! curve on the chord of another) turns over under any collapse of its
+//! short edges, so its long edge is flipped (`Work::cap_edge`); and a
+//! *fold* of the input (two triangles at an edge under
+//! [`super::guard::FOLD_ANGLE`]) cannot open under relaxation, which
+//! turns no triangle by 90°, so an apex of one moves toward its ring's
+//! centroid when that opens it (`Work::open_folds`).
+//!
 //! Local validity: a collapse obeys the link condition (the common
 //! neighbours of its ends are the apexes of the triangles on it), merges
 //! no two curve edges, makes no edge longer than 4/3 of the target and
@@ -26,7 +35,10 @@
 //! keeps both new triangles within 90° of both old ones; a relaxation
 //! move that would turn a triangle over is not made. Beyond these, every
 //! operation must pass the [`Guard`] (no crossing, within the tolerance,
-//! no site swept over, regions in order around shared edges).
+//! no site swept over, regions in order around shared edges, no fold
+//! made).
+
+mod repair;
 
 use super::extract::{edge_key, Boundary, Class, PatchKey};
 use super::guard::Guard;
@@ -208,6 +220,12 @@ impl Work {
     /// vertex, `None` for a curve edge of unknown curve or a split not
     /// made.
     pub fn split(&mut self, r: &Reference, g: &mut Guard, a: u32, b: u32) -> Option<u32> {
+        self.split_at(r, g, a, b, 0.5)
+    }
+
+    /// [`Work::split`] at the point `t` of the way from `a` to `b`
+    /// (0 < `t` < 1) instead of the midpoint.
+    fn split_at(&mut self, r: &Reference, g: &mut Guard, a: u32, b: u32, t: f64) -> Option<u32> {
         let ts = self.edge_tris(a, b);
         let feature =
             !(ts.len() == 2 && self.tri_patch[ts[0] as usize] == self.tri_patch[ts[1] as usize]);
@@ -216,7 +234,7 @@ impl Work {
         } else {
             Class::Surface(self.tri_patch[ts[0] as usize])
         };
-        let mid = 0.5 * (self.pos[a as usize] + self.pos[b as usize]);
+        let mid = self.pos[a as usize].lerp(self.pos[b as usize], t);
         let m = self.pos.len() as u32;
         self.pos.push(mid);
         self.class.push(class);
@@ -303,11 +321,16 @@ impl Work {
 
     /// Whether collapsing `a` into `b` is allowed (see the module docs).
     fn can_collapse(&self, s: &Sizing, a: u32, b: u32) -> bool {
+        self.collapse_refusal(s, a, b).is_none()
+    }
+
+    /// Why collapsing `a` into `b` is not allowed, `None` when it is.
+    fn collapse_refusal(&self, s: &Sizing, a: u32, b: u32) -> Option<&'static str> {
         let (ca, cb) = (self.class[a as usize], self.class[b as usize]);
         match ca {
             Class::Corner => {
                 if cb != Class::Corner || !self.closes_rounding(s, a, b) {
-                    return false;
+                    return Some("corner: not onto a corner rounding away");
                 }
             }
             Class::Curve(c) => {
@@ -316,7 +339,7 @@ impl Work {
                 // two curves weld at `b`.
                 let onto_curve = matches!(cb, Class::Corner | Class::Curve(_));
                 if !(along || (onto_curve && self.closes_rounding(s, a, b))) {
-                    return false;
+                    return Some("curve: neither along its curve nor onto a curve a rounding away");
                 }
             }
             Class::Surface(_) => {}
@@ -337,7 +360,7 @@ impl Work {
             .filter(|x| nb.binary_search(x).is_ok() && *x != b)
             .collect();
         if common != apex {
-            return false;
+            return Some("link condition");
         }
         // Two curve edges would become one; unless the collapse closes a
         // rounding and the triangle between them is of a needle patch or
@@ -354,7 +377,7 @@ impl Work {
                         && (self.patch_dies(a, b, p) || self.is_needle(s, a, b, p))
                 }) && closes())
         }) {
-            return false;
+            return Some("two curve edges would merge");
         }
         let pb = self.pos[b as usize];
         // A collapse that closes a rounding moves no edge end by more than
@@ -368,7 +391,7 @@ impl Work {
             }
             let px = self.pos[x as usize];
             if (pb - px).length() > 4.0 / 3.0 * s.at(0.5 * (pb + px)) {
-                return false;
+                return Some("an edge would grow beyond 4/3 of the target");
             }
         }
         let tiny = 1e-12 * s.at(pb).powi(2);
@@ -384,11 +407,17 @@ impl Work {
             // A rounding's collapse may keep a triangle as flat as it was
             // (the thin sides of a needle on its neighbours).
             let kept_flat = rounding && too_flat(self.corners(t));
-            if new.length() <= tiny || (too_flat(moved) && !kept_flat) {
-                return false;
+            // And a triangle of the rounding, already below the absolute
+            // floor (a millimetre fan of a fault fragment on a kilometre
+            // target), may stay below it if it is not flat: the floor is
+            // for triangles the collapse would make vanish, and these
+            // are collapsed further until the rounding is gone.
+            let kept_small = rounding && old.length() <= tiny && !too_flat(moved);
+            if (new.length() <= tiny && !kept_small) || (too_flat(moved) && !kept_flat) {
+                return Some("a triangle would degenerate or be too flat");
             }
             if old.length() > tiny && new.dot(old) <= TURN * new.length() * old.length() {
-                return false;
+                return Some("a triangle would turn over");
             }
             let mut key = tri.map(|v| if v == a { b } else { v });
             key.sort_unstable();
@@ -402,10 +431,10 @@ impl Work {
             }
             key.sort_unstable();
             if sets.contains(&key) {
-                return false;
+                return Some("a triangle would be made twice");
             }
         }
-        true
+        None
     }
 
     /// Whether collapsing `a` into `b` closes a rounding of the input (the
@@ -612,7 +641,13 @@ impl Work {
 
     /// Flips edge `ab` if that brings its four vertices' valences nearer
     /// their ideal and keeps the geometry (see the module docs).
-    fn try_flip(&mut self, g: &mut Guard, a: u32, b: u32) -> bool {
+    /// Flips edge `ab` if that brings its four vertices closer to their
+    /// ideal valences (or, with `cap`, to remove a cap: a triangle on
+    /// `ab` whose apex lies a rounding away from it, whatever the
+    /// valences), the new triangles stay within 90° of the old ones and
+    /// the guard allows it. A cap's own normal is a rounding's, so the
+    /// new triangles are compared with the other triangle only.
+    fn try_flip(&mut self, g: &mut Guard, a: u32, b: u32, cap: Option<u32>) -> bool {
         let ts = self.edge_tris(a, b);
         if ts.len() != 2 || self.tri_patch[ts[0] as usize] != self.tri_patch[ts[1] as usize] {
             return false;
@@ -644,7 +679,7 @@ impl Work {
         );
         let before = dev(a, va) + dev(b, vb) + dev(c, vc) + dev(d, vd);
         let after = dev(a, va - 1) + dev(b, vb - 1) + dev(c, vc + 1) + dev(d, vd + 1);
-        if after >= before {
+        if cap.is_none() && after >= before {
             return false;
         }
         let p = |v: u32| self.pos[v as usize];
@@ -659,11 +694,12 @@ impl Work {
             return false;
         }
         let turned = |n: DVec3, o: DVec3| n.dot(o) <= TURN * n.length() * o.length();
-        if [n0, n1]
+        let olds: Vec<DVec3> = [(t0, o0), (t1, o1)]
             .iter()
-            .any(|&n| [o0, o1].iter().any(|&o| o.length() > tiny && turned(n, o)))
-            || turned(n0, n1)
-        {
+            .filter(|&&(t, o)| Some(t) != cap && o.length() > tiny)
+            .map(|x| x.1)
+            .collect();
+        if [n0, n1].iter().any(|&n| olds.iter().any(|&o| turned(n, o))) || turned(n0, n1) {
             return false;
         }
         let old = [t0, t1].map(|t| (self.corners(t), patch));
@@ -889,10 +925,12 @@ impl Work {
         }
         // Flip toward ideal valence.
         for (a, b) in self.edges() {
-            if !self.edge_tris(a, b).is_empty() && self.try_flip(g, a, b) {
+            if !self.edge_tris(a, b).is_empty() && self.try_flip(g, a, b, None) {
                 counts.flips += 1;
             }
         }
+        self.remove_caps(r, s, g, counts);
+        self.open_folds(r, s, g, counts);
         // Tangential relaxation: targets in parallel, moves checked one by
         // one against the current positions.
         for _ in 0..2 {
