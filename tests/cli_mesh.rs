@@ -190,6 +190,42 @@ fn the_raw_2000m_demo_meshes_at_quality_1_4_with_tetgen() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// The smoothed 4000 m demo (as `terrane demo` writes it) remeshed to
+/// 1000 m edges meshes with TetGen at the issue's bound 1.4 without
+/// reaching the Steiner cap (issue 17): the remeshing makes no fold
+/// (hinge under 10°), opens the smoothing's and removes the caps, which
+/// kept TetGen's refinement from ending before (it stopped at the cap
+/// with 328 147 tetrahedra still above the bound on a remeshed demo).
+#[cfg(all(feature = "native", not(feature = "pure-rust")))]
+#[test]
+fn the_remeshed_demo_meshes_at_quality_1_4_with_tetgen_without_the_cap() {
+    let dir = temp_dir("cli-mesh-remeshed");
+    let o = terrane(&["demo", "--resolution", "4000", "-o", "d", "-q"], &dir);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = terrane(&["remesh", "d", "--edge", "1000", "-o", "r", "-q"], &dir);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = terrane(
+        &[
+            "mesh",
+            "r",
+            "--backend",
+            "native",
+            "--quality",
+            "1.4",
+            "-o",
+            "m",
+        ],
+        &dir,
+    );
+    let e = String::from_utf8_lossy(&o.stderr);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{e}");
+    assert!(out.contains("native mesher:"), "{out}");
+    assert!(!out.contains("Steiner cap"), "{out}");
+    assert!(dir.join("m").join("mesh.vtu").is_file());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// `terrane mesh --stratigraphic N` on the layered box with its column
 /// (lower older than upper): the box top stands in for the missing top of
 /// the upper layer, the floor for the base of the lower, so the harmonic
