@@ -145,6 +145,34 @@ fn mesh_rejects_bad_flags_with_one_line() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// `terrane mesh MODEL --backend native --quality 1.4 -o m` in `dir`:
+/// asserts it exits 0 and reports TetGen's mesh; its standard output.
+#[cfg(all(feature = "native", not(feature = "pure-rust")))]
+fn tetgen_at_1_4(dir: &std::path::Path, model: &str) -> String {
+    let o = terrane(
+        &[
+            "mesh",
+            model,
+            "--backend",
+            "native",
+            "--quality",
+            "1.4",
+            "-o",
+            "m",
+        ],
+        dir,
+    );
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(out.contains("native mesher:"), "{out}");
+    out
+}
+
 /// The raw 2000 m demo model meshes with TetGen at the issue's bound
 /// 1.4: the command exits 0, reports that refinement stopped at the
 /// Steiner cap (TetGen 1.5 need not end on the model's small input angles
@@ -163,23 +191,7 @@ fn the_raw_2000m_demo_meshes_at_quality_1_4_with_tetgen() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let o = terrane(&["build", "proj/project.toml", "-o", "raw", "-q"], &dir);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let o = terrane(
-        &[
-            "mesh",
-            "raw",
-            "--backend",
-            "native",
-            "--quality",
-            "1.4",
-            "-o",
-            "m",
-        ],
-        &dir,
-    );
-    let e = String::from_utf8_lossy(&o.stderr);
-    let out = String::from_utf8_lossy(&o.stdout);
-    assert_eq!(o.status.code(), Some(0), "{e}");
-    assert!(out.contains("native mesher:"), "{out}");
+    let out = tetgen_at_1_4(&dir, "raw");
     assert!(
         out.contains("refinement stopped at the Steiner cap"),
         "{out}"
@@ -204,23 +216,7 @@ fn the_remeshed_demo_meshes_at_quality_1_4_with_tetgen_without_the_cap() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let o = terrane(&["remesh", "d", "--edge", "1000", "-o", "r", "-q"], &dir);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let o = terrane(
-        &[
-            "mesh",
-            "r",
-            "--backend",
-            "native",
-            "--quality",
-            "1.4",
-            "-o",
-            "m",
-        ],
-        &dir,
-    );
-    let e = String::from_utf8_lossy(&o.stderr);
-    let out = String::from_utf8_lossy(&o.stdout);
-    assert_eq!(o.status.code(), Some(0), "{e}");
-    assert!(out.contains("native mesher:"), "{out}");
+    let out = tetgen_at_1_4(&dir, "r");
     assert!(!out.contains("Steiner cap"), "{out}");
     assert!(dir.join("m").join("mesh.vtu").is_file());
     std::fs::remove_dir_all(&dir).unwrap();

@@ -433,20 +433,7 @@ fn folds_kept_open(
     new: &[([u32; 3], u32)],
     skip: &[u32],
 ) -> bool {
-    let mut rim_ids: Vec<u32> = Vec::new();
-    for &(t, _) in new {
-        for v in t {
-            for &u in &w.vtris[v as usize] {
-                if !skip.contains(&u) && !rim_ids.contains(&u) {
-                    rim_ids.push(u);
-                }
-            }
-        }
-    }
-    let rim: Vec<[DVec3; 3]> = rim_ids
-        .iter()
-        .map(|&u| w.tris[u as usize].map(|v| w.pos[v as usize]))
-        .collect();
+    let rim = w.rim(new.iter().flat_map(|(t, _)| *t), skip);
     let made: Vec<[DVec3; 3]> = new
         .iter()
         .map(|(t, _)| t.map(|v| w.pos[v as usize]))

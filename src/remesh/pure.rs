@@ -22,7 +22,8 @@
 //! Two steps remove what the four operators cannot: a *cap* (a triangle
 //! whose apex lies a rounding from its longest edge: a vertex of one
 //! curve on the chord of another) turns over under any collapse of its
-//! short edges, so its long edge is flipped (`Work::cap_edge`); and a
+//! short edges, so its long edge is flipped, or, on a curve, split at
+//! the apex's foot with the apex welded there (`Work::remove_caps`); and a
 //! *fold* of the input (two triangles at an edge under
 //! [`super::guard::FOLD_ANGLE`]) cannot open under relaxation, which
 //! turns no triangle by 90°, so an apex of one moves toward its ring's
@@ -321,16 +322,11 @@ impl Work {
 
     /// Whether collapsing `a` into `b` is allowed (see the module docs).
     fn can_collapse(&self, s: &Sizing, a: u32, b: u32) -> bool {
-        self.collapse_refusal(s, a, b).is_none()
-    }
-
-    /// Why collapsing `a` into `b` is not allowed, `None` when it is.
-    fn collapse_refusal(&self, s: &Sizing, a: u32, b: u32) -> Option<&'static str> {
         let (ca, cb) = (self.class[a as usize], self.class[b as usize]);
         match ca {
             Class::Corner => {
                 if cb != Class::Corner || !self.closes_rounding(s, a, b) {
-                    return Some("corner: not onto a corner rounding away");
+                    return false;
                 }
             }
             Class::Curve(c) => {
@@ -339,7 +335,7 @@ impl Work {
                 // two curves weld at `b`.
                 let onto_curve = matches!(cb, Class::Corner | Class::Curve(_));
                 if !(along || (onto_curve && self.closes_rounding(s, a, b))) {
-                    return Some("curve: neither along its curve nor onto a curve a rounding away");
+                    return false;
                 }
             }
             Class::Surface(_) => {}
@@ -360,7 +356,7 @@ impl Work {
             .filter(|x| nb.binary_search(x).is_ok() && *x != b)
             .collect();
         if common != apex {
-            return Some("link condition");
+            return false;
         }
         // Two curve edges would become one; unless the collapse closes a
         // rounding and the triangle between them is of a needle patch or
@@ -377,7 +373,7 @@ impl Work {
                         && (self.patch_dies(a, b, p) || self.is_needle(s, a, b, p))
                 }) && closes())
         }) {
-            return Some("two curve edges would merge");
+            return false;
         }
         let pb = self.pos[b as usize];
         // A collapse that closes a rounding moves no edge end by more than
@@ -391,7 +387,7 @@ impl Work {
             }
             let px = self.pos[x as usize];
             if (pb - px).length() > 4.0 / 3.0 * s.at(0.5 * (pb + px)) {
-                return Some("an edge would grow beyond 4/3 of the target");
+                return false;
             }
         }
         let tiny = 1e-12 * s.at(pb).powi(2);
@@ -414,10 +410,10 @@ impl Work {
             // are collapsed further until the rounding is gone.
             let kept_small = rounding && old.length() <= tiny && !too_flat(moved);
             if (new.length() <= tiny && !kept_small) || (too_flat(moved) && !kept_flat) {
-                return Some("a triangle would degenerate or be too flat");
+                return false;
             }
             if old.length() > tiny && new.dot(old) <= TURN * new.length() * old.length() {
-                return Some("a triangle would turn over");
+                return false;
             }
             let mut key = tri.map(|v| if v == a { b } else { v });
             key.sort_unstable();
@@ -431,10 +427,10 @@ impl Work {
             }
             key.sort_unstable();
             if sets.contains(&key) {
-                return Some("a triangle would be made twice");
+                return false;
             }
         }
-        None
+        true
     }
 
     /// Whether collapsing `a` into `b` closes a rounding of the input (the
@@ -639,8 +635,6 @@ impl Work {
         }
     }
 
-    /// Flips edge `ab` if that brings its four vertices' valences nearer
-    /// their ideal and keeps the geometry (see the module docs).
     /// Flips edge `ab` if that brings its four vertices closer to their
     /// ideal valences (or, with `cap`, to remove a cap: a triangle on
     /// `ab` whose apex lies a rounding away from it, whatever the
@@ -951,6 +945,25 @@ impl Work {
                 }
             }
         }
+    }
+
+    /// The corners of the live triangles at any of `vertices`, but for
+    /// those in `skip`: the triangles around an operation, whose hinges
+    /// with its own triangles the fold tests read.
+    pub(crate) fn rim(
+        &self,
+        vertices: impl IntoIterator<Item = u32>,
+        skip: &[u32],
+    ) -> Vec<[DVec3; 3]> {
+        let mut ids: Vec<u32> = Vec::new();
+        for v in vertices {
+            for &u in &self.vtris[v as usize] {
+                if !skip.contains(&u) && !ids.contains(&u) {
+                    ids.push(u);
+                }
+            }
+        }
+        ids.iter().map(|&u| self.corners(u)).collect()
     }
 
     /// The live triangles, their patches, and positions renumbered to the

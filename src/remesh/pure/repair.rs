@@ -146,15 +146,7 @@ impl Work {
             let centroid =
                 ring.iter().map(|&x| self.pos[x as usize]).sum::<DVec3>() / ring.len() as f64;
             let fan = self.vtris[v as usize].clone();
-            let mut rim_ids: Vec<u32> = Vec::new();
-            for &x in &ring {
-                for &u in &self.vtris[x as usize] {
-                    if !fan.contains(&u) && !rim_ids.contains(&u) {
-                        rim_ids.push(u);
-                    }
-                }
-            }
-            let rim: Vec<[DVec3; 3]> = rim_ids.iter().map(|&u| self.corners(u)).collect();
+            let rim = self.rim(ring.iter().copied(), &fan);
             let placed = |w: &Work, at: DVec3| -> Vec<[DVec3; 3]> {
                 fan.iter()
                     .map(|&t| {
