@@ -79,9 +79,9 @@ fn per_sweep(r: &Reconstruction, sweeps: usize, threads: usize) -> f64 {
     let cfg = SmoothConfig::default();
     let mut model = r.model().clone();
     let mut pairs = mesh::face_pairs(r);
-    mesh::split_degree_four(&mut model, &mut pairs).unwrap();
+    split::split_degree_four(&mut model, &mut pairs).unwrap();
     let mut bm = mesh::BoundaryMesh::extract(&model, r, &pairs, cfg.shrink).unwrap();
-    bm.separate_split_pairs();
+    bm.separate_split_pairs(false);
     let order = bm.movable();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)

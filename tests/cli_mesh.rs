@@ -222,6 +222,28 @@ fn the_remeshed_demo_meshes_at_quality_1_4_with_tetgen_without_the_cap() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// Issue 17's case: the demo as it ships (1000 m resolution, smoothed with
+/// `keep_positive`) remeshed to 1000 m edges meshes with TetGen at
+/// `--quality 1.4` without reaching the Steiner cap. Before the smoothing
+/// placed its saddle splits with every triangle positive and guarded
+/// every move against folds, the smoothed demo had 2 028 folds, its
+/// remesh kept 7 under 1° where fault Ft2 dies out, and TetGen stopped
+/// at the cap with 328 535 tetrahedra above the bound; now it ends with
+/// 215 842 (1.9 s in release).
+#[cfg(all(feature = "native", not(feature = "pure-rust")))]
+#[test]
+fn the_remeshed_smoothed_1000_m_demo_meshes_at_quality_1_4_without_the_cap() {
+    let dir = temp_dir("cli-mesh-remeshed-1000");
+    let o = terrane(&["demo", "-o", "d", "-q"], &dir);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = terrane(&["remesh", "d", "--edge", "1000", "-o", "r", "-q"], &dir);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = tetgen_at_1_4(&dir, "r");
+    assert!(!out.contains("Steiner cap"), "{out}");
+    assert!(dir.join("m").join("mesh.vtu").is_file());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// `terrane mesh --stratigraphic N` on the layered box with its column
 /// (lower older than upper): the box top stands in for the missing top of
 /// the upper layer, the floor for the base of the lower, so the harmonic

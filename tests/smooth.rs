@@ -243,10 +243,10 @@ fn smoothed_sphere() -> Vec<(Method, f64, f64, SmoothReport)> {
             let (m, rep) = check(&r, &cfg);
             let got = interface_deviation(&m, inner, outer);
             eprintln!(
-                "{method:?}: deviation {raw:.4} -> {got:.4}, sweeps {}, dihedral {:.4}/{:.4} -> {:.4}/{:.4}, curv dev {:.4} -> {:.4}, splits {}, clamped {}, folds {}",
+                "{method:?}: deviation {raw:.4} -> {got:.4}, sweeps {}, dihedral {:.4}/{:.4} -> {:.4}/{:.4}, curv dev {:.4} -> {:.4}, splits {}, clamped {}, folds {} shortened {} untangle {}",
                 rep.sweeps, rep.before.mean_dihedral, rep.before.max_dihedral, rep.after.mean_dihedral,
                 rep.after.max_dihedral, rep.before.curvature_deviation, rep.after.curvature_deviation,
-                rep.split_vertices, rep.clamped, rep.folds
+                rep.split_vertices, rep.clamped, rep.folds, rep.shortened, rep.untangle_rounds
             );
             (method, raw, got, rep)
         })
@@ -353,7 +353,8 @@ fn a_bad_shrink_is_refused() {
 /// computed from one state, are a sequential visit in any order).
 #[test]
 fn colour_classes_are_independent_and_cover_every_mover() {
-    use terrane::smooth::mesh::{face_pairs, split_degree_four, BoundaryMesh};
+    use terrane::smooth::mesh::{face_pairs, BoundaryMesh};
+    use terrane::smooth::split::split_degree_four;
     let (sites, t) = fault_model();
     let r = build(&sites, &t, &BOX);
     let mut model = r.model().clone();

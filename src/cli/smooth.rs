@@ -24,6 +24,13 @@ pub struct SmoothArgs {
     /// Seed of the random visiting order.
     #[arg(long, default_value_t = 0x5EED)]
     pub seed: u64,
+    /// Start and end with no triangle turned over and make no fold: place
+    /// the halves of each saddle split so every triangle around them is
+    /// positive, and guard the final untangling like the sweeps. For
+    /// models that go on to `terrane remesh` and `terrane mesh` (the demo
+    /// does this); it smooths less where saddles are dense.
+    #[arg(long)]
+    pub keep_positive: bool,
 }
 
 impl SmoothArgs {
@@ -46,6 +53,7 @@ impl SmoothArgs {
             method,
             max_sweeps: self.sweeps,
             seed: self.seed,
+            keep_positive: self.keep_positive,
             ..SmoothConfig::default()
         })
     }

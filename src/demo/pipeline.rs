@@ -198,6 +198,9 @@ impl Options {
             backend: self.backend,
             smoothing: self.smooth.map(|sweeps| crate::smooth::SmoothConfig {
                 max_sweeps: sweeps,
+                // The demo's faults and sections make dense saddles: no
+                // fold for the remeshing and the mesher to meet.
+                keep_positive: true,
                 ..crate::smooth::SmoothConfig::default()
             }),
             policy: SmoothingPolicy::KeepRaw,

@@ -74,14 +74,36 @@ pub fn allowed_radius(reach: f64, ball: f64, shrink: f64) -> f64 {
     }
 }
 
-/// `target` moved onto vertex `i`'s box planes and clamped into its
-/// allowed ball; whether the clamp shortened it.
+/// `target` moved onto vertex `i`'s box planes, kept inside the box and
+/// clamped into its allowed ball; whether the ball clamp shortened it.
+///
+/// On an axis where the vertex is on no box plane, it may at most halve
+/// its raw distance to each side of the box: the allowed ball of a vertex
+/// near the box can reach past it, and a vertex outside the box (or on a
+/// box face it is not part of) would make the boundary cross itself.
+/// The raw position lies inside that shrunk box, so clamping into it is
+/// a projection onto a convex set holding the ball's centre and moves no
+/// point farther from it: the ball rule still holds.
 pub fn apply(bm: &BoundaryMesh, i: usize, target: DVec3) -> (DVec3, bool) {
     let mut p = target;
+    let raw = bm.raw[i];
+    let [lo, hi] = bm.bounds;
+    for k in 0..3 {
+        if bm.planes[i].iter().all(|&(axis, _)| axis != k) {
+            let (a, b) = (0.5 * (lo[k] + raw[k]), 0.5 * (hi[k] + raw[k]));
+            // Infinite sides (no box plane there) give NaN or ±inf: no
+            // bound on that side.
+            if a.is_finite() && p[k] < a {
+                p[k] = a;
+            }
+            if b.is_finite() && p[k] > b {
+                p[k] = b;
+            }
+        }
+    }
     for &(k, value) in &bm.planes[i] {
         p[k] = value;
     }
-    let raw = bm.raw[i];
     let d = p - raw;
     let len = d.length();
     let limit = bm.budget[i];

@@ -24,6 +24,7 @@
 //! umbrella step.
 
 use super::constraint;
+use super::guard::{self, Targets};
 use super::mesh::{BoundaryMesh, FanSigns, Role};
 use super::{Method, SmoothConfig};
 use glam::DVec3;
@@ -179,9 +180,6 @@ fn curvature_target(bm: &BoundaryMesh, i: usize, relax: f64) -> Option<DVec3> {
     Some(p + n * ((target - h) * relax))
 }
 
-/// A mover's targets `(vertex, position)`: inline for a lone vertex.
-type Targets = SmallVec<[(usize, DVec3); 2]>;
-
 /// A mover's constrained targets `(vertex, position)`, the fan signs of
 /// its faces after them, the number of targets the ball clamped, and
 /// whether the orientation guard shortened (or cancelled) it.
@@ -191,13 +189,14 @@ type Move = (Targets, FanSigns, usize, bool);
 /// its constrained target(s) after the orientation guard, the fan signs
 /// of its faces after the move, the number of clamped targets and
 /// whether the guard shortened it; `None` when it does not move. `signs`
-/// holds the current fan signs of every face.
+/// and `fans` hold the current fan signs and fan points of every face.
 fn one_move(
     bm: &BoundaryMesh,
     i: usize,
     factor: f64,
     step: &(impl Fn(&BoundaryMesh, usize) -> Option<DVec3> + Sync),
     signs: &[u128],
+    fans: &[DVec3],
 ) -> Option<Move> {
     let mut clamped = 0;
     let mut moves: Targets = if bm.cluster[i].len() > 1 {
@@ -207,28 +206,17 @@ fn one_move(
         clamped += c as usize;
         smallvec![(i, p)]
     };
-    // A move that would turn a fan triangle of one of the vertex's
-    // faces over (about the raw face normal) is halved, up to four
-    // times, and else not made: the current position is embedded and
-    // inside the allowed ball, so every halved move stays inside too.
+    // A move that would turn a fan triangle of one of the vertex's faces
+    // over or fold the surface is shortened, else not made
+    // ([`guard::shorten`]).
     let mut vertices = SmallVec::<[usize; 2]>::new();
     for m in &moves {
         vertices.push(m.0);
     }
-    let guard = bm.guard_from(&vertices, signs);
-    let mut after = bm.signs_after(&guard, &moves);
-    let mut tries = 0;
-    while after.is_none() && tries < 4 {
-        for m in &mut moves {
-            m.1 = bm.pos[m.0] + (m.1 - bm.pos[m.0]) * 0.5;
-        }
-        after = bm.signs_after(&guard, &moves);
-        tries += 1;
-    }
-    Some(match after {
-        Some(after) => (moves, after, clamped, tries > 0),
-        None => (Targets::new(), FanSigns::new(), clamped, true),
-    })
+    let orient = bm.guard_from(&vertices, signs);
+    let (after, tries) = guard::shorten(bm, &mut moves, &orient, Some(fans));
+    let shortened = tries > 0 || after.is_none();
+    Some((moves, after.unwrap_or_default(), clamped, shortened))
 }
 
 /// One pass of `step` over the movers of `order`, colour class by colour
@@ -248,11 +236,12 @@ fn pass(
 ) -> f64 {
     let mut moved = 0.0;
     let mut signs = bm.all_fan_signs();
+    let mut fans = bm.all_fan_points();
     for class in bm.colour_classes(order) {
         let shared: &BoundaryMesh = bm;
         let moves: Vec<Option<Move>> = class
             .par_iter()
-            .map(|&i| one_move(shared, i, factor, &step, &signs))
+            .map(|&i| one_move(shared, i, factor, &step, &signs, &fans))
             .collect();
         for (m, after, c, short) in moves.into_iter().flatten() {
             stats.clamped += c;
@@ -263,6 +252,7 @@ fn pass(
             }
             for (f, s) in after {
                 signs[f] = s;
+                fans[f] = bm.fan_point(f, &[]);
             }
         }
     }

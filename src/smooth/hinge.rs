@@ -14,7 +14,8 @@
 //! edge between them. Such folds are below any tolerance of the geology,
 //! the remeshing keeps them (they lie within its distance bound) and
 //! Delaunay refinement does not terminate at such an input angle. This
-//! module measures them ([`folds`], [`super::SmoothReport::folds`]).
+//! module measures them ([`folds`], [`super::SmoothReport::folds`]);
+//! [`super::guard`] keeps the moves from making them.
 
 use glam::DVec3;
 use rayon::prelude::*;

@@ -1,12 +1,12 @@
-//! The boundary mesh of a reconstructed model: extraction, the degree-4
-//! vertex split of the paper's Fig. 4, vertex roles and allowed balls, and
-//! the final triangulation of the (no longer planar) faces.
+//! The boundary mesh of a reconstructed model: extraction, vertex roles
+//! and allowed balls, and the final triangulation of the (no longer
+//! planar) faces. The degree-4 vertex split is in [`super::split`].
 
 use super::constraint;
 use super::SmoothError;
 use crate::geom::{orient3d, Sign, UnionFind};
 use crate::reconstruct::Reconstruction;
-use crate::topology::{EdgeId, FaceId, FaceKind, Model, Plane, RegionId, VertexId};
+use crate::topology::{FaceId, FaceKind, Model, Plane, RegionId, VertexId};
 use glam::DVec3;
 use rayon::prelude::*;
 use smallvec::SmallVec;
@@ -57,6 +57,10 @@ pub struct BoundaryMesh {
     pub role: Vec<Role>,
     /// Box planes `(axis, value)` the vertex stays on.
     pub planes: Vec<Vec<(usize, f64)>>,
+    /// The least and greatest box plane value on each axis (infinite
+    /// where the model has no box plane on that side): no vertex may
+    /// leave the box ([`constraint::apply`]).
+    pub bounds: [DVec3; 2],
     /// Radius of the allowed ball around `raw` (see [`constraint`]).
     pub budget: Vec<f64>,
     /// Reference normal of a surface vertex, toward the larger region id
@@ -92,6 +96,17 @@ pub struct BoundaryMesh {
     /// Mean length of the Delaunay edges dual to the faces (the site
     /// spacing across boundaries).
     pub spacing: f64,
+    /// Where the faces on the other side of each face edge are listed in
+    /// [`BoundaryMesh::across`]: edge `k` of face `f` (corners `k`, `k+1`)
+    /// is entry `edge_base[f] + k`, its faces
+    /// `across[across_start[e]..across_start[e + 1]]`.
+    pub edge_base: Vec<u32>,
+    /// See [`BoundaryMesh::edge_base`].
+    pub across_start: Vec<u32>,
+    /// The other faces on each face edge (see
+    /// [`BoundaryMesh::edge_base`]): one on a surface, more on a triple
+    /// line, none on an edge of the model's outside.
+    pub across: Vec<u32>,
     /// For every mover (see [`BoundaryMesh::movable`]), the movers it
     /// conflicts with: one writes a position the other's move reads.
     pub conflicts: Vec<Vec<u32>>,
@@ -100,119 +115,6 @@ pub struct BoundaryMesh {
 /// The Delaunay edge (pair of triangulation points) of every model face.
 pub fn face_pairs(r: &Reconstruction) -> HashMap<FaceId, [u32; 2]> {
     r.state.face_of.iter().map(|(p, f)| (*f, *p)).collect()
-}
-
-/// Splits every degree-4 vertex whose four edges each bound exactly two
-/// faces of one kind (not box faces) between the same two regions — the
-/// saddle of Fig. 4 — into two vertices of degree 3 joined by a new edge.
-///
-/// With edges `e1..e4` around `v` (faces `F12, F23, F34, F41` between
-/// them) and `n3` the far end of `e3`: split `e4` at `u`, cut the triangle
-/// `v u n3` off `F34` (new edge `u n3`), and merge it into `F23` across
-/// `e3` (`join_edges` is not needed, so no operator iterates a hash map). Then `v` keeps
-/// `n1, n2, u` and `u` has `v, n3, n4`; `F23` and `F41` gain `u`. `u`
-/// starts at `v`'s position, so no raw face changes shape (which the ball
-/// rule relies on). Returns the number of splits.
-pub fn split_degree_four(
-    model: &mut Model,
-    pairs: &mut HashMap<FaceId, [u32; 2]>,
-) -> Result<usize, SmoothError> {
-    let candidates: Vec<VertexId> = model.topology.vertices().collect();
-    let mut n = 0;
-    for v in candidates {
-        let Some(cycle) = saddle_cycle(model, v) else {
-            continue;
-        };
-        let ([_, _, e3, e4], [_, f23, f34, _]) = cycle;
-        let p = model.position(v).expect("model vertices have positions");
-        let n3 = other_end(model, e3, v);
-        let (u, _) = model.split_edge(e4, p)?;
-        let (_, g) = model.split_face(f34, u, n3)?;
-        if let Some(q) = pairs.get(&f34).copied() {
-            pairs.insert(g, q);
-        }
-        let pair23 = pairs.get(&f23).copied();
-        let kept = model.merge_faces(e3)?;
-        // The triangle v u n3 is degenerate (u is at v), so the merged face
-        // is F23 in shape: it keeps F23's Delaunay edge.
-        if let Some(q) = pair23 {
-            pairs.insert(kept, q);
-        }
-        model.geometry.positions.set(u, Some(p));
-        n += 1;
-    }
-    Ok(n)
-}
-
-/// The end of `e` other than `v`.
-fn other_end(model: &Model, e: EdgeId, v: VertexId) -> VertexId {
-    let [a, b] = model.topology.edge_vertices(e);
-    if a == v {
-        b
-    } else {
-        a
-    }
-}
-
-/// The edges and faces around a saddle vertex in cyclic order, if `v` is
-/// one (see [`split_degree_four`]).
-fn saddle_cycle(model: &Model, v: VertexId) -> Option<([EdgeId; 4], [FaceId; 4])> {
-    let t = &model.topology;
-    let edges = t.vertex_edges(v);
-    if edges.len() != 4 {
-        return None;
-    }
-    let mut at_face: HashMap<FaceId, Vec<EdgeId>> = HashMap::new();
-    for &e in &edges {
-        let fs = t.edge_faces(e);
-        if fs.len() != 2 || fs[0] == fs[1] {
-            return None;
-        }
-        for f in fs {
-            at_face.entry(f).or_default().push(e);
-        }
-    }
-    if at_face.len() != 4 || at_face.values().any(|es| es.len() != 2) {
-        return None;
-    }
-    let kinds: Vec<FaceKind> = at_face
-        .keys()
-        .map(|&f| *model.attributes.face_kind.get(f))
-        .collect();
-    if kinds
-        .iter()
-        .any(|&k| k == FaceKind::ModelBox || k != kinds[0])
-    {
-        return None;
-    }
-    let regions = |f: FaceId| {
-        let (a, b) = t.face_regions(f);
-        (a.min(b), a.max(b))
-    };
-    // The smallest face id, not the hash map's first key: the split
-    // direction must not depend on the hasher's random state.
-    let first = *at_face.keys().min()?;
-    if at_face.keys().any(|&f| regions(f) != regions(first)) {
-        return None;
-    }
-    // Walk e → face → other edge of that face → …
-    let mut es = [edges[0]; 4];
-    let mut fs = [first; 4];
-    let mut e = edges[0];
-    let mut prev_face: Option<FaceId> = None;
-    for k in 0..4 {
-        es[k] = e;
-        let f = *t
-            .edge_faces(e)
-            .iter()
-            .find(|&&f| Some(f) != prev_face)
-            .expect("two faces");
-        fs[k] = f;
-        let pair = &at_face[&f];
-        e = if pair[0] == e { pair[1] } else { pair[0] };
-        prev_face = Some(f);
-    }
-    (e == es[0]).then_some((es, fs))
 }
 
 pub use crate::geom::point_triangle_distance;
@@ -370,6 +272,11 @@ impl BoundaryMesh {
             face_normal.push(nf);
             face_id.push(f);
         }
+        let mut bounds = [DVec3::INFINITY, DVec3::NEG_INFINITY];
+        for &(k, value) in face_plane.values() {
+            bounds[0][k] = bounds[0][k].min(value);
+            bounds[1][k] = bounds[1][k].max(value);
+        }
         let mut bm = BoundaryMesh {
             vid,
             start: raw.clone(),
@@ -384,6 +291,7 @@ impl BoundaryMesh {
             line,
             role,
             planes,
+            bounds,
             budget,
             normal,
             pair,
@@ -391,75 +299,19 @@ impl BoundaryMesh {
             spacing,
             cluster: Vec::new(),
             conflicts: Vec::new(),
+            edge_base: Vec::new(),
+            across_start: Vec::new(),
+            across: Vec::new(),
         };
+        bm.find_across();
         bm.find_splits();
         bm.find_clusters();
         bm.find_conflicts();
         Ok(bm)
     }
 
-    /// Pairs of coincident raw vertices joined by an edge (the halves of a
-    /// split): each takes the smaller allowed ball of the two.
-    fn find_splits(&mut self) {
-        for i in 0..self.vid.len() {
-            for &j in &self.nbrs[i] {
-                if j > i && self.raw[i] == self.raw[j] && self.nbrs[i].len() == 3 {
-                    let b = self.budget[i].min(self.budget[j]);
-                    self.budget[i] = b;
-                    self.budget[j] = b;
-                    let others = |k: usize, o: usize| {
-                        let v: Vec<usize> =
-                            self.nbrs[k].iter().copied().filter(|&x| x != o).collect();
-                        [v[0], *v.get(1).unwrap_or(&v[0])]
-                    };
-                    let (a, c) = (others(i, j), others(j, i));
-                    self.splits.push((i, j, a, c));
-                }
-            }
-        }
-    }
-
-    /// Puts the two halves of each split apart (they start at one point,
-    /// a zero-length edge). Each half has one face the other does not
-    /// have (`F12` for `v`, `F34` for `u` in [`split_degree_four`]), and
-    /// these two lie on opposite sides of the saddle: each half moves a
-    /// quarter of the way toward the centroid of its own face, at most half
-    /// its allowed radius. The new edge then runs between the two faces it
-    /// separates, and the halves' faces keep their orientation (a corner
-    /// of a convex polygon moved toward its centroid keeps it star-shaped
-    /// about it). Records the result as [`BoundaryMesh::start`].
-    pub fn separate_split_pairs(&mut self) {
-        for k in 0..self.splits.len() {
-            let (i, j, _, _) = self.splits[k];
-            let own = |v: usize, other: usize| {
-                self.vert_faces[v]
-                    .iter()
-                    .copied()
-                    .find(|&f| !self.faces[f].contains(&other))
-            };
-            let targets: Vec<(usize, DVec3)> = [(i, own(i, j)), (j, own(j, i))]
-                .into_iter()
-                .filter_map(|(v, f)| {
-                    let f = f?;
-                    let d = (self.fan_point(f, &[]) - self.pos[v]) * 0.25;
-                    let (len, cap) = (d.length(), 0.5 * self.budget[v]);
-                    let d = if len > cap && len > 0.0 {
-                        d * (cap / len)
-                    } else {
-                        d
-                    };
-                    Some((v, self.pos[v] + d))
-                })
-                .collect();
-            for (v, t) in targets {
-                self.pos[v] = constraint::apply(self, v, t).0;
-            }
-        }
-        self.start = self.pos.clone();
-    }
-
     /// Position of `i`, or its new one in `moved`.
-    fn at(&self, i: usize, moved: &[(usize, DVec3)]) -> DVec3 {
+    pub(super) fn at(&self, i: usize, moved: &[(usize, DVec3)]) -> DVec3 {
         moved.iter().find(|m| m.0 == i).map_or(self.pos[i], |m| m.1)
     }
 
@@ -474,7 +326,7 @@ impl BoundaryMesh {
     }
 
     /// [`BoundaryMesh::fan_point`] of face `f` with its corners at `p`.
-    fn fan_point_at(&self, f: usize, p: &[DVec3]) -> DVec3 {
+    pub(super) fn fan_point_at(&self, f: usize, p: &[DVec3]) -> DVec3 {
         let vs = &self.faces[f];
         let shift = vs
             .iter()
@@ -561,7 +413,7 @@ impl BoundaryMesh {
     }
 
     /// The faces with a corner in `vertices`, sorted.
-    fn faces_around(&self, vertices: &[usize]) -> SmallVec<[usize; 4]> {
+    pub(super) fn faces_around(&self, vertices: &[usize]) -> SmallVec<[usize; 4]> {
         let mut faces = SmallVec::<[usize; 4]>::new();
         for &v in vertices {
             faces.extend_from_slice(&self.vert_faces[v]);
@@ -594,6 +446,14 @@ impl BoundaryMesh {
             after.push((f, then));
         }
         Some(after)
+    }
+
+    /// The current fan point of every face ([`BoundaryMesh::fan_point`]).
+    pub(crate) fn all_fan_points(&self) -> Vec<DVec3> {
+        (0..self.faces.len())
+            .into_par_iter()
+            .map(|f| self.fan_point(f, &[]))
+            .collect()
     }
 
     /// The current fan signs of every face ([`BoundaryMesh::fan_signs`]),
@@ -638,99 +498,51 @@ impl BoundaryMesh {
         (pts, tris, face)
     }
 
-    /// Removes improper contacts of the implied triangles
-    /// ([`BoundaryMesh::implied_triangles`], exact test): every movable
-    /// vertex of a face whose triangles meet another improperly takes an
-    /// umbrella step (half way to the mean of its neighbours, or of its two
-    /// line neighbours), clamped into its allowed ball, for up to
-    /// `smooth_rounds` rounds; then, if contacts remain, those vertices
-    /// are pulled back toward [`BoundaryMesh::start`] by halving their
-    /// displacement, for up to `back_rounds` rounds, the last putting them
-    /// at their start. Every position stays in its allowed ball and on its
-    /// box planes. Returns the rounds made and the contacts left.
-    pub fn untangle(&mut self, smooth_rounds: usize, back_rounds: usize) -> (usize, usize) {
-        let mut rounds = 0;
-        // The implied triangulation keeps its triangle numbering while
-        // vertices move, so after the first full test only the corners and
-        // fan points that moved are updated, only the triangles of faces
-        // with a moved corner are retested, and contacts between two
-        // unmoved triangles carry over.
-        let (mut pts, tris, face) = self.implied_triangles();
-        // A face's triangles are consecutive (from `first[f]`), and a fan's
-        // centroid is the first corner of each of its triangles.
-        let mut first = vec![0; self.faces.len() + 1];
-        for &f in &face {
-            first[f + 1] += 1;
-        }
-        for f in 0..self.faces.len() {
-            first[f + 1] += first[f];
-        }
-        let fan = |f: usize| (self.faces[f].len() != 3).then(|| tris[first[f]][0] as usize);
-        let mut search = super::measure::ContactSearch::default();
-        let mut moved_faces: Vec<usize> = (0..self.faces.len()).collect();
-        let mut moved: Vec<usize> = Vec::new();
-        let mut pairs: Vec<(usize, usize)> = Vec::new();
-        let mut back = 0;
-        loop {
-            for &v in &moved {
-                pts[v] = self.pos[v];
-            }
-            let mut changed = vec![false; self.faces.len()];
-            let mut some: Vec<usize> = Vec::new();
-            for &f in &moved_faces {
-                changed[f] = true;
-                if let Some(c) = fan(f) {
-                    pts[c] = self.fan_point(f, &[]);
-                }
-                some.extend(first[f]..first[f + 1]);
-            }
-            pairs.retain(|&(a, b)| !changed[face[a]] && !changed[face[b]]);
-            pairs.extend(search.pairs_of(&pts, &tris, &some));
-            pairs.sort_unstable();
-            pairs.dedup();
-            if pairs.is_empty() || back >= back_rounds {
-                return (rounds, pairs.len());
-            }
-            let umbrella = rounds < smooth_rounds;
-            let movable = |v: usize| self.role[v] != Role::Fixed && self.budget[v] > 0.0;
-            let mut mark = vec![false; self.pos.len()];
-            for &(a, b) in &pairs {
-                for t in [a, b] {
-                    for &v in &self.faces[face[t]] {
-                        mark[v] = movable(v);
-                    }
-                }
-            }
-            moved = (0..self.pos.len()).filter(|&v| mark[v]).collect();
-            moved_faces = self.faces_around(&moved).into_vec();
-            rounds += 1;
-            for &v in &moved {
-                let p = if umbrella {
-                    let mean = match self.role[v] {
-                        Role::Line => (self.pos[self.line[v][0]] + self.pos[self.line[v][1]]) / 2.0,
-                        _ => {
-                            let n = &self.nbrs[v];
-                            n.iter().map(|&j| self.pos[j]).sum::<DVec3>() / n.len().max(1) as f64
-                        }
-                    };
-                    constraint::apply(self, v, (self.pos[v] + mean) / 2.0).0
-                } else if back + 1 >= back_rounds {
-                    self.start[v]
-                } else {
-                    self.start[v] + (self.pos[v] - self.start[v]) * 0.5
-                };
-                self.pos[v] = p;
-            }
-            if !umbrella {
-                back += 1;
+    /// Fills [`BoundaryMesh::across`] and its index.
+    fn find_across(&mut self) {
+        let mut on_edge: HashMap<(usize, usize), SmallVec<[u32; 2]>> = HashMap::new();
+        for (f, vs) in self.faces.iter().enumerate() {
+            for (k, &a) in vs.iter().enumerate() {
+                let b = vs[(k + 1) % vs.len()];
+                on_edge
+                    .entry((a.min(b), a.max(b)))
+                    .or_default()
+                    .push(f as u32);
             }
         }
+        let mut base = Vec::with_capacity(self.faces.len() + 1);
+        let mut start = vec![0u32];
+        let mut across = Vec::new();
+        for (f, vs) in self.faces.iter().enumerate() {
+            base.push(start.len() as u32 - 1);
+            for (k, &a) in vs.iter().enumerate() {
+                let b = vs[(k + 1) % vs.len()];
+                across.extend(
+                    on_edge[&(a.min(b), a.max(b))]
+                        .iter()
+                        .filter(|&&g| g as usize != f),
+                );
+                start.push(across.len() as u32);
+            }
+        }
+        base.push(start.len() as u32 - 1);
+        self.edge_base = base;
+        self.across_start = start;
+        self.across = across;
+    }
+
+    /// The other faces on edge `k` of face `f` (see
+    /// [`BoundaryMesh::edge_base`]).
+    pub fn faces_across(&self, f: usize, k: usize) -> &[u32] {
+        let e = self.edge_base[f] as usize + k;
+        &self.across[self.across_start[e] as usize..self.across_start[e + 1] as usize]
     }
 
     /// Fills [`BoundaryMesh::conflicts`]. A mover writes the positions of
     /// its cluster (itself when alone) and reads those within two edges
-    /// of them (its neighbours' curvatures) and every corner of their
-    /// faces (the orientation guard and fan points); two movers conflict
+    /// of them (its neighbours' curvatures), every corner of their faces
+    /// (the orientation guard and fan points) and of the faces across
+    /// those faces' edges (the fold guard); two movers conflict
     /// when one writes what the other reads.
     fn find_conflicts(&mut self) {
         let n = self.pos.len();
@@ -750,7 +562,15 @@ impl BoundaryMesh {
                     r.extend(bm.nbrs[a].iter().copied());
                 }
                 for &f in &bm.vert_faces[w] {
-                    r.extend(bm.faces[f].iter().copied());
+                    let vs = &bm.faces[f];
+                    r.extend(vs.iter().copied());
+                    // The fold guard's hinges across f's edges read the
+                    // faces on the other side (their fan points).
+                    for k in 0..vs.len() {
+                        for &g in bm.faces_across(f, k) {
+                            r.extend(bm.faces[g as usize].iter().copied());
+                        }
+                    }
                 }
             }
             r.sort_unstable();

@@ -32,11 +32,14 @@
 //!    changes) move as a curve along the line; junctions and box corners
 //!    are fixed. The rule and why it keeps every site inside its own
 //!    region are in [`constraint`]. A move that would turn over a triangle
-//!    of the final triangulation (about its raw face's normal) is halved,
-//!    up to four times, and else not made. After the sweeps, faces whose
-//!    triangles still meet another improperly (exact test) get extra
-//!    constrained umbrella steps, then are pulled back toward their start
-//!    ([`mesh::BoundaryMesh::untangle`]).
+//!    of the final triangulation (about its raw face's normal) or fold
+//!    the surface (close a hinge under [`hinge::FOLD_ANGLE`] unless one
+//!    was sharper) is halved, up to four times, and else not made
+//!    ([`guard`]). After the sweeps, faces whose triangles still meet
+//!    another improperly (exact test) get extra constrained umbrella
+//!    steps, then are pulled back toward their start
+//!    (`BoundaryMesh::untangle`; its steps are guarded too with
+//!    [`SmoothConfig::keep_positive`]).
 //! 4. **Triangulation** ([`mesh::triangulate`]): the faces, no longer
 //!    planar, are fanned from a new centroid vertex with `split_face`, so
 //!    every region is bounded by a watertight triangulated surface and
@@ -81,9 +84,12 @@
 pub mod constraint;
 pub mod curvature;
 mod error;
+pub mod guard;
 pub mod hinge;
 pub mod measure;
 pub mod mesh;
+pub mod split;
+mod untangle;
 
 pub use error::SmoothError;
 
@@ -127,6 +133,20 @@ pub struct SmoothConfig {
     pub relative_tolerance: f64,
     /// Seed of the random visiting order.
     pub seed: u64,
+    /// Start and end with no triangle turned over: the halves of each
+    /// saddle split are placed so that every triangle around them is
+    /// positive where a tried placement allows it
+    /// ([`mesh::BoundaryMesh::separate_split_pairs`]), and the final
+    /// untangling's steps are guarded like the sweeps' moves
+    /// ([`guard`]). On the 1000 m demo this takes the folds under
+    /// [`hinge::FOLD_ANGLE`] from 3 051 (1 072 of them under 1° between
+    /// triangles more than 10 m high) to 37 (one under 1°), and the demo
+    /// remeshed to 1000 m edges then meshes with TetGen at quality 1.4
+    /// without reaching the Steiner cap. It smooths less where saddles
+    /// are dense and sites close to the surface (a sphere sampled by site
+    /// pairs keeps a mean dihedral angle of 0.43 rad instead of going to
+    /// 0.07): off by default, on in the demo.
+    pub keep_positive: bool,
 }
 
 impl Default for SmoothConfig {
@@ -139,6 +159,7 @@ impl Default for SmoothConfig {
             tolerance: None,
             relative_tolerance: 1e-4,
             seed: 0x5EED,
+            keep_positive: false,
         }
     }
 }
@@ -334,7 +355,7 @@ pub fn smooth_with_progress(
     }
     let mut report = SmoothReport::default();
     let mut pairs = mesh::face_pairs(r);
-    report.split_vertices = mesh::split_degree_four(&mut model, &mut pairs)?;
+    report.split_vertices = split::split_degree_four(&mut model, &mut pairs)?;
     let mut bm = mesh::BoundaryMesh::extract(&model, r, &pairs, cfg.shrink)?;
     report.surface_vertices = bm.count(mesh::Role::Surface);
     report.line_vertices = bm.count(mesh::Role::Line);
@@ -346,7 +367,7 @@ pub fn smooth_with_progress(
     report.tolerance = eps;
     let mut rng = crate::delaunay::pure::order::SplitMix64(cfg.seed);
     let mut order = movable;
-    bm.separate_split_pairs();
+    bm.separate_split_pairs(cfg.keep_positive);
     // The raw curvature deviation is measured once the split halves are
     // apart (at one point they make every neighbouring sphere degenerate).
     report.before.curvature_deviation = curvature::curvature_deviation(&bm);
@@ -374,7 +395,7 @@ pub fn smooth_with_progress(
     report.clamped = stats.clamped;
     report.shortened = stats.shortened;
     progress(SmoothStep::Untangling);
-    let (rounds, _left) = bm.untangle(UNTANGLE_SMOOTH, UNTANGLE_BACK);
+    let (rounds, _left) = bm.untangle(UNTANGLE_SMOOTH, UNTANGLE_BACK, cfg.keep_positive);
     report.untangle_rounds = rounds;
     report.after.curvature_deviation = curvature::curvature_deviation(&bm);
     progress(SmoothStep::Measuring);
