@@ -18,7 +18,7 @@ use terrane::data::{Formation, FormationTable, Provenance};
 use terrane::discretize::{Rule, Site};
 use terrane::geom::Aabb;
 use terrane::reconstruct::{reconstruct, Config, Reconstruction};
-use terrane::smooth::{curvature, mesh, smooth, SmoothConfig};
+use terrane::smooth::{curvature, mesh, smooth, split, SmoothConfig};
 
 #[path = "support/demo.rs"]
 mod demo;
