@@ -149,7 +149,8 @@ impl FoldGuard {
 
 /// Halves `moves` toward the current positions until it passes the
 /// orientation guard `orient` (of at least the moved vertices, made at
-/// the current positions) and the fold guard, at most [`HALVINGS`] times
+/// the current positions) and, if on ([`BoundaryMesh::fold_guard`]), the
+/// fold guard, at most [`HALVINGS`] times
 /// (`fans`: the current fan point of every face, if known).
 /// Returns the fan signs of `orient`'s faces after the move and the
 /// number of halvings; `None` (and `moves` cleared) when no try passed.
@@ -163,7 +164,7 @@ pub(crate) fn shorten(
     let mut fold = FoldGuard::new(bm.faces_around(&vertices));
     let mut test = |moves: &Targets| {
         bm.signs_after(orient, moves)
-            .filter(|_| fold.allows(bm, moves, fans))
+            .filter(|_| !bm.fold_guard || fold.allows(bm, moves, fans))
     };
     let mut after = test(moves);
     let mut tries = 0;

@@ -58,9 +58,12 @@ pub struct BoundaryMesh {
     /// Box planes `(axis, value)` the vertex stays on.
     pub planes: Vec<Vec<(usize, f64)>>,
     /// The least and greatest box plane value on each axis (infinite
-    /// where the model has no box plane on that side): no vertex may
-    /// leave the box ([`constraint::apply`]).
+    /// where the model has no box plane on that side, or where the box
+    /// rule is off): no vertex may leave the box ([`constraint::apply`]).
     pub bounds: [DVec3; 2],
+    /// Whether moves are guarded against folds too
+    /// ([`super::guard`]); set by [`BoundaryMesh::keep_positive`].
+    pub fold_guard: bool,
     /// Radius of the allowed ball around `raw` (see [`constraint`]).
     pub budget: Vec<f64>,
     /// Reference normal of a surface vertex, toward the larger region id
@@ -302,6 +305,7 @@ impl BoundaryMesh {
             edge_base: Vec::new(),
             across_start: Vec::new(),
             across: Vec::new(),
+            fold_guard: false,
         };
         bm.find_across();
         bm.find_splits();
@@ -498,6 +502,20 @@ impl BoundaryMesh {
         (pts, tris, face)
     }
 
+    /// Turns on what [`super::SmoothConfig::keep_positive`] asks of the
+    /// moves: the fold guard (and the wider conflicts it reads) and the
+    /// box rule of [`constraint::apply`]. Without it the box rule is off
+    /// ([`BoundaryMesh::bounds`] infinite), so the default smoothing is
+    /// the one every earlier model was made with.
+    pub fn keep_positive(&mut self, on: bool) {
+        self.fold_guard = on;
+        if on {
+            self.find_conflicts();
+        } else {
+            self.bounds = [DVec3::INFINITY, DVec3::NEG_INFINITY];
+        }
+    }
+
     /// Fills [`BoundaryMesh::across`] and its index.
     fn find_across(&mut self) {
         let mut on_edge: HashMap<(usize, usize), SmallVec<[u32; 2]>> = HashMap::new();
@@ -566,7 +584,7 @@ impl BoundaryMesh {
                     r.extend(vs.iter().copied());
                     // The fold guard's hinges across f's edges read the
                     // faces on the other side (their fan points).
-                    for k in 0..vs.len() {
+                    for k in 0..vs.len() * usize::from(bm.fold_guard) {
                         for &g in bm.faces_across(f, k) {
                             r.extend(bm.faces[g as usize].iter().copied());
                         }

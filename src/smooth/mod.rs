@@ -32,10 +32,10 @@
 //!    changes) move as a curve along the line; junctions and box corners
 //!    are fixed. The rule and why it keeps every site inside its own
 //!    region are in [`constraint`]. A move that would turn over a triangle
-//!    of the final triangulation (about its raw face's normal) or fold
-//!    the surface (close a hinge under [`hinge::FOLD_ANGLE`] unless one
-//!    was sharper) is halved, up to four times, and else not made
-//!    ([`guard`]). After the sweeps, faces whose triangles still meet
+//!    of the final triangulation (about its raw face's normal), or with
+//!    [`SmoothConfig::keep_positive`] fold the surface (close a hinge
+//!    under [`hinge::FOLD_ANGLE`] unless one was sharper), is halved, up
+//!    to four times, and else not made ([`guard`]). After the sweeps, faces whose triangles still meet
 //!    another improperly (exact test) get extra constrained umbrella
 //!    steps, then are pulled back toward their start
 //!    (`BoundaryMesh::untangle`; its steps are guarded too with
@@ -133,19 +133,21 @@ pub struct SmoothConfig {
     pub relative_tolerance: f64,
     /// Seed of the random visiting order.
     pub seed: u64,
-    /// Start and end with no triangle turned over: the halves of each
-    /// saddle split are placed so that every triangle around them is
-    /// positive where a tried placement allows it
-    /// ([`mesh::BoundaryMesh::separate_split_pairs`]), and the final
-    /// untangling's steps are guarded like the sweeps' moves
-    /// ([`guard`]). On the 1000 m demo this takes the folds under
-    /// [`hinge::FOLD_ANGLE`] from 3 051 (1 072 of them under 1° between
-    /// triangles more than 10 m high) to 37 (one under 1°), and the demo
+    /// Start and end with no triangle turned over and make no fold: the
+    /// halves of each saddle split are placed so that every triangle
+    /// around them is positive where a tried placement allows it
+    /// ([`mesh::BoundaryMesh::separate_split_pairs`]), every move is also
+    /// guarded against folds and the final untangling's steps like the
+    /// sweeps' moves ([`guard`]), and no vertex goes more than half way
+    /// to a box side ([`constraint::apply`]; a topography vertex near the
+    /// box left it by 8.8 m without this). On the 1000 m demo this takes the folds under
+    /// [`hinge::FOLD_ANGLE`] from 2 028 to 37 (one under 1°), and the demo
     /// remeshed to 1000 m edges then meshes with TetGen at quality 1.4
     /// without reaching the Steiner cap. It smooths less where saddles
     /// are dense and sites close to the surface (a sphere sampled by site
     /// pairs keeps a mean dihedral angle of 0.43 rad instead of going to
-    /// 0.07): off by default, on in the demo.
+    /// 0.085): off by default (the smoothing every earlier model was made
+    /// with), on in the demo.
     pub keep_positive: bool,
 }
 
@@ -357,6 +359,7 @@ pub fn smooth_with_progress(
     let mut pairs = mesh::face_pairs(r);
     report.split_vertices = split::split_degree_four(&mut model, &mut pairs)?;
     let mut bm = mesh::BoundaryMesh::extract(&model, r, &pairs, cfg.shrink)?;
+    bm.keep_positive(cfg.keep_positive);
     report.surface_vertices = bm.count(mesh::Role::Surface);
     report.line_vertices = bm.count(mesh::Role::Line);
     report.fixed_vertices = bm.count(mesh::Role::Fixed);
