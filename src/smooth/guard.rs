@@ -2,9 +2,9 @@
 //! cluster) is halved toward the current positions, up to four times,
 //! and else not made, while it would turn a positive triangle of the
 //! final triangulation over about its raw face normal
-//! ([`BoundaryMesh::signs_after`]) or fold the surface ([`FoldGuard`]: a
+//! (`BoundaryMesh::signs_after`) or fold the surface (`FoldGuard`: a
 //! hinge of the final triangulation closed under
-//! [`FOLD_ANGLE`](super::hinge::FOLD_ANGLE) unless the touched hinges
+//! [`FOLD_ANGLE`] unless the touched hinges
 //! already had a sharper one). The current position passes both tests
 //! and lies in the allowed ball, so every halved move stays inside it.
 //!
