@@ -189,7 +189,8 @@ type Move = (Targets, FanSigns, usize, bool);
 /// its constrained target(s) after the orientation guard, the fan signs
 /// of its faces after the move, the number of clamped targets and
 /// whether the guard shortened it; `None` when it does not move. `signs`
-/// and `fans` hold the current fan signs and fan points of every face.
+/// and `fans` hold the current fan signs and fan points of every face
+/// (`fans` empty when the fold guard is off).
 fn one_move(
     bm: &BoundaryMesh,
     i: usize,
@@ -214,7 +215,7 @@ fn one_move(
         vertices.push(m.0);
     }
     let orient = bm.guard_from(&vertices, signs);
-    let (after, tries) = guard::shorten(bm, &mut moves, &orient, Some(fans));
+    let (after, tries) = guard::shorten(bm, &mut moves, &orient, bm.fold_guard.then_some(fans));
     let shortened = tries > 0 || after.is_none();
     Some((moves, after.unwrap_or_default(), clamped, shortened))
 }
@@ -236,7 +237,12 @@ fn pass(
 ) -> f64 {
     let mut moved = 0.0;
     let mut signs = bm.all_fan_signs();
-    let mut fans = bm.all_fan_points();
+    // Fan points are read only by the fold guard.
+    let mut fans = if bm.fold_guard {
+        bm.all_fan_points()
+    } else {
+        Vec::new()
+    };
     for class in bm.colour_classes(order) {
         let shared: &BoundaryMesh = bm;
         let moves: Vec<Option<Move>> = class
@@ -252,7 +258,9 @@ fn pass(
             }
             for (f, s) in after {
                 signs[f] = s;
-                fans[f] = bm.fan_point(f, &[]);
+                if let Some(c) = fans.get_mut(f) {
+                    *c = bm.fan_point(f, &[]);
+                }
             }
         }
     }

@@ -1,6 +1,7 @@
 //! The final untangling of the smoothing: faces whose triangles still
 //! meet another improperly after the sweeps (exact test) get extra
-//! guarded umbrella steps, then are pulled back toward their start.
+//! umbrella steps (guarded like the sweeps' moves when asked), then are
+//! pulled back toward their start.
 
 use super::constraint;
 use super::guard::{self, Targets};
