@@ -9,17 +9,21 @@
 
 #include "tetgen_codes.h"
 
+#include <chrono>
 #include <climits>
 #include <cstdint>
 #include <functional>
+#include <algorithm>
 #include <cerrno>
 #include <csignal>
 #include <cstring>
 #include <exception>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include <poll.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -108,8 +112,11 @@ const char* signal_name(int sig) {
 // parent's state: it computes, writes its bytes to the pipe and _exits
 // (no destructors, no atexit handlers, no flushed stdio of the parent).
 // The parent reads until end of file before waiting, so a result larger
-// than the pipe buffer cannot dead-lock.
-Raw run_guarded(const std::function<Raw()>& work) {
+// than the pipe buffer cannot dead-lock. With `limit_ms` > 0 the parent
+// waits for the child's bytes at most that long and then kills it:
+// TetGen 1.5's refinement need not terminate on some inputs, and a
+// caller must get an error in bounded time rather than a hung process.
+Raw run_guarded(const std::function<Raw()>& work, std::uint64_t limit_ms) {
   int fds[2];
   if (::pipe(fds) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
   const pid_t pid = ::fork();
@@ -149,19 +156,48 @@ Raw run_guarded(const std::function<Raw()>& work) {
     ::_exit(0);
   }
   ::close(fds[1]);
+  int status = 0;
+  const auto reap = [&] {
+    while (::waitpid(pid, &status, 0) < 0) {
+      if (errno != EINTR) throw std::runtime_error(std::string("waitpid: ") + std::strerror(errno));
+    }
+  };
+  const auto stop = [&](const std::string& why) {
+    ::kill(pid, SIGKILL);
+    ::close(fds[0]);
+    reap();
+    throw std::runtime_error(why);
+  };
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(limit_ms);
   std::vector<char> buf;
   char chunk[1 << 16];
   for (;;) {
+    int wait_ms = -1;
+    if (limit_ms > 0) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+                            deadline - std::chrono::steady_clock::now())
+                            .count();
+      if (left <= 0) {
+        std::ostringstream seconds;
+        seconds << static_cast<double>(limit_ms) / 1000.0;
+        stop("TetGen did not finish within its time limit of " + seconds.str() +
+             " s and was stopped (its refinement need not end on inputs with small angles: "
+             "a lower quality bound, a Steiner cap, a remeshed boundary or a longer limit)");
+      }
+      wait_ms = static_cast<int>(std::min<long long>(left, INT_MAX));
+    }
+    pollfd ready{fds[0], POLLIN, 0};
+    const int n = ::poll(&ready, 1, wait_ms);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) stop(std::string("poll: ") + std::strerror(errno));
+    if (n == 0) continue;  // the deadline, checked above
     const ssize_t k = ::read(fds[0], chunk, sizeof chunk);
     if (k < 0 && errno == EINTR) continue;
     if (k <= 0) break;
     buf.insert(buf.end(), chunk, chunk + k);
   }
   ::close(fds[0]);
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) throw std::runtime_error(std::string("waitpid: ") + std::strerror(errno));
-  }
+  reap();
   if (WIFSIGNALED(status)) {
     const int sig = WTERMSIG(status);
     throw std::runtime_error("TetGen crashed (signal " + std::to_string(sig) + ", " +
@@ -294,10 +330,11 @@ PlcMesh tetrahedralize_plc(rust::Slice<const double> xyz,
                            rust::Slice<const std::uint32_t> facet_offsets,
                            rust::Slice<const std::uint32_t> facet_vertices,
                            rust::Slice<const double> regions,
-                           rust::Str switches) {
+                           rust::Str switches, std::uint64_t limit_ms) {
   // The slices stay valid in the child: fork copies the address space.
   const Raw r = run_guarded(
-      [&] { return mesh_in_child(xyz, facet_offsets, facet_vertices, regions, switches); });
+      [&] { return mesh_in_child(xyz, facet_offsets, facet_vertices, regions, switches); },
+      limit_ms);
   PlcMesh m;
   m.points = to_rust(r.points);
   m.tets = to_rust(r.tets);
@@ -307,7 +344,7 @@ PlcMesh tetrahedralize_plc(rust::Slice<const double> xyz,
   return m;
 }
 
-void crash_guarded_child_for_tests(std::int32_t kind) {
+void crash_guarded_child_for_tests(std::int32_t kind, std::uint64_t limit_ms) {
   run_guarded([kind]() -> Raw {
     if (kind == 0) {
       // A real invalid write, like TetGen's: raise(SIGSEGV) would only
@@ -317,8 +354,11 @@ void crash_guarded_child_for_tests(std::int32_t kind) {
     }
     if (kind == 1) std::abort();
     if (kind == 2) throw 2;
+    if (kind == 3) {
+      for (;;) ::pause();  // a refinement that never ends
+    }
     return Raw{};
-  });
+  }, limit_ms);
 }
 
 }  // namespace tetgen_plc

@@ -134,6 +134,10 @@ fn mesh_rejects_bad_flags_with_one_line() {
             "unknown numbering `random`",
         ),
         (vec!["mesh", "missing"], "missing"),
+        (
+            vec!["mesh", "run1", "--time-limit=-1"],
+            "--time-limit: -1 is not a number of seconds",
+        ),
     ] {
         let o = terrane(&args, &dir);
         let e = String::from_utf8_lossy(&o.stderr);

@@ -648,9 +648,18 @@ fn issue9_demo_raw_and_smoothed_plcs_validate() {
         }
         if name != "raw" {
             // TetGen fails an assertion on this PLC; it runs in a child
-            // process, so that is an error and this test lives on.
+            // process, so that is an error and this test lives on. Other
+            // smoothings of it have kept TetGen busy for half an hour: the
+            // time limit makes that an error too (TetGen meshes PLCs of
+            // this size with no quality bound in seconds).
             #[cfg(all(feature = "native", not(feature = "pure-rust")))]
-            match mesh_plc(&plc, &cfg(MeshBackend::Native, None, None)) {
+            match mesh_plc(
+                &plc,
+                &MeshConfig {
+                    time_limit: Some(std::time::Duration::from_secs(120)),
+                    ..cfg(MeshBackend::Native, None, None)
+                },
+            ) {
                 Ok((mesh, _)) => check_mesh(&plc, &mesh),
                 Err(MeshError::Native(msg)) => {
                     eprintln!("{name}: native: {msg}");

@@ -68,6 +68,11 @@ pub struct Args {
     /// refinement need not end on inputs with small angles without it.
     #[arg(long, default_value_t = 10, value_name = "PER_POINT")]
     pub max_steiner: usize,
+    /// Wall-clock limit of TetGen, in seconds (0 for none): past it TetGen
+    /// is stopped and the command fails with that reason, instead of
+    /// running on (its refinement need not end on some inputs).
+    #[arg(long, default_value_t = terrane::mesh::DEFAULT_TIME_LIMIT.as_secs_f64(), value_name = "SECONDS")]
+    pub time_limit: f64,
     /// Also write the validated PLC that is meshed as TetGen `.poly`
     /// (model coordinates), even when the mesher then fails on it:
     /// `tetgen -pq1.4A FILE` meshes it.
@@ -144,6 +149,7 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
         preserve_boundary: args.preserve_boundary,
         max_steiner_per_input: args.max_steiner,
         lattice,
+        time_limit: time_limit(args.time_limit)?,
     };
     let spin = Progress::spinner(ctx, "loading");
     let mut file = model_file::load_model_dir(&args.model)?;
@@ -312,5 +318,37 @@ fn mesh_error(model: &std::path::Path, e: MeshError) -> CliError {
             "{m}: {e}; no mesh was written (the pure mesher, --backend pure, may succeed)"
         )),
         e => CliError::user(format!("{m}: {e}")),
+    }
+}
+
+/// `--time-limit` in seconds as the mesher's limit: 0 for none; negative,
+/// non-finite or absurd values are refused.
+fn time_limit(seconds: f64) -> Result<Option<std::time::Duration>, CliError> {
+    if seconds == 0.0 {
+        return Ok(None);
+    }
+    std::time::Duration::try_from_secs_f64(seconds)
+        .ok()
+        .filter(|d| !d.is_zero() && d.as_secs() < 1 << 40)
+        .map(Some)
+        .ok_or_else(|| {
+            CliError::user(format!(
+                "--time-limit: {seconds} is not a number of seconds (0 for no limit)"
+            ))
+        })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::time_limit;
+    use std::time::Duration;
+
+    #[test]
+    fn time_limits_parse_and_bad_ones_are_refused() {
+        assert_eq!(time_limit(0.0).unwrap(), None);
+        assert_eq!(time_limit(2.5).unwrap(), Some(Duration::from_millis(2500)));
+        for bad in [-1.0, f64::NAN, f64::INFINITY, 1e300] {
+            assert!(time_limit(bad).is_err(), "{bad}");
+        }
     }
 }

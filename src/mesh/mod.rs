@@ -273,10 +273,25 @@ pub struct MeshConfig {
     /// mesher only; see [`lattice`]).
     #[serde(default)]
     pub lattice: Option<lattice::LatticeSpec>,
+    /// Wall-clock limit of the native mesher; `None` for none. TetGen runs
+    /// in a child process, killed past the limit (the call is then a
+    /// [`MeshError::Native`] naming it): its refinement need not end on
+    /// some inputs, even under the Steiner cap. The pure mesher ends by
+    /// its own caps and ignores this. Default [`DEFAULT_TIME_LIMIT`].
+    #[serde(default = "default_time_limit")]
+    pub time_limit: Option<std::time::Duration>,
 }
+
+/// The native mesher's default wall-clock limit: ten minutes, a hundred
+/// times what TetGen takes on the remeshed 1000 m demo at quality 1.4.
+pub const DEFAULT_TIME_LIMIT: std::time::Duration = std::time::Duration::from_secs(600);
 
 fn default_steiner_per_input() -> usize {
     PureConfig::default().max_steiner_per_input
+}
+
+fn default_time_limit() -> Option<std::time::Duration> {
+    Some(DEFAULT_TIME_LIMIT)
 }
 
 impl Default for MeshConfig {
@@ -288,6 +303,7 @@ impl Default for MeshConfig {
             preserve_boundary: false,
             max_steiner_per_input: default_steiner_per_input(),
             lattice: None,
+            time_limit: default_time_limit(),
         }
     }
 }

@@ -64,13 +64,18 @@ pub(crate) fn mesh_native(plc: &Plc, cfg: &MeshConfig) -> Result<TetMesh, MeshEr
             ]
         })
         .collect();
-    let out =
-        tetrahedralize_plc(&xyz, &offsets, &verts, &regions, &switches(plc, cfg)).map_err(|e| {
-            match e {
-                NativeError::Cxx(m) => MeshError::Native(m),
-                other => MeshError::Native(other.to_string()),
-            }
-        })?;
+    let out = tetrahedralize_plc(
+        &xyz,
+        &offsets,
+        &verts,
+        &regions,
+        &switches(plc, cfg),
+        cfg.time_limit,
+    )
+    .map_err(|e| match e {
+        NativeError::Cxx(m) => MeshError::Native(m),
+        other => MeshError::Native(other.to_string()),
+    })?;
     let points: Vec<DVec3> = out
         .points
         .chunks_exact(3)
