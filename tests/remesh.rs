@@ -524,3 +524,29 @@ fn the_remeshed_smoothed_demo_has_no_fold_and_no_cap() {
         .collect();
     assert!(flat.is_empty(), "{flat:?}");
 }
+
+/// The parallel steps (relaxation judged class by class, targets and
+/// projections) give the same boundary whatever the number of threads:
+/// vertex for vertex, bit for bit.
+#[test]
+fn the_remeshing_does_not_depend_on_the_thread_count() {
+    let (m, _, _) = sphere_in_cube(0.6, 4);
+    let sites = [(DVec3::ZERO, terrane::data::FormationId(0))];
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let (out, rep) = pool.install(|| remesh(&m, &sites, &RemeshConfig::new(0.15)).unwrap());
+        out.validate().unwrap();
+        let positions: Vec<[u64; 3]> = out
+            .topology()
+            .vertices()
+            .map(|v| out.position(v).unwrap().to_array().map(f64::to_bits))
+            .collect();
+        (positions, rep.triangles, rep.counts.moves)
+    };
+    let one = run(1);
+    assert!(one.2 > 0, "the relaxation moved nothing");
+    assert_eq!(one, run(3));
+}

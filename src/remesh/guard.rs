@@ -154,31 +154,116 @@ impl<'a> Guard<'a> {
         new: &[([u32; 3], u32)],
         skip: &[u32],
     ) -> bool {
-        if self.within_box_sides(w, old, new) {
-            return true;
+        self.allows_with(w, old, new, skip, None)
+    }
+
+    /// [`Guard::allows`] for the move of vertex `moved` alone: its
+    /// triangles `new` keep their ids and patches, so of their samples
+    /// only those that move with it (itself, the midpoints of its edges,
+    /// the centroids) are tested for the tolerance; the others are
+    /// samples of live triangles already, each tested when its triangle
+    /// was made, and the answer is the same.
+    pub fn allows_move(
+        &mut self,
+        w: &Work,
+        old: &[([DVec3; 3], u32)],
+        new: &[([u32; 3], u32)],
+        moved: u32,
+    ) -> bool {
+        let verdict = self.move_verdict(w, old, new, moved);
+        self.count(verdict)
+    }
+
+    /// [`Guard::allows`] for a fan `new` about vertex `apex` whose other
+    /// samples (its other vertices and the midpoints of the edges opposite
+    /// `apex`) are samples of live triangles of the same patches already,
+    /// as after collapsing an edge into `apex`: those are not tested again
+    /// for the tolerance (see [`Guard::allows_move`]).
+    pub fn allows_fan(
+        &mut self,
+        w: &Work,
+        old: &[([DVec3; 3], u32)],
+        new: &[([u32; 3], u32)],
+        skip: &[u32],
+        apex: u32,
+    ) -> bool {
+        debug_assert!(new.iter().all(|(t, _)| t.contains(&apex)));
+        self.allows_with(w, old, new, skip, Some(apex))
+    }
+
+    /// Why [`Guard::allows_move`] would refuse (the index into
+    /// [`Guard::refused`]), or `None` if it allows; counts nothing, so
+    /// moves that read disjoint parts of `w` may be judged in parallel.
+    pub fn move_verdict(
+        &self,
+        w: &Work,
+        old: &[([DVec3; 3], u32)],
+        new: &[([u32; 3], u32)],
+        moved: u32,
+    ) -> Option<usize> {
+        self.verdict(w, old, new, &w.vtris[moved as usize], Some(moved))
+    }
+
+    /// Counts a refusal; whether `verdict` allowed.
+    pub fn count(&mut self, verdict: Option<usize>) -> bool {
+        match verdict {
+            Some(reason) => {
+                self.refused[reason] += 1;
+                false
+            }
+            None => true,
         }
-        let reason = if !self.radial_order_kept(w, new, skip) {
-            0
+    }
+
+    fn allows_with(
+        &mut self,
+        w: &Work,
+        old: &[([DVec3; 3], u32)],
+        new: &[([u32; 3], u32)],
+        skip: &[u32],
+        moved: Option<u32>,
+    ) -> bool {
+        let verdict = self.verdict(w, old, new, skip, moved);
+        self.count(verdict)
+    }
+
+    fn verdict(
+        &self,
+        w: &Work,
+        old: &[([DVec3; 3], u32)],
+        new: &[([u32; 3], u32)],
+        skip: &[u32],
+        moved: Option<u32>,
+    ) -> Option<usize> {
+        if self.within_box_sides(w, old, new) {
+            return None;
+        }
+        if !self.radial_order_kept(w, new, skip) {
+            Some(0)
         } else if !folds_kept_open(w, old, new, skip) {
-            4
+            Some(4)
         } else if !self.clear_of_others(w, new, skip) {
-            1
-        } else if !self.near_input(w, new) {
-            2
+            Some(1)
+        } else if !match moved {
+            None => self.near_input(w, new),
+            Some(v) => self.moved_near_input(w, new, v),
+        } {
+            Some(2)
         } else if !self.sites_kept(w, old, new) {
-            3
+            Some(3)
         } else {
-            return true;
-        };
-        self.refused[reason] += 1;
-        false
+            None
+        }
     }
 
     /// Whether triangles `new` stay within the tolerance of their patch
     /// (the only test a split at the exact midpoint needs: it keeps the
     /// surface as it is, but its new triangles are sampled at new points).
-    pub fn allows_samples(&mut self, w: &Work, new: &[([u32; 3], u32)]) -> bool {
-        let ok = self.near_input(w, new);
+    /// The samples tested are those at `apex` (see [`Guard::allows_fan`]):
+    /// a split's new triangles all hold its new vertex, their other
+    /// vertices and edges are the split triangles'.
+    pub fn allows_samples(&mut self, w: &Work, new: &[([u32; 3], u32)], apex: u32) -> bool {
+        let ok = self.moved_near_input(w, new, apex);
         if !ok {
             self.refused[2] += 1;
         }
@@ -303,6 +388,45 @@ impl<'a> Guard<'a> {
             .iter()
             .all(|&x| self.reference.within_from(p, x, self.tolerance, &mut hint))
         })
+    }
+
+    /// [`Guard::near_input`] of the samples of `new` that vertex `v`
+    /// carries: `v` once per patch, each of its edges' midpoints once per
+    /// patch, every centroid.
+    fn moved_near_input(&self, w: &Work, new: &[([u32; 3], u32)], v: u32) -> bool {
+        let p = w.pos[v as usize];
+        let mut seen: Vec<(u32, u32)> = Vec::with_capacity(2 * new.len() + 2);
+        let mut hint = None;
+        let mut hint_patch = u32::MAX;
+        for &(t, patch) in new {
+            if patch != hint_patch {
+                (hint, hint_patch) = (None, patch);
+            }
+            let mut near = |x: DVec3| {
+                self.reference
+                    .within_from(patch, x, self.tolerance, &mut hint)
+            };
+            let [a, b, c] = t.map(|x| w.pos[x as usize]);
+            if !near((a + b + c) / 3.0) {
+                return false;
+            }
+            for &u in &t {
+                // `u == v` stands for the sample at `v` itself.
+                if seen.contains(&(patch, u)) {
+                    continue;
+                }
+                seen.push((patch, u));
+                let x = if u == v {
+                    p
+                } else {
+                    0.5 * (p + w.pos[u as usize])
+                };
+                if !near(x) {
+                    return false;
+                }
+            }
+        }
+        true
     }
 
     fn sites_kept(&self, w: &Work, old: &[([DVec3; 3], u32)], new: &[([u32; 3], u32)]) -> bool {
@@ -585,10 +709,13 @@ mod tests {
     fn a_split_whose_triangles_would_leave_the_tolerance_is_not_made() {
         let (m, bd, mut w, r, v) = split_interface();
         // The interface's middle vertex 0.3 above the input (placed by
-        // hand), the tolerance 0.2: every split of an edge at it, at the
-        // projection or the midpoint, makes triangles with a far sample.
+        // hand), the tolerance 0.1: every split of an edge at it, at the
+        // projection or the midpoint, makes a new sample 0.15 above (the
+        // midpoint of the new vertex and this one, or the new vertex).
+        // Only the samples a split makes are tested: the others are its
+        // triangles', tested when they were made.
         w.pos[v as usize].z = 1.3;
-        let mut g = Guard::new(&m, &bd.patches, &r, 0.2, &[], None);
+        let mut g = Guard::new(&m, &bd.patches, &r, 0.1, &[], None);
         g.rebuild(&w);
         let x = w.nbrs(v)[0];
         let before = w.clone();

@@ -39,6 +39,7 @@
 //! no site swept over, regions in order around shared edges, no fold
 //! made).
 
+mod relax;
 mod repair;
 
 use super::extract::{edge_key, Boundary, Class, PatchKey};
@@ -281,9 +282,9 @@ impl Work {
         // on every plane).
         let moved =
             (p - mid).length() > 1e-9 * (self.pos[a as usize] - self.pos[b as usize]).length();
-        if flipped || !moved || !g.allows(self, &before, &after, &made_ids) {
+        if flipped || !moved || !g.allows_fan(self, &before, &after, &made_ids, m) {
             self.pos[m as usize] = mid;
-            if !g.allows_samples(self, &after) {
+            if !g.allows_samples(self, &after, m) {
                 self.unsplit(b, m, &made);
                 return None;
             }
@@ -550,7 +551,9 @@ impl Work {
             .filter(|(tri, _)| !tri.contains(&b))
             .map(|(tri, p)| (tri.map(|v| if v == a { b } else { v }), p))
             .collect();
-        g.allows(self, &old, &new, around)
+        // Each new triangle was `a`'s, of the same patch, with `b` for
+        // `a`: only its samples at `b` are new.
+        g.allows_fan(self, &old, &new, around, b)
     }
 
     /// Collapses `a` into `b`.
@@ -617,7 +620,8 @@ impl Work {
     }
 
     fn valence_in(&self, v: u32, patch: u32) -> i64 {
-        let mut n: Vec<u32> = self.vtris[v as usize]
+        // On the stack: the flips ask this four times for every edge.
+        let mut n: smallvec::SmallVec<[u32; 24]> = self.vtris[v as usize]
             .iter()
             .filter(|&&t| self.tri_patch[t as usize] == patch)
             .flat_map(|&t| self.tris[t as usize])
@@ -661,7 +665,7 @@ impl Work {
         let (Some(c), Some(d)) = (apex(t0, a, b), apex(t1, b, a)) else {
             return false;
         };
-        if c == d || self.nbrs(c).binary_search(&d).is_ok() {
+        if c == d {
             return false;
         }
         let dev = |v: u32, val: i64| (val - self.ideal(v)).abs();
@@ -674,6 +678,9 @@ impl Work {
         let before = dev(a, va) + dev(b, vb) + dev(c, vc) + dev(d, vd);
         let after = dev(a, va - 1) + dev(b, vb - 1) + dev(c, vc + 1) + dev(d, vd + 1);
         if cap.is_none() && after >= before {
+            return false;
+        }
+        if self.nbrs(c).binary_search(&d).is_ok() {
             return false;
         }
         let p = |v: u32| self.pos[v as usize];
@@ -716,67 +723,6 @@ impl Work {
         true
     }
 
-    /// The relaxed position of `v`: the area-weighted centroid of its
-    /// ring moved in its tangent plane and projected on its patch, or the
-    /// midpoint of its two curve neighbours projected on its curve.
-    fn relaxed(&self, r: &Reference, v: u32) -> Option<DVec3> {
-        let p = self.pos[v as usize];
-        match self.class[v as usize] {
-            Class::Corner => None,
-            Class::Curve(c) => {
-                let along: Vec<u32> = self
-                    .nbrs(v)
-                    .into_iter()
-                    .filter(|&x| self.is_feature(v, x))
-                    .collect();
-                let [x, y] = along[..] else {
-                    return None;
-                };
-                // Curve edges `vx`, `vy` and `xy` close a loop: the midpoint
-                // of `xy` lies on the curve's own input (on `xy`), so the
-                // move would put `v` on the inside of that edge, a T-junction
-                // (on `tests/data`, where a dangling fault's rim runs beside
-                // a curve and a collapse joined them).
-                if !self.edge_tris(x, y).is_empty() && self.is_feature(x, y) {
-                    return None;
-                }
-                let q = 0.5 * (self.pos[x as usize] + self.pos[y as usize]);
-                Some(r.on_curve(c, q))
-            }
-            Class::Surface(patch) => {
-                let (mut sum, mut area, mut n) = (DVec3::ZERO, 0.0, DVec3::ZERO);
-                for &t in &self.vtris[v as usize] {
-                    let c = self.corners(t);
-                    let nt = normal(c);
-                    let a = 0.5 * nt.length();
-                    sum += a * (c[0] + c[1] + c[2]) / 3.0;
-                    area += a;
-                    n += nt;
-                }
-                if area <= 0.0 || n.length_squared() == 0.0 {
-                    return None;
-                }
-                let n = n.normalize();
-                let d = sum / area - p;
-                Some(r.on_patch(patch, p + d - n * d.dot(n)))
-            }
-        }
-    }
-
-    fn move_keeps_orientation(&self, v: u32, q: DVec3) -> bool {
-        self.vtris[v as usize].iter().all(|&t| {
-            let c = self.corners(t);
-            let old = normal(c);
-            let moved =
-                self.tris[t as usize].map(|x| if x == v { q } else { self.pos[x as usize] });
-            let new = normal(moved);
-            let tiny = 1e-14 * old.length().max(new.length());
-            new.length() > tiny
-                && !too_flat(moved)
-                && (old.length() <= tiny || new.dot(old) > TURN * new.length() * old.length())
-        })
-    }
-
     /// Moves `v` to `q` if the guard allows it.
     pub(crate) fn guarded_move(&mut self, g: &mut Guard, v: u32, q: DVec3) -> bool {
         let around = self.vtris[v as usize].clone();
@@ -787,7 +733,7 @@ impl Work {
             .iter()
             .map(|&t| (self.tris[t as usize], self.tri_patch[t as usize]))
             .collect();
-        if g.allows(self, &old, &new, &around) {
+        if g.allows_move(self, &old, &new, v) {
             for t in around {
                 g.update(self, t);
             }
@@ -925,25 +871,10 @@ impl Work {
         }
         self.remove_caps(r, s, g, counts);
         self.open_folds(r, s, g, counts);
-        // Tangential relaxation: targets in parallel, moves checked one by
-        // one against the current positions.
+        // Tangential relaxation: targets in parallel, then moves judged in
+        // parallel, class by class (see `relax`).
         for _ in 0..2 {
-            let targets: Vec<(u32, DVec3)> = (0..self.pos.len() as u32)
-                .into_par_iter()
-                .filter(|&v| self.live[v as usize] && !self.vtris[v as usize].is_empty())
-                .filter_map(|v| self.relaxed(r, v).map(|q| (v, q)))
-                // Moves of a hundredth of an edge improve nothing worth
-                // their guard's tests.
-                .filter(|&(v, q)| {
-                    let p = self.pos[v as usize];
-                    (q - p).length() > 0.01 * s.at(p)
-                })
-                .collect();
-            for (v, q) in targets {
-                if self.move_keeps_orientation(v, q) && self.guarded_move(g, v, q) {
-                    counts.moves += 1;
-                }
-            }
+            self.relax(r, s, g, counts);
         }
     }
 

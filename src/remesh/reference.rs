@@ -48,7 +48,61 @@ fn nearest(tree: &RTree<Boxed>, p: DVec3, closest: impl Fn(u32) -> DVec3) -> Opt
     best.map(|(_, q)| q)
 }
 
+/// [`nearest`] when it is within `radius` of `p`: the nearest of the items
+/// whose boxes meet the cube of half-side `radius` about `p` (one
+/// envelope query, no heap). The nearest item, if that near, is among
+/// them (its box holds its nearest point); else `None`.
+fn nearest_within(
+    tree: &RTree<Boxed>,
+    p: DVec3,
+    radius: f64,
+    closest: impl Fn(u32) -> DVec3,
+) -> Option<DVec3> {
+    if !(radius.is_finite() && radius > 0.0) {
+        return None;
+    }
+    let env = AABB::from_corners(
+        (p - DVec3::splat(radius)).to_array(),
+        (p + DVec3::splat(radius)).to_array(),
+    );
+    let mut best: Option<(f64, DVec3)> = None;
+    for item in tree.locate_in_envelope_intersecting(&env) {
+        let q = closest(item.data);
+        if !q.is_finite() {
+            continue;
+        }
+        let e = (q - p).length_squared();
+        if e <= radius * radius && best.is_none_or(|(b, _)| e < b) {
+            best = Some((e, q));
+        }
+    }
+    best.map(|(_, q)| q)
+}
+
 impl Reference {
+    /// [`Reference::on_patch`] for a point `x` known to be within about
+    /// `radius` of patch `p` (a vertex on the input moved by `radius`):
+    /// the same point, found by a small envelope query when it is that
+    /// near, by the nearest-neighbour walk otherwise.
+    pub fn on_patch_near(&self, p: u32, x: DVec3, radius: f64) -> DVec3 {
+        let closest = |i: u32| {
+            let [a, b, c] = self.triangles[i as usize];
+            closest_point_on_triangle(x, a, b, c)
+        };
+        nearest_within(&self.patch_trees[p as usize], x, radius, closest)
+            .unwrap_or_else(|| self.on_patch(p, x))
+    }
+
+    /// [`Reference::on_curve`] as [`Reference::on_patch_near`] does it.
+    pub fn on_curve_near(&self, c: u32, x: DVec3, radius: f64) -> DVec3 {
+        let closest = |i: u32| {
+            let [a, b] = self.segments[i as usize];
+            closest_point_on_segment(x, a, b)
+        };
+        nearest_within(&self.curve_trees[c as usize], x, radius, closest)
+            .unwrap_or_else(|| self.on_curve(c, x))
+    }
+
     /// The reference of an extracted boundary.
     pub fn new(b: &Boundary) -> Reference {
         let triangles: Vec<[DVec3; 3]> = b
