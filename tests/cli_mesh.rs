@@ -215,8 +215,19 @@ fn the_raw_2000m_demo_meshes_at_quality_1_4_with_tetgen() {
 #[cfg(all(feature = "native", not(feature = "pure-rust")))]
 #[test]
 fn the_remeshed_demo_meshes_at_quality_1_4_with_tetgen_without_the_cap() {
-    let dir = temp_dir("cli-mesh-remeshed");
-    let o = terrane(&["demo", "--resolution", "4000", "-o", "d", "-q"], &dir);
+    remeshed_demo_meshes_uncapped("cli-mesh-remeshed", &["--resolution", "4000"]);
+}
+
+/// `terrane demo DEMO_ARGS`, `remesh --edge 1000`, then TetGen at 1.4
+/// (in a fresh directory `name`): asserts the mesh is written and the
+/// Steiner cap is not reached.
+#[cfg(all(feature = "native", not(feature = "pure-rust")))]
+fn remeshed_demo_meshes_uncapped(name: &str, demo_args: &[&str]) {
+    let dir = temp_dir(name);
+    let mut args = vec!["demo"];
+    args.extend_from_slice(demo_args);
+    args.extend(["-o", "d", "-q"]);
+    let o = terrane(&args, &dir);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let o = terrane(&["remesh", "d", "--edge", "1000", "-o", "r", "-q"], &dir);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -237,15 +248,7 @@ fn the_remeshed_demo_meshes_at_quality_1_4_with_tetgen_without_the_cap() {
 #[cfg(all(feature = "native", not(feature = "pure-rust")))]
 #[test]
 fn the_remeshed_smoothed_1000_m_demo_meshes_at_quality_1_4_without_the_cap() {
-    let dir = temp_dir("cli-mesh-remeshed-1000");
-    let o = terrane(&["demo", "-o", "d", "-q"], &dir);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let o = terrane(&["remesh", "d", "--edge", "1000", "-o", "r", "-q"], &dir);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let out = tetgen_at_1_4(&dir, "r");
-    assert!(!out.contains("Steiner cap"), "{out}");
-    assert!(dir.join("m").join("mesh.vtu").is_file());
-    std::fs::remove_dir_all(&dir).unwrap();
+    remeshed_demo_meshes_uncapped("cli-mesh-remeshed-1000", &[]);
 }
 
 /// `terrane mesh --stratigraphic N` on the layered box with its column
