@@ -365,25 +365,22 @@ fn t_junctions(pts: &[DVec3], tris: &[[u32; 3]], rel: f64) -> Vec<(u32, u32, u32
     out
 }
 
-/// The unit cube cut at z = ½ into regions `a` (below) and `b`, whose
-/// interface is a contact on y ∈ [w, 1] and a fault strip on y ∈ [0, w]
-/// along the side y = 0: with w far below any target edge, a needle face
-/// of the kind a raw Voronoi boundary has (the only fault face between
-/// the two regions).
-fn cube_with_a_fault_strip(w: f64) -> (Model, RegionId, RegionId) {
+/// The box faces of the unit cube over the counter-clockwise footprint
+/// `foot` (its corners and the points where the interface's dividers meet
+/// the sides), with region `a` below z = ½ and `b` above, and the
+/// footprint's vertices at z = 0, ½ and 1; the interface is the caller's.
+fn two_layer_cube(
+    foot: &[(f64, f64)],
+) -> (
+    Model,
+    RegionId,
+    RegionId,
+    Vec<Vec<terrane::topology::VertexId>>,
+) {
     use terrane::topology::FaceKind;
-    let foot = [
-        (0.0, 0.0),
-        (1.0, 0.0),
-        (1.0, w),
-        (1.0, 1.0),
-        (0.0, 1.0),
-        (0.0, w),
-    ];
     let mut m = Model::new();
     let a = m.add_region(Some(terrane::data::FormationId(0)));
     let b = m.add_region(Some(terrane::data::FormationId(1)));
-    let fault = m.add_fault("strip");
     let v: Vec<Vec<_>> = [0.0, 0.5, 1.0]
         .iter()
         .map(|&z| {
@@ -408,6 +405,26 @@ fn cube_with_a_fault_strip(w: f64) -> (Model, RegionId, RegionId) {
                 .unwrap();
         }
     }
+    (m, a, b, v)
+}
+
+/// The unit cube cut at z = ½ into regions `a` (below) and `b`, whose
+/// interface is a contact on y ∈ [w, 1] and a fault strip on y ∈ [0, w]
+/// along the side y = 0: with w far below any target edge, a needle face
+/// of the kind a raw Voronoi boundary has (the only fault face between
+/// the two regions).
+fn cube_with_a_fault_strip(w: f64) -> (Model, RegionId, RegionId) {
+    use terrane::topology::FaceKind;
+    let foot = [
+        (0.0, 0.0),
+        (1.0, 0.0),
+        (1.0, w),
+        (1.0, 1.0),
+        (0.0, 1.0),
+        (0.0, w),
+    ];
+    let (mut m, a, b, v) = two_layer_cube(&foot);
+    let fault = m.add_fault("strip");
     // The interface, normals up (into b).
     let mid = &v[1];
     let strip = m
@@ -480,7 +497,7 @@ fn the_remeshed_smoothed_demo_has_no_fold_and_no_cap() {
     use terrane::remesh::{
         extract::Boundary,
         guard::FOLD_ANGLE,
-        pure::{CORNER_MERGE, FLATNESS},
+        pure::{CORNER_MERGE, FLATNESS, OBTUSE},
     };
     use terrane::smooth::hinge::folds;
     let res = cadomian::SMALL_RESOLUTION;
@@ -523,6 +540,37 @@ fn the_remeshed_smoothed_demo_has_no_fold_and_no_cap() {
         })
         .collect();
     assert!(flat.is_empty(), "{flat:?}");
+    // Obtuse caps (an angle over 150°: a vertex near a segment, which a
+    // tetrahedral mesher resolves with tetrahedra that small) are left
+    // only on curves, where opening them would weld two curves.
+    let mut on_edge: std::collections::HashMap<(u32, u32), Vec<usize>> = Default::default();
+    for (i, t) in b.tris.iter().enumerate() {
+        for k in 0..3 {
+            let (x, y) = (t[k], t[(k + 1) % 3]);
+            on_edge.entry((x.min(y), x.max(y))).or_default().push(i);
+        }
+    }
+    let mut obtuse = 0;
+    for t in &b.tris {
+        let p = t.map(|v| b.pos[v as usize]);
+        for k in 0..3 {
+            let (u, v) = (p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]);
+            if u.dot(v) >= OBTUSE.cos() * u.length() * v.length() {
+                continue;
+            }
+            obtuse += 1;
+            let (x, y) = (t[(k + 1) % 3], t[(k + 2) % 3]);
+            let ts = &on_edge[&(x.min(y), x.max(y))];
+            let feature = ts.len() != 2 || b.tri_patch[ts[0]] != b.tri_patch[ts[1]];
+            assert!(
+                feature,
+                "an obtuse cap ({:.1}°) on a flippable edge at {:?}",
+                u.angle_between(v).to_degrees(),
+                p[k]
+            );
+        }
+    }
+    eprintln!("obtuse caps left, all on curves: {obtuse}");
 }
 
 /// The parallel steps (relaxation judged class by class, targets and
@@ -549,4 +597,73 @@ fn the_remeshing_does_not_depend_on_the_thread_count() {
     let one = run(1);
     assert!(one.2 > 0, "the relaxation moved nothing");
     assert_eq!(one, run(3));
+}
+
+/// The unit cube cut at z = ½ into regions `a` (below) and `b`, whose
+/// interface is four faces around its centre: contacts in the north-west
+/// and south-east quarters, faults `f1` (north-east) and `f2` (south-west)
+/// between them. The quarters' dividers meet at two corners `eps` apart,
+/// (½, ½) and (½ + eps, ½), joined by a curve between the two faults: a
+/// perturbed four-way junction, as a raw Voronoi boundary leaves them.
+fn cube_with_a_short_curve(eps: f64) -> Model {
+    use terrane::topology::FaceKind;
+    let ring = [
+        (0.0, 0.0),
+        (0.5 + eps, 0.0),
+        (1.0, 0.0),
+        (1.0, 0.5),
+        (1.0, 1.0),
+        (0.5, 1.0),
+        (0.0, 1.0),
+        (0.0, 0.5),
+    ];
+    let (mut m, a, b, v) = two_layer_cube(&ring);
+    let (f1, f2) = (m.add_fault("f1"), m.add_fault("f2"));
+    let p = m.add_vertex(DVec3::new(0.5, 0.5, 0.5));
+    let q = m.add_vertex(DVec3::new(0.5 + eps, 0.5, 0.5));
+    let mid = &v[1];
+    // Counter-clockwise seen from above: normals up, into b.
+    let sw = m
+        .add_face_of_kind(&[mid[0], mid[1], q, p, mid[7]], b, a, FaceKind::Fault)
+        .unwrap();
+    m.set_face_fault(sw, Some(f2)).unwrap();
+    m.add_face_of_kind(&[mid[1], mid[2], mid[3], q], b, a, FaceKind::Contact)
+        .unwrap();
+    let ne = m
+        .add_face_of_kind(&[q, mid[3], mid[4], mid[5], p], b, a, FaceKind::Fault)
+        .unwrap();
+    m.set_face_fault(ne, Some(f1)).unwrap();
+    m.add_face_of_kind(&[mid[7], p, mid[5], mid[6]], b, a, FaceKind::Contact)
+        .unwrap();
+    m.validate().unwrap();
+    m
+}
+
+/// A curve between two corners shorter than `CURVE_MERGE` of the target
+/// (0.02 on 0.25 edges: 8%) merges its corners: no edge as short is
+/// left, the four faces still meet the same regions across the same
+/// kinds, and the volumes stay exact (the corner moves in the interface's
+/// plane). One of 0.1 (40%) is a curve of the model and is kept, as one
+/// edge of its length.
+#[test]
+fn a_curve_below_the_merge_bound_merges_its_corners() {
+    use terrane::remesh::pure::CURVE_MERGE;
+    let edge = 0.25;
+    for (eps, merges) in [(0.02, true), (0.1, false)] {
+        assert_eq!(eps < CURVE_MERGE * edge, merges);
+        let m = cube_with_a_short_curve(eps);
+        let (out, rep) = remesh(&m, &[], &RemeshConfig::new(edge)).unwrap();
+        out.validate().unwrap();
+        assert_eq!(pairs(&out), pairs(&m));
+        assert!(rep.closed.is_empty(), "{rep:?}");
+        for v in &rep.volumes {
+            assert!((v.after - 0.5).abs() < 1e-9, "{v:?}");
+        }
+        let shortest = rep.edge_lengths[0];
+        if merges {
+            assert!(shortest > CURVE_MERGE * edge, "eps = {eps}: {rep:?}");
+        } else {
+            assert!((shortest - eps).abs() < 1e-9, "eps = {eps}: {rep:?}");
+        }
+    }
 }

@@ -17,13 +17,19 @@
 //! patch (they weld at a point), if no box plane is left and a patch that
 //! loses its last triangle is a needle or has another patch of its key
 //! (`Work::closes_rounding`); needle patches close first, at the
-//! input's triangulation ([`Work::close_needles`]).
+//! input's triangulation ([`Work::close_needles`]). A whole curve between
+//! two corners shorter than [`CURVE_MERGE`] of the target merges its
+//! corners the same way (every patch must survive or be such a rounding):
+//! the curve network is resampled to the target like the curves are.
 //!
 //! Two steps remove what the four operators cannot: a *cap* (a triangle
 //! whose apex lies a rounding from its longest edge: a vertex of one
 //! curve on the chord of another) turns over under any collapse of its
 //! short edges, so its long edge is flipped, or, on a curve, split at
-//! the apex's foot with the apex welded there (`Work::remove_caps`); and a
+//! the apex's foot with the apex welded there (`Work::remove_caps`); an
+//! *obtuse cap* (an angle over [`OBTUSE`]) has its long edge
+//! flipped where that opens its smallest angle, or, on a curve, the
+//! same weld if its apex is a surface vertex (no curves join); and a
 //! *fold* of the input (two triangles at an edge under
 //! [`super::guard::FOLD_ANGLE`]) cannot open under relaxation, which
 //! turns no triangle by 90°, so an apex of one moves toward its ring's
@@ -41,6 +47,8 @@
 
 mod relax;
 mod repair;
+
+pub use repair::OBTUSE;
 
 use super::extract::{edge_key, Boundary, Class, PatchKey};
 use super::guard::Guard;
@@ -96,6 +104,15 @@ pub const TURN: f64 = 0.5;
 /// target are merged by a collapse (see the module documentation).
 pub const CORNER_MERGE: f64 = 0.01;
 
+/// A whole curve between two corners shorter than this fraction of the
+/// target merges its corners (see the module documentation): no
+/// resampling can bring it into the band of the target, and a mesher
+/// must resolve it with tetrahedra as small. On the 1000 m demo these are
+/// the stretches of the line where a dangling fault crosses a contact
+/// and its ragged Voronoi tip touches the line and leaves it again: 12 to
+/// 98 m long, 31 edges under 100 m left after remeshing to 1000 m.
+pub const CURVE_MERGE: f64 = 0.125;
+
 fn normal(p: [DVec3; 3]) -> DVec3 {
     (p[1] - p[0]).cross(p[2] - p[0])
 }
@@ -104,6 +121,35 @@ fn normal(p: [DVec3; 3]) -> DVec3 {
 /// longest edge, below which a vertex lies on the inside of the opposite
 /// edge for a tetrahedral mesher (a T-junction; TetGen aborts on them).
 pub const FLATNESS: f64 = 1e-6;
+
+/// Why an edge is flipped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Flip {
+    /// Toward the ideal valences.
+    Valence,
+    /// To remove the rounding cap `t` (its own normal is a rounding's:
+    /// not compared).
+    Rounding(u32),
+    /// To open an obtuse cap: only if the smallest angle of the two
+    /// triangles grows.
+    Angle,
+}
+
+/// The cosine of the smallest angle of triangle `p` (1 for a
+/// degenerate one).
+fn min_angle_cos(p: [DVec3; 3]) -> f64 {
+    (0..3)
+        .map(|k| {
+            let (u, v) = (p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]);
+            let l = u.length() * v.length();
+            if l > 0.0 {
+                u.dot(v) / l
+            } else {
+                1.0
+            }
+        })
+        .fold(-1.0, f64::max)
+}
 
 /// Whether triangle `p` is flatter than [`FLATNESS`]: twice its area is
 /// its height times its longest edge.
@@ -326,7 +372,7 @@ impl Work {
         let (ca, cb) = (self.class[a as usize], self.class[b as usize]);
         match ca {
             Class::Corner => {
-                if cb != Class::Corner || !self.closes_rounding(s, a, b) {
+                if cb != Class::Corner || !self.closes_rounding(s, a, b, self.merge_limit(a, b)) {
                     return false;
                 }
             }
@@ -335,7 +381,7 @@ impl Work {
                 // Across a patch, onto another curve a rounding away: the
                 // two curves weld at `b`.
                 let onto_curve = matches!(cb, Class::Corner | Class::Curve(_));
-                if !(along || (onto_curve && self.closes_rounding(s, a, b))) {
+                if !(along || (onto_curve && self.closes_rounding(s, a, b, CORNER_MERGE))) {
                     return false;
                 }
             }
@@ -364,7 +410,7 @@ impl Work {
         // the last of its patch, so the needle's two sides close up.
         // Asked only where two curve edges meet: its scan of the patches
         // is for the rare short edge.
-        let closes = || ca == Class::Corner || self.closes_rounding(s, a, b);
+        let closes = || ca == Class::Corner || self.closes_rounding(s, a, b, CORNER_MERGE);
         if common.iter().any(|&x| {
             self.is_feature(a, x)
                 && self.is_feature(b, x)
@@ -462,9 +508,9 @@ impl Work {
     /// takes that contact with it: the remeshing reports it
     /// ([`super::RemeshReport::closed`]); every other pair of regions that
     /// met still meets, across the same kind of face.
-    fn closes_rounding(&self, s: &Sizing, a: u32, b: u32) -> bool {
+    fn closes_rounding(&self, s: &Sizing, a: u32, b: u32, limit: f64) -> bool {
         let (l, t) = self.length(s, a, b);
-        if l >= CORNER_MERGE * t {
+        if l >= limit * t {
             return false;
         }
         let (pa, pb) = (self.pos[a as usize], self.pos[b as usize]);
@@ -492,6 +538,17 @@ impl Work {
                         && self.keys[q as usize] == key
                 })
         })
+    }
+
+    /// How short, as a fraction of the target, edge `ab` between two
+    /// corners must be for them to merge: [`CURVE_MERGE`] if it is a whole
+    /// curve, else [`CORNER_MERGE`].
+    fn merge_limit(&self, a: u32, b: u32) -> f64 {
+        if self.corner_edges.contains_key(&edge_key(a, b)) {
+            CURVE_MERGE
+        } else {
+            CORNER_MERGE
+        }
     }
 
     /// Whether patch `p` is a needle at edge `ab`: its input area is
@@ -645,7 +702,11 @@ impl Work {
     /// valences), the new triangles stay within 90° of the old ones and
     /// the guard allows it. A cap's own normal is a rounding's, so the
     /// new triangles are compared with the other triangle only.
-    fn try_flip(&mut self, g: &mut Guard, a: u32, b: u32, cap: Option<u32>) -> bool {
+    fn try_flip(&mut self, g: &mut Guard, a: u32, b: u32, why: Flip) -> bool {
+        let cap = match why {
+            Flip::Rounding(t) => Some(t),
+            _ => None,
+        };
         let ts = self.edge_tris(a, b);
         if ts.len() != 2 || self.tri_patch[ts[0] as usize] != self.tri_patch[ts[1] as usize] {
             return false;
@@ -677,7 +738,7 @@ impl Work {
         );
         let before = dev(a, va) + dev(b, vb) + dev(c, vc) + dev(d, vd);
         let after = dev(a, va - 1) + dev(b, vb - 1) + dev(c, vc + 1) + dev(d, vd + 1);
-        if cap.is_none() && after >= before {
+        if why == Flip::Valence && after >= before {
             return false;
         }
         if self.nbrs(c).binary_search(&d).is_ok() {
@@ -693,6 +754,15 @@ impl Work {
             || too_flat([p(d), p(b), p(c)])
         {
             return false;
+        }
+        if why == Flip::Angle {
+            let worst =
+                |ps: [[DVec3; 3]; 2]| ps.map(min_angle_cos).into_iter().fold(-1.0, f64::max);
+            if worst([[p(a), p(d), p(c)], [p(d), p(b), p(c)]])
+                >= worst([self.corners(t0), self.corners(t1)])
+            {
+                return false;
+            }
         }
         let turned = |n: DVec3, o: DVec3| n.dot(o) <= TURN * n.length() * o.length();
         let olds: Vec<DVec3> = [(t0, o0), (t1, o1)]
@@ -865,7 +935,7 @@ impl Work {
         }
         // Flip toward ideal valence.
         for (a, b) in self.edges() {
-            if !self.edge_tris(a, b).is_empty() && self.try_flip(g, a, b, None) {
+            if !self.edge_tris(a, b).is_empty() && self.try_flip(g, a, b, Flip::Valence) {
                 counts.flips += 1;
             }
         }
@@ -876,6 +946,9 @@ impl Work {
         for _ in 0..2 {
             self.relax(r, s, g, counts);
         }
+        // The relaxation may leave obtuse caps: the last round's would
+        // stay.
+        self.remove_caps(r, s, g, counts);
     }
 
     /// The corners of the live triangles at any of `vertices`, but for

@@ -2,11 +2,14 @@
 //! (see the module docs there): a cap is flipped or welded onto the
 //! curve it lies on, a fold of the input opened by moving an apex.
 
-use super::{normal, too_flat, Counts, Work, CORNER_MERGE};
+use super::{normal, too_flat, Counts, Flip, Work, CORNER_MERGE};
 use crate::remesh::extract::Class;
 use crate::remesh::guard::Guard;
 use crate::remesh::reference::{Reference, Sizing};
 use glam::DVec3;
+
+/// Apex angle above which a triangle is an obtuse cap (150°).
+pub const OBTUSE: f64 = 150.0 * std::f64::consts::PI / 180.0;
 
 impl Work {
     /// Removes the caps of the complex, one pass over its triangles.
@@ -28,9 +31,18 @@ impl Work {
                 continue;
             }
             if let Some((a, b)) = self.cap_edge(s, t) {
-                if self.try_flip(g, a, b, Some(t)) {
+                if self.try_flip(g, a, b, Flip::Rounding(t)) {
                     counts.flips += 1;
                 } else {
+                    self.weld_cap(r, s, g, t, (a, b), counts);
+                }
+            } else if let Some((a, b, c)) = self.obtuse(t) {
+                // On a curve, only a surface apex may weld: else two
+                // curves would join.
+                let inner = !self.is_feature(a, b);
+                if inner && self.try_flip(g, a, b, Flip::Angle) {
+                    counts.flips += 1;
+                } else if inner || matches!(self.class[c as usize], Class::Surface(_)) {
                     self.weld_cap(r, s, g, t, (a, b), counts);
                 }
             }
@@ -54,9 +66,26 @@ impl Work {
         (height < CORNER_MERGE * target).then_some((a, b))
     }
 
-    /// Removes cap `t` on its curve edge `ab` (a surface or curve vertex a
+    /// The longest edge and the apex of triangle `t` if its apex angle is
+    /// over [`OBTUSE`]: to a tetrahedral mesher the apex is a vertex that
+    /// near a segment, which it resolves with tetrahedra that small.
+    fn obtuse(&self, t: u32) -> Option<(u32, u32, u32)> {
+        let tri = self.tris[t as usize];
+        let p = tri.map(|v| self.pos[v as usize]);
+        (0..3).find_map(|k| {
+            let (u, v) = (p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]);
+            (u.dot(v) < OBTUSE.cos() * u.length() * v.length()).then_some((
+                tri[(k + 1) % 3],
+                tri[(k + 2) % 3],
+                tri[k],
+            ))
+        })
+    }
+
+    /// Removes cap `t` on its edge `ab` (a surface or curve vertex a
     /// rounding from a curve's chord, which no flip may touch; a curve
-    /// between two corners beside another's chord): the edge is split at
+    /// between two corners beside another's chord; an obtuse cap whose
+    /// flip was refused): the edge is split at
     /// the apex's foot and the apex collapses onto the new curve vertex,
     /// under every test of a split and a collapse (so two curves weld
     /// only where the strip between them closes as a rounding). A foot
