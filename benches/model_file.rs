@@ -2,7 +2,8 @@
 //!
 //! For each resolution in `TERRANE_BENCH_RESOLUTIONS` (metres, comma
 //! separated; default `2000,1000`) the demo pipeline writes its
-//! `model.bin` as `terrane demo` does (smoothed, the demo's sweep limit);
+//! `model.bin` as `terrane demo --no-remesh` does (smoothed, the demo's
+//! sweep limit: the largest boundary the demo writes);
 //! the table gives the boundary triangles, the binary and JSON sizes, bytes
 //! per triangle, the five largest columns and the save times. Criterion
 //! times `load_model` (decode + every check, `Topology::validate`
@@ -11,7 +12,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::time::Instant;
-use terrane::demo::pipeline::{run, Options};
+use terrane::demo::pipeline::{run, Options, Remeshing};
 use terrane::model_file::{binary_columns, load_model, save_model, NativeFormat};
 
 fn resolutions() -> Vec<f64> {
@@ -33,6 +34,7 @@ fn bench(c: &mut Criterion) {
             &out,
             &Options {
                 resolution: res,
+                remesh: Remeshing::Off,
                 ..Options::default()
             },
         )

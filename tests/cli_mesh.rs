@@ -215,12 +215,15 @@ fn the_raw_2000m_demo_meshes_at_quality_1_4_with_tetgen() {
 #[cfg(all(feature = "native", not(feature = "pure-rust")))]
 #[test]
 fn the_remeshed_demo_meshes_at_quality_1_4_with_tetgen_without_the_cap() {
-    remeshed_demo_meshes_uncapped("cli-mesh-remeshed", &["--resolution", "4000"]);
+    remeshed_demo_meshes_uncapped(
+        "cli-mesh-remeshed",
+        &["--resolution", "4000", "--edge", "1000"],
+    );
 }
 
-/// `terrane demo DEMO_ARGS`, `remesh --edge 1000`, then TetGen at 1.4
-/// (in a fresh directory `name`): asserts the mesh is written and the
-/// Steiner cap is not reached.
+/// `terrane demo DEMO_ARGS` (which remeshes its boundary), then TetGen at
+/// 1.4 on what it wrote (in a fresh directory `name`): asserts the mesh is
+/// written and the Steiner cap is not reached.
 #[cfg(all(feature = "native", not(feature = "pure-rust")))]
 fn remeshed_demo_meshes_uncapped(name: &str, demo_args: &[&str]) {
     let dir = temp_dir(name);
@@ -229,16 +232,14 @@ fn remeshed_demo_meshes_uncapped(name: &str, demo_args: &[&str]) {
     args.extend(["-o", "d", "-q"]);
     let o = terrane(&args, &dir);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let o = terrane(&["remesh", "d", "--edge", "1000", "-o", "r", "-q"], &dir);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let out = tetgen_at_1_4(&dir, "r");
+    let out = tetgen_at_1_4(&dir, "d");
     assert!(!out.contains("Steiner cap"), "{out}");
     assert!(dir.join("m").join("mesh.vtu").is_file());
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// Issue 17's case: the demo as it ships (1000 m resolution, smoothed with
-/// `keep_positive`) remeshed to 1000 m edges meshes with TetGen at
+/// `keep_positive`, remeshed to 1000 m edges) meshes with TetGen at
 /// `--quality 1.4` without reaching the Steiner cap. Before the smoothing
 /// placed its saddle splits with every triangle positive and guarded
 /// every move against folds, the smoothed demo had 2 028 folds, its

@@ -5,7 +5,9 @@
 use terrane::delaunay::Backend;
 use terrane::demo::cadomian::SMALL_RESOLUTION;
 use terrane::demo::cadomian::{self, Geology};
-use terrane::demo::pipeline::{build_model, run, run_with_progress, Options, DEMO_SWEEPS};
+use terrane::demo::pipeline::{
+    build_model, run, run_with_progress, Options, Remeshing, DEMO_SWEEPS,
+};
 use terrane::demo::truth::{score, TruthOptions};
 
 #[test]
@@ -64,13 +66,22 @@ fn the_demo_runs_end_to_end_on_every_back_end() {
                 "{f}"
             );
         }
-        // The saved model is the smoothed one: its faces are the smoothed
-        // triangles, its regions the raw model's.
+        // The default pipeline then remeshes the smoothed boundary, with
+        // every site still inside its formation, and writes that: its
+        // faces are the remeshed triangles, its regions the raw model's.
+        assert!(rep.remesh_failed.is_none(), "{:?}", rep.remesh_failed);
+        let re = rep.remeshing.as_ref().expect("remeshed by default");
+        assert_eq!(re.sites_outside, 0);
+        assert!(re.sites_tested > 0);
+        assert_eq!(re.self_intersections, 0);
+        assert!(re.hausdorff <= re.tolerance, "{re:?}");
         let loaded = terrane::model_file::load_model_dir(&out).unwrap();
         loaded.model().validate().unwrap();
-        assert_eq!(loaded.model().topology().num_faces(), s.triangles);
+        assert_eq!(loaded.model().topology().num_faces(), re.triangles);
         // The compact file (issue 21): at most 100 bytes per boundary
-        // triangle, sites and everything else included.
+        // triangle, sites and everything else included (of the smoothed
+        // boundary: the remeshed one has a few times fewer triangles for
+        // the same sites).
         let bytes = std::fs::metadata(out.join("model.bin")).unwrap().len();
         assert!(
             bytes <= 100 * s.triangles as u64,
@@ -143,7 +154,9 @@ fn the_smoothed_demo_keeps_every_site_and_its_topology() {
     );
     assert_eq!(s.self_intersections, 0);
     assert!(s.after.curvature_deviation < s.before.curvature_deviation);
-    // The saved model is the smoothed one: triangles only, same regions.
+    // The saved model is the smoothed one, remeshed: triangles only, same
+    // regions.
+    assert!(rep.remeshing.is_some(), "{:?}", rep.remesh_failed);
     let loaded = terrane::model_file::load_model_dir(&out).unwrap();
     loaded.model().validate().unwrap();
     let t = &loaded.model().topology();
@@ -155,7 +168,7 @@ fn the_smoothed_demo_keeps_every_site_and_its_topology() {
     std::fs::remove_dir_all(&out).unwrap();
 
     // Judged against the demo's analytic geology, the written model (the
-    // interpolated sites, smoothed) beats the 2001 method's raw model on
+    // interpolated sites, smoothed and remeshed) beats the 2001 method's raw model on
     // the same data: less misclassified volume and contacts nearer the
     // true ones. (A site is in its own cell by construction: locating the
     // sites proves nothing.)
@@ -170,6 +183,7 @@ fn the_smoothed_demo_keeps_every_site_and_its_topology() {
     let raw_opts = Options {
         resolution: SMALL_RESOLUTION,
         smooth: None,
+        remesh: Remeshing::Off,
         ..Options::default()
     };
     let raw = judge(&build_model(&data, &sites, &raw_opts).unwrap());

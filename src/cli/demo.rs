@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use terrane::data::GeoData;
 use terrane::delaunay::Backend;
 use terrane::demo::cadomian;
-use terrane::demo::pipeline::{self, Options, PipelineError};
+use terrane::demo::pipeline::{self, Options, PipelineError, Remeshing};
 use terrane::demo::truth::{self, TruthOptions, TruthRow, TruthTable};
 use terrane::discretize::Config as DiscretizeConfig;
 
@@ -21,6 +21,8 @@ Examples:
   terrane demo -o run1/ --resolution 2000 --backend cgal
   terrane demo --no-smooth                       raw Voronoi boundaries (faster)
   terrane demo --sweeps 200                      smoother boundaries (slower)
+  terrane demo --edge 500                        remeshed to 500 m edges (default: the resolution)
+  terrane demo --no-remesh                       the smoothed triangles as they are
   terrane demo --write-project cadomian/         the demo's data as a project folder
   terrane demo --triangulation --sites 20000     compare the Delaunay back ends
   terrane demo --truth --resolution 2000         score raw and smoothed models against the exact geology")]
@@ -51,6 +53,14 @@ pub struct Args {
     /// default resolution).
     #[arg(long, value_name = "N", default_value_t = pipeline::DEMO_SWEEPS)]
     pub sweeps: usize,
+    /// Keep the smoothed (or raw) triangles: no remeshing before gravity
+    /// and the exports.
+    #[arg(long, conflicts_with = "edge")]
+    pub no_remesh: bool,
+    /// Target edge length of the remeshing, in metres (default: the
+    /// resolution, at most a fortieth of the box diagonal).
+    #[arg(long, value_name = "M")]
+    pub edge: Option<f64>,
     /// Score the raw and the smoothed model against the demo's exact
     /// geology (whole box and leave-one-section-out) and print the table;
     /// writes no file.
@@ -86,9 +96,21 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
             "--sweeps: must be at least 1 (use --no-smooth for the raw boundaries)",
         ));
     }
+    if let Some(l) = args.edge {
+        if !(l.is_finite() && l > 0.0) {
+            return Err(CliError::user(format!(
+                "--edge {l}: must be a positive length in metres"
+            )));
+        }
+    }
     if args.truth {
         return truth(&args, backend, ctx);
     }
+    let remesh = match (args.no_remesh, args.edge) {
+        (true, _) => Remeshing::Off,
+        (false, Some(l)) => Remeshing::Edge(l),
+        (false, None) => Remeshing::FromResolution,
+    };
     // One bar per stage: a spinner for the short ones, a bar of sweeps or
     // faces for smoothing and gravity.
     let mut current: Option<(&'static str, Progress)> = None;
@@ -98,6 +120,7 @@ pub fn run(args: Args, ctx: &Context) -> Result<(), CliError> {
             resolution: args.resolution,
             backend,
             smooth: (!args.no_smooth).then_some(args.sweeps),
+            remesh,
         },
         &mut |step| {
             if current.as_ref().map(|c| c.0) != Some(step.stage) {
@@ -150,6 +173,8 @@ fn truth(args: &Args, backend: Backend, ctx: &Context) -> Result<(), CliError> {
         resolution: res,
         backend,
         smooth: None,
+        // The truth scores the reconstruction and its smoothing.
+        remesh: Remeshing::Off,
     };
     let smoothed = Options {
         smooth: Some(args.sweeps),

@@ -1,7 +1,8 @@
 //! The whole pipeline on the built-in Cadomian-style data set
 //! ([`super::cadomian`]): observations → sites → Voronoi
 //! reconstruction → validated Radial Edge model → point-location check →
-//! smoothed boundaries (unless switched off) → gravity anomaly → files (native
+//! smoothed boundaries (unless switched off) → remeshed boundaries
+//! (unless switched off: [`Remeshing`]) → gravity anomaly → files (native
 //! model, VTU boundary, GOCAD TSurfs, gravity CSV and PNG map, overview
 //! PNG of the geological map and a section).
 //!
@@ -9,7 +10,13 @@
 //! use terrane::delaunay::Backend;
 //! use terrane::demo::pipeline::{run, Options};
 //! let out = std::env::temp_dir().join("terrane-demo");
-//! let opts = Options { resolution: 4000.0, backend: Backend::Pure, smooth: Some(20) };
+//! use terrane::demo::pipeline::Remeshing;
+//! let opts = Options {
+//!     resolution: 4000.0,
+//!     backend: Backend::Pure,
+//!     smooth: Some(20),
+//!     remesh: Remeshing::FromResolution,
+//! };
 //! let report = run(&out, &opts).unwrap();
 //! assert_eq!(report.sites_honoured, 1.0);
 //! println!("{report}");
@@ -47,6 +54,50 @@ pub struct Options {
     /// ([`crate::smooth`]) with at most this many sweeps (default
     /// [`DEMO_SWEEPS`]); `None` keeps the raw Voronoi boundaries.
     pub smooth: Option<usize>,
+    /// Remesh every face before gravity and exports ([`crate::remesh`]):
+    /// a clean boundary for meshers and exports (default
+    /// [`Remeshing::FromResolution`]).
+    pub remesh: Remeshing,
+}
+
+/// Whether and to what edge length the demo remeshes its boundary.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Remeshing {
+    /// Keep the smoothed (or raw) triangles.
+    Off,
+    /// Edges of [`Remeshing::edge`]: the sampling step, at most a
+    /// fortieth of the box diagonal.
+    FromResolution,
+    /// Edges of this length (m).
+    Edge(f64),
+}
+
+impl Remeshing {
+    /// The target edge length for a demo at `resolution` in `bounds`, if
+    /// any. From the resolution: the data resolve nothing finer than
+    /// their sampling step, and no coarser edge keeps thin units: the
+    /// 4000 m demo remeshed to 4000 m edges had 42% of its edges in the
+    /// target's band and lost 48% of a formation's volume; at a fortieth
+    /// of its diagonal (1 175 m) it keeps them.
+    ///
+    /// ```
+    /// use terrane::demo::pipeline::Remeshing;
+    /// use terrane::geom::Aabb;
+    /// use glam::DVec3;
+    /// let b = Aabb { min: DVec3::ZERO, max: DVec3::new(40_000.0, 30_000.0, 0.0) };
+    /// assert_eq!(Remeshing::FromResolution.edge(500.0, &b), Some(500.0));
+    /// assert_eq!(Remeshing::FromResolution.edge(4000.0, &b), Some(1250.0));
+    /// assert_eq!(Remeshing::Off.edge(500.0, &b), None);
+    /// ```
+    pub fn edge(&self, resolution: f64, bounds: &crate::geom::Aabb) -> Option<f64> {
+        match *self {
+            Remeshing::Off => None,
+            Remeshing::FromResolution => {
+                Some(resolution.min((bounds.max - bounds.min).length() / 40.0))
+            }
+            Remeshing::Edge(l) => Some(l),
+        }
+    }
 }
 
 /// The demo's sweep limit. The total displacement of a sweep falls about
@@ -62,6 +113,7 @@ impl Default for Options {
             resolution: cadomian::DEFAULT_RESOLUTION,
             backend: Backend::Pure,
             smooth: Some(DEMO_SWEEPS),
+            remesh: Remeshing::FromResolution,
         }
     }
 }
@@ -132,10 +184,17 @@ pub struct PipelineReport {
     /// untangling is meant to prevent) is not used: the raw boundaries,
     /// which are valid, are written instead and the report says why.
     pub smoothed: bool,
+    /// The target edge length of the remeshing, when one was asked for.
+    pub remesh_edge: Option<f64>,
+    /// The remeshing report, when the written model is remeshed.
+    pub remeshing: Option<crate::remesh::RemeshReport>,
+    /// Why the remeshing asked for was not used (it failed its checks):
+    /// the model is written as it was before it.
+    pub remesh_failed: Option<String>,
 }
 
 /// Where a demo run is, for a progress display: the stage (`"sites"`,
-/// `"model"`, `"locate"`, `"smooth"`, `"gravity"`, `"write"`, as in
+/// `"model"`, `"locate"`, `"smooth"`, `"remesh"`, `"gravity"`, `"write"`, as in
 /// [`PipelineReport::timings`]) and, for stages of known length, the steps
 /// done of `total` (sweeps, gravity stations); `total == 0` for the others.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -158,8 +217,9 @@ pub fn smoothing_usable(rep: &crate::smooth::SmoothReport) -> bool {
 /// The model the demo builds from `data`: discretised with `sites`,
 /// reconstructed on `opts.backend` in the data's box (the demo box when it
 /// has none) and, with `opts.smooth`, smoothed under the same failure rule
-/// as [`run`] ([`smoothing_usable`]). No file is written. This is what
-/// the truth measures ([`crate::demo::truth`]) build each variant with.
+/// as [`run`] ([`smoothing_usable`]); not remeshed ([`Options::remesh`]
+/// is [`run`]'s). No file is written. This is what the truth measures
+/// ([`crate::demo::truth`]) build each variant with.
 ///
 /// ```
 /// use terrane::demo::{cadomian, pipeline};
@@ -264,6 +324,28 @@ pub fn run_with_progress(
         })
     })?;
     let (smoothing, smoothed) = (built.smoothing().cloned(), built.is_smoothed());
+    let (mut remeshing, mut remesh_failed) = (None, None);
+    let remesh_edge = opts.remesh.edge(opts.resolution, &bounds);
+    let built = match remesh_edge {
+        None => built,
+        Some(edge) => {
+            stage("remesh", 0, 0);
+            let done = match built.remesh(&crate::remesh::RemeshConfig::new(edge)) {
+                Ok((m, rep)) => {
+                    remeshing = Some(rep);
+                    m
+                }
+                // Like a smoothing that breaks its guarantees: the model
+                // as it was is valid, and the report says why.
+                Err(e) => {
+                    remesh_failed = Some(e.to_string());
+                    built
+                }
+            };
+            lap("remesh", &mut timings);
+            done
+        }
+    };
     let model = built.into_file().model;
 
     // Point location of the sites on the raw cells (the model written may
@@ -360,6 +442,9 @@ pub fn run_with_progress(
         timings,
         smoothing,
         smoothed,
+        remesh_edge,
+        remeshing,
+        remesh_failed,
     })
 }
 
@@ -438,6 +523,26 @@ impl fmt::Display for PipelineReport {
                     "the smoothed boundaries are not used (self-intersections or sites outside): the files hold the raw ones"
                 )?;
             }
+        }
+        if let (Some(r), Some(edge)) = (&self.remeshing, self.remesh_edge) {
+            writeln!(
+                f,
+                "remeshed to {:.0} m edges: {} -> {} triangles, {:.1}% of edges within [4/5, 4/3] of the target, distance to the input {:.1} m (tolerance {:.1} m), sites inside {}/{}",
+                edge,
+                r.input_triangles,
+                r.triangles,
+                100.0 * r.in_band,
+                r.hausdorff,
+                r.tolerance,
+                r.sites_tested - r.sites_outside,
+                r.sites_tested
+            )?;
+        }
+        if let Some(why) = &self.remesh_failed {
+            writeln!(
+                f,
+                "not remeshed (the files hold the boundary before it): {why}"
+            )?;
         }
         writeln!(
             f,
