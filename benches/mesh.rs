@@ -13,6 +13,12 @@
 //!   to two minutes each, so the whole bench takes about six minutes.
 //! * `mesh_model`: a 4 × 4 × 3 block of four layers with tilted contacts
 //!   at two volume bounds (0.05 and 0.005, radius–edge 2.0).
+//! * issue 17's goal, printed outside criterion: the demo exactly as
+//!   `terrane demo` writes it (smoothed and remeshed) at resolution
+//!   `TERRANE_MESH_DEMO_RES` (m, default 1000), meshed by each back end at
+//!   radius–edge 1.4 once: time, tetrahedra, minimum dihedral, cells left
+//!   above the bound (pure), and the pure / native time ratio. About a
+//!   minute with the demo run.
 //!
 //! Before timing, each back end's mesh is checked for region volumes
 //! (against the PLC's, to 1e-9 relative), so a fast wrong answer cannot
@@ -77,7 +83,16 @@ fn timed_run(label: &str, model: &Model, plc: &Plc, c: &MeshConfig) -> (f64, usi
         .pure
         .as_ref()
         .map(|p| format!(", {} cells above the bounds left", p.bad_cells_left))
-        .unwrap_or_default();
+        .unwrap_or_else(|| {
+            if report.capped {
+                format!(
+                    ", stopped at the Steiner cap: {} above the bound",
+                    report.above_bound
+                )
+            } else {
+                ", uncapped".into()
+            }
+        });
     eprintln!(
         "{label} {:>6} quality {:?}: {:.3} s, {} tets, {} points, {:.0} tets/s, min dihedral {:.2}°, max radius-edge {:.2}{left}",
         c.backend.name(),
@@ -159,5 +174,52 @@ fn bench_block(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_demo, bench_block);
+/// Issue 17's case: the demo as it ships, remeshed, at quality 1.4.
+fn bench_remeshed_demo(_: &mut Criterion) {
+    use terrane::demo::pipeline::{run, Options};
+    let resolution = std::env::var("TERRANE_MESH_DEMO_RES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(1000.0);
+    let dir = std::env::temp_dir().join(format!(
+        "terrane-bench-mesh-demo-{}-{resolution}",
+        std::process::id()
+    ));
+    let rep = run(
+        &dir,
+        &Options {
+            resolution,
+            ..Options::default()
+        },
+    )
+    .unwrap();
+    let file = terrane::model_file::load_model_dir(&dir).unwrap();
+    let model = file.model();
+    let _ = std::fs::remove_dir_all(&dir);
+    let plc = Plc::from_model(model).unwrap();
+    let label = format!("remeshed demo {resolution} m");
+    eprintln!(
+        "{label}: remeshed to {:?} m edges ({}), {} PLC points, {} facets",
+        rep.remesh_edge,
+        rep.remeshing
+            .as_ref()
+            .map(|r| format!("{} triangles", r.triangles))
+            .or(rep.remesh_failed.clone())
+            .unwrap_or_default(),
+        plc.points.len(),
+        plc.facets.len()
+    );
+    let seconds: Vec<f64> = backends()
+        .into_iter()
+        .map(|b| timed_run(&label, model, &plc, &cfg(b, Some(1.4), None)).0)
+        .collect();
+    if seconds.len() == 2 {
+        eprintln!(
+            "{label} quality 1.4: pure / native time ratio {:.1} (single run)",
+            seconds[1] / seconds[0]
+        );
+    }
+}
+
+criterion_group!(benches, bench_demo, bench_block, bench_remeshed_demo);
 criterion_main!(benches);
