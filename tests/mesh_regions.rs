@@ -754,6 +754,13 @@ fn demo_model_pure_quality_refinement_terminates() {
     check_mesh(&plc, &mesh);
     let p = rep.pure.clone().unwrap();
     eprintln!("{rep}\n{p:?}\n{:.1} s", t.elapsed().as_secs_f64());
+    // Flat cells on facets were flipped away where a 3–2 flip exists;
+    // the report counts those left, as the output has them.
+    assert_eq!(
+        terrane::mesh::conform::flat::count_facet_slivers(&mesh),
+        rep.facet_slivers
+    );
+    assert_eq!(p.facet_slivers_left, rep.facet_slivers);
     assert!(p.refinement_rounds > 0 && p.volume_points > 0, "{p:?}");
     assert!(p.small_feature_rules, "{p:?}");
     let above = mesh

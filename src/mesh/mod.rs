@@ -509,7 +509,12 @@ pub fn mesh_plc(plc: &Plc, cfg: &MeshConfig) -> Result<(TetMesh, Option<PureRepo
         ));
     }
     match cfg.backend {
-        MeshBackend::Native => tetgen::mesh_native(plc, cfg).map(|m| (m, None)),
+        MeshBackend::Native => {
+            // TetGen leaves them too (on the demo's PLCs): the same flip.
+            let mut m = tetgen::mesh_native(plc, cfg)?;
+            conform::flat::remove_facet_slivers(&mut m, &|_, _| None);
+            Ok((m, None))
+        }
         MeshBackend::Pure => {
             if cfg.preserve_boundary {
                 return Err(MeshError::Config(
@@ -571,6 +576,7 @@ pub fn mesh_plc_reported(
             && cfg.quality.is_some()
             && steiner_points >= tetgen::steiner_cap(plc, cfg),
         above_bound,
+        facet_slivers: conform::flat::count_facet_slivers(&mesh),
         pure,
     };
     Ok((mesh, report))

@@ -266,6 +266,11 @@ pub struct QualityReport {
     /// Tetrahedra above the radius–edge bound, when one was set.
     #[serde(default)]
     pub above_bound: usize,
+    /// Flat cells left with two faces on one facet
+    /// ([`super::conform::flat`]: both back ends' meshes are repaired by
+    /// a 3–2 flip where one exists).
+    #[serde(default)]
+    pub facet_slivers: usize,
 }
 
 impl fmt::Display for QualityReport {
@@ -280,6 +285,13 @@ impl fmt::Display for QualityReport {
                 f,
                 "refinement stopped at the Steiner cap (--max-steiner): {} tets still above the radius-edge bound",
                 self.above_bound
+            )?;
+        }
+        if self.facet_slivers > 0 {
+            writeln!(
+                f,
+                "{} flat cells left with two faces on one facet (no 3-2 flip removes them)",
+                self.facet_slivers
             )?;
         }
         if let Some(p) = self.pure.as_ref().filter(|p| p.lattice_points > 0) {
@@ -320,6 +332,13 @@ impl fmt::Display for QualityReport {
                     p.sliver_splits,
                     p.slivers_left,
                     if p.sliver_capped { " (stopped at the cap)" } else { "" }
+                )?;
+            }
+            if p.facet_slivers_removed + p.facet_slivers_left > 0 {
+                writeln!(
+                    f,
+                    "flat cells on facets (co-circular facet points): {} flipped away, {} left",
+                    p.facet_slivers_removed, p.facet_slivers_left
                 )?;
             }
         }

@@ -130,6 +130,8 @@
 //! rounding (points on axis-parallel facets, and midpoints of dyadic
 //! coordinates, are exact).
 
+pub mod flat;
+
 use super::plc::Plc;
 use super::quality::min_dihedral;
 use super::{BoundaryFace, MeshError, TetMesh};
@@ -263,6 +265,13 @@ pub struct PureReport {
     /// their picking region improved them, or a cap was reached).
     #[serde(default)]
     pub slivers_left: usize,
+    /// Flat cells with two faces on one facet removed by a 3–2 flip at
+    /// the end ([`flat`]).
+    #[serde(default)]
+    pub facet_slivers_removed: usize,
+    /// Such cells left (their neighbours were no pyramid over them).
+    #[serde(default)]
+    pub facet_slivers_left: usize,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -536,7 +545,28 @@ pub fn mesh_pure_with(
             break;
         }
     }
-    Ok((st.output(&snap, &region), st.report))
+    let mut mesh = st.output(&snap, &region);
+    // The cells' badness as `bad_cells` judges it, so the report's count
+    // of cells left above the bounds stays the output's.
+    let floor = st.feature_floor(cfg);
+    let bad = |p: [DVec3; 4], r: u32| -> Option<bool> {
+        let too_big = st
+            .max_volume(RegionId(r), cfg)
+            .is_some_and(|m| crate::geom::tet_volume(p[0], p[1], p[2], p[3]) > m);
+        let too_bad = cfg
+            .radius_edge
+            .is_some_and(|q| crate::mesh::quality::radius_edge(p) > q);
+        (too_big || too_bad).then(|| !too_big && refine::shortest_edge(p) < floor)
+    };
+    let flat = flat::remove_facet_slivers(&mut mesh, &bad);
+    if refining {
+        let change = |n: usize, d: isize| n.saturating_add_signed(d);
+        st.report.bad_cells_left = change(st.report.bad_cells_left, flat.bad_change[0]);
+        st.report.rejected_cells = change(st.report.rejected_cells, flat.bad_change[1]);
+    }
+    st.report.facet_slivers_removed = flat.removed;
+    st.report.facet_slivers_left = flat.left;
+    Ok((mesh, st.report))
 }
 
 impl<'a> State<'a> {
