@@ -23,6 +23,7 @@
 //! (exact `orient3d`), else the sliver is left and counted.
 
 use super::TetMesh;
+use crate::delaunay::mesh::FACET_VERTICES;
 use crate::geom::orient3d;
 use crate::geom::predicates::Sign;
 use glam::DVec3;
@@ -47,12 +48,7 @@ fn key(mut f: [u32; 3]) -> [u32; 3] {
 
 /// The four faces of cell `t`.
 fn faces(t: [u32; 4]) -> [[u32; 3]; 4] {
-    [
-        [t[1], t[2], t[3]],
-        [t[0], t[3], t[2]],
-        [t[0], t[1], t[3]],
-        [t[0], t[2], t[1]],
-    ]
+    FACET_VERTICES.map(|f| f.map(|k| t[k]))
 }
 
 /// Cell `f + a`, ordered to be positively oriented, if it is.

@@ -68,7 +68,7 @@ impl Work {
 
     /// The longest edge and the apex of triangle `t` if its apex angle is
     /// over [`OBTUSE`]: to a tetrahedral mesher the apex is a vertex that
-    /// near a segment, which it resolves with tetrahedra that small.
+    /// close to a segment, which it resolves with tetrahedra that small.
     fn obtuse(&self, t: u32) -> Option<(u32, u32, u32)> {
         let tri = self.tris[t as usize];
         let p = tri.map(|v| self.pos[v as usize]);
