@@ -58,6 +58,14 @@ pub enum ValueError {
     /// A formation or object with an empty name.
     #[error("name is empty")]
     EmptyName,
+    /// A series that is not one run of the stratigraphic column.
+    #[error("series `{series}` comes back at formation `{formation}` after another series; a series is a run of consecutive formations in the stratigraphic order (check `age` and `series`)")]
+    SplitSeries {
+        /// The series.
+        series: String,
+        /// Its first formation after the other series.
+        formation: String,
+    },
     /// A formation declared twice.
     #[error("formation `{0}` is declared twice")]
     DuplicateFormation(String),

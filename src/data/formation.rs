@@ -135,6 +135,14 @@ pub struct Formation {
     pub age: i64,
     /// What the row stands for.
     pub kind: FormationKind,
+    /// The conformable series (GemPy's "series", LoopStructural's
+    /// "group") the formation belongs to: consecutive formations of the
+    /// stratigraphic order with the same series share one interpolated
+    /// field, and the base of each series is an erosional unconformity
+    /// on the older ones ([`FormationTable::series`]). `None` for every
+    /// formation: one series.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub series: Option<String>,
 }
 
 impl Formation {
@@ -147,7 +155,15 @@ impl Formation {
             density_sd: None,
             age: 0,
             kind: FormationKind::Formation,
+            series: None,
         }
+    }
+
+    /// Puts the formation in the conformable series `name` (see
+    /// [`Formation::series`]).
+    pub fn with_series(mut self, name: impl Into<String>) -> Formation {
+        self.series = Some(name.into());
+        self
     }
 
     /// Sets the density (kg/m³).
@@ -179,6 +195,16 @@ impl Formation {
         self.color = color;
         self
     }
+}
+
+/// A conformable series of the stratigraphic column
+/// ([`FormationTable::series`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Series {
+    /// Its name ([`Formation::series`]).
+    pub name: Option<String>,
+    /// Its formations, youngest first.
+    pub formations: Vec<FormationId>,
 }
 
 /// The formation table: formations addressed by [`FormationId`].
@@ -304,6 +330,51 @@ impl FormationTable {
         } else {
             names.join(", ")
         }
+    }
+
+    /// The conformable series of the stratigraphic column, youngest
+    /// first: runs of consecutive rock formations of the
+    /// [stratigraphic order](FormationTable::stratigraphic_order) with the
+    /// same [`Formation::series`] (`None` is a name like any other, so a
+    /// table without series is one series). A series name (or the unnamed
+    /// series) that comes back after another series is refused: a series
+    /// is a run of the column.
+    ///
+    /// ```
+    /// use terrane::data::{Formation, FormationTable};
+    /// let mut t = FormationTable::new();
+    /// for (name, series) in [("Cover", "Upper"), ("Marl", "Upper"), ("Sand", "Lower"), ("Shale", "Lower")] {
+    ///     t.insert(Formation::new(name).with_series(series)).unwrap();
+    /// }
+    /// let s = t.series().unwrap();
+    /// assert_eq!(s.len(), 2);
+    /// assert_eq!(s[1].name.as_deref(), Some("Lower"));
+    /// assert_eq!(s[1].formations, vec![t.id("Sand").unwrap(), t.id("Shale").unwrap()]);
+    /// // A series that comes back below another is refused.
+    /// t.insert(Formation::new("Granite").with_series("Upper")).unwrap();
+    /// assert!(t.series().is_err());
+    /// ```
+    pub fn series(&self) -> Result<Vec<Series>, ValueError> {
+        let mut out: Vec<Series> = Vec::new();
+        for id in self.stratigraphic_order() {
+            let name = &self.formations[id.index()].series;
+            match out.last_mut() {
+                Some(last) if last.name == *name => last.formations.push(id),
+                _ => {
+                    if out.iter().any(|s| s.name == *name) {
+                        return Err(ValueError::SplitSeries {
+                            series: name.clone().unwrap_or_else(|| "(unnamed)".into()),
+                            formation: self.formations[id.index()].name.clone(),
+                        });
+                    }
+                    out.push(Series {
+                        name: name.clone(),
+                        formations: vec![id],
+                    });
+                }
+            }
+        }
+        Ok(out)
     }
 
     /// The rock formations (kind `formation`) in stratigraphic order,

@@ -23,7 +23,7 @@ pub mod trajectory;
 
 pub use error::ValueError;
 pub use extent::{LengthUnit, ModelExtent};
-pub use formation::{Formation, FormationId, FormationKind, FormationTable, Rgb};
+pub use formation::{Formation, FormationId, FormationKind, FormationTable, Rgb, Series};
 pub use observation::{
     Contact, DrillHole, InterpretedSurface, Interval, Orientation, OrientationTarget, PointKind,
     PointObservation, Provenance, SourceId, Support, SurfaceKind, SurveyStation, Tangent, Trace,

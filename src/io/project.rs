@@ -93,6 +93,7 @@ struct FormationTableEntry {
     density: Option<Spanned<f64>>,
     density_sd: Option<Spanned<f64>>,
     age: Option<i64>,
+    series: Option<Spanned<String>>,
     #[serde(default)]
     kind: FormationKind,
 }
@@ -377,6 +378,19 @@ pub fn read_project_str(file: &str, text: &str, base: &Path) -> Result<Project, 
         if let Some(d) = &e.density_sd {
             fm.density_sd = Some(*d.get_ref());
         }
+        if let Some(sr) = &e.series {
+            let name = sr.get_ref().trim();
+            if name.is_empty() {
+                return Err(cx
+                    .invalid(
+                        cx.at(sr),
+                        "series",
+                        "the series name is empty; name the series or remove the key",
+                    )
+                    .into());
+            }
+            fm.series = Some(name.to_string());
+        }
         formations.insert(fm).map_err(|err| {
             let (l, field) = match &err {
                 ValueError::BadDensity(v)
@@ -397,6 +411,21 @@ pub fn read_project_str(file: &str, text: &str, base: &Path) -> Result<Project, 
         })?;
     }
 
+    if let Err(err) = formations.series() {
+        // Name the formation where the series comes back.
+        let at = match &err {
+            ValueError::SplitSeries { formation, .. } => pf
+                .formations
+                .iter()
+                .find(|f| f.get_ref().name.get_ref().trim() == formation)
+                .map(|f| {
+                    let e = f.get_ref();
+                    e.series.as_ref().map_or_else(|| cx.at(f), |s| cx.at(s))
+                }),
+            _ => None,
+        };
+        return Err(cx.value(at.unwrap_or(0), "series", err).into());
+    }
     let mut data = GeoData {
         formations: formations.clone(),
         ..GeoData::default()

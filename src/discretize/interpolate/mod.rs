@@ -42,16 +42,18 @@
 pub mod fault;
 pub mod field;
 pub mod sample;
+mod series;
 
 use glam::DVec3;
 use rstar::primitives::GeomWithData;
 use rstar::RTree;
 
 use super::{Ctx, Rule, Side, Site};
-use crate::data::{FormationId, FormationKind, OrientationTarget, Provenance, SurfaceKind};
+use crate::data::{FormationId, FormationKind, Provenance, SurfaceKind};
 use crate::geom::{Aabb, LocalFrame};
 use field::{GradientConstraint, Grid, GridSpec, ScalarField, ValueConstraint, Weights};
 use sample::{Terrain, Triangles};
+use series::{Column, Fields, SeriesField};
 
 /// Parameters of the interpolation rule (`[discretize]` keys in brackets).
 #[derive(Clone, Debug, PartialEq)]
@@ -115,6 +117,8 @@ pub struct Report {
     pub air_caps: usize,
     /// Why the rule made nothing, when it did not run.
     pub note: Option<String>,
+    /// Series that were not interpolated (when others were), and why.
+    pub series_notes: Vec<String>,
     /// Faults interpolated from their points and orientations.
     pub faults: Vec<fault::FaultReport>,
     /// Faults named by points that could not be interpolated, and why.
@@ -126,8 +130,13 @@ pub struct Report {
 pub struct HorizonReport {
     /// Younger formation (plus side).
     pub younger: FormationId,
-    /// Older formation (minus side).
+    /// Older formation (minus side); for an unconformity, the youngest
+    /// formation of the next older series (the pairs take the older
+    /// formation found below it).
     pub older: FormationId,
+    /// Whether the horizon is the base of its series: an erosional
+    /// unconformity on the older series.
+    pub unconformity: bool,
     /// Level of the field.
     pub level: f64,
     /// Value constraints on it.
@@ -150,10 +159,37 @@ pub struct Dropped {
     pub near_data: usize,
     /// A site would contradict the formation of nearby data.
     pub disagree: usize,
+    /// A site would lie outside the horizon's series: eroded by a younger
+    /// series' base, or below its own series' base (or, for a base, no
+    /// older formation is known there).
+    pub eroded: usize,
 }
 
 /// The observed contact pairs of the series: indices into the sites.
 type Pair = [usize; 2];
+
+/// The constraints of one series' field.
+#[derive(Default)]
+struct SeriesData {
+    values: Vec<ValueConstraint>,
+    gradients: Vec<GradientConstraint>,
+    /// The horizon `k` of each of the field's levels, in order of first
+    /// datum.
+    horizons: Vec<usize>,
+}
+
+impl SeriesData {
+    /// The level index of horizon `k`, added on first use.
+    fn horizon(&mut self, k: usize) -> usize {
+        match self.horizons.iter().position(|&h| h == k) {
+            Some(h) => h,
+            None => {
+                self.horizons.push(k);
+                self.horizons.len() - 1
+            }
+        }
+    }
+}
 
 /// Generates interpolated pairs from the observed `sites` and their
 /// `pairs` (indices of the two sites across a contact).
@@ -165,8 +201,14 @@ pub(crate) fn generate(
 ) -> (Vec<Site>, Report) {
     let mut report = Report::default();
     let cfg = &ctx.cfg.interpolation;
-    let order = ctx.formations.stratigraphic_order();
-    let rank = |f: FormationId| order.iter().position(|&o| o == f);
+    let column = match Column::new(ctx.formations) {
+        Ok(c) => c,
+        Err(e) => {
+            report.note = Some(format!("not interpolated: {e}"));
+            return (Vec::new(), report);
+        }
+    };
+    let order = column.order.clone();
     let frame = LocalFrame {
         origin: bbox.bounds.center().round(),
     };
@@ -185,34 +227,29 @@ pub(crate) fn generate(
         )
     });
 
-    // Horizon k lies between order[k] (younger) and order[k + 1].
-    let mut values = Vec::new();
-    let mut gradients = Vec::new();
-    let mut horizon_of = vec![None; order.len().saturating_sub(1)];
-    let mut horizons: Vec<usize> = Vec::new();
+    // Horizon k lies between order[k] (younger) and order[k + 1], or is
+    // the base of its series ([`series`]); each series collects its own.
+    let mut data: Vec<SeriesData> = (0..column.len()).map(|_| SeriesData::default()).collect();
     for &[a, c] in pairs {
         let (sa, sc) = (&sites[a], &sites[c]);
-        let (Some(ra), Some(rc)) = (rank(sa.formation), rank(sc.formation)) else {
+        let (Some(ra), Some(rc)) = (column.rank(sa.formation), column.rank(sc.formation)) else {
             continue;
         };
-        if ra.abs_diff(rc) != 1 {
+        let Some((s, k)) = column.horizon(ra, rc) else {
             continue;
-        }
-        let k = ra.min(rc);
-        let h = *horizon_of[k].get_or_insert_with(|| {
-            horizons.push(k);
-            horizons.len() - 1
-        });
+        };
+        let d = &mut data[s];
+        let h = d.horizon(k);
         let (young, old) = if ra < rc { (sa, sc) } else { (sc, sa) };
         let (py, po) = (frame.to_local(young.position), frame.to_local(old.position));
         let delta = 0.5 * (py - po).length();
-        values.push(ValueConstraint {
+        d.values.push(ValueConstraint {
             position: 0.5 * (py + po),
             horizon: h,
             weight: (delta0 / delta.max(1e-300)).clamp(0.1, 1.0),
         });
         if matches!(sa.rule, Rule::Oriented | Rule::Surface | Rule::PointCloud) && delta > 0.0 {
-            gradients.push(GradientConstraint {
+            d.gradients.push(GradientConstraint {
                 position: 0.5 * (py + po),
                 younging: (py - po) / (2.0 * delta),
                 weight: 1.0,
@@ -220,20 +257,19 @@ pub(crate) fn generate(
         }
     }
     for o in &ctx.data.orientations {
-        let ok = match &o.target {
-            OrientationTarget::Formation(f) => rank(*f).is_some(),
-            OrientationTarget::Series(_) => true,
-            OrientationTarget::Fault(_) => false,
-        };
-        if ok && o.position.is_finite() {
-            gradients.push(GradientConstraint {
-                position: frame.to_local(o.position),
-                younging: o.attitude.younging(),
-                weight: 1.0,
-            });
+        if let Some(s) = column.orientation_series(&o.target) {
+            if o.position.is_finite() {
+                data[s].gradients.push(GradientConstraint {
+                    position: frame.to_local(o.position),
+                    younging: o.attitude.younging(),
+                    weight: 1.0,
+                });
+            }
         }
     }
-    report.constraints = (values.len(), gradients.len());
+    report.constraints = data.iter().fold((0, 0), |(v, g), d| {
+        (v + d.values.len(), g + d.gradients.len())
+    });
     let terrain = terrain(ctx, &frame);
     let mut out = air_caps(ctx, sites, pairs, terrain.is_some());
     report.air_caps = out.len();
@@ -287,27 +323,64 @@ pub(crate) fn generate(
     out.extend(fault_sites);
     report.faults = fault_reports;
 
-    if values.len() < 3 || gradients.is_empty() {
-        report.note = Some(format!(
-            "not interpolated: the series has {} contact pair(s) and {} orientation(s); the field needs at least 3 contacts and 1 orientation (dips on traces, orientation files)",
-            values.len(),
-            gradients.len()
-        ));
-        return (out, report);
-    }
-
-    report.grid = Some((grid.n, grid.h));
     let cut =
         |p: DVec3, q: DVec3| faults.crosses(p, q) || point_faults.iter().any(|f| f.crosses(p, q));
-    let f = match field::solve(grid, horizons.len(), &values, &gradients, weights, &cut) {
-        Ok(f) => f,
-        Err(e) => {
-            report.note = Some(format!("not interpolated: {e}"));
-            return (out, report);
+    let mut fields: Vec<Option<SeriesField>> = Vec::with_capacity(data.len());
+    let mut notes = Vec::new();
+    for (s, d) in data.iter().enumerate() {
+        let who = if column.len() == 1 {
+            "the series".to_string()
+        } else {
+            format!("series `{}`", column.name(s))
+        };
+        if d.values.len() < 3 || d.gradients.is_empty() {
+            notes.push(format!(
+                "not interpolated: {who} has {} contact pair(s) and {} orientation(s); the field needs at least 3 contacts and 1 orientation (dips on traces, orientation files)",
+                d.values.len(),
+                d.gradients.len()
+            ));
+            fields.push(None);
+            continue;
         }
+        match field::solve(
+            grid.clone(),
+            d.horizons.len(),
+            &d.values,
+            &d.gradients,
+            weights,
+            &cut,
+        ) {
+            Ok(f) => {
+                report
+                    .horizons
+                    .extend(horizon_reports(&f, &d.values, &d.horizons, &column));
+                fields.push(Some(SeriesField {
+                    field: f,
+                    horizons: d.horizons.clone(),
+                }));
+            }
+            Err(e) => {
+                let e = e.to_string();
+                notes.push(if column.len() == 1 {
+                    format!("not interpolated: {e}")
+                } else {
+                    format!("not interpolated: {who}: {e}")
+                });
+                fields.push(None);
+            }
+        }
+    }
+    let fields = Fields {
+        column: &column,
+        fields,
     };
-    report.horizons = horizon_reports(&f, &values, &horizons, &order);
-    report.reoriented = reorient(sites, pairs, &f, &frame, &rank);
+    if fields.fields.iter().all(Option::is_none) {
+        report.note = Some(notes.join("; "));
+        return (out, report);
+    }
+    report.series_notes = notes;
+    report.grid = Some((grid.n, grid.h));
+    report.reoriented = reorient(sites, pairs, &fields, &frame);
 
     let observed = ObservedSites::new(sites.iter(), &frame, ctx);
     // Only contacts exclude: the map's ground sites and a drill hole's
@@ -324,57 +397,81 @@ pub(crate) fn generate(
         .flatten()
         .map(|&i| &sites[i]);
     let contacts = ObservedSites::new(contact_sites, &frame, ctx);
-    for hp in sample::horizon_points(&f, &b, step) {
-        let k = horizons[hp.horizon];
-        let (young, old) = (order[k], order[k + 1]);
-        let p = hp.position;
-        let d_obs = contacts.nearest_distance(p);
-        if d_obs < cfg.exclusion * step {
-            report.dropped.near_data += 1;
-            continue;
-        }
-        let delta = grow(d_obs);
-        let (plus, minus) = (p + hp.younging * delta, p - hp.younging * delta);
-        if !inside(plus, delta) || !inside(minus, delta) {
-            report.dropped.outside += 1;
-            continue;
-        }
-        let near_fault =
-            |r: f64| faults.within(p, r) || point_faults.iter().any(|f| f.within(p, r));
-        if near_fault(0.5 * step) {
-            report.dropped.fault += 1;
-            continue;
-        }
-        // Against contacts within the agreement radius (the field must not
-        // cross an observed contact nearby), against any other datum (a
-        // map's ground, a drill hole's interval) only at the pair itself.
-        let agrees = |q: DVec3, f: FormationId| {
-            contacts.agrees(q, f, cfg.agreement * step) && observed.agrees(q, f, 2.0 * delta)
-        };
-        if !agrees(plus, young) || !agrees(minus, old) {
-            report.dropped.disagree += 1;
-            continue;
-        }
-        report.horizons[hp.horizon].pairs += 1;
-        let name = format!(
-            "{} / {}",
-            ctx.formations.get(young).map_or("?", |f| f.name.as_str()),
-            ctx.formations.get(old).map_or("?", |f| f.name.as_str())
-        );
-        let provenance = Provenance {
-            file: "interpolated".into(),
-            line: None,
-            object: Some(name),
-            source: None,
-        };
-        for (q, formation, side) in [(plus, young, Side::Plus), (minus, old, Side::Minus)] {
-            out.push(Site {
-                position: frame.to_world(q),
-                formation,
-                rule: Rule::Interpolated,
-                observation: provenance.clone(),
-                side: Some(side),
-            });
+    // Each series' horizons, in series order; `first` is the index of the
+    // series' first horizon in the report.
+    let mut first = 0;
+    for (s, sf) in fields.fields.iter().enumerate() {
+        let Some(sf) = sf else { continue };
+        let this = first;
+        first += sf.horizons.len();
+        for hp in sample::horizon_points(&sf.field, &b, step) {
+            let k = sf.horizons[hp.horizon];
+            let base = column.is_base(k);
+            let p = hp.position;
+            let d_obs = contacts.nearest_distance(p);
+            if d_obs < cfg.exclusion * step {
+                report.dropped.near_data += 1;
+                continue;
+            }
+            let delta = grow(d_obs);
+            let (plus, minus) = (p + hp.younging * delta, p - hp.younging * delta);
+            if !inside(plus, delta) || !inside(minus, delta) {
+                report.dropped.outside += 1;
+                continue;
+            }
+            let near_fault =
+                |r: f64| faults.within(p, r) || point_faults.iter().any(|f| f.within(p, r));
+            if near_fault(0.5 * step) {
+                report.dropped.fault += 1;
+                continue;
+            }
+            // Both sites clearly in the series (a base's lower site below
+            // it, in the older series' formation there), at least δ from
+            // every other surface that decides: nothing is made where a
+            // younger series eroded the horizon.
+            let young = order[k];
+            let old = if base {
+                fields
+                    .formation_below(minus, s, delta)
+                    .filter(|_| fields.within(minus, s, delta, true))
+            } else {
+                Some(order[k + 1]).filter(|_| fields.within(minus, s, delta, false))
+            };
+            let Some(old) = old.filter(|_| fields.within(plus, s, delta, base)) else {
+                report.dropped.eroded += 1;
+                continue;
+            };
+            // Against contacts within the agreement radius (the field must not
+            // cross an observed contact nearby), against any other datum (a
+            // map's ground, a drill hole's interval) only at the pair itself.
+            let agrees = |q: DVec3, f: FormationId| {
+                contacts.agrees(q, f, cfg.agreement * step) && observed.agrees(q, f, 2.0 * delta)
+            };
+            if !agrees(plus, young) || !agrees(minus, old) {
+                report.dropped.disagree += 1;
+                continue;
+            }
+            report.horizons[this + hp.horizon].pairs += 1;
+            let name = format!(
+                "{} / {}",
+                ctx.formations.get(young).map_or("?", |f| f.name.as_str()),
+                ctx.formations.get(old).map_or("?", |f| f.name.as_str())
+            );
+            let provenance = Provenance {
+                file: "interpolated".into(),
+                line: None,
+                object: Some(name),
+                source: None,
+            };
+            for (q, formation, side) in [(plus, young, Side::Plus), (minus, old, Side::Minus)] {
+                out.push(Site {
+                    position: frame.to_world(q),
+                    formation,
+                    rule: Rule::Interpolated,
+                    observation: provenance.clone(),
+                    side: Some(side),
+                });
+            }
         }
     }
     (out, report)
@@ -425,24 +522,26 @@ fn air_caps(ctx: &Ctx, sites: &[Site], pairs: &[Pair], topography: bool) -> Vec<
 /// makes a vertical contact below a map trace) to the field's gradient at
 /// its midpoint: rule (d) with the interpolated dip. The midpoint and δ
 /// stay, so the contact stays where it was observed.
-fn reorient(
-    sites: &mut [Site],
-    pairs: &[Pair],
-    f: &ScalarField,
-    frame: &LocalFrame,
-    rank: &dyn Fn(FormationId) -> Option<usize>,
-) -> usize {
+fn reorient(sites: &mut [Site], pairs: &[Pair], fields: &Fields, frame: &LocalFrame) -> usize {
+    let column = fields.column;
     let mut n = 0;
     for &[a, c] in pairs {
         if sites[a].rule != Rule::Trace || sites[c].rule != Rule::Trace {
             continue;
         }
-        let (Some(ra), Some(rc)) = (rank(sites[a].formation), rank(sites[c].formation)) else {
+        let (Some(ra), Some(rc)) = (
+            column.rank(sites[a].formation),
+            column.rank(sites[c].formation),
+        ) else {
             continue;
         };
-        if ra.abs_diff(rc) != 1 {
+        let Some(f) = column
+            .horizon(ra, rc)
+            .and_then(|(s, _)| fields.fields[s].as_ref())
+        else {
             continue;
-        }
+        };
+        let f = &f.field;
         let (young, old) = if ra < rc { (a, c) } else { (c, a) };
         let (py, po) = (
             frame.to_local(sites[young].position),
@@ -469,7 +568,7 @@ fn horizon_reports(
     f: &ScalarField,
     values: &[ValueConstraint],
     horizons: &[usize],
-    order: &[FormationId],
+    column: &Column,
 ) -> Vec<HorizonReport> {
     horizons
         .iter()
@@ -482,8 +581,9 @@ fn horizon_reports(
                 .collect();
             let rms = (res.iter().map(|r| r * r).sum::<f64>() / res.len().max(1) as f64).sqrt();
             HorizonReport {
-                younger: order[k],
-                older: order[k + 1],
+                younger: column.order[k],
+                older: column.order[k + 1],
+                unconformity: column.is_base(k),
                 level: f.levels[h],
                 data: res.len(),
                 rms,
@@ -592,11 +692,16 @@ impl Report {
         }
         let name = |f: FormationId| formations.get(f).map_or("?", |x| x.name.as_str());
         for h in &self.horizons {
+            let older = if h.unconformity {
+                format!("older series (unconformity on {} and below)", name(h.older))
+            } else {
+                name(h.older).to_string()
+            };
             let _ = write!(
                 s,
                 "\n  {} / {}: level {:.1}, {} data, misfit rms {:.1}, {} pairs generated",
                 name(h.younger),
-                name(h.older),
+                older,
                 h.level,
                 h.data,
                 h.rms,
@@ -614,6 +719,12 @@ impl Report {
             "\n  samples left out: {} outside the box or above the topography, {} near a fault, {} near data, {} against nearby data",
             d.outside, d.fault, d.near_data, d.disagree
         );
+        if d.eroded > 0 {
+            let _ = write!(s, ", {} outside their series (eroded)", d.eroded);
+        }
+        for n in &self.series_notes {
+            let _ = write!(s, "\n  {n}");
+        }
         self.write_faults(&mut s);
         s
     }
