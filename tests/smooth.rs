@@ -404,3 +404,37 @@ fn colour_classes_are_independent_and_cover_every_mover() {
         }
     }
 }
+
+#[test]
+fn keep_positive_smoothing_of_the_raw_1000_m_demo_keeps_its_guarantees() {
+    // The 2001 method's demo model (observed sites only), smoothed as the
+    // demo smooths. The split halves' positive placement left 5 contacts
+    // at the sweeps' start, and the guarded untangling pulled back to
+    // them: the smoothing was refused and `demo --truth`'s "raw +
+    // smoothed" row was the raw model. Unguarded untangling steps now
+    // clear what the guarded ones leave.
+    use terrane::demo::cadomian;
+    use terrane::{BuildOptions, Project, SmoothingPolicy};
+    let res = 1_000.0;
+    let mut sites = cadomian::config(res);
+    sites.interpolation.enabled = false;
+    let cfg = SmoothConfig {
+        max_sweeps: 30,
+        keep_positive: true,
+        ..SmoothConfig::default()
+    };
+    let built = Project::from_data("raw demo", cadomian::data(res), sites)
+        .with_bounds(cadomian::extent().bounds)
+        .build(&BuildOptions {
+            smoothing: Some(cfg),
+            policy: SmoothingPolicy::Refuse,
+            ..BuildOptions::default()
+        })
+        .unwrap();
+    let report = built.smoothing().expect("smoothed");
+    assert!(built.is_smoothed());
+    assert!(report.guarantees_hold(), "{report:?}");
+    assert_eq!(report.self_intersections, 0);
+    assert!(report.sites_tested > 5_000, "{}", report.sites_tested);
+    built.topology().validate().unwrap();
+}

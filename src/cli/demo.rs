@@ -195,14 +195,22 @@ fn truth(args: &Args, backend: Backend, ctx: &Context) -> Result<(), CliError> {
     for (name, cfg, o) in &variants {
         let build = |d: &GeoData| pipeline::build_model(d, cfg, o);
         let p = Progress::spinner(ctx, name);
-        let model = build(&data).map_err(CliError::internal)?;
+        let built = pipeline::build(&data, cfg, o).map_err(CliError::internal)?;
+        // The demo's policy keeps the raw model when smoothing breaks its
+        // guarantees: the row says so rather than passing it off.
+        let name = if o.smooth.is_some() && !built.is_smoothed() {
+            format!("{name} (refused: raw kept)")
+        } else {
+            name.to_string()
+        };
+        let model = built.topology().clone();
         let score =
             truth::score(&model, &data.formations, &geology, &opts).map_err(CliError::internal)?;
         let held_out =
             truth::leave_one_section_out(res, &opts, &build).map_err(CliError::internal)?;
         p.finish("done");
         table.rows.push(TruthRow {
-            name: name.to_string(),
+            name,
             score,
             held_out: Some(held_out),
         });

@@ -233,7 +233,18 @@ pub fn build_model(
     sites: &crate::discretize::Config,
     opts: &Options,
 ) -> Result<crate::topology::Model, PipelineError> {
-    Ok(project(data, sites).build(&opts.build())?.into_file().model)
+    Ok(build(data, sites, opts)?.into_file().model)
+}
+
+/// [`build_model`] as the saved model, which says whether the smoothing
+/// asked for was used ([`crate::workflow::Model::is_smoothed`]: the demo's
+/// policy keeps the raw model when smoothing breaks its guarantees).
+pub fn build(
+    data: &crate::data::GeoData,
+    sites: &crate::discretize::Config,
+    opts: &Options,
+) -> Result<crate::workflow::Model, PipelineError> {
+    Ok(project(data, sites).build(&opts.build())?)
 }
 
 /// The demo's data as a [`Project`] in its box (the data's, else the

@@ -138,7 +138,9 @@ pub struct SmoothConfig {
     /// around them is positive where a tried placement allows it
     /// ([`mesh::BoundaryMesh::separate_split_pairs`]), every move is also
     /// guarded against folds and the final untangling's steps like the
-    /// sweeps' moves ([`guard`]), and no vertex goes more than half way
+    /// sweeps' moves ([`guard`]; contacts the guarded untangling leaves
+    /// are then cleared by unguarded steps, a fold being better than a
+    /// self-intersection), and no vertex goes more than half way
     /// to a box side ([`constraint::apply`]; a topography vertex near the
     /// box left it by 8.8 m without this). On the 1000 m demo this takes the folds under
     /// [`hinge::FOLD_ANGLE`] from 2 028 to 37 (one under 1°), and the demo
@@ -398,7 +400,15 @@ pub fn smooth_with_progress(
     report.clamped = stats.clamped;
     report.shortened = stats.shortened;
     progress(SmoothStep::Untangling);
-    let (rounds, _left) = bm.untangle(UNTANGLE_SMOOTH, UNTANGLE_BACK, cfg.keep_positive);
+    let (mut rounds, left) = bm.untangle(UNTANGLE_SMOOTH, UNTANGLE_BACK, cfg.keep_positive);
+    if left > 0 && cfg.keep_positive {
+        // The guarded untangling pulls back to the start, and with
+        // `keep_positive` the split halves' placement can leave contacts
+        // there (the raw 1000 m demo of the 2001 method: 5): unguarded
+        // steps then clear them, since a fold is a blemish and a
+        // self-intersection a broken model.
+        rounds += bm.untangle(UNTANGLE_SMOOTH, UNTANGLE_BACK, false).0;
+    }
     report.untangle_rounds = rounds;
     report.after.curvature_deviation = curvature::curvature_deviation(&bm);
     progress(SmoothStep::Measuring);
