@@ -203,9 +203,8 @@ fn truth(args: &Args, backend: Backend, ctx: &Context) -> Result<(), CliError> {
         } else {
             name.to_string()
         };
-        let model = built.topology().clone();
-        let score =
-            truth::score(&model, &data.formations, &geology, &opts).map_err(CliError::internal)?;
+        let score = truth::score(built.topology(), &data.formations, &geology, &opts)
+            .map_err(CliError::internal)?;
         let held_out =
             truth::leave_one_section_out(res, &opts, &build).map_err(CliError::internal)?;
         p.finish("done");

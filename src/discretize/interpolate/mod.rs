@@ -208,7 +208,7 @@ pub(crate) fn generate(
             return (Vec::new(), report);
         }
     };
-    let order = column.order.clone();
+    let order = &column.order;
     let frame = LocalFrame {
         origin: bbox.bounds.center().round(),
     };
