@@ -243,3 +243,33 @@ fn map_contacts_no_longer_poke_needles_into_the_air() {
     assert!(rock_above[0] > tested / 2, "{rock_above:?} of {tested}");
     assert_eq!(rock_above[1], 0, "{rock_above:?} of {tested}");
 }
+
+#[test]
+fn leaving_each_section_of_the_1000_m_demo_out_the_interpolation_makes_a_third_of_the_errors() {
+    // The goal, as `terrane demo --truth` measures it: each of the
+    // nine sections held out in turn, the model rebuilt from the rest and
+    // scored on the held-out section's exact geology. The interpolated
+    // sites must reach a third of the 2001 method's misclassified fraction
+    // and of its median distance to the true contacts.
+    use terrane::demo::pipeline::{build_model, Options, Remeshing};
+    use terrane::demo::truth::{leave_one_section_out, TruthOptions};
+    let res = 1_000.0;
+    let opts = Options {
+        resolution: res,
+        smooth: None,
+        remesh: Remeshing::Off,
+        ..Options::default()
+    };
+    let held_out = |interpolate: bool| {
+        let mut cfg = cadomian::config(res);
+        cfg.interpolation.enabled = interpolate;
+        let build = |d: &GeoData| build_model(d, &cfg, &opts);
+        leave_one_section_out(res, &TruthOptions::default(), &build).unwrap()
+    };
+    let (raw, new) = (held_out(false), held_out(true));
+    let (mr, mn) = (raw.mean_misclassified(), new.mean_misclassified());
+    let (dr, dn) = (raw.mean_median().unwrap(), new.mean_median().unwrap());
+    eprintln!("held out: misclassified {mn:.4} vs raw {mr:.4}; median contact distance {dn:.1} m vs raw {dr:.1} m");
+    assert!(mn <= mr / 3.0, "misclassified {mn} vs raw {mr}");
+    assert!(dn <= dr / 3.0, "median {dn} m vs raw {dr} m");
+}

@@ -153,6 +153,12 @@ pub fn report_text(r: &SmoothReport) -> String {
         r.fixed_vertices,
         r.clamped
     );
+    if r.replaced {
+        let _ = writeln!(
+            s,
+            "smoothing: made again from split halves placed positive (the simple placement left contacts the untangling could not clear)"
+        );
+    }
     let deg = |x: f64| x.to_degrees();
     let _ = writeln!(
         s,

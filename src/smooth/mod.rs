@@ -220,6 +220,11 @@ pub struct SmoothReport {
     /// then pull-backs, of the vertices whose triangles meet improperly;
     /// see [`mesh::BoundaryMesh::untangle`]), 0 when none was needed.
     pub untangle_rounds: usize,
+    /// The smoothing was made again from split halves placed with every
+    /// triangle positive where possible, because the simple placement left
+    /// contacts the untangling could not clear (never with
+    /// `keep_positive`, which places them so from the start).
+    pub replaced: bool,
     /// Triangles of the smoothed boundary.
     pub triangles: usize,
     /// Roughness of the raw boundary (same triangulation, raw positions).
@@ -370,12 +375,68 @@ pub fn smooth_with_progress(
         .tolerance
         .unwrap_or(cfg.relative_tolerance * bm.spacing * movable.len().max(1) as f64);
     report.tolerance = eps;
+    // Without `keep_positive` the halves of a split are placed by the
+    // simplest rule, which lets the sweeps smooth most (a start with every
+    // triangle positive constrains them: a sphere of site pairs keeps a
+    // mean dihedral of 0.43 rad instead of going to 0.085). But the final
+    // untangling pulls back to that start, and a start with triangles
+    // turned over can hold contacts it cannot clear (16 on the
+    // `tests/data` project): then the smoothing is made again from halves
+    // placed by the search of `keep_positive`.
+    let unsplit = bm.clone();
+    let mut search = cfg.keep_positive;
+    loop {
+        let left = sweep_and_untangle(
+            &mut bm,
+            movable.clone(),
+            cfg,
+            eps,
+            search,
+            progress,
+            &mut report,
+        );
+        if left == 0 || search {
+            break;
+        }
+        bm = unsplit.clone();
+        search = true;
+        report.replaced = true;
+    }
+    report.after.curvature_deviation = curvature::curvature_deviation(&bm);
+    progress(SmoothStep::Measuring);
+    bm.write_positions(&mut model);
+    let mut raw = mesh::triangulate(&mut model, &bm)?;
+    if !metric.is_isotropic() {
+        map_positions(&mut model, |p| metric.unapply(p));
+        raw.iter_mut().for_each(|p| *p = metric.unapply(*p));
+    }
+    model.validate().map_err(SmoothError::Invalid)?;
+    measure::measure(r, &model, &raw, &mut report);
+    Ok((model, report))
+}
+
+/// The sweeps and the final untangling from the split halves placed by
+/// [`mesh::BoundaryMesh::separate_split_pairs`] (`search`: the search of
+/// `keep_positive`), into `report` (sweep counts and statistics are
+/// those of this run). Returns the contacts left.
+fn sweep_and_untangle(
+    bm: &mut mesh::BoundaryMesh,
+    movable: Vec<usize>,
+    cfg: &SmoothConfig,
+    eps: f64,
+    search: bool,
+    progress: &mut dyn FnMut(SmoothStep),
+    report: &mut SmoothReport,
+) -> usize {
+    report.sweeps = 0;
+    report.converged = false;
+    report.displacement.clear();
     let mut rng = crate::delaunay::pure::order::SplitMix64(cfg.seed);
     let mut order = movable;
-    bm.separate_split_pairs(cfg.keep_positive);
+    bm.separate_split_pairs(search);
     // The raw curvature deviation is measured once the split halves are
     // apart (at one point they make every neighbouring sphere degenerate).
-    report.before.curvature_deviation = curvature::curvature_deviation(&bm);
+    report.before.curvature_deviation = curvature::curvature_deviation(bm);
     let mut stats = curvature::MoveStats::default();
     for _ in 0..cfg.max_sweeps {
         // Fisher–Yates with the seeded generator: the paper visits vertices
@@ -384,7 +445,7 @@ pub fn smooth_with_progress(
             let j = rng.below(i + 1);
             order.swap(i, j);
         }
-        let moved = curvature::sweep(&mut bm, &order, cfg, &mut stats);
+        let moved = curvature::sweep(bm, &order, cfg, &mut stats);
         report.sweeps += 1;
         report.displacement.push(moved);
         progress(SmoothStep::Sweep {
@@ -400,27 +461,19 @@ pub fn smooth_with_progress(
     report.clamped = stats.clamped;
     report.shortened = stats.shortened;
     progress(SmoothStep::Untangling);
-    let (mut rounds, left) = bm.untangle(UNTANGLE_SMOOTH, UNTANGLE_BACK, cfg.keep_positive);
+    let (mut rounds, mut left) = bm.untangle(UNTANGLE_SMOOTH, UNTANGLE_BACK, cfg.keep_positive);
     if left > 0 && cfg.keep_positive {
         // The guarded untangling pulls back to the start, and with
         // `keep_positive` the split halves' placement can leave contacts
         // there (the raw 1000 m demo of the 2001 method: 5): unguarded
         // steps then clear them, since a fold is a blemish and a
         // self-intersection a broken model.
-        rounds += bm.untangle(UNTANGLE_SMOOTH, UNTANGLE_BACK, false).0;
+        let (more, still) = bm.untangle(UNTANGLE_SMOOTH, UNTANGLE_BACK, false);
+        rounds += more;
+        left = still;
     }
     report.untangle_rounds = rounds;
-    report.after.curvature_deviation = curvature::curvature_deviation(&bm);
-    progress(SmoothStep::Measuring);
-    bm.write_positions(&mut model);
-    let mut raw = mesh::triangulate(&mut model, &bm)?;
-    if !metric.is_isotropic() {
-        map_positions(&mut model, |p| metric.unapply(p));
-        raw.iter_mut().for_each(|p| *p = metric.unapply(*p));
-    }
-    model.validate().map_err(SmoothError::Invalid)?;
-    measure::measure(r, &model, &raw, &mut report);
-    Ok((model, report))
+    left
 }
 
 /// Moves every vertex of `model` by `f` and refits the face planes.

@@ -15,8 +15,13 @@
 //!   `n`, `∇φ(p)·n = 1` and `∇φ(p)·t = 0` for two tangents `t` (the scale
 //!   of the field is thus metres of stratigraphic thickness);
 //!
-//! every row scaled to be dimensionless (values divided by the cell size)
-//! and weighted. This is the discrete interpolator of LoopStructural
+//! every row scaled to be dimensionless (value misfits and the Hessian's
+//! integral measured in one length, the discretisation step: see
+//! [`Weights::length`]) and weighted. The rows discretise one continuous
+//! functional, so a finer grid converges to one field rather than a
+//! stiffer one (with the smoothness rows scaled by the cell size instead,
+//! the 1000 m demo's held-out median contact distance went from 120 m at
+//! 12 000 nodes to 131 m at 60 000). This is the discrete interpolator of LoopStructural
 //! (Grose et al. 2021, "FDI"), chosen over GemPy's dense cokriging because
 //! its cost is linear in the data: one row per constraint, and a sparse
 //! normal matrix whose size is the grid's, not the data's. A few thousand
@@ -177,6 +182,12 @@ pub struct Weights {
     pub value: f64,
     /// Gradient constraints (times each constraint's own weight).
     pub gradient: f64,
+    /// The length that value misfits are measured in and the smoothness
+    /// is made dimensionless with (the discretisation step); `None`: the
+    /// grid's smallest spacing. With a fixed length the rows discretise one
+    /// continuous functional, so refining the grid converges to one field
+    /// instead of stiffening it.
+    pub length: Option<f64>,
 }
 
 impl Default for Weights {
@@ -185,6 +196,7 @@ impl Default for Weights {
             smoothness: 0.1,
             value: 1.0,
             gradient: 1.0,
+            length: None,
         }
     }
 }
@@ -267,8 +279,12 @@ pub fn solve(
     let nodes = grid.len();
     let unknowns = nodes + levels;
     let hmin = grid.h.min_element();
+    let length = weights
+        .length
+        .filter(|l| l.is_finite() && *l > 0.0)
+        .unwrap_or(hmin);
     let mut rows: Vec<Row> = Vec::with_capacity(nodes * 6 + values.len() + 3 * gradients.len());
-    smoothness_rows(&grid, weights.smoothness, cut, &mut rows);
+    smoothness_rows(&grid, weights.smoothness, length, cut, &mut rows);
     // A datum whose trilinear stencil reaches across a fault would tie the
     // far block to this one's level and, through the smoothness, tilt it:
     // within a cell of a fault the observed sites speak for themselves.
@@ -283,7 +299,7 @@ pub fn solve(
         if straddles(v.position) {
             continue;
         }
-        let w = weights.value * v.weight / hmin;
+        let w = weights.value * v.weight / length;
         let mut cols: Vec<(usize, f64)> = grid
             .stencil(v.position)
             .iter()
@@ -330,17 +346,23 @@ pub fn solve(
     })
 }
 
-/// Second and mixed differences of every node, scaled by 1/h so that they
-/// are dimensionless like the gradient rows; stencils across a fault are
-/// left out.
+/// Second and mixed differences of every node: the squared rows sum to
+/// `weight² / length · ∫ ‖H φ‖²_F dV` (the Frobenius norm of the Hessian,
+/// so the smoothness does not prefer an axis, made dimensionless by
+/// `length` like the gradient rows). A second difference Δ²φ along axis
+/// `a` is φ_aa·h_a², hence its row weight `weight · √(V_cell / length) /
+/// h_a²`, and a mixed one counts twice (φ_ab = φ_ba). Stencils across a
+/// fault are left out.
 fn smoothness_rows(
     grid: &Grid,
     weight: f64,
+    length: f64,
     cut: &(dyn Fn(DVec3, DVec3) -> bool + Sync),
     rows: &mut Vec<Row>,
 ) {
     let [nx, ny, nz] = grid.n;
     let h = [grid.h.x, grid.h.y, grid.h.z];
+    let scale = weight * (h[0] * h[1] * h[2] / length).sqrt();
     let step = |a: usize| match a {
         0 => [1usize, 0, 0],
         1 => [0, 1, 0],
@@ -362,7 +384,7 @@ fn smoothness_rows(
                     if cut(p_lo, p_hi) {
                         continue;
                     }
-                    let w = weight / h[a];
+                    let w = scale / (h[a] * h[a]);
                     rows.push(Row {
                         cols: vec![(lo, w), (grid.index(i, j, k), -2.0 * w), (hi, w)],
                         rhs: 0.0,
@@ -382,9 +404,9 @@ fn smoothness_rows(
                         continue;
                     }
                     let id = |n: [usize; 3]| grid.index(n[0], n[1], n[2]);
-                    // A mixed difference has the cell's diagonal as its
-                    // length scale: (φ11 − φ10 − φ01 + φ00)/(ha hb) · h.
-                    let w = weight * (h[a] * h[b]).sqrt() / (h[a] * h[b]);
+                    // (φ11 − φ10 − φ01 + φ00) = φ_ab·ha·hb, counted for
+                    // φ_ab and φ_ba.
+                    let w = std::f64::consts::SQRT_2 * scale / (h[a] * h[b]);
                     rows.push(Row {
                         cols: vec![(id(n00), w), (id(n10), -w), (id(n01), -w), (id(n11), w)],
                         rhs: 0.0,

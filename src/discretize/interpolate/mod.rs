@@ -65,7 +65,12 @@ pub struct Config {
     /// Wanted node spacing of the field's grid, in steps (the node count
     /// bound may coarsen it).
     pub grid_spacing: f64,
-    /// Weight of the field's smoothness against its data.
+    /// Weight of the field's smoothness against its data (the weight of
+    /// `∫‖Hφ‖²/step` against misfits in steps: independent of the grid).
+    /// The default, 0.03, is the middle of the plateau (0.01–0.05: 104–106
+    /// m) of the 1000 m demo's leave-one-section-out median contact
+    /// distance; at 0.003 the field overfits between the data (145 m), at
+    /// 0.3 it flattens the horizons (131 m).
     pub smoothness: f64,
     /// Samples closer than this many steps to an observed site are left
     /// to the observations.
@@ -87,7 +92,7 @@ impl Default for Config {
             enabled: true,
             max_nodes: 12_000,
             grid_spacing: 0.5,
-            smoothness: 0.1,
+            smoothness: 0.03,
             exclusion: 0.75,
             agreement: 2.0,
             delta_growth: 0.05,
@@ -283,6 +288,7 @@ pub(crate) fn generate(
     );
     let weights = Weights {
         smoothness: cfg.smoothness,
+        length: Some(step),
         ..Weights::default()
     };
     // A pair's site `q`, δ from its surface, must be inside the box and
