@@ -68,6 +68,7 @@ fn remesh_writes_a_valid_model_with_the_same_regions_and_volumes() {
             assert!(dir.join(&out).join("boundary.vtu").is_file());
         }
     }
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -89,4 +90,5 @@ fn remesh_refuses_bad_flags() {
         assert!(err.contains(says), "{args:?}: {err}");
     }
     assert!(!dir.join("remeshed").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -361,6 +361,9 @@ fn command_writes_every_output_and_threads_change_no_byte() {
     assert_eq!(csv.lines().count(), 1 + 9);
     let rows = std::fs::read_to_string(outs[0].join("gravity_realisations.csv")).unwrap();
     assert_eq!(rows.lines().count(), 1 + 40 * 9);
+    for out in &outs {
+        std::fs::remove_dir_all(out).unwrap();
+    }
 }
 
 #[test]
@@ -405,6 +408,7 @@ fn command_on_the_example_project() {
     let card = vtk::i32s(vtk::block(&els, &appended, "cardinality").0);
     assert!(card.iter().all(|&c| (1..=3).contains(&c)));
     assert!(out.join("gz_sd.png").exists());
+    std::fs::remove_dir_all(&out).unwrap();
 }
 
 #[test]
@@ -445,6 +449,8 @@ fn command_on_the_demo_project() {
     let rows = std::fs::read_to_string(out.join("gravity_realisations.csv")).unwrap();
     assert_eq!(rows.lines().count(), 1 + 4 * 30);
     assert!(out.join("probability.vo").exists() && out.join("entropy_section.png").exists());
+    std::fs::remove_dir_all(&out).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

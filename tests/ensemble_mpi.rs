@@ -71,6 +71,8 @@ fn mpirun_writes_the_serial_files_byte_for_byte() {
                     project.display()
                 );
             }
+            std::fs::remove_dir_all(&out).unwrap();
         }
+        std::fs::remove_dir_all(&serial).unwrap();
     }
 }

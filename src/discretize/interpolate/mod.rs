@@ -67,10 +67,12 @@ pub struct Config {
     pub grid_spacing: f64,
     /// Weight of the field's smoothness against its data (the weight of
     /// `∫‖Hφ‖²/step` against misfits in steps: independent of the grid).
-    /// The default, 0.03, is the middle of the plateau (0.01–0.05: 104–106
-    /// m) of the 1000 m demo's leave-one-section-out median contact
-    /// distance; at 0.003 the field overfits between the data (145 m), at
-    /// 0.3 it flattens the horizons (131 m).
+    /// The default, 0.07, was chosen on the 1000 m demo: its
+    /// leave-one-section-out median contact distance is 104–106 m from
+    /// 0.01 to 0.05, 109 m at 0.07, 113 m at 0.1 (at 0.003 the field
+    /// overfits between the data: 145 m; at 0.3 it flattens the horizons:
+    /// 131 m), but at 0.05 and below the Saint-Malo migmatites gain a
+    /// handle that the truth does not have.
     pub smoothness: f64,
     /// Samples closer than this many steps to an observed site are left
     /// to the observations.
@@ -92,7 +94,7 @@ impl Default for Config {
             enabled: true,
             max_nodes: 12_000,
             grid_spacing: 0.5,
-            smoothness: 0.03,
+            smoothness: 0.07,
             exclusion: 0.75,
             agreement: 2.0,
             delta_growth: 0.05,
