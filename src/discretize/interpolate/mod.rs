@@ -67,12 +67,14 @@ pub struct Config {
     pub grid_spacing: f64,
     /// Weight of the field's smoothness against its data (the weight of
     /// `∫‖Hφ‖²/step` against misfits in steps: independent of the grid).
-    /// The default, 0.07, was chosen on the 1000 m demo: its
+    /// The default, 0.03, was chosen on the 1000 m demo: its
     /// leave-one-section-out median contact distance is 104–106 m from
     /// 0.01 to 0.05, 109 m at 0.07, 113 m at 0.1 (at 0.003 the field
     /// overfits between the data: 145 m; at 0.3 it flattens the horizons:
-    /// 131 m), but at 0.05 and below the Saint-Malo migmatites gain a
-    /// handle that the truth does not have.
+    /// 131 m). The smoothed demo remeshed to 1000 m meshes with TetGen at
+    /// quality 1.4 without the Steiner cap at 0.03, not at 0.05, 0.07 or
+    /// 0.1; but at 0.05 and below the Saint-Malo migmatites have a handle
+    /// that the truth does not have (genus 2, truth 1).
     pub smoothness: f64,
     /// Samples closer than this many steps to an observed site are left
     /// to the observations.
@@ -94,7 +96,7 @@ impl Default for Config {
             enabled: true,
             max_nodes: 12_000,
             grid_spacing: 0.5,
-            smoothness: 0.07,
+            smoothness: 0.03,
             exclusion: 0.75,
             agreement: 2.0,
             delta_growth: 0.05,
