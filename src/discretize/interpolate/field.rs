@@ -21,7 +21,10 @@
 //! functional, so a finer grid converges to one field rather than a
 //! stiffer one (with the smoothness rows scaled by the cell size instead,
 //! the 1000 m demo's held-out median contact distance went from 120 m at
-//! 12 000 nodes to 131 m at 60 000). This is the discrete interpolator of LoopStructural
+//! 12 000 nodes to 131 m at 60 000). The held-out distance still grows
+//! with the node count (at smoothness 0.03: 100 m at 6 000 nodes, 104 m at
+//! 12 000, 116 m at 50 000): a coarse trilinear grid regularises on its
+//! own, which the default node count keeps. This is the discrete interpolator of LoopStructural
 //! (Grose et al. 2021, "FDI"), chosen over GemPy's dense cokriging because
 //! its cost is linear in the data: one row per constraint, and a sparse
 //! normal matrix whose size is the grid's, not the data's. A few thousand
