@@ -383,23 +383,15 @@ pub fn smooth_with_progress(
     // turned over can hold contacts it cannot clear (16 on the
     // `tests/data` project): then the smoothing is made again from halves
     // placed by the search of `keep_positive`.
-    let unsplit = bm.clone();
-    let mut search = cfg.keep_positive;
-    loop {
-        let left = sweep_and_untangle(
-            &mut bm,
-            movable.clone(),
-            cfg,
-            eps,
-            search,
-            progress,
-            &mut report,
-        );
-        if left == 0 || search {
-            break;
-        }
-        bm = unsplit.clone();
-        search = true;
+    // Only a run that may be made again needs the mesh before separation.
+    let unsplit = (!cfg.keep_positive).then(|| bm.clone());
+    let mut run = |bm: &mut mesh::BoundaryMesh, search: bool, report: &mut SmoothReport| {
+        sweep_and_untangle(bm, movable.clone(), cfg, eps, search, progress, report)
+    };
+    let left = run(&mut bm, cfg.keep_positive, &mut report);
+    if let Some(unsplit) = unsplit.filter(|_| left > 0) {
+        bm = unsplit;
+        run(&mut bm, true, &mut report);
         report.replaced = true;
     }
     report.after.curvature_deviation = curvature::curvature_deviation(&bm);
